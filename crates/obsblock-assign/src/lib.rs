@@ -1,0 +1,1 @@
+//! obsblock-assign (being written).

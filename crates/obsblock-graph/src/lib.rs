@@ -1,0 +1,1 @@
+//! obsblock-graph (being written).

@@ -1,0 +1,1 @@
+//! obsblock-observer (being written).

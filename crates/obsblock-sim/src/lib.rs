@@ -1,0 +1,1 @@
+//! obsblock-sim (being written).

@@ -1,0 +1,1 @@
+//! obsblock facade (being written).

@@ -1,0 +1,2 @@
+//! The obsblock command-line program (being written).
+fn main() {}
