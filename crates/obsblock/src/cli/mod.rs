@@ -1,0 +1,133 @@
+//! Argument parsing, dispatch and error reporting shared by every subcommand.
+//!
+//! Contract: success exits 0; bad input or an infeasible request prints one readable message on
+//! stderr (`obsblock: error: ...`, optionally a `hint:` line) and exits 2; no panic, no backtrace.
+
+use std::fmt;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand, ValueEnum};
+
+mod check;
+mod design;
+mod generate;
+mod paper;
+mod place;
+mod simulate;
+
+/// Observability-blocking control design for network synchronization dynamics.
+#[derive(Debug, Parser)]
+#[command(name = "obsblock", version, about, long_about = None, propagate_version = true)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Run the paper's Section IV end to end and compare with the published numbers.
+    Paper(paper::Args),
+    /// Spectrum, eigenvalue gaps, controllability, observability and the minimum cutset of a scenario.
+    Check(check::Args),
+    /// Design observability-blocking controllers for a scenario.
+    Design(design::Args),
+    /// Pole placement: gain K with eig(A - B K) = poles.
+    Place(place::Args),
+    /// Simulate a closed loop and the adversary's view.
+    Simulate(simulate::Args),
+    /// Write a seeded random scenario.
+    Generate(generate::Args),
+}
+
+/// Which linear-algebra backend to run on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Default)]
+pub enum BackendChoice {
+    /// nalgebra's decompositions (plus obsblock's own Schur-based eigenvectors).
+    Nalgebra,
+    /// faer's blocked, multithreaded decompositions.
+    #[default]
+    Faer,
+}
+
+/// Run `$body` with the type alias `$B` bound to the chosen backend type.
+macro_rules! with_backend {
+    ($choice:expr, $B:ident => $body:expr) => {
+        match $choice {
+            $crate::cli::BackendChoice::Nalgebra => {
+                type $B = obsblock_linalg::Nalgebra;
+                $body
+            }
+            $crate::cli::BackendChoice::Faer => {
+                type $B = obsblock_linalg::Faer;
+                $body
+            }
+        }
+    };
+}
+pub(crate) use with_backend;
+
+/// A failure to report to the user: a message and an optional hint on what to do.
+#[derive(Debug)]
+pub struct CliError {
+    message: String,
+    hint: Option<String>,
+}
+
+impl CliError {
+    /// An error with a message only.
+    pub fn new(message: impl Into<String>) -> Self {
+        Self { message: message.into(), hint: None }
+    }
+
+    /// Attach a hint (what the user can do about it).
+    pub fn with_hint(mut self, hint: impl Into<String>) -> Self {
+        self.hint = Some(hint.into());
+        self
+    }
+}
+
+impl<E: std::error::Error> From<E> for CliError {
+    fn from(e: E) -> Self {
+        Self::new(e.to_string())
+    }
+}
+
+impl fmt::Display for CliError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.message)?;
+        if let Some(h) = &self.hint {
+            write!(f, "\nhint: {h}")?;
+        }
+        Ok(())
+    }
+}
+
+/// What every subcommand returns.
+pub type CliResult = Result<(), CliError>;
+
+/// Parse the command line, run the subcommand, report errors. Exit code 2 on any error.
+pub fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return ExitCode::from(code);
+        }
+    };
+    let result = match cli.command {
+        Command::Paper(a) => paper::run(a),
+        Command::Check(a) => check::run(a),
+        Command::Design(a) => design::run(a),
+        Command::Place(a) => place::run(a),
+        Command::Simulate(a) => simulate::run(a),
+        Command::Generate(a) => generate::run(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("obsblock: error: {e}");
+            ExitCode::from(2)
+        }
+    }
+}
