@@ -1,0 +1,2 @@
+//! Criterion benchmarks: design (TEMPORARY placeholder, being written).
+fn main() {}

@@ -1,0 +1,2 @@
+//! Criterion benchmarks: graph (TEMPORARY placeholder, being written).
+fn main() {}

@@ -1,0 +1,2 @@
+//! Criterion benchmarks: linalg (TEMPORARY placeholder, being written).
+fn main() {}

@@ -1,0 +1,2 @@
+//! Criterion benchmarks: place (TEMPORARY placeholder, being written).
+fn main() {}

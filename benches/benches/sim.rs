@@ -1,0 +1,2 @@
+//! Criterion benchmarks: sim (TEMPORARY placeholder, being written).
+fn main() {}

@@ -1,0 +1,2 @@
+//! Criterion benchmarks: sparse (TEMPORARY placeholder, being written).
+fn main() {}
