@@ -56,14 +56,26 @@ pub enum LinalgError {
 impl fmt::Display for LinalgError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Self::NotSquare { operation, rows, cols } => {
+            Self::NotSquare {
+                operation,
+                rows,
+                cols,
+            } => {
                 write!(f, "{operation}: needs a square matrix, got {rows} x {cols}")
             }
             Self::Empty { operation } => write!(f, "{operation}: the matrix is empty"),
-            Self::DimensionMismatch { operation, expected, found } => {
+            Self::DimensionMismatch {
+                operation,
+                expected,
+                found,
+            } => {
                 write!(f, "{operation}: expected {expected}, found {found}")
             }
-            Self::NonFinite { operation, row, col } => write!(
+            Self::NonFinite {
+                operation,
+                row,
+                col,
+            } => write!(
                 f,
                 "{operation}: entry ({}, {}) is not finite (NaN or infinity); check the input data",
                 row + 1,
@@ -73,7 +85,10 @@ impl fmt::Display for LinalgError {
                 f,
                 "{operation}: the matrix is singular to working precision (reciprocal condition about {rcond:.1e})"
             ),
-            Self::NoConvergence { operation, iterations } => write!(
+            Self::NoConvergence {
+                operation,
+                iterations,
+            } => write!(
                 f,
                 "{operation}: did not converge after {iterations} iterations; the matrix may be badly scaled"
             ),

@@ -35,10 +35,14 @@
 use nalgebra::{DMatrix, DVector};
 
 mod error;
+mod householder;
+mod schur;
 mod types;
 
 pub use error::LinalgError;
-pub use types::{Eigen, EigenVectors, Lu, NullSpace, Qr, RankTolerance, RealSchur, SymmetricEigen, Svd};
+pub use types::{
+    Eigen, EigenVectors, Lu, NullSpace, Qr, RankTolerance, RealSchur, Svd, SymmetricEigen,
+};
 
 /// Complex double precision, nalgebra's (and faer's) `Complex<f64>`.
 pub type C64 = nalgebra::Complex<f64>;
@@ -56,7 +60,11 @@ pub trait Backend: Copy + Default + Send + Sync + std::fmt::Debug + 'static {
 
     /// Eigendecomposition of a real symmetric matrix (only the lower triangle is read).
     /// Values ascending; with `vectors`, orthonormal eigenvectors as columns.
-    fn symmetric_eigen(&self, a: &DMatrix<f64>, vectors: bool) -> Result<SymmetricEigen, LinalgError>;
+    fn symmetric_eigen(
+        &self,
+        a: &DMatrix<f64>,
+        vectors: bool,
+    ) -> Result<SymmetricEigen, LinalgError>;
 
     /// Full SVD of a real matrix.
     fn svd(&self, a: &DMatrix<f64>) -> Result<Svd<f64>, LinalgError>;
@@ -83,13 +91,21 @@ pub trait Backend: Copy + Default + Send + Sync + std::fmt::Debug + 'static {
     fn schur(&self, a: &DMatrix<f64>) -> Result<RealSchur, LinalgError>;
 
     /// Orthonormal basis of the null space of a complex matrix (from the full SVD).
-    fn null_space(&self, a: &DMatrix<C64>, tol: RankTolerance) -> Result<NullSpace<C64>, LinalgError> {
+    fn null_space(
+        &self,
+        a: &DMatrix<C64>,
+        tol: RankTolerance,
+    ) -> Result<NullSpace<C64>, LinalgError> {
         let svd = self.svd_complex(a)?;
         Ok(NullSpace::from_svd(&svd, a.nrows(), a.ncols(), tol))
     }
 
     /// Orthonormal basis of the null space of a real matrix (from the full SVD).
-    fn null_space_real(&self, a: &DMatrix<f64>, tol: RankTolerance) -> Result<NullSpace<f64>, LinalgError> {
+    fn null_space_real(
+        &self,
+        a: &DMatrix<f64>,
+        tol: RankTolerance,
+    ) -> Result<NullSpace<f64>, LinalgError> {
         let svd = self.svd(a)?;
         Ok(NullSpace::from_svd(&svd, a.nrows(), a.ncols(), tol))
     }
@@ -100,7 +116,11 @@ pub trait Backend: Copy + Default + Send + Sync + std::fmt::Debug + 'static {
     }
 
     /// Solve `A X = B` for square complex `A` by LU; a numerically singular `A` is an error.
-    fn solve_complex(&self, a: &DMatrix<C64>, b: &DMatrix<C64>) -> Result<DMatrix<C64>, LinalgError> {
+    fn solve_complex(
+        &self,
+        a: &DMatrix<C64>,
+        b: &DMatrix<C64>,
+    ) -> Result<DMatrix<C64>, LinalgError> {
         self.lu_complex(a)?.solve(b)
     }
 }

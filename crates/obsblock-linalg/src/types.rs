@@ -109,7 +109,12 @@ impl<T: ComplexField<RealField = f64> + Copy> NullSpace<T> {
         let threshold = tol.threshold(rows, cols, sigma_max);
         let rank = svd.s.iter().filter(|&&s| s > threshold).count();
         let basis = svd.v.columns(rank, cols - rank).into_owned();
-        Self { basis, rank, threshold, singular_values: svd.s.clone() }
+        Self {
+            basis,
+            rank,
+            threshold,
+            singular_values: svd.s.clone(),
+        }
     }
 }
 
@@ -151,8 +156,11 @@ impl<T: ComplexField<RealField = f64> + Copy> Lu<T> {
             });
         }
         let rcond = self.pivot_ratio();
-        if !(rcond > n as f64 * f64::EPSILON) {
-            return Err(LinalgError::Singular { operation: "LU solve", rcond });
+        if rcond.is_nan() || rcond <= n as f64 * f64::EPSILON {
+            return Err(LinalgError::Singular {
+                operation: "LU solve",
+                rcond,
+            });
         }
         let mut x = DMatrix::from_fn(n, b.ncols(), |i, j| b[(self.perm[i], j)]);
         for j in 0..x.ncols() {
@@ -190,8 +198,11 @@ impl<T: ComplexField<RealField = f64> + Copy> Lu<T> {
             });
         }
         let rcond = self.pivot_ratio();
-        if !(rcond > n as f64 * f64::EPSILON) {
-            return Err(LinalgError::Singular { operation: "LU transpose solve", rcond });
+        if rcond.is_nan() || rcond <= n as f64 * f64::EPSILON {
+            return Err(LinalgError::Singular {
+                operation: "LU transpose solve",
+                rcond,
+            });
         }
         // A^T = U^T L^T P, so solve U^T y = b, L^T z = y, x = P^T z.
         let mut y = b.clone();
@@ -232,8 +243,12 @@ pub(crate) fn check_finite<T: ComplexField<RealField = f64> + Copy>(
     for j in 0..a.ncols() {
         for i in 0..a.nrows() {
             let z = a[(i, j)];
-            if !(z.clone().real().is_finite() && z.imaginary().is_finite()) {
-                return Err(LinalgError::NonFinite { operation, row: i, col: j });
+            if !(z.real().is_finite() && z.imaginary().is_finite()) {
+                return Err(LinalgError::NonFinite {
+                    operation,
+                    row: i,
+                    col: j,
+                });
             }
         }
     }
@@ -246,7 +261,31 @@ pub(crate) fn check_square<T: ComplexField<RealField = f64> + Copy>(
     a: &DMatrix<T>,
 ) -> Result<(), LinalgError> {
     if a.nrows() != a.ncols() {
-        return Err(LinalgError::NotSquare { operation, rows: a.nrows(), cols: a.ncols() });
+        return Err(LinalgError::NotSquare {
+            operation,
+            rows: a.nrows(),
+            cols: a.ncols(),
+        });
     }
     check_finite(operation, a)
+}
+
+/// Indices that sort `s` descending (stable, NaN-free input assumed).
+pub(crate) fn descending_order(s: &DVector<f64>) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..s.len()).collect();
+    order.sort_by(|&i, &j| s[j].total_cmp(&s[i]));
+    order
+}
+
+/// A [`SymmetricEigen`] with values sorted ascending and the vector columns permuted alike.
+pub(crate) fn sorted_symmetric(
+    values: DVector<f64>,
+    vectors: Option<DMatrix<f64>>,
+) -> SymmetricEigen {
+    let mut order: Vec<usize> = (0..values.len()).collect();
+    order.sort_by(|&i, &j| values[i].total_cmp(&values[j]));
+    SymmetricEigen {
+        values: DVector::from_iterator(values.len(), order.iter().map(|&i| values[i])),
+        vectors: vectors.map(|v| v.select_columns(&order)),
+    }
 }
