@@ -1,1 +1,60 @@
-//! obsblock-assign (being written).
+//! Observability blocking by eigenstructure assignment (the paper's Sections III-A and III-B, in
+//! general node labelling).
+//!
+//! Given a network plant `x' = -L x + B u` with sensors `C_O` and compromised nodes `C_A`, choose a
+//! mode `-lambda_p` and make it unobservable at the compromised nodes while keeping the rest of the
+//! eigenstructure:
+//!
+//! * [`NullSpaceStep`]: `N = [N1; N2]` spanning `null([L - lambda_p I, B])`, a direction `h` in
+//!   `null(N4)`, `vhat = N1 h` zero on the blocking set, `g = N2 h`;
+//! * [`StateFeedback`]: `u = -F2 x` keeps every eigenvalue and every eigenvector but `v_p`
+//!   (low-rank `F2 = g w_p^T / (w_p^T vhat)`, or the full formula);
+//! * [`OutputFeedbackOutcome`]: `u = -F1 y_O` by Algorithm 1 keeps the `h` eigenvalues of
+//!   `Lambda_D`, or says why no output feedback can (Corollary 2);
+//! * [`BlockingSet`]: block at the compromised nodes, or at a minimum vertex cutset (Corollaries 1
+//!   and 3) when there are too few actuators;
+//! * [`Verification`]: independent residuals, PBH margins, closed-loop spectrum and stability.
+//!
+//! Everything is generic over the linear-algebra [`Backend`](obsblock_linalg::Backend). Node
+//! indices are 0-based in this API and 1-based in messages.
+//!
+//! # Example: the paper's Section IV
+//! ```
+//! use obsblock_assign::{BlockingDesign, DesignParams, ModeChoice, Plant};
+//! use obsblock_graph::{Edge, Network};
+//! use obsblock_linalg::{C64, Nalgebra};
+//!
+//! let edges = [(1, 4), (2, 3), (3, 4), (3, 5), (4, 6), (5, 6), (6, 7), (7, 8), (7, 9), (7, 10), (8, 9), (9, 10), (10, 11)];
+//! let net = Network::from_edges(11, false, edges.iter().map(|&(i, k)| Edge::unit(i - 1, k - 1))).unwrap();
+//! let plant = Plant::new(net.laplacian(), vec![0, 1], vec![5, 6, 7], vec![6, 8, 9, 10]).unwrap();
+//! let params = DesignParams { mode: ModeChoice::Nearest(C64::new(0.1983, 0.0)), ..Default::default() };
+//! let design = BlockingDesign::new(&Nalgebra, plant, &params).unwrap();
+//! assert_eq!(design.mode.blocking.nodes, vec![5]); // blocked at the cutset {6}
+//! let sf = design.state_feedback(&Nalgebra, &params).unwrap();
+//! assert!((sf.gain.f2[(0, 1)] - 1.0513).abs() < 5e-5);
+//! assert!(sf.verification.adversary_residual < 1e-12);
+//! ```
+
+mod blocking;
+mod design;
+mod error;
+mod null_space;
+mod output_feedback;
+mod plant;
+mod scalar;
+mod spectrum;
+mod state_feedback;
+mod verify;
+
+pub use blocking::{BlockingKind, BlockingRule, BlockingSet, actuators_needed};
+pub use design::{BlockedMode, BlockingDesign, DesignParams, StateFeedbackDesign};
+pub use error::DesignError;
+pub use null_space::{NullSpaceMethod, NullSpaceParams, NullSpaceStep};
+pub use output_feedback::{
+    Infeasibility, InfeasibilityKind, LambdaDChoice, OutputFeedback, OutputFeedbackOutcome,
+    OutputFeedbackParams,
+};
+pub use plant::Plant;
+pub use spectrum::{ModeChoice, Spectrum};
+pub use state_feedback::{GainFormula, StateFeedback};
+pub use verify::{Extra, KeptEigenvalue, Stability, Verification, VerifyParams};

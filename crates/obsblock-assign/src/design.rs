@@ -1,0 +1,224 @@
+//! The whole design in one call: open-loop spectrum, choice of mode and blocking set, the
+//! null-space step, then state feedback and output feedback with their verifications.
+
+use obsblock_linalg::{Backend, C64};
+
+use crate::verify::{ClosedLoop, Verification, VerifyParams};
+use crate::{
+    BlockingRule, BlockingSet, DesignError, GainFormula, ModeChoice, NullSpaceParams,
+    NullSpaceStep, OutputFeedbackOutcome, OutputFeedbackParams, Plant, Spectrum, StateFeedback,
+};
+
+/// Every setting of a design, with sensible defaults.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct DesignParams {
+    /// Which mode to block.
+    pub mode: ModeChoice,
+    /// Where to block it.
+    pub blocking: BlockingRule,
+    /// The null-space step.
+    pub null_space: NullSpaceParams,
+    /// Output feedback (`Lambda_D` and tolerances).
+    pub output_feedback: OutputFeedbackParams,
+    /// State-feedback formula.
+    pub formula: GainFormula,
+    /// Verification extras.
+    pub verify: VerifyParams,
+    /// Relative gap (times `scale`) below which `lambda_p` is not simple; `None` means `1e-8`.
+    pub gap_tolerance: Option<f64>,
+}
+
+impl DesignParams {
+    fn gap(&self) -> f64 {
+        self.gap_tolerance.unwrap_or(1e-8)
+    }
+}
+
+/// The mode chosen for blocking, where it is blocked, and the null-space step for it.
+#[derive(Debug, Clone)]
+pub struct BlockedMode {
+    /// Index of `lambda_p` in the sorted open-loop spectrum.
+    pub index: usize,
+    /// `lambda_p`.
+    pub lambda: C64,
+    /// Distance from `lambda_p` to the rest of the spectrum.
+    pub gap: f64,
+    /// The blocking set and why.
+    pub blocking: BlockingSet,
+    /// The null-space step.
+    pub step: NullSpaceStep,
+    /// For [`ModeChoice::SmallestGain`]: every candidate tried, with `||F2||` or why it failed.
+    pub candidates: Vec<(usize, Result<f64, DesignError>)>,
+}
+
+/// A state-feedback design with its verification.
+#[derive(Debug, Clone)]
+pub struct StateFeedbackDesign {
+    /// The gain.
+    pub gain: StateFeedback,
+    /// What was checked.
+    pub verification: Verification,
+}
+
+/// A plant, its open-loop spectrum and the chosen blocked mode: everything the approaches share.
+#[derive(Debug, Clone)]
+pub struct BlockingDesign {
+    /// The plant.
+    pub plant: Plant,
+    /// Open-loop eigenstructure of `L`.
+    pub spectrum: Spectrum,
+    /// The mode to block.
+    pub mode: BlockedMode,
+}
+
+impl BlockingDesign {
+    /// Compute the spectrum, choose the mode and the blocking set, and run the null-space step.
+    pub fn new<B: Backend>(
+        backend: &B,
+        plant: Plant,
+        params: &DesignParams,
+    ) -> Result<Self, DesignError> {
+        let spectrum = Spectrum::compute(backend, &plant)?;
+        let mode = choose_mode(backend, &plant, &spectrum, params)?;
+        Ok(Self {
+            plant,
+            spectrum,
+            mode,
+        })
+    }
+
+    /// The state-feedback gain `F2` (low-rank formula unless asked otherwise), verified: every
+    /// other open-loop eigenpair must be kept.
+    pub fn state_feedback<B: Backend>(
+        &self,
+        backend: &B,
+        params: &DesignParams,
+    ) -> Result<StateFeedbackDesign, DesignError> {
+        let p = self.mode.index;
+        let step = &self.mode.step;
+        let gain = match params.formula {
+            GainFormula::LowRank => StateFeedback::low_rank(&self.plant, &self.spectrum, p, step)?,
+            GainFormula::Full => {
+                StateFeedback::full(backend, &self.plant, &self.spectrum, p, step)?
+            }
+        };
+        let pair = self.spectrum.conjugate_of(p);
+        let kept: Vec<usize> = (0..self.spectrum.len())
+            .filter(|&i| i != p && Some(i) != pair)
+            .collect();
+        let closed_loop = ClosedLoop {
+            gain: &gain.f2,
+            gain_norm: gain.gain_norm(),
+            lambda_p: step.lambda,
+            vhat: &step.vhat,
+            v_p: &self.spectrum.right_vector(p),
+            kept_values: kept.iter().map(|&i| self.spectrum.values[i]).collect(),
+            kept_vectors: self.spectrum.right.select_columns(kept.iter()),
+        };
+        let verification =
+            Verification::compute(backend, &self.plant, &closed_loop, &params.verify)?;
+        Ok(StateFeedbackDesign { gain, verification })
+    }
+
+    /// The output-feedback gain `F1` by Algorithm 1, verified, or why none exists.
+    pub fn output_feedback<B: Backend>(
+        &self,
+        backend: &B,
+        params: &DesignParams,
+    ) -> Result<OutputFeedbackOutcome, DesignError> {
+        OutputFeedbackOutcome::design(
+            backend,
+            &self.plant,
+            &self.spectrum,
+            self.mode.index,
+            &self.mode.step,
+            &self.mode.blocking,
+            &params.output_feedback,
+            &params.verify,
+        )
+    }
+}
+
+/// Mode, blocking set and null-space step for one candidate index.
+fn plan<B: Backend>(
+    backend: &B,
+    plant: &Plant,
+    spectrum: &Spectrum,
+    p: usize,
+    params: &DesignParams,
+) -> Result<(BlockingSet, NullSpaceStep), DesignError> {
+    spectrum.require_simple(p, params.gap(), plant.scale(), "lambda_p")?;
+    let blocking = BlockingSet::choose(backend, plant, spectrum, p, params.blocking, params.gap())?;
+    let step = NullSpaceStep::compute(
+        backend,
+        plant,
+        spectrum,
+        p,
+        &blocking.nodes,
+        &params.null_space,
+    )?;
+    Ok((blocking, step))
+}
+
+fn choose_mode<B: Backend>(
+    backend: &B,
+    plant: &Plant,
+    spectrum: &Spectrum,
+    params: &DesignParams,
+) -> Result<BlockedMode, DesignError> {
+    let finish = |p: usize, candidates| -> Result<BlockedMode, DesignError> {
+        let (blocking, step) = plan(backend, plant, spectrum, p, params)?;
+        Ok(BlockedMode {
+            index: p,
+            lambda: spectrum.values[p],
+            gap: spectrum.gap(p),
+            blocking,
+            step,
+            candidates,
+        })
+    };
+    match params.mode {
+        ModeChoice::Nearest(z) => finish(spectrum.nearest(z), Vec::new()),
+        ModeChoice::Index(i) if i < spectrum.len() => finish(i, Vec::new()),
+        ModeChoice::Index(i) => Err(DesignError::NoSuchMode {
+            index: i + 1,
+            modes: spectrum.len(),
+        }),
+        ModeChoice::SmallestGain => {
+            let n = spectrum.len();
+            let simple: Vec<usize> = (0..n)
+                .filter(|&i| spectrum.gap(i) >= params.gap() * plant.scale())
+                .collect();
+            // One representative per conjugate pair (the one with positive imaginary part).
+            let mut candidates: Vec<usize> = simple
+                .into_iter()
+                .filter(|&i| spectrum.values[i].im >= 0.0)
+                .collect();
+            if n > 60 {
+                candidates.truncate(10);
+            }
+            let mut tried = Vec::new();
+            let mut best: Option<(usize, f64)> = None;
+            for &p in &candidates {
+                let outcome = plan(backend, plant, spectrum, p, params)
+                    .and_then(|(_, step)| StateFeedback::low_rank(plant, spectrum, p, &step))
+                    .map(|g| g.gain_norm());
+                if let Ok(norm) = outcome
+                    && best.is_none_or(|(_, b)| norm < b)
+                {
+                    best = Some((p, norm));
+                }
+                tried.push((p, outcome));
+            }
+            match best {
+                Some((p, _)) => finish(p, tried),
+                None => match tried.into_iter().next() {
+                    Some((_, Err(e))) => Err(e),
+                    _ => Err(DesignError::InvalidPlant {
+                        reason: "no simple eigenvalue to block".into(),
+                    }),
+                },
+            }
+        }
+    }
+}

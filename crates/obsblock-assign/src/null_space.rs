@@ -1,0 +1,315 @@
+//! The null-space step shared by every approach (Algorithm 1, steps 2-4, in general labelling):
+//! a basis `N = [N1; N2]` of `null([L - lambda_p I, B])`, its rows `N4` at the blocking set, a
+//! direction `h` in `null(N4)`, and `vhat = N1 h` (zero on the blocking set), `g = N2 h`.
+
+use nalgebra::{DMatrix, DVector};
+use obsblock_linalg::{Backend, C64, RankTolerance};
+
+use crate::scalar::{Field, to_c64_matrix};
+use crate::{DesignError, Plant, Spectrum};
+
+/// How to compute the basis of `null([L - lambda_p I, B])`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum NullSpaceMethod {
+    /// One LU of the bordered matrix `[[L - lambda I, conj(w_p)], [v_p^H, 0]]` (order n+1) and
+    /// `q - 1` solves: the basis is `v_p` (with zero input) plus the particular solutions for a
+    /// basis of the inputs `u` with `w_p^T B u = 0`. About `2/3 n^3` flops, real arithmetic for a
+    /// real `lambda_p`. Needs `lambda_p` simple.
+    #[default]
+    Bordered,
+    /// The right singular vectors of a full SVD of `[L - lambda I, B]` (n x (n+q), complex): the
+    /// textbook route, orthonormal, several times more expensive. Kept for cross-checks.
+    Svd,
+}
+
+/// The result of the null-space step for one mode and one blocking set.
+#[derive(Debug, Clone)]
+pub struct NullSpaceStep {
+    /// The eigenvalue of `L` being blocked.
+    pub lambda: C64,
+    /// First `n` rows of the null-space basis (n x q).
+    pub n1: DMatrix<C64>,
+    /// Last `q` rows of the null-space basis (q x q).
+    pub n2: DMatrix<C64>,
+    /// The blocking set (0-based) whose rows make `N4`.
+    pub blocking_set: Vec<usize>,
+    /// Rows of `N1` at the blocking set.
+    pub n4: DMatrix<C64>,
+    /// Orthonormal basis of `null(N4)` (q x k, k >= 1).
+    pub blocking_basis: DMatrix<C64>,
+    /// The chosen direction `h` (so `vhat = N1 h`).
+    pub h: DVector<C64>,
+    /// The modified eigenvector: unit 2-norm, first significant entry real and positive.
+    pub vhat: DVector<C64>,
+    /// The actuation direction `g = N2 h`: `(L - lambda I) vhat + B g = 0`.
+    pub g: DVector<C64>,
+    /// `||(L - lambda I) vhat + B g|| / (scale ||vhat||)`: should be a few eps.
+    pub residual: f64,
+    /// `max |vhat_k|` over the blocking set: should be a few eps.
+    pub blocking_residual: f64,
+    /// How the basis was computed.
+    pub method: NullSpaceMethod,
+}
+
+/// Tolerances of the null-space step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NullSpaceParams {
+    /// How to compute the basis.
+    pub method: NullSpaceMethod,
+    /// `lambda_p` counts as uncontrollable when `||B^T w_p|| <= controllability_tolerance` for the
+    /// unit left eigenvector (the PBH test at a simple eigenvalue).
+    pub controllability_tolerance: f64,
+    /// Rank decision for `N4`: singular values below `rank_tolerance * sigma_max` count as zero.
+    pub rank_tolerance: f64,
+}
+
+impl Default for NullSpaceParams {
+    fn default() -> Self {
+        Self {
+            method: NullSpaceMethod::Bordered,
+            controllability_tolerance: 1e-10,
+            rank_tolerance: 1e-10,
+        }
+    }
+}
+
+impl NullSpaceStep {
+    /// Run the step for eigenvalue `p` of `spectrum` and the given blocking set.
+    ///
+    /// `h` rule: when `null(N4)` has dimension `k > 1`, `vhat` is the vector of the admissible
+    /// subspace `N1 null(N4)` closest (in least squares) to the open-loop `v_p`, so the closed loop
+    /// changes the blocked eigenvector as little as possible. When `v_p` is orthogonal to that
+    /// subspace, the first basis direction is used.
+    pub fn compute<B: Backend>(
+        backend: &B,
+        plant: &Plant,
+        spectrum: &Spectrum,
+        p: usize,
+        blocking_set: &[usize],
+        params: &NullSpaceParams,
+    ) -> Result<Self, DesignError> {
+        let lambda = spectrum.values[p];
+        let v = spectrum.right_vector(p);
+        let w = spectrum.left_vector(p);
+        // PBH at a simple eigenvalue: rank [L - lambda I, B] < n iff w_p^T B = 0.
+        let margin = plant
+            .actuators()
+            .iter()
+            .map(|&r| w[r].norm_sqr())
+            .sum::<f64>()
+            .sqrt()
+            / w.norm();
+        if margin <= params.controllability_tolerance {
+            return Err(DesignError::Uncontrollable {
+                lambda,
+                margin,
+                tolerance: params.controllability_tolerance,
+            });
+        }
+        let (n1, n2) = match params.method {
+            NullSpaceMethod::Bordered if spectrum.is_real(p) => {
+                let (n1, n2) = bordered::<f64, B>(
+                    backend,
+                    plant,
+                    lambda.re,
+                    &v.map(|z| z.re),
+                    &w.map(|z| z.re),
+                )?;
+                (to_c64_matrix(&n1), to_c64_matrix(&n2))
+            }
+            NullSpaceMethod::Bordered => {
+                let (n1, n2) = bordered::<C64, B>(backend, plant, lambda, &v, &w)?;
+                (n1, n2)
+            }
+            NullSpaceMethod::Svd => {
+                svd_basis(backend, plant, lambda, params.controllability_tolerance)?
+            }
+        };
+        let n4 = n1.select_rows(blocking_set.iter());
+        let svd = backend.svd_complex(&n4)?;
+        let sigma_max = svd.s.iter().copied().fold(0.0, f64::max);
+        let threshold = RankTolerance::Relative(params.rank_tolerance).threshold(
+            n4.nrows(),
+            n4.ncols(),
+            sigma_max,
+        );
+        let rank = svd.s.iter().filter(|&&s| s > threshold).count();
+        let q = n1.ncols();
+        if rank == q {
+            let sigma_min = svd.s.iter().copied().fold(f64::INFINITY, f64::min);
+            return Err(DesignError::NoBlockingDirection {
+                lambda,
+                sigma_min: sigma_min / sigma_max,
+            });
+        }
+        let blocking_basis = svd.v.columns(rank, q - rank).into_owned();
+        let y = closest_direction(&(&n1 * &blocking_basis), &v);
+        let mut step = Self {
+            lambda,
+            n1,
+            n2,
+            blocking_set: blocking_set.to_vec(),
+            n4,
+            blocking_basis,
+            h: DVector::zeros(q),
+            vhat: DVector::zeros(plant.node_count()),
+            g: DVector::zeros(q),
+            residual: 0.0,
+            blocking_residual: 0.0,
+            method: params.method,
+        };
+        step.set_direction(plant, &y);
+        Ok(step)
+    }
+
+    /// Dimension of `null(N4)`: the freedom left in choosing `vhat`.
+    pub fn freedom(&self) -> usize {
+        self.blocking_basis.ncols()
+    }
+
+    /// Use `h = K y` for the basis `K` of `null(N4)`; normalise and recompute the certificates.
+    pub(crate) fn set_direction(&mut self, plant: &Plant, y: &DVector<C64>) {
+        let h = &self.blocking_basis * y;
+        let vhat = &self.n1 * &h;
+        let norm = vhat.norm();
+        let big = vhat.iter().map(|z| z.norm()).fold(0.0, f64::max);
+        let pivot = vhat
+            .iter()
+            .find(|z| z.norm() > 1e-8 * big)
+            .copied()
+            .unwrap_or(C64::new(1.0, 0.0));
+        let alpha = pivot / pivot.norm() * norm;
+        self.h = h.map(|z| z / alpha);
+        self.vhat = vhat.map(|z| z / alpha);
+        self.g = &self.n2 * &self.h;
+        let l = plant.laplacian().map(|x| C64::new(x, 0.0));
+        let mut r = &l * &self.vhat - self.vhat.map(|z| z * self.lambda);
+        for (j, &a) in plant.actuators().iter().enumerate() {
+            r[a] += self.g[j];
+        }
+        self.residual = r.norm() / (plant.scale().max(f64::MIN_POSITIVE) * self.vhat.norm());
+        self.blocking_residual = self
+            .blocking_set
+            .iter()
+            .map(|&k| self.vhat[k].norm())
+            .fold(0.0, f64::max);
+    }
+}
+
+/// `argmin_y ||M y - v||` by modified Gram-Schmidt (twice) on the few columns of `M`; `e_1` when
+/// `v` has no component in `span(M)`.
+fn closest_direction(m: &DMatrix<C64>, v: &DVector<C64>) -> DVector<C64> {
+    let k = m.ncols();
+    let mut y = DVector::zeros(k);
+    if k == 1 {
+        y[0] = C64::new(1.0, 0.0);
+        return y;
+    }
+    let mut q = m.clone();
+    let mut r = DMatrix::<C64>::zeros(k, k);
+    for j in 0..k {
+        for _pass in 0..2 {
+            for i in 0..j {
+                let proj = q.column(i).dotc(&q.column(j));
+                r[(i, j)] += proj;
+                let qi = q.column(i).into_owned();
+                q.column_mut(j).axpy(-proj, &qi, C64::new(1.0, 0.0));
+            }
+        }
+        let nrm = q.column(j).norm();
+        r[(j, j)] = C64::new(nrm, 0.0);
+        if nrm > 0.0 {
+            q.column_mut(j).unscale_mut(nrm);
+        }
+    }
+    let c = q.adjoint() * v;
+    if c.norm() <= 1e-12 * v.norm() || r[(k - 1, k - 1)].norm() == 0.0 {
+        y[0] = C64::new(1.0, 0.0);
+        return y;
+    }
+    for i in (0..k).rev() {
+        let mut s = c[i];
+        for j in i + 1..k {
+            s -= r[(i, j)] * y[j];
+        }
+        y[i] = s / r[(i, i)];
+    }
+    y
+}
+
+/// Bordered-system basis: `N1 = [v_p, x_1..x_{q-1}]`, `N2 = [0, u_1..u_{q-1}]` where the `u_j`
+/// are an orthonormal basis of `{u : w_p^T B u = 0}` and `(L - lambda I) x_j = -B u_j`, `x_j` orthogonal
+/// to `v_p`, from one LU of `M = [[L - lambda I, conj(w_p)], [v_p^H, 0]]` (nonsingular because
+/// `lambda` is simple: `w_p^T conj(w_p) > 0` and `v_p^H v_p > 0`).
+fn bordered<T: Field, B: Backend>(
+    backend: &B,
+    plant: &Plant,
+    lambda: T,
+    v: &DVector<T>,
+    w: &DVector<T>,
+) -> Result<(DMatrix<T>, DMatrix<T>), DesignError> {
+    let n = plant.node_count();
+    let actuators = plant.actuators();
+    let q = actuators.len();
+    let mut m = DMatrix::<T>::zeros(n + 1, n + 1);
+    m.view_mut((0, 0), (n, n))
+        .copy_from(&plant.laplacian().map(T::real_value));
+    for i in 0..n {
+        m[(i, i)] -= lambda;
+        m[(i, n)] = w[i].conjugate();
+        m[(n, i)] = v[i].conjugate();
+    }
+    // Inputs u with c^T u = 0, c = B^T w: the orthogonal complement of conj(c).
+    let c = DMatrix::from_fn(q, 1, |j, _| w[actuators[j]].conjugate());
+    let qr = T::qr(backend, &c)?;
+    let inputs = qr.q.columns(1, q - 1).into_owned();
+    let mut rhs = DMatrix::<T>::zeros(n + 1, q - 1);
+    for j in 0..q - 1 {
+        for (a, &r) in actuators.iter().enumerate() {
+            rhs[(r, j)] = -inputs[(a, j)];
+        }
+    }
+    let lu = T::lu(backend, &m)?;
+    let x = lu.solve(&rhs)?;
+    let mut n1 = DMatrix::<T>::zeros(n, q);
+    let mut n2 = DMatrix::<T>::zeros(q, q);
+    n1.column_mut(0).copy_from(v);
+    for j in 0..q - 1 {
+        n1.column_mut(j + 1).copy_from(&x.view((0, j), (n, 1)));
+        n2.column_mut(j + 1).copy_from(&inputs.column(j));
+    }
+    Ok((n1, n2))
+}
+
+/// Textbook basis from the full SVD of `S = [L - lambda I, B]`.
+fn svd_basis<B: Backend>(
+    backend: &B,
+    plant: &Plant,
+    lambda: C64,
+    controllability_tolerance: f64,
+) -> Result<(DMatrix<C64>, DMatrix<C64>), DesignError> {
+    let n = plant.node_count();
+    let q = plant.actuators().len();
+    let mut s = DMatrix::<C64>::zeros(n, n + q);
+    s.view_mut((0, 0), (n, n))
+        .copy_from(&plant.laplacian().map(|x| C64::new(x, 0.0)));
+    for i in 0..n {
+        s[(i, i)] -= lambda;
+    }
+    for (j, &r) in plant.actuators().iter().enumerate() {
+        s[(r, n + j)] = C64::new(1.0, 0.0);
+    }
+    let null = backend.null_space(&s, RankTolerance::Default)?;
+    if null.basis.ncols() != q {
+        let sigma_max = null.singular_values.iter().copied().fold(0.0, f64::max);
+        let margin = null.singular_values.get(n - 1).copied().unwrap_or(0.0) / sigma_max;
+        return Err(DesignError::Uncontrollable {
+            lambda,
+            margin,
+            tolerance: controllability_tolerance,
+        });
+    }
+    let n1 = null.basis.rows(0, n).into_owned();
+    let n2 = null.basis.rows(n, q).into_owned();
+    Ok((n1, n2))
+}

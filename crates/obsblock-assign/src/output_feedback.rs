@@ -1,0 +1,530 @@
+//! Output feedback `u = -F1 y_O` (the paper's Algorithm 1, in general labelling):
+//! `F1 = (Z - L1 V_h) (C_O V_h)^{-1}` with `V_h` the eigenvectors of `Lambda_D` (`v_p` replaced by
+//! `vhat`, and its conjugate for a complex pair), `Z` their actuator rows scaled by the eigenvalues
+//! and `L1` the actuator rows of `L`. Only the `h` eigenvalues of `Lambda_D` are kept; the other
+//! `n - h` move, possibly into the right half plane (see the verification's stability flag).
+//!
+//! Infeasibility is an outcome, not an error: when `C_O V_h` is singular for every admissible
+//! `Lambda_D`, the result says why (Corollary 2), never a NaN gain.
+
+use nalgebra::DMatrix;
+use obsblock_linalg::{Backend, C64};
+
+use crate::error::{fmt_c, fmt_nodes};
+use crate::spectrum::Spectrum;
+use crate::verify::{ClosedLoop, Verification, VerifyParams};
+use crate::{BlockingSet, DesignError, NullSpaceStep, Plant};
+
+/// How `Lambda_D` was chosen.
+#[derive(Debug, Clone, PartialEq)]
+pub enum LambdaDChoice {
+    /// Given by the user (each value matched to the nearest eigenvalue).
+    Given,
+    /// Chosen to make `C_O V_h` best conditioned, over every admissible set (`exhaustive`) or
+    /// greedily one eigenvalue (or conjugate pair) at a time.
+    Automatic {
+        /// Whether every admissible set was tried.
+        exhaustive: bool,
+        /// How many candidate sets were evaluated.
+        evaluated: usize,
+    },
+}
+
+/// A designed output-feedback gain.
+#[derive(Debug, Clone)]
+pub struct OutputFeedback {
+    /// The preserved eigenvalues `Lambda_D`, in sensor-column order of `V_h`.
+    pub lambda_d: Vec<C64>,
+    /// Their indices in the open-loop spectrum.
+    pub lambda_d_indices: Vec<usize>,
+    /// The desired closed-loop eigenvectors (n x h).
+    pub v_h: DMatrix<C64>,
+    /// `F1` (q x h): rows in actuator order, columns in sensor order.
+    pub f1: DMatrix<f64>,
+    /// 2-norm condition number of `C_O V_h` (columns of unit norm).
+    pub condition: f64,
+    /// Largest imaginary part dropped from `F1`, relative to `max |F1|`.
+    pub imaginary_residual: f64,
+    /// How `Lambda_D` was chosen.
+    pub choice: LambdaDChoice,
+}
+
+/// Why output feedback cannot block the mode.
+#[derive(Debug, Clone, PartialEq)]
+pub enum InfeasibilityKind {
+    /// No sensors were given.
+    NoSensors,
+    /// A complex `lambda_p` needs its conjugate in `Lambda_D`, so at least two sensors.
+    TooFewSensors {
+        /// Sensors available.
+        have: usize,
+        /// Sensors needed.
+        need: usize,
+    },
+    /// `vhat` vanishes at every sensor, so `C_O V_h` has a zero column whatever `Lambda_D` is.
+    SensorsMissBlockedEigenvector {
+        /// The sensors (0-based).
+        sensors: Vec<usize>,
+    },
+    /// `C_O V_h` is singular (to the tolerance) for every admissible `Lambda_D`.
+    SingularForEveryChoice {
+        /// The best reciprocal condition number found.
+        best_reciprocal_condition: f64,
+    },
+    /// `C_O V_h` is singular for the `Lambda_D` the user gave.
+    SingularForGivenLambdaD {
+        /// Its reciprocal condition number.
+        reciprocal_condition: f64,
+    },
+}
+
+/// An infeasible output-feedback request, with an explanation for people.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Infeasibility {
+    /// The machine-readable reason.
+    pub kind: InfeasibilityKind,
+    /// What it means and what to do.
+    pub explanation: String,
+}
+
+/// The result of an output-feedback design.
+#[derive(Debug, Clone)]
+pub enum OutputFeedbackOutcome {
+    /// A gain was found, and checked.
+    Designed(Box<OutputFeedback>, Box<Verification>),
+    /// No output feedback blocks the mode here.
+    Infeasible(Infeasibility),
+}
+
+/// Settings of the output-feedback design.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OutputFeedbackParams {
+    /// `Lambda_D` given by the user (matched to the nearest eigenvalues); automatic when `None`.
+    pub lambda_d: Option<Vec<C64>>,
+    /// `C_O V_h` counts as singular when its reciprocal condition number is below this.
+    pub singular_tolerance: f64,
+    /// Exhaustive search over admissible `Lambda_D` when there are at most this many; greedy beyond.
+    pub exhaustive_limit: usize,
+    /// Relative gap tolerance for members of `Lambda_D` (they must be simple eigenvalues).
+    pub gap_tolerance: f64,
+}
+
+impl Default for OutputFeedbackParams {
+    fn default() -> Self {
+        Self {
+            lambda_d: None,
+            singular_tolerance: 1e-10,
+            exhaustive_limit: 20_000,
+            gap_tolerance: 1e-8,
+        }
+    }
+}
+
+/// A unit of `Lambda_D`: a real eigenvalue or a conjugate pair (indices into the spectrum).
+type Unit = Vec<usize>;
+
+impl OutputFeedbackOutcome {
+    /// Run Algorithm 1 for eigenvalue `p` with the null-space step already done.
+    #[allow(clippy::too_many_arguments)]
+    pub fn design<B: Backend>(
+        backend: &B,
+        plant: &Plant,
+        spectrum: &Spectrum,
+        p: usize,
+        step: &NullSpaceStep,
+        blocking: &BlockingSet,
+        params: &OutputFeedbackParams,
+        verify: &VerifyParams,
+    ) -> Result<Self, DesignError> {
+        let h = plant.sensors().len();
+        let pair = spectrum.conjugate_of(p);
+        let infeasible =
+            |kind, explanation| Ok(Self::Infeasible(Infeasibility { kind, explanation }));
+        if h == 0 {
+            return infeasible(
+                InfeasibilityKind::NoSensors,
+                "no sensors are given; output feedback needs at least one".into(),
+            );
+        }
+        let core: Unit = match pair {
+            Some(pc) => vec![p, pc],
+            None => vec![p],
+        };
+        if h < core.len() {
+            return infeasible(
+                InfeasibilityKind::TooFewSensors {
+                    have: h,
+                    need: core.len(),
+                },
+                format!(
+                    "lambda_p = {} is complex, so Lambda_D must hold it and its conjugate: at least 2 sensors, {h} given",
+                    fmt_c(step.lambda)
+                ),
+            );
+        }
+        let sensor_view = step.vhat.select_rows(plant.sensors().iter()).norm();
+        if sensor_view <= 1e-10 * step.vhat.norm() {
+            return infeasible(
+                InfeasibilityKind::SensorsMissBlockedEigenvector {
+                    sensors: plant.sensors().to_vec(),
+                },
+                corollary2_explanation(plant, step, blocking),
+            );
+        }
+        let cols_for = |set: &[usize]| -> DMatrix<C64> {
+            let mut v = DMatrix::zeros(plant.node_count(), set.len());
+            for (c, &i) in set.iter().enumerate() {
+                let col = if i == p {
+                    step.vhat.clone()
+                } else if Some(i) == pair {
+                    step.vhat.conjugate()
+                } else {
+                    spectrum.right_vector(i)
+                };
+                v.set_column(c, &col);
+            }
+            v
+        };
+        let (set, choice, rcond) = match &params.lambda_d {
+            Some(given) => {
+                let set = match_lambda_d(
+                    spectrum,
+                    given,
+                    p,
+                    pair,
+                    h,
+                    params.gap_tolerance,
+                    plant.scale(),
+                )?;
+                let rcond = reciprocal_condition(backend, &cols_for(&set), plant.sensors())?;
+                if rcond < params.singular_tolerance {
+                    return infeasible(
+                        InfeasibilityKind::SingularForGivenLambdaD {
+                            reciprocal_condition: rcond,
+                        },
+                        format!(
+                            "C_O V_h is singular for the given Lambda_D (reciprocal condition {rcond:.2e}): condition 3 \
+                             of Theorem 1 fails; choose other eigenvalues or leave Lambda_D out to search automatically"
+                        ),
+                    );
+                }
+                (set, LambdaDChoice::Given, rcond)
+            }
+            None => {
+                let units = candidate_units(spectrum, &core, params.gap_tolerance, plant.scale());
+                let (best, exhaustive, evaluated) = search_lambda_d(
+                    backend,
+                    plant,
+                    &core,
+                    &units,
+                    h,
+                    params.exhaustive_limit,
+                    &cols_for,
+                )?;
+                match best {
+                    Some((set, rcond)) if rcond >= params.singular_tolerance => (
+                        set,
+                        LambdaDChoice::Automatic {
+                            exhaustive,
+                            evaluated,
+                        },
+                        rcond,
+                    ),
+                    other => {
+                        let best_reciprocal_condition = other.map_or(0.0, |(_, r)| r);
+                        return infeasible(
+                            InfeasibilityKind::SingularForEveryChoice {
+                                best_reciprocal_condition,
+                            },
+                            format!(
+                                "C_O V_h is singular for every admissible Lambda_D ({evaluated} evaluated, best \
+                                 reciprocal condition {best_reciprocal_condition:.2e}): condition 3 of Theorem 1 fails; \
+                                 move or add sensors, or use the observer-based design"
+                            ),
+                        );
+                    }
+                }
+            }
+        };
+        let v_h = cols_for(&set);
+        let lambda_d: Vec<C64> = set.iter().map(|&i| spectrum.values[i]).collect();
+        let f1c = gain(backend, plant, &v_h, &lambda_d)?;
+        let f1 = f1c.map(|z| z.re);
+        let big = f1
+            .iter()
+            .map(|x| x.abs())
+            .fold(0.0, f64::max)
+            .max(f64::MIN_POSITIVE);
+        let imaginary_residual = f1c.iter().map(|z| z.im.abs()).fold(0.0, f64::max) / big;
+        let state_gain = &f1 * plant.sensor_matrix();
+        let kept_cols: Vec<usize> = (0..set.len())
+            .filter(|&c| set[c] != p && Some(set[c]) != pair)
+            .collect();
+        let closed_loop = ClosedLoop {
+            gain: &state_gain,
+            gain_norm: f1.norm(),
+            lambda_p: step.lambda,
+            vhat: &step.vhat,
+            v_p: &spectrum.right_vector(p),
+            kept_values: kept_cols.iter().map(|&c| lambda_d[c]).collect(),
+            kept_vectors: v_h.select_columns(kept_cols.iter()),
+        };
+        let verification = Verification::compute(backend, plant, &closed_loop, verify)?;
+        Ok(Self::Designed(
+            Box::new(OutputFeedback {
+                lambda_d,
+                lambda_d_indices: set,
+                v_h,
+                f1,
+                condition: 1.0 / rcond,
+                imaginary_residual,
+                choice,
+            }),
+            Box::new(verification),
+        ))
+    }
+}
+
+/// `F1 = (Z - L1 V_h) (C_O V_h)^{-1}`, via `(C_O V_h)^T F1^T = (Z - L1 V_h)^T`.
+fn gain<B: Backend>(
+    backend: &B,
+    plant: &Plant,
+    v_h: &DMatrix<C64>,
+    lambda_d: &[C64],
+) -> Result<DMatrix<C64>, DesignError> {
+    let l1 = plant
+        .laplacian()
+        .select_rows(plant.actuators().iter())
+        .map(|x| C64::new(x, 0.0));
+    let mut rhs = -(&l1 * v_h);
+    for (c, &z) in lambda_d.iter().enumerate() {
+        for (j, &r) in plant.actuators().iter().enumerate() {
+            rhs[(j, c)] += z * v_h[(r, c)];
+        }
+    }
+    let x = v_h.select_rows(plant.sensors().iter());
+    let f1t = backend
+        .lu_complex(&x.transpose())?
+        .solve(&rhs.transpose())?;
+    Ok(f1t.transpose())
+}
+
+/// Reciprocal 2-norm condition of `C_O V` with unit columns.
+fn reciprocal_condition<B: Backend>(
+    backend: &B,
+    v: &DMatrix<C64>,
+    sensors: &[usize],
+) -> Result<f64, DesignError> {
+    let mut x = v.select_rows(sensors.iter());
+    for mut c in x.column_iter_mut() {
+        let nrm = c.norm();
+        if nrm == 0.0 {
+            return Ok(0.0);
+        }
+        c.unscale_mut(nrm);
+    }
+    let s = backend.singular_values(&x)?;
+    let hi = s.iter().copied().fold(0.0, f64::max);
+    // Tall (fewer columns than sensors) during greedy growth: the smallest of min(rows, cols).
+    let lo = s.iter().copied().fold(f64::INFINITY, f64::min);
+    Ok(if hi > 0.0 { lo / hi } else { 0.0 })
+}
+
+/// Simple eigenvalues other than the core, grouped as real singletons and conjugate pairs.
+fn candidate_units(spectrum: &Spectrum, core: &[usize], gap_tol: f64, scale: f64) -> Vec<Unit> {
+    let mut units = Vec::new();
+    for i in 0..spectrum.len() {
+        if core.contains(&i) || spectrum.gap(i) < gap_tol * scale {
+            continue;
+        }
+        match spectrum.conjugate_of(i) {
+            None => units.push(vec![i]),
+            Some(j) if j > i && !core.contains(&j) => units.push(vec![i, j]),
+            Some(_) => {}
+        }
+    }
+    units
+}
+
+type Search = (Option<(Vec<usize>, f64)>, bool, usize);
+
+/// Best-conditioned admissible `Lambda_D`: exhaustive over unit combinations filling `h` when
+/// there are few, otherwise greedy (add the unit that keeps `C_O V_h` best conditioned).
+fn search_lambda_d<B: Backend>(
+    backend: &B,
+    plant: &Plant,
+    core: &[usize],
+    units: &[Unit],
+    h: usize,
+    limit: usize,
+    cols_for: &dyn Fn(&[usize]) -> DMatrix<C64>,
+) -> Result<Search, DesignError> {
+    let need = h - core.len();
+    let mut combos = Vec::new();
+    let exhaustive = enumerate_fills(units, need, limit, &mut combos);
+    if exhaustive {
+        let mut best: Option<(Vec<usize>, f64)> = None;
+        for combo in &combos {
+            let mut set = core.to_vec();
+            set.extend(combo.iter().flat_map(|&u| units[u].iter().copied()));
+            set.sort_unstable();
+            let r = reciprocal_condition(backend, &cols_for(&set), plant.sensors())?;
+            if best.as_ref().is_none_or(|(_, b)| r > *b) {
+                best = Some((set, r));
+            }
+        }
+        return Ok((best, true, combos.len()));
+    }
+    let mut set = core.to_vec();
+    let mut used = vec![false; units.len()];
+    let mut evaluated = 0;
+    while set.len() < h {
+        let mut best: Option<(usize, f64)> = None;
+        for (u, unit) in units.iter().enumerate() {
+            if used[u] || set.len() + unit.len() > h {
+                continue;
+            }
+            let mut trial = set.clone();
+            trial.extend(unit.iter().copied());
+            let r = reciprocal_condition(backend, &cols_for(&trial), plant.sensors())?;
+            evaluated += 1;
+            if best.is_none_or(|(_, b)| r > b) {
+                best = Some((u, r));
+            }
+        }
+        let Some((u, _)) = best else {
+            return Ok((None, false, evaluated));
+        };
+        used[u] = true;
+        set.extend(units[u].iter().copied());
+    }
+    set.sort_unstable();
+    let r = reciprocal_condition(backend, &cols_for(&set), plant.sensors())?;
+    Ok((Some((set, r)), false, evaluated))
+}
+
+/// All combinations of units (by index) whose sizes add up to `need`; false when more than `limit`.
+fn enumerate_fills(units: &[Unit], need: usize, limit: usize, out: &mut Vec<Vec<usize>>) -> bool {
+    fn go(
+        units: &[Unit],
+        start: usize,
+        need: usize,
+        cur: &mut Vec<usize>,
+        out: &mut Vec<Vec<usize>>,
+        limit: usize,
+    ) -> bool {
+        if need == 0 {
+            out.push(cur.clone());
+            return out.len() <= limit;
+        }
+        for u in start..units.len() {
+            if units[u].len() <= need {
+                cur.push(u);
+                let ok = go(units, u + 1, need - units[u].len(), cur, out, limit);
+                cur.pop();
+                if !ok {
+                    return false;
+                }
+            }
+        }
+        true
+    }
+    go(units, 0, need, &mut Vec::new(), out, limit)
+}
+
+/// Match user-given `Lambda_D` values to distinct simple eigenvalues; it must contain `lambda_p`
+/// (and its conjugate), be self-conjugate, and have exactly `h` members.
+fn match_lambda_d(
+    spectrum: &Spectrum,
+    given: &[C64],
+    p: usize,
+    pair: Option<usize>,
+    h: usize,
+    gap_tol: f64,
+    scale: f64,
+) -> Result<Vec<usize>, DesignError> {
+    let invalid = |reason: String| DesignError::InvalidLambdaD { reason };
+    if given.len() != h {
+        return Err(invalid(format!(
+            "has {} values but there are {h} sensors; Algorithm 1 needs exactly one preserved eigenvalue per sensor",
+            given.len()
+        )));
+    }
+    let mut set = Vec::with_capacity(h);
+    for (pos, &z) in given.iter().enumerate() {
+        let i = spectrum.nearest(z);
+        let d = (spectrum.values[i] - z).norm();
+        let second = (0..spectrum.len())
+            .filter(|&j| j != i)
+            .map(|j| (spectrum.values[j] - z).norm())
+            .fold(f64::INFINITY, f64::min);
+        if d >= 0.5 * second {
+            return Err(invalid(format!(
+                "lambda_d[{}] = {} is not clearly one eigenvalue of L (nearest {}, next nearest at distance {second:.3e})",
+                pos + 1,
+                fmt_c(z),
+                fmt_c(spectrum.values[i])
+            )));
+        }
+        if set.contains(&i) {
+            return Err(invalid(format!(
+                "lambda_d[{}] = {} repeats an eigenvalue",
+                pos + 1,
+                fmt_c(z)
+            )));
+        }
+        spectrum.require_simple(i, gap_tol, scale, "a member of Lambda_D")?;
+        set.push(i);
+    }
+    if !set.contains(&p) {
+        return Err(invalid(format!(
+            "must contain lambda_p = {}",
+            fmt_c(spectrum.values[p])
+        )));
+    }
+    if let Some(pc) = pair
+        && !set.contains(&pc)
+    {
+        return Err(invalid(
+            "must contain the conjugate of the complex lambda_p".into(),
+        ));
+    }
+    for &i in &set {
+        if let Some(j) = spectrum.conjugate_of(i)
+            && !set.contains(&j)
+        {
+            return Err(invalid(format!(
+                "is not self-conjugate: {} lacks its conjugate",
+                fmt_c(spectrum.values[i])
+            )));
+        }
+    }
+    Ok(set)
+}
+
+/// The Corollary 2 diagnosis when `vhat` vanishes at every sensor.
+fn corollary2_explanation(plant: &Plant, step: &NullSpaceStep, blocking: &BlockingSet) -> String {
+    let mut text = format!(
+        "the blocked eigenvector vhat (lambda_p = {}) vanishes at every sensor {}, so C_O vhat = 0 and C_O V_h is \
+         singular for every admissible Lambda_D (condition 3 of Theorem 1 fails). Output feedback cannot make a mode \
+         unobservable at the compromised nodes without also hiding it from the sensors, and observability at the \
+         output is invariant under output feedback (Corollary 2)",
+        fmt_c(step.lambda),
+        fmt_nodes(plant.sensors())
+    );
+    if let crate::BlockingKind::Cutset {
+        cut,
+        compromised_side,
+        ..
+    } = &blocking.kind
+    {
+        let mut zone: Vec<usize> = cut.iter().chain(compromised_side.iter()).copied().collect();
+        zone.sort_unstable();
+        text.push_str(&format!(
+            "; the sensors lie in V_cut ∪ V_2 = {}",
+            fmt_nodes(&zone)
+        ));
+    }
+    text.push_str(". Use the observer-based design (state feedback with an observer), which needs only (C_O, -L) observable");
+    text
+}
