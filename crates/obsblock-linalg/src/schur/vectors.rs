@@ -176,5 +176,8 @@ pub(crate) fn normalize_column(col: &mut [C64]) {
     let norm = col.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
     for z in col.iter_mut() {
         *z /= norm;
+        // No negative zeros: real vectors print and compare cleanly.
+        z.re += 0.0;
+        z.im += 0.0;
     }
 }
