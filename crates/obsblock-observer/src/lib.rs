@@ -49,12 +49,16 @@ pub mod pbh;
 pub use error::{PlaceError, PlaceWarning};
 pub use params::{PlaceMethod, PlaceParams};
 pub use place::{place, Placement};
+pub use distributed::{distributed_observers, local_sensors, output_matrix, DistributedDesign, LocalObserver};
+pub use separation::{augmented_check, separation_check, SeparationReport};
 pub use modal::{modes_slower_than, slowest_modes, ModalSet};
 pub use partial::{place_partial, KeptCheck, PartialPlacement, MODAL_RESIDUAL_TOL};
 pub use observer::{
     default_poles, observer_gain, observer_gain_partial, LocalFailure, ObserverDesign, ObserverError, ObserverPoles,
 };
 
+mod distributed;
 mod modal;
+mod separation;
 mod observer;
 mod partial;
