@@ -34,17 +34,21 @@
 
 mod cutset;
 mod error;
+pub mod generate;
 mod laplacian;
 mod network;
 mod rng;
 mod roles;
+pub mod scenario;
 
 pub use cutset::{Cutset, minimum_vertex_cutset};
 pub use error::{CutsetError, GraphError, Role, RoleError};
+pub use generate::{Family, GenerateError, RoleOverlap};
 pub use laplacian::CsrMatrix;
 pub use network::{Edge, Network};
 pub use rng::{Rng, SplitMix64};
 pub use roles::{Roles, selection_matrix};
+pub use scenario::{Blocking, DesignSpec, ModeChoice, Scenario, ScenarioError, SimulationSpec};
 
 /// Complex double precision (nalgebra's `Complex<f64>`), for eigenvalues in design specifications.
 pub type C64 = nalgebra::Complex<f64>;

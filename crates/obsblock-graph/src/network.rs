@@ -140,11 +140,19 @@ impl Network {
         let edge_of = |a: usize| if directed { a } else { a / 2 };
         let tail = |a: usize| {
             let e = &edges[edge_of(a)];
-            if directed || a.is_multiple_of(2) { e.from } else { e.to }
+            if directed || a.is_multiple_of(2) {
+                e.from
+            } else {
+                e.to
+            }
         };
         let head = |a: usize| {
             let e = &edges[edge_of(a)];
-            if directed || a.is_multiple_of(2) { e.to } else { e.from }
+            if directed || a.is_multiple_of(2) {
+                e.to
+            } else {
+                e.from
+            }
         };
         let ids: Vec<usize> = (0..arc_count).collect();
         // Outgoing lists sorted by (tail, head): sort by head, then stably by tail.

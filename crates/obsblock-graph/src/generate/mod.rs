@@ -1,0 +1,216 @@
+//! Seeded, reproducible random networks, weights and role assignments for tests and benchmarks.
+//!
+//! Every generator draws from a caller-provided [`Rng`], uses integer arithmetic or exactly rounded
+//! floating point only, and iterates in a fixed order, so the same seed gives the same network on
+//! every platform. Every generator runs in O(nodes + edges) time and memory; none loops over all
+//! node pairs unless the requested network is dense enough that edges ~ pairs.
+//!
+//! | family | function | directed | notes |
+//! |---|---|---|---|
+//! | Erdős–Rényi `G(n, M)` | [`erdos_renyi`] | either | exactly `M` edges, optionally forced connected |
+//! | Watts–Strogatz | [`watts_strogatz`] | no | ring lattice of even degree `k`, rewiring probability `p` |
+//! | Barabási–Albert | [`barabasi_albert`] | no | `m` edges per new node, preferential attachment |
+//! | ring, path, grid | [`ring`], [`path`], [`grid`] | ring, path: either | deterministic |
+//!
+//! All generators give unit weights; [`random_weights`] redraws them, [`random_roles`] picks
+//! actuators, sensors and compromised nodes.
+
+use std::fmt;
+
+use crate::network::Network;
+use crate::rng::Rng;
+
+mod edge_set;
+mod erdos_renyi;
+mod lattice;
+mod preferential;
+mod roles;
+mod small_world;
+mod weights;
+
+pub use erdos_renyi::erdos_renyi;
+pub use lattice::{grid, path, ring};
+pub use preferential::barabasi_albert;
+pub use roles::{RoleOverlap, random_roles};
+pub use small_world::watts_strogatz;
+pub use weights::random_weights;
+
+/// Generator parameters outside their domain.
+#[derive(Debug, Clone, PartialEq)]
+pub enum GenerateError {
+    /// A parameter that cannot produce a network.
+    InvalidParameter {
+        /// The parameter (as the CLI spells it: `nodes`, `degree`, `rewire`, ...).
+        parameter: &'static str,
+        /// The value given.
+        value: String,
+        /// What would work.
+        expected: String,
+    },
+}
+
+impl GenerateError {
+    pub(crate) fn invalid(
+        parameter: &'static str,
+        value: impl fmt::Display,
+        expected: impl Into<String>,
+    ) -> Self {
+        GenerateError::InvalidParameter {
+            parameter,
+            value: value.to_string(),
+            expected: expected.into(),
+        }
+    }
+}
+
+impl fmt::Display for GenerateError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            GenerateError::InvalidParameter {
+                parameter,
+                value,
+                expected,
+            } => {
+                write!(f, "{parameter} = {value} cannot be generated: {expected}")
+            }
+        }
+    }
+}
+
+impl std::error::Error for GenerateError {}
+
+/// A network family with its parameters, for code that picks the family at run time (the CLI,
+/// benchmarks).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Family {
+    /// [`erdos_renyi`]: `edges` edges chosen uniformly.
+    ErdosRenyi {
+        /// Number of nodes.
+        nodes: usize,
+        /// Number of edges (arcs when directed).
+        edges: usize,
+        /// One-way edges.
+        directed: bool,
+        /// Force (strong, when directed) connectivity.
+        connected: bool,
+    },
+    /// [`watts_strogatz`].
+    WattsStrogatz {
+        /// Number of nodes.
+        nodes: usize,
+        /// Even lattice degree.
+        degree: usize,
+        /// Rewiring probability in `[0, 1]`.
+        rewire: f64,
+    },
+    /// [`barabasi_albert`].
+    BarabasiAlbert {
+        /// Number of nodes.
+        nodes: usize,
+        /// Edges added with each new node.
+        attach: usize,
+    },
+    /// [`ring`].
+    Ring {
+        /// Number of nodes.
+        nodes: usize,
+        /// One-way around the ring.
+        directed: bool,
+    },
+    /// [`path`].
+    Path {
+        /// Number of nodes.
+        nodes: usize,
+        /// One-way along the path.
+        directed: bool,
+    },
+    /// [`grid`].
+    Grid {
+        /// Rows of the lattice.
+        rows: usize,
+        /// Columns of the lattice.
+        cols: usize,
+    },
+}
+
+impl Family {
+    /// The short tag used on the command line and in benchmark names.
+    pub fn tag(&self) -> &'static str {
+        match self {
+            Family::ErdosRenyi { .. } => "er",
+            Family::WattsStrogatz { .. } => "ws",
+            Family::BarabasiAlbert { .. } => "ba",
+            Family::Ring { .. } => "ring",
+            Family::Path { .. } => "path",
+            Family::Grid { .. } => "grid",
+        }
+    }
+
+    /// Number of nodes the network will have.
+    pub fn node_count(&self) -> usize {
+        match *self {
+            Family::ErdosRenyi { nodes, .. }
+            | Family::WattsStrogatz { nodes, .. }
+            | Family::BarabasiAlbert { nodes, .. }
+            | Family::Ring { nodes, .. }
+            | Family::Path { nodes, .. } => nodes,
+            Family::Grid { rows, cols } => rows.saturating_mul(cols),
+        }
+    }
+
+    /// Generate the network (unit weights).
+    ///
+    /// # Errors
+    /// [`GenerateError`] when the parameters admit no network of the family.
+    pub fn generate(&self, rng: &mut Rng) -> Result<Network, GenerateError> {
+        match *self {
+            Family::ErdosRenyi {
+                nodes,
+                edges,
+                directed,
+                connected,
+            } => erdos_renyi(rng, nodes, edges, directed, connected),
+            Family::WattsStrogatz {
+                nodes,
+                degree,
+                rewire,
+            } => watts_strogatz(rng, nodes, degree, rewire),
+            Family::BarabasiAlbert { nodes, attach } => barabasi_albert(rng, nodes, attach),
+            Family::Ring { nodes, directed } => ring(nodes, directed),
+            Family::Path { nodes, directed } => path(nodes, directed),
+            Family::Grid { rows, cols } => grid(rows, cols),
+        }
+    }
+}
+
+/// Build a network from generated 0-based pairs with unit weights. The generators only produce
+/// valid edges, so a failure here is a generator bug, reported rather than hidden.
+pub(crate) fn from_pairs(
+    nodes: usize,
+    directed: bool,
+    pairs: Vec<(usize, usize)>,
+) -> Result<Network, GenerateError> {
+    let edges = pairs.into_iter().map(|(i, k)| crate::Edge::unit(i, k));
+    Network::from_edges(nodes, directed, edges).map_err(|e| {
+        GenerateError::invalid("nodes", nodes, format!("internal generator error: {e}"))
+    })
+}
+
+/// Error unless `nodes >= min`.
+pub(crate) fn require_nodes(nodes: usize, min: usize, family: &str) -> Result<(), GenerateError> {
+    if nodes < min {
+        return Err(GenerateError::invalid(
+            "nodes",
+            nodes,
+            format!("{family} needs at least {min} nodes"),
+        ));
+    }
+    if nodes >= 1 << 32 {
+        return Err(GenerateError::invalid(
+            "nodes",
+            nodes,
+            "at most 2^32 - 1 nodes",
+        ));
+    }
+    Ok(())
+}
