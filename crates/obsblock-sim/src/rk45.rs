@@ -1,0 +1,415 @@
+//! Adaptive Dormand–Prince 5(4) integration of `z' = A z` for large sparse loops.
+//!
+//! The method of Dormand and Prince (1980) with the step-size control of Hairer, Nørsett and
+//! Wanner, *Solving Ordinary Differential Equations I*, Sec. II.4 and II.5: seven stages with
+//! first-same-as-last (six operator applications per step), the embedded fourth-order
+//! error estimate in a weighted RMS norm `sk_i = atol + rtol max(|y_i|, |ynew_i|)`, a PI
+//! controller (`beta = 0.04`, safety 0.9, step ratio in [0.2, 10]) and Hairer's initial-step
+//! heuristic. Samples between steps come from the method's fourth-order continuous extension
+//! (dense output), so the step sequence does not depend on the sample grid.
+//!
+//! A step costs six applications of the operator: for a closed loop one sparse Laplacian product
+//! per block plus the low-rank controller and observer terms, and a few vector updates. The method
+//! is explicit: its stability bound limits `h |lambda_max|` to about 3.3, so a loop with large
+//! observer gains is stiff and should be propagated exactly (see [`crate::simulate_exact`]).
+
+use crate::SimError;
+use crate::closed_loop::{ClosedLoop, InitialState};
+use crate::grid::TimeGrid;
+use crate::operator::LinearOperator;
+use crate::trace::{Record, Recorder, Trace};
+
+// Dormand–Prince tableau (the nodes c_i are not needed: the system is autonomous).
+const A21: f64 = 1.0 / 5.0;
+const A31: f64 = 3.0 / 40.0;
+const A32: f64 = 9.0 / 40.0;
+const A41: f64 = 44.0 / 45.0;
+const A42: f64 = -56.0 / 15.0;
+const A43: f64 = 32.0 / 9.0;
+const A51: f64 = 19372.0 / 6561.0;
+const A52: f64 = -25360.0 / 2187.0;
+const A53: f64 = 64448.0 / 6561.0;
+const A54: f64 = -212.0 / 729.0;
+const A61: f64 = 9017.0 / 3168.0;
+const A62: f64 = -355.0 / 33.0;
+const A63: f64 = 46732.0 / 5247.0;
+const A64: f64 = 49.0 / 176.0;
+const A65: f64 = -5103.0 / 18656.0;
+const A71: f64 = 35.0 / 384.0;
+const A73: f64 = 500.0 / 1113.0;
+const A74: f64 = 125.0 / 192.0;
+const A75: f64 = -2187.0 / 6784.0;
+const A76: f64 = 11.0 / 84.0;
+// Fifth minus fourth order weights.
+const E1: f64 = 71.0 / 57600.0;
+const E3: f64 = -71.0 / 16695.0;
+const E4: f64 = 71.0 / 1920.0;
+const E5: f64 = -17253.0 / 339200.0;
+const E6: f64 = 22.0 / 525.0;
+const E7: f64 = -1.0 / 40.0;
+// Continuous extension (Hairer's dense output of DOPRI5).
+const D1: f64 = -12715105075.0 / 11282082432.0;
+const D3: f64 = 87487479700.0 / 32700410799.0;
+const D4: f64 = -10690763975.0 / 1880347072.0;
+const D5: f64 = 701980252875.0 / 199316789632.0;
+const D6: f64 = -1453857185.0 / 822651844.0;
+const D7: f64 = 69997945.0 / 29380423.0;
+
+/// Tolerances and limits of the adaptive integrator.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AdaptiveOptions {
+    /// Relative tolerance (per component).
+    pub rtol: f64,
+    /// Absolute tolerance (per component).
+    pub atol: f64,
+    /// Most steps (accepted and rejected) before giving up.
+    pub max_steps: usize,
+    /// First step; `None` picks one (Hairer's heuristic).
+    pub initial_step: Option<f64>,
+    /// Largest step; `None` for no limit beyond the span.
+    pub max_step: Option<f64>,
+    /// What to keep at each sample.
+    pub record: Record,
+}
+
+impl Default for AdaptiveOptions {
+    fn default() -> Self {
+        Self {
+            rtol: 1e-6,
+            atol: 1e-9,
+            max_steps: 1_000_000,
+            initial_step: None,
+            max_step: None,
+            record: Record::Full,
+        }
+    }
+}
+
+impl AdaptiveOptions {
+    fn check(&self) -> Result<(), SimError> {
+        let bad = |what, reason: &str| {
+            Err(SimError::InvalidOption {
+                what,
+                reason: reason.to_string(),
+            })
+        };
+        if !(self.rtol.is_finite() && self.rtol >= 0.0 && self.atol.is_finite() && self.atol >= 0.0)
+        {
+            return bad("tolerance", "rtol and atol must be finite and non-negative");
+        }
+        if !(self.rtol > 0.0 || self.atol > 0.0) {
+            return bad("tolerance", "rtol and atol cannot both be zero");
+        }
+        if self.rtol > 0.0 && self.rtol < 10.0 * f64::EPSILON {
+            return bad(
+                "tolerance",
+                "rtol below 10 eps cannot be met in double precision; use 1e-14 or more",
+            );
+        }
+        for (what, h) in [
+            ("initial step", self.initial_step),
+            ("maximum step", self.max_step),
+        ] {
+            if let Some(h) = h
+                && !(h.is_finite() && h > 0.0)
+            {
+                return bad(what, "must be positive and finite");
+            }
+        }
+        if self.max_steps == 0 {
+            return bad("maximum number of steps", "must be at least 1");
+        }
+        Ok(())
+    }
+}
+
+/// What the integrator did.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct AdaptiveStats {
+    /// Accepted steps.
+    pub accepted: usize,
+    /// Rejected steps.
+    pub rejected: usize,
+    /// Operator applications (right-hand side evaluations).
+    pub applications: usize,
+    /// Size of the last accepted step.
+    pub last_step: f64,
+}
+
+/// A Dormand–Prince integrator stepping `y' = A y` one accepted step at a time.
+pub struct Stepper<'a, A: ?Sized> {
+    op: &'a A,
+    opts: AdaptiveOptions,
+    t: f64,
+    t_old: f64,
+    h: f64,
+    h_last: f64,
+    y: Vec<f64>,
+    y_old: Vec<f64>,
+    y_new: Vec<f64>,
+    k: [Vec<f64>; 7],
+    tmp: Vec<f64>,
+    fac_old: f64,
+    last_rejected: bool,
+    stepped: bool,
+    stats: AdaptiveStats,
+}
+
+/// `dst = y + h (c1 k1 + ...)` for the stage weights given (zero weights skipped).
+fn combine(dst: &mut [f64], y: &[f64], h: f64, terms: &[(f64, &[f64])]) {
+    dst.copy_from_slice(y);
+    for &(c, k) in terms {
+        let hc = h * c;
+        for (d, kv) in dst.iter_mut().zip(k) {
+            *d += hc * kv;
+        }
+    }
+}
+
+impl<'a, A: LinearOperator + ?Sized> Stepper<'a, A> {
+    /// Start at `y(t0) = y0`.
+    pub fn new(op: &'a A, t0: f64, y0: &[f64], opts: AdaptiveOptions) -> Result<Self, SimError> {
+        opts.check()?;
+        let n = op.dim();
+        if y0.len() != n {
+            return Err(SimError::InitialStateLength {
+                expected: n,
+                found: y0.len(),
+            });
+        }
+        crate::error::check_finite_vector("initial state", y0)?;
+        if !t0.is_finite() {
+            return Err(SimError::InvalidTimeSpan { start: t0, end: t0 });
+        }
+        let zeros = vec![0.0; n];
+        let mut s = Self {
+            op,
+            opts,
+            t: t0,
+            t_old: t0,
+            h: 0.0,
+            h_last: 0.0,
+            y: y0.to_vec(),
+            y_old: y0.to_vec(),
+            y_new: zeros.clone(),
+            k: std::array::from_fn(|_| zeros.clone()),
+            tmp: zeros,
+            fac_old: 1e-4,
+            last_rejected: false,
+            stepped: false,
+            stats: AdaptiveStats::default(),
+        };
+        s.op.apply(&s.y, &mut s.k[0]);
+        s.stats.applications += 1;
+        s.h = match opts.initial_step {
+            Some(h) => h,
+            None => s.initial_step(),
+        };
+        Ok(s)
+    }
+
+    /// Hairer's starting step: from the sizes of y, y' and an estimate of y''.
+    fn initial_step(&mut self) -> f64 {
+        let (rtol, atol) = (self.opts.rtol, self.opts.atol);
+        let n = self.y.len().max(1) as f64;
+        let (mut dnf, mut dny) = (0.0, 0.0);
+        for (y, f) in self.y.iter().zip(&self.k[0]) {
+            let sk = atol + rtol * y.abs();
+            dnf += (f / sk).powi(2);
+            dny += (y / sk).powi(2);
+        }
+        let hmax = self.opts.max_step.unwrap_or(f64::INFINITY);
+        let mut h = if dnf <= 1e-10 || dny <= 1e-10 {
+            1e-6
+        } else {
+            (dny / dnf).sqrt() * 0.01
+        };
+        h = h.min(hmax);
+        let (f0, rest) = self.k.split_at_mut(1);
+        combine(&mut self.tmp, &self.y, h, &[(1.0, &f0[0])]);
+        self.op.apply(&self.tmp, &mut rest[0]);
+        self.stats.applications += 1;
+        let mut der2 = 0.0;
+        for ((y, f1), f0) in self.y.iter().zip(&rest[0]).zip(&f0[0]) {
+            let sk = atol + rtol * y.abs();
+            der2 += ((f1 - f0) / sk).powi(2);
+        }
+        let der2 = (der2 / n).sqrt() / h;
+        let der12 = der2.max((dnf / n).sqrt());
+        let h1 = if der12 <= 1e-15 {
+            (h * 1e-3).max(1e-6)
+        } else {
+            (0.01 / der12).powf(0.2)
+        };
+        (100.0 * h).min(h1).min(hmax)
+    }
+
+    /// Current time.
+    pub fn t(&self) -> f64 {
+        self.t
+    }
+
+    /// Current state.
+    pub fn y(&self) -> &[f64] {
+        &self.y
+    }
+
+    /// Statistics so far.
+    pub fn stats(&self) -> AdaptiveStats {
+        self.stats
+    }
+
+    /// Take one accepted step, not past `t_end`; returns the new time.
+    pub fn step(&mut self, t_end: f64) -> Result<f64, SimError> {
+        if self.stepped {
+            // First same as last: the last stage of the previous step is f(y) now.
+            self.k.swap(0, 6);
+        }
+        let uround = f64::EPSILON;
+        loop {
+            if self.stats.accepted + self.stats.rejected >= self.opts.max_steps {
+                return Err(SimError::TooManySteps {
+                    t: self.t,
+                    steps: self.stats.accepted + self.stats.rejected,
+                });
+            }
+            let mut h = self.h.min(self.opts.max_step.unwrap_or(f64::INFINITY));
+            if self.t + 1.01 * h >= t_end {
+                h = t_end - self.t;
+            }
+            if h.is_nan() || h <= 0.0 || 0.1 * h <= self.t.abs() * uround {
+                return Err(SimError::StepSizeUnderflow { t: self.t, h });
+            }
+            let err = self.attempt(h);
+            let expo1 = 0.2 - 0.04 * 0.75;
+            let fac11 = err.powf(expo1);
+            if err <= 1.0 {
+                let fac = (fac11 / self.fac_old.powf(0.04) / 0.9).clamp(0.1, 5.0);
+                let mut h_new = h / fac;
+                if self.last_rejected {
+                    h_new = h_new.min(h);
+                }
+                self.fac_old = err.max(1e-4);
+                self.last_rejected = false;
+                self.stats.accepted += 1;
+                self.stats.last_step = h;
+                self.t_old = self.t;
+                self.h_last = h;
+                self.t = if h == t_end - self.t {
+                    t_end
+                } else {
+                    self.t + h
+                };
+                std::mem::swap(&mut self.y_old, &mut self.y);
+                std::mem::swap(&mut self.y, &mut self.y_new);
+                self.h = h_new;
+                self.stepped = true;
+                return Ok(self.t);
+            }
+            self.stats.rejected += 1;
+            self.last_rejected = true;
+            self.h = if err.is_finite() {
+                h / (fac11 / 0.9).min(5.0)
+            } else {
+                h / 10.0
+            };
+        }
+    }
+
+    /// Try a step of size h from (t, y): fills the stages and `y_new`, returns the scaled error.
+    fn attempt(&mut self, h: f64) -> f64 {
+        let [k1, k2, k3, k4, k5, k6, k7] = &mut self.k;
+        let (y, tmp, op) = (&self.y, &mut self.tmp, self.op);
+        combine(tmp, y, h, &[(A21, k1)]);
+        op.apply(tmp, k2);
+        combine(tmp, y, h, &[(A31, k1), (A32, k2)]);
+        op.apply(tmp, k3);
+        combine(tmp, y, h, &[(A41, k1), (A42, k2), (A43, k3)]);
+        op.apply(tmp, k4);
+        combine(tmp, y, h, &[(A51, k1), (A52, k2), (A53, k3), (A54, k4)]);
+        op.apply(tmp, k5);
+        combine(
+            tmp,
+            y,
+            h,
+            &[(A61, k1), (A62, k2), (A63, k3), (A64, k4), (A65, k5)],
+        );
+        op.apply(tmp, k6);
+        combine(
+            &mut self.y_new,
+            y,
+            h,
+            &[(A71, k1), (A73, k3), (A74, k4), (A75, k5), (A76, k6)],
+        );
+        op.apply(&self.y_new, k7);
+        self.stats.applications += 6;
+        let (rtol, atol) = (self.opts.rtol, self.opts.atol);
+        let mut sum = 0.0;
+        for i in 0..y.len() {
+            let e =
+                h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
+            let sk = atol + rtol * y[i].abs().max(self.y_new[i].abs());
+            sum += (e / sk).powi(2);
+        }
+        let err = (sum / y.len().max(1) as f64).sqrt();
+        if err.is_finite() { err } else { f64::INFINITY }
+    }
+
+    /// The continuous extension of the last accepted step at time `t` in `[t_old, t]`.
+    pub fn interpolate(&self, t: f64, out: &mut [f64]) {
+        let h = self.h_last;
+        let theta = if h > 0.0 {
+            ((t - self.t_old) / h).clamp(0.0, 1.0)
+        } else {
+            1.0
+        };
+        let theta1 = 1.0 - theta;
+        let [k1, _, k3, k4, k5, k6, k7] = &self.k;
+        for i in 0..out.len() {
+            let y0 = self.y_old[i];
+            let ydiff = self.y[i] - y0;
+            let bspl = h * k1[i] - ydiff;
+            let r4 = ydiff - h * k7[i] - bspl;
+            let r5 =
+                h * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i]);
+            out[i] = y0 + theta * (ydiff + theta1 * (bspl + theta * (r4 + theta1 * r5)));
+        }
+    }
+}
+
+/// Simulate a loop on a grid with the adaptive integrator (for loops too large to propagate
+/// exactly); samples come from the continuous extension.
+pub fn simulate_adaptive<M: LinearOperator>(
+    cl: &ClosedLoop<M>,
+    init: &InitialState,
+    grid: &TimeGrid,
+    opts: &AdaptiveOptions,
+) -> Result<(Trace, AdaptiveStats), SimError> {
+    let z0 = cl.initial_vector(init)?;
+    let times = grid.times();
+    let mut rec = Recorder::new(cl, opts.record, grid.len());
+    rec.push(times[0], z0.as_slice());
+    if times.len() == 1 {
+        return Ok((rec.finish(), AdaptiveStats::default()));
+    }
+    let mut stepper = Stepper::new(cl, times[0], z0.as_slice(), *opts)?;
+    let mut sample = vec![0.0; z0.len()];
+    let mut next = 1;
+    let end = grid.end();
+    while next < times.len() {
+        let t = stepper.step(end)?;
+        if stepper.y().iter().any(|v| !v.is_finite()) {
+            return Err(SimError::Diverged { t });
+        }
+        while next < times.len() && (times[next] <= t || t == end) {
+            if times[next] == t {
+                rec.push(t, stepper.y());
+            } else {
+                stepper.interpolate(times[next], &mut sample);
+                rec.push(times[next], &sample);
+            }
+            next += 1;
+        }
+    }
+    Ok((rec.finish(), stepper.stats()))
+}
