@@ -125,6 +125,52 @@ pub trait Backend: Copy + Default + Send + Sync + std::fmt::Debug + 'static {
     }
 }
 
+/// The [`Backend`] methods each backend forwards to its own `eigen`, `svd` and `factor`
+/// modules (same function names in both), so the two `impl`s differ only where they must.
+macro_rules! forward_to_backend_modules {
+    () => {
+        fn eigen(&self, a: &DMatrix<f64>, vectors: EigenVectors) -> Result<Eigen, LinalgError> {
+            eigen::eigen(a, vectors)
+        }
+
+        fn symmetric_eigen(
+            &self,
+            a: &DMatrix<f64>,
+            vectors: bool,
+        ) -> Result<SymmetricEigen, LinalgError> {
+            eigen::symmetric_eigen(a, vectors)
+        }
+
+        fn svd(&self, a: &DMatrix<f64>) -> Result<Svd<f64>, LinalgError> {
+            svd::full_svd(a, "SVD")
+        }
+
+        fn svd_complex(&self, a: &DMatrix<C64>) -> Result<Svd<C64>, LinalgError> {
+            svd::full_svd(a, "complex SVD")
+        }
+
+        fn singular_values(&self, a: &DMatrix<C64>) -> Result<DVector<f64>, LinalgError> {
+            svd::singular_values(a)
+        }
+
+        fn lu(&self, a: &DMatrix<f64>) -> Result<Lu<f64>, LinalgError> {
+            factor::lu(a, "LU")
+        }
+
+        fn lu_complex(&self, a: &DMatrix<C64>) -> Result<Lu<C64>, LinalgError> {
+            factor::lu(a, "complex LU")
+        }
+
+        fn qr(&self, a: &DMatrix<f64>) -> Result<Qr<f64>, LinalgError> {
+            factor::qr(a, "QR")
+        }
+
+        fn qr_complex(&self, a: &DMatrix<C64>) -> Result<Qr<C64>, LinalgError> {
+            factor::qr(a, "complex QR")
+        }
+    };
+}
+
 mod nalgebra_backend;
 pub use nalgebra_backend::Nalgebra;
 

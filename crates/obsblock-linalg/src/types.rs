@@ -271,21 +271,73 @@ pub(crate) fn check_square<T: ComplexField<RealField = f64> + Copy>(
 }
 
 /// Indices that sort `s` descending (stable, NaN-free input assumed).
-pub(crate) fn descending_order(s: &DVector<f64>) -> Vec<usize> {
+fn descending_order(s: &DVector<f64>) -> Vec<usize> {
     let mut order: Vec<usize> = (0..s.len()).collect();
     order.sort_by(|&i, &j| s[j].total_cmp(&s[i]));
     order
 }
 
-/// A [`SymmetricEigen`] with values sorted ascending and the vector columns permuted alike.
+fn all_finite<T: ComplexField<RealField = f64> + Copy>(a: &DMatrix<T>) -> bool {
+    a.iter()
+        .all(|z| z.real().is_finite() && z.imaginary().is_finite())
+}
+
+/// Singular values sorted descending; `fail` when one is not finite (a failed iteration).
+pub(crate) fn sorted_singular_values(
+    s: DVector<f64>,
+    fail: LinalgError,
+) -> Result<DVector<f64>, LinalgError> {
+    if !all_finite(&DMatrix::from_column_slice(s.len(), 1, s.as_slice())) {
+        return Err(fail);
+    }
+    let order = descending_order(&s);
+    Ok(DVector::from_iterator(s.len(), order.iter().map(|&i| s[i])))
+}
+
+/// A full SVD from a backend's raw output: checked finite (else `fail`), values sorted descending
+/// with the leading `min(m, n)` columns of `U` and `V` permuted alike (the complements stay).
+pub(crate) fn sorted_svd<T: ComplexField<RealField = f64> + Copy>(
+    u: DMatrix<T>,
+    s: DVector<f64>,
+    v: DMatrix<T>,
+    fail: LinalgError,
+) -> Result<Svd<T>, LinalgError> {
+    if !(all_finite(&u) && all_finite(&v)) {
+        return Err(fail);
+    }
+    let s_sorted = sorted_singular_values(s.clone(), fail)?;
+    if s_sorted == s {
+        return Ok(Svd { u, s, v });
+    }
+    let order = descending_order(&s);
+    let permute = |x: &DMatrix<T>| {
+        let mut y = x.clone();
+        for (dst, &src) in order.iter().enumerate() {
+            y.set_column(dst, &x.column(src));
+        }
+        y
+    };
+    Ok(Svd {
+        u: permute(&u),
+        s: s_sorted,
+        v: permute(&v),
+    })
+}
+
+/// A [`SymmetricEigen`] with values sorted ascending and the vector columns permuted alike;
+/// `fail` when a value is not finite (a failed iteration).
 pub(crate) fn sorted_symmetric(
     values: DVector<f64>,
     vectors: Option<DMatrix<f64>>,
-) -> SymmetricEigen {
+    fail: LinalgError,
+) -> Result<SymmetricEigen, LinalgError> {
+    if !values.iter().all(|x| x.is_finite()) {
+        return Err(fail);
+    }
     let mut order: Vec<usize> = (0..values.len()).collect();
     order.sort_by(|&i, &j| values[i].total_cmp(&values[j]));
-    SymmetricEigen {
+    Ok(SymmetricEigen {
         values: DVector::from_iterator(values.len(), order.iter().map(|&i| values[i])),
         vectors: vectors.map(|v| v.select_columns(&order)),
-    }
+    })
 }

@@ -6,7 +6,7 @@ use faer::dyn_stack::MemStack;
 use faer::linalg::evd::{self, ComputeEigenvectors};
 use nalgebra::{DMatrix, DVector};
 
-use super::view::{buffer, par, view, view_mut};
+use super::view::{buffer, no_convergence, par, view, view_mut};
 use crate::schur::normalize_column;
 use crate::types::{check_square, sorted_symmetric};
 use crate::{C64, Eigen, EigenVectors, LinalgError, SymmetricEigen};
@@ -52,14 +52,8 @@ pub(super) fn eigen(a: &DMatrix<f64>, which: EigenVectors) -> Result<Eigen, Lina
         MemStack::new(&mut mem),
         Default::default(),
     )
-    .map_err(|_| LinalgError::NoConvergence {
-        operation,
-        iterations: 0,
-    })?;
-    let fail = LinalgError::NoConvergence {
-        operation,
-        iterations: 0,
-    };
+    .map_err(|_| no_convergence(operation))?;
+    let fail = no_convergence(operation);
     let values = pair_values(&re, &im).ok_or(fail.clone())?;
     let right = right.map(|v| unpack(&v, &im, false));
     // faer's left vectors are LAPACK's `u^H A = lambda u^H`; ours are `w = conj(u)`.
@@ -171,15 +165,6 @@ pub(super) fn symmetric_eigen(
         MemStack::new(&mut mem),
         Default::default(),
     )
-    .map_err(|_| LinalgError::NoConvergence {
-        operation,
-        iterations: 0,
-    })?;
-    if !s.iter().all(|x| x.is_finite()) {
-        return Err(LinalgError::NoConvergence {
-            operation,
-            iterations: 0,
-        });
-    }
-    Ok(sorted_symmetric(DVector::from_vec(s), u))
+    .map_err(|_| no_convergence(operation))?;
+    sorted_symmetric(DVector::from_vec(s), u, no_convergence(operation))
 }

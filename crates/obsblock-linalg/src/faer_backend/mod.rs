@@ -35,45 +35,7 @@ pub const PARALLEL_FROM: usize = 96;
 impl Backend for Faer {
     const NAME: &'static str = "faer";
 
-    fn eigen(&self, a: &DMatrix<f64>, vectors: EigenVectors) -> Result<Eigen, LinalgError> {
-        eigen::eigen(a, vectors)
-    }
-
-    fn symmetric_eigen(
-        &self,
-        a: &DMatrix<f64>,
-        vectors: bool,
-    ) -> Result<SymmetricEigen, LinalgError> {
-        eigen::symmetric_eigen(a, vectors)
-    }
-
-    fn svd(&self, a: &DMatrix<f64>) -> Result<Svd<f64>, LinalgError> {
-        svd::full_svd(a, "SVD")
-    }
-
-    fn svd_complex(&self, a: &DMatrix<C64>) -> Result<Svd<C64>, LinalgError> {
-        svd::full_svd(a, "complex SVD")
-    }
-
-    fn singular_values(&self, a: &DMatrix<C64>) -> Result<DVector<f64>, LinalgError> {
-        svd::singular_values(a)
-    }
-
-    fn lu(&self, a: &DMatrix<f64>) -> Result<Lu<f64>, LinalgError> {
-        factor::lu(a, "LU")
-    }
-
-    fn lu_complex(&self, a: &DMatrix<C64>) -> Result<Lu<C64>, LinalgError> {
-        factor::lu(a, "complex LU")
-    }
-
-    fn qr(&self, a: &DMatrix<f64>) -> Result<Qr<f64>, LinalgError> {
-        factor::qr(a, "QR")
-    }
-
-    fn qr_complex(&self, a: &DMatrix<C64>) -> Result<Qr<C64>, LinalgError> {
-        factor::qr(a, "complex QR")
-    }
+    forward_to_backend_modules!();
 
     fn schur(&self, a: &DMatrix<f64>) -> Result<RealSchur, LinalgError> {
         crate::nalgebra_backend::Nalgebra.schur(a)

@@ -5,9 +5,50 @@ use faer::dyn_stack::MemStack;
 use faer::linalg::svd::{self, ComputeSvdVectors};
 use nalgebra::{DMatrix, DVector};
 
-use super::view::{Scalar, buffer, par, view, view_mut};
-use crate::types::{check_finite, descending_order};
+use super::view::{Scalar, buffer, no_convergence, par, view, view_mut};
+use crate::types::{check_finite, sorted_singular_values, sorted_svd};
 use crate::{C64, LinalgError, Svd};
+
+/// faer's SVD of `a` with vectors of the given kind written to `u`, `v` (if any); the values.
+fn run<T: Scalar>(
+    a: &DMatrix<T>,
+    u: Option<&mut DMatrix<T>>,
+    v: Option<&mut DMatrix<T>>,
+    operation: &'static str,
+) -> Result<DVector<f64>, LinalgError> {
+    let (m, n) = a.shape();
+    let mut s = vec![T::zero(); m.min(n)];
+    let p = par(m.max(n));
+    let kind = if u.is_some() {
+        ComputeSvdVectors::Full
+    } else {
+        ComputeSvdVectors::No
+    };
+    let mut mem = buffer(svd::svd_scratch::<T>(
+        m,
+        n,
+        kind,
+        kind,
+        p,
+        Default::default(),
+    ));
+    let stack = MemStack::new(&mut mem);
+    let (u, v) = (u.map(view_mut), v.map(view_mut));
+    svd::svd(
+        view(a),
+        DiagMut::from_slice_mut(&mut s),
+        u,
+        v,
+        p,
+        stack,
+        Default::default(),
+    )
+    .map_err(|_| no_convergence(operation))?;
+    Ok(DVector::from_iterator(
+        s.len(),
+        s.iter().map(|z| z.modulus()),
+    ))
+}
 
 /// Full SVD `A = U diag(s) V^H`. `O(m n min(m, n) + m^3 + n^3)`.
 pub(super) fn full_svd<T: Scalar>(
@@ -16,91 +57,16 @@ pub(super) fn full_svd<T: Scalar>(
 ) -> Result<Svd<T>, LinalgError> {
     check_finite(operation, a)?;
     let (m, n) = a.shape();
-    let k = m.min(n);
-    let mut s = vec![T::zero(); k];
     let mut u = DMatrix::<T>::zeros(m, m);
     let mut v = DMatrix::<T>::zeros(n, n);
-    let p = par(m.max(n));
-    let full = ComputeSvdVectors::Full;
-    let mut mem = buffer(svd::svd_scratch::<T>(
-        m,
-        n,
-        full,
-        full,
-        p,
-        Default::default(),
-    ));
-    svd::svd(
-        view(a),
-        DiagMut::from_slice_mut(&mut s),
-        Some(view_mut(&mut u)),
-        Some(view_mut(&mut v)),
-        p,
-        MemStack::new(&mut mem),
-        Default::default(),
-    )
-    .map_err(|_| LinalgError::NoConvergence {
-        operation,
-        iterations: 0,
-    })?;
-    let s = DVector::from_iterator(k, s.iter().map(|z| z.modulus()));
-    let finite = |z: &T| z.real().is_finite() && z.imaginary().is_finite();
-    if !(s.iter().all(|x| x.is_finite()) && u.iter().all(finite) && v.iter().all(finite)) {
-        return Err(LinalgError::NoConvergence {
-            operation,
-            iterations: 0,
-        });
-    }
-    let order = descending_order(&s);
-    if order.iter().enumerate().all(|(i, &j)| i == j) {
-        return Ok(Svd { u, s, v });
-    }
-    // Reorder the leading k columns; the complements stay.
-    let permute = |x: &DMatrix<T>| {
-        let mut y = x.clone();
-        for (dst, &src) in order.iter().enumerate() {
-            y.set_column(dst, &x.column(src));
-        }
-        y
-    };
-    let s = DVector::from_iterator(k, order.iter().map(|&i| s[i]));
-    Ok(Svd {
-        u: permute(&u),
-        s,
-        v: permute(&v),
-    })
+    let s = run(a, Some(&mut u), Some(&mut v), operation)?;
+    sorted_svd(u, s, v, no_convergence(operation))
 }
 
 /// Singular values only, descending. `O(m n min(m, n))`.
 pub(super) fn singular_values(a: &DMatrix<C64>) -> Result<DVector<f64>, LinalgError> {
     let operation = "singular values";
     check_finite(operation, a)?;
-    let (m, n) = a.shape();
-    let k = m.min(n);
-    let mut s = vec![C64::new(0.0, 0.0); k];
-    let p = par(m.max(n));
-    let no = ComputeSvdVectors::No;
-    let mut mem = buffer(svd::svd_scratch::<C64>(m, n, no, no, p, Default::default()));
-    svd::svd(
-        view(a),
-        DiagMut::from_slice_mut(&mut s),
-        None,
-        None,
-        p,
-        MemStack::new(&mut mem),
-        Default::default(),
-    )
-    .map_err(|_| LinalgError::NoConvergence {
-        operation,
-        iterations: 0,
-    })?;
-    let s = DVector::from_iterator(k, s.iter().map(|z| z.norm()));
-    if !s.iter().all(|x| x.is_finite()) {
-        return Err(LinalgError::NoConvergence {
-            operation,
-            iterations: 0,
-        });
-    }
-    let order = descending_order(&s);
-    Ok(DVector::from_iterator(k, order.iter().map(|&i| s[i])))
+    let s = run(a, None, None, operation)?;
+    sorted_singular_values(s, no_convergence(operation))
 }

@@ -38,3 +38,12 @@ pub(super) fn par(n: usize) -> Par {
 pub(super) fn buffer(req: StackReq) -> MemBuffer {
     MemBuffer::new(req)
 }
+
+/// The error for a faer iteration that failed or returned non-finite output (faer reports no
+/// iteration count).
+pub(super) fn no_convergence(operation: &'static str) -> crate::LinalgError {
+    crate::LinalgError::NoConvergence {
+        operation,
+        iterations: 0,
+    }
+}

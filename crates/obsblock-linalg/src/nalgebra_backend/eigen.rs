@@ -6,7 +6,7 @@ use nalgebra::linalg::{Schur, SymmetricEigen as NaSymmetricEigen};
 
 use super::max_iterations;
 use crate::schur::{Block, eigen_from_schur, standardize};
-use crate::types::check_square;
+use crate::types::{check_square, sorted_symmetric};
 use crate::{Eigen, EigenVectors, LinalgError, RealSchur, SymmetricEigen};
 
 /// The standardised real Schur form `A = Q T Q^T` and its diagonal blocks. `O(n^3)`.
@@ -46,20 +46,10 @@ pub(super) fn symmetric_eigen(
     let operation = "symmetric eigen";
     check_square(operation, a)?;
     let iterations = max_iterations(a.nrows());
-    let eig = NaSymmetricEigen::try_new(a.clone(), f64::EPSILON, iterations).ok_or(
-        LinalgError::NoConvergence {
-            operation,
-            iterations,
-        },
-    )?;
-    if !eig.eigenvalues.iter().all(|x| x.is_finite()) {
-        return Err(LinalgError::NoConvergence {
-            operation,
-            iterations,
-        });
-    }
-    Ok(crate::types::sorted_symmetric(
-        eig.eigenvalues,
-        vectors.then_some(eig.eigenvectors),
-    ))
+    let fail = LinalgError::NoConvergence {
+        operation,
+        iterations,
+    };
+    let eig = NaSymmetricEigen::try_new(a.clone(), f64::EPSILON, iterations).ok_or(fail.clone())?;
+    sorted_symmetric(eig.eigenvalues, vectors.then_some(eig.eigenvectors), fail)
 }
