@@ -15,7 +15,9 @@
 //! mode first) move to `-rho (1 + j / k)`, `j = 1..k`, where `rho` is the decay rate of the slowest
 //! kept mode (`|Re|` of the `(k+1)`-th slowest mode of `-L`), or, when every mode moves, the
 //! fastest rate `max |Re(lambda)|` (1 if `L = 0`). The error then decays at least at rate `rho`,
-//! the moved poles stay within a factor 2 of the network's own time scale, and `k <= 2h` keeps the
+//! the moved poles stay within a factor 2 of the network's own time scale (a pole closer than a
+//! quarter spacing `rho / (4k)` to a kept mode is pushed to that distance, since near-coincident
+//! moved and kept eigenvalues are sensitive), and `k <= 2h` keeps the
 //! small placement problem well conditioned (full placement of all n poles through few sensors is
 //! not, see [`crate::PlaceWarning::PolesMissed`]).
 
@@ -317,6 +319,21 @@ pub fn default_poles<B: Backend>(
         all.iter().map(|z| z.re.abs()).fold(0.0, f64::max)
     };
     let rho = if rho > 0.0 { rho } else { 1.0 };
-    let poles = (1..=k).map(|j| C64::new(-rho * (1.0 + j as f64 / k as f64), 0.0)).collect();
+    // Keep a quarter of the spacing away from the kept modes: a new pole close to a kept
+    // eigenvalue makes that eigenvalue sensitive (the pair approaches a Jordan block).
+    let moved = crate::poles::match_poles(modes.values(), &all, 1.0);
+    let kept: Vec<C64> = (0..n).filter(|i| !moved.contains(i)).map(|i| all[i]).collect();
+    let gap = rho / (4.0 * k as f64);
+    let poles = (1..=k)
+        .map(|j| {
+            let mut p = -rho * (1.0 + j as f64 / k as f64);
+            if let Some(mu) = kept.iter().min_by(|x, y| (x.re - p).abs().total_cmp(&(y.re - p).abs())) {
+                if (mu.re - p).abs() < gap && mu.im.abs() < gap {
+                    p = if p <= mu.re { mu.re - gap } else { mu.re + gap };
+                }
+            }
+            C64::new(p, 0.0)
+        })
+        .collect();
     Ok((modes, poles))
 }
