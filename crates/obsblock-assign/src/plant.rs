@@ -2,6 +2,7 @@
 //! node sets in general labelling (no relabelling to "actuators first, compromised last").
 
 use nalgebra::DMatrix;
+use obsblock_graph::selection_matrix;
 
 use crate::DesignError;
 
@@ -135,27 +136,18 @@ impl Plant {
 
     /// `B` (n x q), columns `e_r` in actuator order.
     pub fn input_matrix(&self) -> DMatrix<f64> {
-        selection(self.node_count(), &self.actuators).transpose()
+        selection_matrix(self.node_count(), &self.actuators).transpose()
     }
 
     /// `C_O` (h x n), rows `e_z^T` in sensor order.
     pub fn sensor_matrix(&self) -> DMatrix<f64> {
-        selection(self.node_count(), &self.sensors)
+        selection_matrix(self.node_count(), &self.sensors)
     }
 
     /// `C_A` (m x n), rows `e_s^T` in compromised order.
     pub fn adversary_matrix(&self) -> DMatrix<f64> {
-        selection(self.node_count(), &self.compromised)
+        selection_matrix(self.node_count(), &self.compromised)
     }
-}
-
-/// Rows `e_k^T` for the given nodes (k x n).
-pub(crate) fn selection(n: usize, nodes: &[usize]) -> DMatrix<f64> {
-    let mut c = DMatrix::zeros(nodes.len(), n);
-    for (row, &k) in nodes.iter().enumerate() {
-        c[(row, k)] = 1.0;
-    }
-    c
 }
 
 fn is_symmetric(a: &DMatrix<f64>) -> bool {

@@ -9,7 +9,9 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand, ValueEnum};
 
 mod check;
+mod common;
 mod design;
+mod design_report;
 mod generate;
 mod paper;
 mod place;
@@ -76,7 +78,10 @@ pub struct CliError {
 impl CliError {
     /// An error with a message only.
     pub fn new(message: impl Into<String>) -> Self {
-        Self { message: message.into(), hint: None }
+        Self {
+            message: message.into(),
+            hint: None,
+        }
     }
 
     /// Attach a hint (what the user can do about it).

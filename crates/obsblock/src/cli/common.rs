@@ -1,0 +1,133 @@
+//! Helpers shared by the subcommands: loading scenarios, formatting numbers, node sets and
+//! matrices for people, and converting them to JSON for machines.
+
+use nalgebra::{DMatrix, DVector};
+use obsblock_graph::Scenario;
+use obsblock_linalg::C64;
+use serde_json::{Value, json};
+
+use super::CliError;
+
+/// Load a scenario from a file (JSON or compact edge list) or a built-in by name (`paper`,
+/// `builtin:paper`, ...).
+pub fn load_scenario(arg: &str) -> Result<Scenario, CliError> {
+    let name = arg.strip_prefix("builtin:").unwrap_or(arg);
+    let path = std::path::Path::new(arg);
+    if !arg.starts_with("builtin:") && path.exists() {
+        return Scenario::load(path).map_err(|e| CliError::new(format!("{arg}: {e}")));
+    }
+    Scenario::builtin(name).ok_or_else(|| {
+        CliError::new(format!(
+            "no scenario file or built-in scenario named `{arg}`"
+        ))
+        .with_hint(format!(
+            "give a path to a scenario file, or one of: {}",
+            Scenario::builtin_names().join(", ")
+        ))
+    })
+}
+
+/// A scenario's display name: its `name` field or the argument it was loaded from.
+pub fn scenario_label(scenario: &Scenario, arg: &str) -> String {
+    scenario
+        .name()
+        .map_or_else(|| arg.to_string(), str::to_string)
+}
+
+/// A complex number for people: `0.198062` or `0.5+1.2i`.
+pub fn fmt_c(z: C64) -> String {
+    // Rounding noise such as -1e-17 prints as 0, not -0.000000.
+    let clean = |x: f64| if x.abs() < 1e-12 { 0.0 } else { x };
+    let (re, im) = (clean(z.re), clean(z.im));
+    if im.abs() <= 1e-14 * re.abs().max(1.0) {
+        format!("{re:.6}")
+    } else {
+        format!("{re:.6}{im:+.6}i")
+    }
+}
+
+/// 0-based nodes as a 1-based set: `{1, 2}`.
+pub fn fmt_nodes(nodes: &[usize]) -> String {
+    let items: Vec<String> = nodes.iter().map(|k| (k + 1).to_string()).collect();
+    format!("{{{}}}", items.join(", "))
+}
+
+/// A complex number as JSON `[re, im]`.
+pub fn c_json(z: C64) -> Value {
+    json!([z.re, z.im])
+}
+
+/// A list of complex numbers as JSON `[[re, im], ...]`.
+pub fn cs_json<'a>(zs: impl IntoIterator<Item = &'a C64>) -> Value {
+    Value::Array(zs.into_iter().map(|&z| c_json(z)).collect())
+}
+
+/// A complex vector as JSON: plain numbers when it is real, `[re, im]` pairs otherwise.
+pub fn cvec_json(v: &DVector<C64>) -> Value {
+    if v.iter().all(|z| z.im == 0.0) {
+        json!(v.iter().map(|z| z.re).collect::<Vec<_>>())
+    } else {
+        cs_json(v.iter())
+    }
+}
+
+/// A real matrix as JSON rows.
+pub fn mat_json(m: &DMatrix<f64>) -> Value {
+    Value::Array(
+        m.row_iter()
+            .map(|r| json!(r.iter().copied().collect::<Vec<_>>()))
+            .collect(),
+    )
+}
+
+/// 0-based nodes as 1-based JSON ids.
+pub fn nodes_json(nodes: &[usize]) -> Value {
+    json!(nodes.iter().map(|k| k + 1).collect::<Vec<_>>())
+}
+
+/// An optional float as JSON (`null` when absent or not finite).
+pub fn opt_json(x: Option<f64>) -> Value {
+    match x {
+        Some(v) if v.is_finite() => json!(v),
+        _ => Value::Null,
+    }
+}
+
+/// A gain matrix as a text table with row and column labels; at most `max_cols` columns.
+pub fn gain_table(m: &DMatrix<f64>, rows: &[String], cols: &[String], max_cols: usize) -> String {
+    let shown = m.ncols().min(max_cols);
+    let width = 11;
+    let label_w = rows.iter().map(String::len).max().unwrap_or(0).max(4);
+    let mut out = format!("{:label_w$}", "");
+    for c in cols.iter().take(shown) {
+        out.push_str(&format!(" {c:>width$}"));
+    }
+    if shown < m.ncols() {
+        out.push_str(&format!(
+            "  ... ({} more columns; --full shows all)",
+            m.ncols() - shown
+        ));
+    }
+    out.push('\n');
+    for (i, r) in rows.iter().enumerate() {
+        out.push_str(&format!("{r:label_w$}"));
+        for j in 0..shown {
+            out.push_str(&format!(" {:>width$.4}", m[(i, j)]));
+        }
+        out.push('\n');
+    }
+    out
+}
+
+/// Labels `node 1`, `node 4`, ... for 0-based nodes.
+pub fn node_labels(nodes: &[usize]) -> Vec<String> {
+    nodes.iter().map(|k| format!("node {}", k + 1)).collect()
+}
+
+/// Write a JSON value to stdout, pretty-printed.
+pub fn print_json(value: &Value) -> Result<(), CliError> {
+    let text = serde_json::to_string_pretty(value)
+        .map_err(|e| CliError::new(format!("cannot write JSON: {e}")))?;
+    println!("{text}");
+    Ok(())
+}
