@@ -280,7 +280,7 @@ fn run_with_progress(options: &Options, total: Option<usize>) -> Result<BTreeSet
     for line in rx {
         match line {
             Line::Out(text) => {
-                if !text.trim().is_empty() {
+                if !is_outlier_report(&text) {
                     progress.output(&text);
                 }
             }
@@ -330,6 +330,17 @@ fn run_with_progress(options: &Options, total: Option<usize>) -> Result<BTreeSet
     Ok(measured)
 }
 
+/// Criterion's outlier statistics (`Found 2 outliers among 10 measurements`, then indented
+/// counts) and blank lines: noise in a summary run, the HTML report keeps them.
+fn is_outlier_report(line: &str) -> bool {
+    let t = line.trim();
+    t.is_empty()
+        || t.starts_with("Found ") && t.contains(" outliers among ")
+        || line.starts_with("  ")
+            && (t.ends_with(" mild") || t.ends_with(" severe"))
+            && (t.contains("%) high ") || t.contains("%) low "))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -356,6 +367,22 @@ mod tests {
         assert!(env.contains(&("OBSBLOCK_BENCH_BACKEND", "faer".into())));
         assert!(env.contains(&("OBSBLOCK_BENCH_SIZES", "10,20".into())));
         assert!(env.contains(&("OBSBLOCK_BENCH_FAMILY", String::new())));
+    }
+
+    #[test]
+    fn outlier_statistics_are_filtered_but_results_kept() {
+        assert!(is_outlier_report(
+            "Found 2 outliers among 10 measurements (20.00%)"
+        ));
+        assert!(is_outlier_report("  1 (10.00%) high mild"));
+        assert!(is_outlier_report("  2 (20.00%) low severe"));
+        assert!(is_outlier_report(""));
+        assert!(!is_outlier_report(
+            "quadratic_op/faer/er-50 time:   [178.43 ns 217.22 ns 258.78 ns]"
+        ));
+        assert!(!is_outlier_report(
+            "                        change: [-1.2% +0.3% +2.0%] (p = 0.70 > 0.05)"
+        ));
     }
 
     #[test]

@@ -17,7 +17,7 @@ pub enum Event {
     SlowWarning,
     /// Cargo started a bench binary (`Running benches/linalg.rs (...)`).
     Target(String),
-    /// Cargo's own status noise (`Finished`, `Compiling`, ...).
+    /// Cargo's own status noise (`Finished`, `Compiling`, ...) and criterion's plotting notice.
     CargoStatus,
     /// Anything else: shown to the user as is.
     Other,
@@ -48,7 +48,8 @@ pub fn classify(line: &str) -> Event {
     if matches!(
         first,
         "Finished" | "Compiling" | "Blocking" | "Fresh" | "Executable"
-    ) {
+    ) || trimmed.starts_with("Gnuplot not found")
+    {
         return Event::CargoStatus;
     }
     Event::Other
@@ -196,6 +197,10 @@ mod tests {
             Event::Target("benches/linalg.rs".into())
         );
         assert_eq!(classify("    Finished `bench` profile"), Event::CargoStatus);
+        assert_eq!(
+            classify("Gnuplot not found, using plotters backend"),
+            Event::CargoStatus
+        );
         assert_eq!(classify("thread 'main' panicked at ..."), Event::Other);
     }
 
