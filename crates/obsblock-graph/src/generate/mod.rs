@@ -158,6 +158,43 @@ impl Family {
         }
     }
 
+    /// The standard parameters for benchmarks and examples, by tag, with `n` nodes (`None` for an
+    /// unknown tag): `er` connected undirected with mean degree 4 (2n edges), `ws` degree 6 and
+    /// rewiring 0.1, `ba` 3 edges per new node, `grid` [`grid_dimensions`]`(n)`, `ring` and `path`
+    /// undirected.
+    pub fn standard(tag: &str, n: usize) -> Option<Family> {
+        Some(match tag {
+            "er" => Family::ErdosRenyi {
+                nodes: n,
+                edges: 2 * n,
+                directed: false,
+                connected: true,
+            },
+            "ws" => Family::WattsStrogatz {
+                nodes: n,
+                degree: 6,
+                rewire: 0.1,
+            },
+            "ba" => Family::BarabasiAlbert {
+                nodes: n,
+                attach: 3,
+            },
+            "grid" => {
+                let (rows, cols) = grid_dimensions(n);
+                Family::Grid { rows, cols }
+            }
+            "ring" => Family::Ring {
+                nodes: n,
+                directed: false,
+            },
+            "path" => Family::Path {
+                nodes: n,
+                directed: false,
+            },
+            _ => return None,
+        })
+    }
+
     /// Generate the network (unit weights).
     ///
     /// # Errors
@@ -181,6 +218,16 @@ impl Family {
             Family::Grid { rows, cols } => grid(rows, cols),
         }
     }
+}
+
+/// The most nearly square grid with exactly `n` nodes: `rows` is the largest divisor of `n` not
+/// above `sqrt(n)` (so a prime `n` gives a `1 x n` path).
+pub fn grid_dimensions(n: usize) -> (usize, usize) {
+    let rows = (1..=n.isqrt())
+        .rev()
+        .find(|&r| n.is_multiple_of(r))
+        .unwrap_or(1);
+    (rows, n / rows.max(1))
 }
 
 /// Build a network from generated 0-based pairs with unit weights. The generators only produce

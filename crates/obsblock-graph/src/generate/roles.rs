@@ -48,12 +48,20 @@ pub fn random_roles(
         RoleOverlap::Disjoint => q.saturating_add(h).saturating_add(m),
     };
     if exclusive > n || h > n {
+        let need = match overlap {
+            RoleOverlap::SensorsAnywhere => format!(
+                "{q} actuators and {m} compromised nodes must be distinct ({exclusive} nodes) and {h} sensors need {h} nodes"
+            ),
+            RoleOverlap::Disjoint => {
+                format!(
+                    "{q} actuators, {h} sensors and {m} compromised nodes, pairwise disjoint, need {exclusive} nodes"
+                )
+            }
+        };
         return Err(GenerateError::invalid(
             "actuators",
             q,
-            format!(
-                "{q} actuators, {h} sensors and {m} compromised nodes do not fit in {n} nodes ({overlap:?})"
-            ),
+            format!("{need}, but the network has {n}"),
         ));
     }
     // Draw the exclusive sets together, shuffle, and split.

@@ -256,6 +256,21 @@ fn deterministic_families() {
     assert_eq!(big.edge_count(), 30 * 39 + 29 * 40);
     assert!(big.is_weakly_connected());
     assert_eq!(Family::Grid { rows: 30, cols: 40 }.node_count(), 1200);
+    assert_eq!(crate::generate::grid_dimensions(1200), (30, 40));
+    assert_eq!(crate::generate::grid_dimensions(13), (1, 13));
+    assert_eq!(crate::generate::grid_dimensions(1), (1, 1));
+}
+
+#[test]
+fn standard_families_generate() {
+    for tag in ["er", "ws", "ba", "grid", "ring", "path"] {
+        let family = Family::standard(tag, 120).unwrap();
+        assert_eq!(family.tag(), tag);
+        let net = family.generate(&mut rng()).unwrap();
+        assert_eq!(net.node_count(), 120);
+        assert!(tag == "ws" || net.is_weakly_connected(), "{tag}");
+    }
+    assert!(Family::standard("xx", 10).is_none());
 }
 
 #[test]
@@ -323,7 +338,9 @@ fn bad_parameters_are_explained() {
     assert!(msg(random_weights(&mut rng(), &net, 2.0, 1.0).unwrap_err()).contains(">= 2"));
     assert!(
         msg(random_roles(&mut rng(), &net, 3, 0, 3, RoleOverlap::SensorsAnywhere).unwrap_err())
-            .contains("do not fit in 5 nodes")
+            .contains(
+                "must be distinct (6 nodes) and 0 sensors need 0 nodes, but the network has 5"
+            )
     );
     assert!(
         msg(random_roles(&mut rng(), &net, 0, 0, 3, RoleOverlap::Disjoint).unwrap_err())
