@@ -19,6 +19,20 @@
 //! * Rank decisions use [`RankTolerance`], by default `max(m, n) * eps * sigma_max` (as LAPACK-based
 //!   tools do).
 //!
+//! # Hard inputs (documented results)
+//! * NaN or infinite entries: [`LinalgError::NonFinite`] naming the first bad entry; empty or
+//!   wrongly shaped input: [`LinalgError::Empty`], [`LinalgError::NotSquare`],
+//!   [`LinalgError::DimensionMismatch`]. A failed iteration: [`LinalgError::NoConvergence`].
+//! * Defective (non-diagonalisable) matrices, e.g. a Jordan block: `eigen` succeeds; each returned
+//!   pair has a residual at rounding level, the values of a Jordan block of order `k` scatter by
+//!   about `eps^(1/k)`, and the vectors of the block come out nearly parallel, so `V` is
+//!   numerically singular. Check `V`'s conditioning (e.g. [`Backend::singular_values`]) before
+//!   inverting it. The substitution perturbs zero pivots to `eps * ||T||`, so vectors stay finite.
+//! * Nearly singular systems: [`Lu::solve`] refuses when the pivot ratio `min |u_ii| / max |u_ii|`
+//!   is at most `n * eps` ([`LinalgError::Singular`]); this is a cheap heuristic, not a condition
+//!   estimate: ill-conditioned but regular systems (Hilbert 8, Kahan 20) still solve, backward
+//!   stably.
+//!
 //! # Example
 //! ```
 //! use nalgebra::DMatrix;

@@ -17,6 +17,20 @@ use crate::C64;
 /// Rescale the partial vector when an entry grows past this.
 const BIG: f64 = 1e150;
 
+/// `a / b` by Smith's algorithm: no squares of `b`'s parts, so tiny pivots (down to the pivot
+/// floor) neither underflow to `0 / 0` nor overflow.
+fn cdiv(a: C64, b: C64) -> C64 {
+    if b.re.abs() >= b.im.abs() {
+        let r = b.im / b.re;
+        let den = b.re + b.im * r;
+        C64::new((a.re + a.im * r) / den, (a.im - a.re * r) / den)
+    } else {
+        let r = b.re / b.im;
+        let den = b.re * r + b.im;
+        C64::new((a.re * r + a.im) / den, (a.im * r - a.re) / den)
+    }
+}
+
 /// Solve the 2x2 complex system `m x = r` by complete pivoting, perturbing pivots below `smin`.
 fn solve2(m: [[C64; 2]; 2], r: [C64; 2], smin: f64) -> [C64; 2] {
     // Largest entry as first pivot.
@@ -33,9 +47,9 @@ fn solve2(m: [[C64; 2]; 2], r: [C64; 2], smin: f64) -> [C64; 2] {
     let mut u11 = m[pi][pj];
     if u11.norm() < smin {
         // The whole block is negligible: treat it as smin * I.
-        return [r[0] / smin, r[1] / smin];
+        return [r[0].unscale(smin), r[1].unscale(smin)];
     }
-    let l21 = m[oi][pj] / u11;
+    let l21 = cdiv(m[oi][pj], u11);
     let u12 = m[pi][oj];
     let mut u22 = m[oi][oj] - l21 * u12;
     if u22.norm() < smin {
@@ -44,8 +58,8 @@ fn solve2(m: [[C64; 2]; 2], r: [C64; 2], smin: f64) -> [C64; 2] {
     if u11.norm() < smin {
         u11 = C64::new(smin, 0.0);
     }
-    let y2 = (r[oi] - l21 * r[pi]) / u22;
-    let y1 = (r[pi] - u12 * y2) / u11;
+    let y2 = cdiv(r[oi] - l21 * r[pi], u22);
+    let y1 = cdiv(r[pi] - u12 * y2, u11);
     let mut x = [C64::new(0.0, 0.0); 2];
     x[pj] = y1;
     x[oj] = y2;
@@ -112,7 +126,7 @@ pub(crate) fn upper_eigvec(
             if p.norm() < smin {
                 p = C64::new(smin, 0.0);
             }
-            [r[0] / p, zero]
+            [cdiv(r[0], p), zero]
         } else {
             let m = [
                 [
@@ -170,7 +184,7 @@ pub(crate) fn normalize_column(col: &mut [C64]) {
     // Divide by the largest entry first (avoids overflow in the norm), then by the norm.
     let pivot = col[best];
     for z in col.iter_mut() {
-        *z /= pivot;
+        *z = cdiv(*z, pivot);
     }
     col[best] = C64::new(1.0, 0.0);
     let norm = col.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
