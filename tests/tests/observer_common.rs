@@ -7,8 +7,21 @@ use nalgebra::DMatrix;
 use obsblock_linalg::{Backend, C64, EigenVectors};
 
 /// The 11-node network of the paper's Section IV (undirected, unit weights), 1-based edges.
-pub const PAPER_EDGES: [(usize, usize); 13] =
-    [(1, 4), (2, 3), (3, 4), (3, 5), (4, 6), (5, 6), (6, 7), (7, 8), (7, 9), (7, 10), (8, 9), (9, 10), (10, 11)];
+pub const PAPER_EDGES: [(usize, usize); 13] = [
+    (1, 4),
+    (2, 3),
+    (3, 4),
+    (3, 5),
+    (4, 6),
+    (5, 6),
+    (6, 7),
+    (7, 8),
+    (7, 9),
+    (7, 10),
+    (8, 9),
+    (9, 10),
+    (10, 11),
+];
 
 /// Laplacian of an undirected unit-weight network from 1-based edges.
 pub fn laplacian(n: usize, edges: &[(usize, usize)]) -> DMatrix<f64> {
@@ -49,7 +62,13 @@ pub fn max_nearest_error<B: Backend>(backend: &B, m: &DMatrix<f64>, poles: &[C64
     assert_eq!(eig.values.len(), poles.len());
     poles
         .iter()
-        .map(|p| eig.values.iter().map(|z| (z - p).norm()).fold(f64::INFINITY, f64::min) / p.norm().max(1e-300))
+        .map(|p| {
+            eig.values
+                .iter()
+                .map(|z| (z - p).norm())
+                .fold(f64::INFINITY, f64::min)
+                / p.norm().max(1e-300)
+        })
         .fold(0.0, f64::max)
 }
 
@@ -59,8 +78,10 @@ pub fn published_f2() -> DMatrix<f64> {
         2,
         11,
         &[
-            0.8773, 1.0513, 0.8428, 0.7033, 0.6067, 0.2503, -0.6088, -0.8012, -0.8347, -0.9287, -1.1584, //
-            -0.732, -0.8773, -0.7033, -0.5869, -0.5063, -0.2089, 0.508, 0.6685, 0.6965, 0.7749, 0.9667,
+            0.8773, 1.0513, 0.8428, 0.7033, 0.6067, 0.2503, -0.6088, -0.8012, -0.8347, -0.9287,
+            -1.1584, //
+            -0.732, -0.8773, -0.7033, -0.5869, -0.5063, -0.2089, 0.508, 0.6685, 0.6965, 0.7749,
+            0.9667,
         ],
     )
 }

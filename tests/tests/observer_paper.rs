@@ -9,7 +9,8 @@ use common::*;
 use nalgebra::DMatrix;
 use obsblock_linalg::{Backend, Faer, Nalgebra};
 use obsblock_observer::{
-    distributed_observers, local_sensors, observer_gain, separation_check, ObserverPoles, PlaceParams, PlaceWarning,
+    ObserverPoles, PlaceParams, PlaceWarning, distributed_observers, local_sensors, observer_gain,
+    separation_check,
 };
 
 fn centralized<B: Backend>(backend: B) {
@@ -17,20 +18,33 @@ fn centralized<B: Backend>(backend: B) {
     let c = sensors(11, &[6, 7, 8]);
     let poles = integer_poles(11);
     let obs = observer_gain(&backend, &l, &c, Some(&poles), &PlaceParams::default()).unwrap();
-    assert!(obs.max_rel_error < 1e-8, "{}: {:e}", B::NAME, obs.max_rel_error);
+    assert!(
+        obs.max_rel_error < 1e-8,
+        "{}: {:e}",
+        B::NAME,
+        obs.max_rel_error
+    );
     assert!(obs.warnings.is_empty(), "{:?}", obs.warnings);
     assert_eq!(obs.placement, ObserverPoles::Full);
     // Independent recomputation: eig(-(L + K C_O)).
     let err = max_nearest_error(&backend, &-(&l + &obs.k * &c), &poles);
     assert!(err < 1e-8, "{}: independent error {err:e}", B::NAME);
     // The gain is moderate (SciPy's KNV0/YT give about 9.3e2).
-    assert!(obs.gain_norm > 1e2 && obs.gain_norm < 1e4, "{}", obs.gain_norm);
+    assert!(
+        obs.gain_norm > 1e2 && obs.gain_norm < 1e4,
+        "{}",
+        obs.gain_norm
+    );
 
     // Separation principle with the published F2 (actuators 1 and 2).
     let b = sensors(11, &[1, 2]).transpose();
     let sep = separation_check(&backend, &l, &b, &published_f2(), &obs.k, &c).unwrap();
     assert_eq!(sep.augmented_poles.len(), 22);
-    assert!(sep.max_rel_error < 1e-6, "separation mismatch {:e}", sep.max_rel_error);
+    assert!(
+        sep.max_rel_error < 1e-6,
+        "separation mismatch {:e}",
+        sep.max_rel_error
+    );
 }
 
 fn distributed<B: Backend>(backend: B) {
@@ -39,23 +53,55 @@ fn distributed<B: Backend>(backend: B) {
     assert_eq!(local_sensors(&l, 1), vec![1, 2]);
     let poles = integer_poles(11);
     let f2 = published_f2();
-    let d = distributed_observers(&backend, &l, &[0, 1], &f2, None, Some(&poles), &PlaceParams::default()).unwrap();
+    let d = distributed_observers(
+        &backend,
+        &l,
+        &[0, 1],
+        &f2,
+        None,
+        Some(&poles),
+        &PlaceParams::default(),
+    )
+    .unwrap();
     assert_eq!(d.observers.len(), 2);
     for o in &d.observers {
         assert!(o.observability.passed);
-        assert!(o.observability.worst.margin > 1e-3, "{}", o.observability.worst.margin);
+        assert!(
+            o.observability.worst.margin > 1e-3,
+            "{}",
+            o.observability.worst.margin
+        );
         let err = max_nearest_error(&backend, &-(&l + &o.design.k * &o.c_o), &poles);
         // Two sensors for eleven poles: conditioning about 1e7, so a looser but conditioning-derived bound.
-        let bound = 1e3 * 11.0 * f64::EPSILON * o.design.eigenvector_condition * (1.0 + o.design.gain_norm);
-        assert!(err <= bound.max(1e-8), "{}: node {} error {err:e} > {bound:e}", B::NAME, o.node + 1);
+        let bound =
+            1e3 * 11.0 * f64::EPSILON * o.design.eigenvector_condition * (1.0 + o.design.gain_norm);
+        assert!(
+            err <= bound.max(1e-8),
+            "{}: node {} error {err:e} > {bound:e}",
+            B::NAME,
+            o.node + 1
+        );
         // Gains are of order 1e6 and flagged.
-        assert!(o.design.gain_norm > 1e5 && o.design.gain_norm < 1e8, "{}", o.design.gain_norm);
-        assert!(o.design.warnings.iter().any(|w| matches!(w, PlaceWarning::LargeGain { .. })));
+        assert!(
+            o.design.gain_norm > 1e5 && o.design.gain_norm < 1e8,
+            "{}",
+            o.design.gain_norm
+        );
+        assert!(
+            o.design
+                .warnings
+                .iter()
+                .any(|w| matches!(w, PlaceWarning::LargeGain { .. }))
+        );
         assert_eq!(o.feedback.len(), 11);
     }
     assert_eq!(d.observers[0].feedback[1], f2[(0, 1)]);
     assert_eq!(d.separation.augmented_poles.len(), 33);
-    assert!(d.separation.max_rel_error < 1e-4, "{:e}", d.separation.max_rel_error);
+    assert!(
+        d.separation.max_rel_error < 1e-4,
+        "{:e}",
+        d.separation.max_rel_error
+    );
     println!(
         "{}: ||K1|| = {:.3e}, ||K2|| = {:.3e}, errors {:.1e} {:.1e}, cond {:.1e} {:.1e}, separation {:.1e}",
         B::NAME,
@@ -73,16 +119,32 @@ fn default_poles_speed_up_the_slow_modes<B: Backend>(backend: B) {
     let l = paper_laplacian();
     let c = sensors(11, &[6, 7, 8]);
     let obs = observer_gain(&backend, &l, &c, None, &PlaceParams::default()).unwrap();
-    let ObserverPoles::Partial { moved_modes, kept_max_error } = &obs.placement else { panic!("expected partial") };
+    let ObserverPoles::Partial {
+        moved_modes,
+        kept_max_error,
+    } = &obs.placement
+    else {
+        panic!("expected partial")
+    };
     assert_eq!(moved_modes.len(), 6);
     // Kept modes move only by rounding amplified by the gain (about 4e3) and conditioning
     // (about 8e3): eps * 4e3 * 8e3 is about 7e-9.
     let bound = 10.0 * f64::EPSILON * obs.gain_norm * obs.eigenvector_condition;
-    assert!(kept_max_error.unwrap() < bound, "kept {:e} > {bound:e}", kept_max_error.unwrap());
+    assert!(
+        kept_max_error.unwrap() < bound,
+        "kept {:e} > {bound:e}",
+        kept_max_error.unwrap()
+    );
     assert!(obs.max_rel_error < bound, "{:e}", obs.max_rel_error);
     // Every mode of the observer now decays at least at the slowest kept rate.
-    let eig = backend.eigen(&-(&l + &obs.k * &c), obsblock_linalg::EigenVectors::None).unwrap();
-    let abscissa = eig.values.iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max);
+    let eig = backend
+        .eigen(&-(&l + &obs.k * &c), obsblock_linalg::EigenVectors::None)
+        .unwrap();
+    let abscissa = eig
+        .values
+        .iter()
+        .map(|z| z.re)
+        .fold(f64::NEG_INFINITY, f64::max);
     assert!(abscissa < -2.8, "{abscissa}");
 }
 
@@ -91,15 +153,32 @@ fn unobservable_local_pair_is_named<B: Backend>(backend: B) {
     // where the two leaves are indistinguishable from the hub.
     let l = laplacian(3, &[(1, 2), (1, 3)]);
     let f2 = DMatrix::zeros(1, 3);
-    let e = distributed_observers(&backend, &l, &[0], &f2, Some(&[vec![0]]), None, &PlaceParams::default()).unwrap_err();
+    let e = distributed_observers(
+        &backend,
+        &l,
+        &[0],
+        &f2,
+        Some(&[vec![0]]),
+        None,
+        &PlaceParams::default(),
+    )
+    .unwrap_err();
     let msg = e.to_string();
     assert!(msg.contains("node 1 (sensors 1)"), "{msg}");
     assert!(msg.contains("add sensors"), "{msg}");
     // Two observers, each blind alone, but together they see everything.
     let l = laplacian(4, &[(1, 2), (1, 3), (1, 4)]);
     let f2 = DMatrix::zeros(2, 4);
-    let e = distributed_observers(&backend, &l, &[1, 2], &f2, Some(&[vec![1], vec![2]]), None, &PlaceParams::default())
-        .unwrap_err();
+    let e = distributed_observers(
+        &backend,
+        &l,
+        &[1, 2],
+        &f2,
+        Some(&[vec![1], vec![2]]),
+        None,
+        &PlaceParams::default(),
+    )
+    .unwrap_err();
     let msg = e.to_string();
     assert!(msg.contains("consensus"), "{msg}");
 }

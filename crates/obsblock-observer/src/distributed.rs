@@ -15,9 +15,9 @@
 use nalgebra::{DMatrix, DVector};
 use obsblock_linalg::{Backend, C64};
 
-use crate::pbh::{observability_margins_with, PbhReport};
-use crate::separation::{augmented_check, SeparationReport};
-use crate::{observer_gain, LocalFailure, ObserverDesign, ObserverError, PlaceError, PlaceParams};
+use crate::pbh::{PbhReport, observability_margins_with};
+use crate::separation::{SeparationReport, augmented_check};
+use crate::{LocalFailure, ObserverDesign, ObserverError, PlaceError, PlaceParams, observer_gain};
 
 /// One actuation node's observer and feedback law.
 #[derive(Debug, Clone, PartialEq)]
@@ -50,7 +50,9 @@ pub struct DistributedDesign {
 /// The default local sensors of node `i` (0-based): itself and its in-neighbours, the nodes `k`
 /// with `L[i][k] != 0` (an edge `k -> i`), ascending.
 pub fn local_sensors(l: &DMatrix<f64>, node: usize) -> Vec<usize> {
-    (0..l.ncols()).filter(|&k| k == node || l[(node, k)] != 0.0).collect()
+    (0..l.ncols())
+        .filter(|&k| k == node || l[(node, k)] != 0.0)
+        .collect()
 }
 
 /// The output matrix with one row `e_s^T` per sensor.
@@ -83,7 +85,12 @@ pub fn distributed_observers<B: Backend>(
         let c = output_matrix(n, set);
         let report = observability_margins_with(backend, &a, &c, params.pbh_threshold)?;
         if !report.passed {
-            failures.push(LocalFailure { node, sensors: set.clone(), mode: report.worst.mode, margin: report.worst.margin });
+            failures.push(LocalFailure {
+                node,
+                sensors: set.clone(),
+                mode: report.worst.mode,
+                margin: report.worst.margin,
+            });
         }
         reports.push((c, report));
     }
@@ -91,8 +98,12 @@ pub fn distributed_observers<B: Backend>(
         let mut all: Vec<usize> = sets.iter().flatten().copied().collect();
         all.sort_unstable();
         all.dedup();
-        let union = observability_margins_with(backend, &a, &output_matrix(n, &all), params.pbh_threshold)?;
-        return Err(ObserverError::LocalUnobservable { failures, union_observable: union.passed });
+        let union =
+            observability_margins_with(backend, &a, &output_matrix(n, &all), params.pbh_threshold)?;
+        return Err(ObserverError::LocalUnobservable {
+            failures,
+            union_observable: union.passed,
+        });
     }
     let mut observers = Vec::with_capacity(sets.len());
     for (r, ((&node, set), (c, report))) in actuators.iter().zip(&sets).zip(reports).enumerate() {
@@ -107,11 +118,19 @@ pub fn distributed_observers<B: Backend>(
         });
     }
     let b = output_matrix(n, actuators).transpose();
-    let pairs: Vec<(&DMatrix<f64>, &DMatrix<f64>)> = observers.iter().map(|o| (&o.design.k, &o.c_o)).collect();
+    let pairs: Vec<(&DMatrix<f64>, &DMatrix<f64>)> =
+        observers.iter().map(|o| (&o.design.k, &o.c_o)).collect();
     let uses: Vec<usize> = (0..actuators.len()).collect();
     let separation = augmented_check(backend, l, &b, f2, &pairs, &uses)?;
-    let max_gain_norm = observers.iter().map(|o| o.design.gain_norm).fold(0.0, f64::max);
-    Ok(DistributedDesign { observers, separation, max_gain_norm })
+    let max_gain_norm = observers
+        .iter()
+        .map(|o| o.design.gain_norm)
+        .fold(0.0, f64::max);
+    Ok(DistributedDesign {
+        observers,
+        separation,
+        max_gain_norm,
+    })
 }
 
 /// Validate the actuators, `F2` and the sensor sets; fill in default sets.
@@ -124,7 +143,11 @@ pub(crate) fn local_sets(
     let n = l.nrows();
     let bad = |what: String| ObserverError::Place(PlaceError::DimensionMismatch { what });
     if l.ncols() != n || n == 0 {
-        return Err(bad(format!("L is {} x {}; it must be square and non-empty", l.nrows(), l.ncols())));
+        return Err(bad(format!(
+            "L is {} x {}; it must be square and non-empty",
+            l.nrows(),
+            l.ncols()
+        )));
     }
     crate::util::check_finite("L", l)?;
     crate::util::check_finite("F2", f2)?;
@@ -132,7 +155,10 @@ pub(crate) fn local_sets(
         return Err(bad("no actuation nodes given".into()));
     }
     if let Some(&r) = actuators.iter().find(|&&r| r >= n) {
-        return Err(bad(format!("actuation node {} does not exist (the network has {n} nodes)", r + 1)));
+        return Err(bad(format!(
+            "actuation node {} does not exist (the network has {n} nodes)",
+            r + 1
+        )));
     }
     if f2.nrows() != actuators.len() || f2.ncols() != n {
         return Err(bad(format!(
@@ -146,15 +172,26 @@ pub(crate) fn local_sets(
         None => actuators.iter().map(|&r| local_sensors(l, r)).collect(),
         Some(s) => {
             if s.len() != actuators.len() {
-                return Err(bad(format!("{} local sensor sets for {} actuation nodes", s.len(), actuators.len())));
+                return Err(bad(format!(
+                    "{} local sensor sets for {} actuation nodes",
+                    s.len(),
+                    actuators.len()
+                )));
             }
             let mut out = Vec::with_capacity(s.len());
             for (set, &r) in s.iter().zip(actuators) {
                 if set.is_empty() {
-                    return Err(bad(format!("actuation node {} has no local sensors", r + 1)));
+                    return Err(bad(format!(
+                        "actuation node {} has no local sensors",
+                        r + 1
+                    )));
                 }
                 if let Some(&z) = set.iter().find(|&&z| z >= n) {
-                    return Err(bad(format!("sensor node {} of actuation node {} does not exist", z + 1, r + 1)));
+                    return Err(bad(format!(
+                        "sensor node {} of actuation node {} does not exist",
+                        z + 1,
+                        r + 1
+                    )));
                 }
                 let mut v = set.clone();
                 v.sort_unstable();

@@ -68,6 +68,11 @@ pub enum PlaceError {
     },
     /// A decomposition failed.
     Linalg(LinalgError),
+    /// A decomposition returned a result that fails its own residual check (a backend defect).
+    BackendInconsistent {
+        /// Which check failed, with the numbers.
+        what: String,
+    },
 }
 
 impl fmt::Display for PlaceError {
@@ -75,11 +80,17 @@ impl fmt::Display for PlaceError {
         match self {
             Self::DimensionMismatch { what } => write!(f, "dimension mismatch: {what}"),
             Self::NonFinite { matrix, row, col } => {
-                write!(f, "{matrix} has a non-finite entry (NaN or infinity) at row {row}, column {col}")
+                write!(
+                    f,
+                    "{matrix} has a non-finite entry (NaN or infinity) at row {row}, column {col}"
+                )
             }
             Self::NonFinitePole { index } => write!(f, "requested pole {index} is not finite"),
             Self::PoleCount { expected, found } => {
-                write!(f, "{found} poles given but {expected} are needed (one per state or moved mode)")
+                write!(
+                    f,
+                    "{found} poles given but {expected} are needed (one per state or moved mode)"
+                )
             }
             Self::NotSelfConjugate { pole } => write!(
                 f,
@@ -88,13 +99,21 @@ impl fmt::Display for PlaceError {
                 fmt_c(*pole),
                 fmt_c(pole.conj())
             ),
-            Self::Multiplicity { pole, multiplicity, rank } => write!(
+            Self::Multiplicity {
+                pole,
+                multiplicity,
+                rank,
+            } => write!(
                 f,
                 "pole {} is requested {multiplicity} times but B has rank {rank}; with a diagonalisable \
                  closed loop a pole can repeat at most rank(B) times (spread the poles slightly)",
                 fmt_c(*pole)
             ),
-            Self::Uncontrollable { mode, margin, threshold } => write!(
+            Self::Uncontrollable {
+                mode,
+                margin,
+                threshold,
+            } => write!(
                 f,
                 "the mode at {} cannot be moved: PBH margin {margin:.2e} is below {threshold:.1e} \
                  (the pair is uncontrollable there; add an input that reaches this mode, or keep it with \
@@ -102,8 +121,16 @@ impl fmt::Display for PlaceError {
                 fmt_c(*mode)
             ),
             Self::ModalData { what } => write!(f, "inconsistent modal data: {what}"),
-            Self::Inaccurate { warning } => write!(f, "placement rejected (strict mode): {warning}"),
+            Self::Inaccurate { warning } => {
+                write!(f, "placement rejected (strict mode): {warning}")
+            }
             Self::Linalg(e) => write!(f, "linear algebra failure: {e}"),
+            Self::BackendInconsistent { what } => {
+                write!(
+                    f,
+                    "the linear-algebra backend returned an inconsistent result ({what}); try the other backend"
+                )
+            }
         }
     }
 }
@@ -169,19 +196,30 @@ pub enum PlaceWarning {
 impl fmt::Display for PlaceWarning {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Self::PolesMissed { max_rel_error, accuracy, eigenvector_condition } => write!(
+            Self::PolesMissed {
+                max_rel_error,
+                accuracy,
+                eigenvector_condition,
+            } => write!(
                 f,
                 "the achieved poles miss the requested ones by up to {max_rel_error:.2e} (relative), above \
                  the accuracy {accuracy:.1e}; the closed-loop eigenvector matrix has condition \
                  {eigenvector_condition:.2e}, so full placement is ill-conditioned here: move only the slow \
                  modes with partial placement (`obsblock place --partial`, `place_partial`) or use more inputs"
             ),
-            Self::WorseThanPredicted { max_rel_error, predicted, eigenvector_condition } => write!(
+            Self::WorseThanPredicted {
+                max_rel_error,
+                predicted,
+                eigenvector_condition,
+            } => write!(
                 f,
                 "pole error {max_rel_error:.2e} exceeds the {predicted:.2e} predicted from the eigenvector \
                  condition {eigenvector_condition:.2e}; treat the gain with suspicion"
             ),
-            Self::KeptModesMoved { max_rel_error, accuracy } => write!(
+            Self::KeptModesMoved {
+                max_rel_error,
+                accuracy,
+            } => write!(
                 f,
                 "modes that partial placement should keep moved by up to {max_rel_error:.2e} (relative), above \
                  {accuracy:.1e}; the moved and kept modes are not well separated (move whole clusters of \

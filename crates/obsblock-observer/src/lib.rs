@@ -41,24 +41,27 @@
 
 mod error;
 mod params;
+pub mod pbh;
 mod place;
 mod poles;
 mod util;
-pub mod pbh;
 
-pub use error::{PlaceError, PlaceWarning};
-pub use params::{PlaceMethod, PlaceParams};
-pub use place::{place, Placement};
-pub use distributed::{distributed_observers, local_sensors, output_matrix, DistributedDesign, LocalObserver};
-pub use separation::{augmented_check, separation_check, SeparationReport};
-pub use modal::{modes_slower_than, slowest_modes, ModalSet};
-pub use partial::{place_partial, KeptCheck, PartialPlacement, MODAL_RESIDUAL_TOL};
-pub use observer::{
-    default_poles, observer_gain, observer_gain_partial, LocalFailure, ObserverDesign, ObserverError, ObserverPoles,
+pub use distributed::{
+    DistributedDesign, LocalObserver, distributed_observers, local_sensors, output_matrix,
 };
+pub use error::{PlaceError, PlaceWarning};
+pub use modal::{ModalSet, modes_slower_than, slowest_modes};
+pub use observer::{
+    LocalFailure, ObserverDesign, ObserverError, ObserverPoles, default_poles, observer_gain,
+    observer_gain_partial,
+};
+pub use params::{PlaceMethod, PlaceParams};
+pub use partial::{KeptCheck, MODAL_RESIDUAL_TOL, PartialPlacement, place_partial};
+pub use place::{Placement, place};
+pub use separation::{SeparationReport, augmented_check, separation_check};
 
 mod distributed;
 mod modal;
-mod separation;
 mod observer;
 mod partial;
+mod separation;

@@ -4,8 +4,8 @@
 use nalgebra::DMatrix;
 use obsblock_linalg::{Backend, C64, EigenVectors};
 
-use crate::error::fmt_c;
 use crate::PlaceError;
+use crate::error::fmt_c;
 
 /// Eigenvalues closer than this (relative) are one cluster; a selection never splits a cluster
 /// of a non-symmetric matrix (its left eigenvectors need not be biorthogonal to the rest).
@@ -34,15 +34,23 @@ impl ModalSet {
     pub fn new(values: Vec<C64>, left: DMatrix<C64>) -> Result<Self, PlaceError> {
         if values.len() != left.ncols() || values.is_empty() {
             return Err(PlaceError::ModalData {
-                what: format!("{} eigenvalues but {} eigenvector columns (need as many, at least one)", values.len(), left.ncols()),
+                what: format!(
+                    "{} eigenvalues but {} eigenvector columns (need as many, at least one)",
+                    values.len(),
+                    left.ncols()
+                ),
             });
         }
         for (j, col) in left.column_iter().enumerate() {
             if col.iter().any(|z| !(z.re.is_finite() && z.im.is_finite())) {
-                return Err(PlaceError::ModalData { what: format!("eigenvector {} has a non-finite entry", j + 1) });
+                return Err(PlaceError::ModalData {
+                    what: format!("eigenvector {} has a non-finite entry", j + 1),
+                });
             }
             if col.norm() == 0.0 {
-                return Err(PlaceError::ModalData { what: format!("eigenvector {} is zero", j + 1) });
+                return Err(PlaceError::ModalData {
+                    what: format!("eigenvector {} is zero", j + 1),
+                });
             }
         }
         let mut used = vec![false; values.len()];
@@ -62,23 +70,36 @@ impl ModalSet {
             }
             let partner = (0..values.len())
                 .filter(|&j| !used[j] && values[j].im * p.im < 0.0)
-                .min_by(|&a, &b| (values[a] - p.conj()).norm().total_cmp(&(values[b] - p.conj()).norm()));
+                .min_by(|&a, &b| {
+                    (values[a] - p.conj())
+                        .norm()
+                        .total_cmp(&(values[b] - p.conj()).norm())
+                });
             match partner {
-                Some(j) if (values[j] - p.conj()).norm() <= PAIR_TOL * p.norm().max(1.0) => used[j] = true,
+                Some(j) if (values[j] - p.conj()).norm() <= PAIR_TOL * p.norm().max(1.0) => {
+                    used[j] = true
+                }
                 _ => {
                     return Err(PlaceError::ModalData {
                         what: format!("mode {} has no conjugate partner in the set", fmt_c(p)),
                     });
                 }
             }
-            let (upper, w) = if p.im > 0.0 { (p, w) } else { (p.conj(), w.map(|z| z.conj())) };
+            let (upper, w) = if p.im > 0.0 {
+                (p, w)
+            } else {
+                (p.conj(), w.map(|z| z.conj()))
+            };
             ordered.push(upper);
             ordered.push(upper.conj());
             cols.push(w.clone());
             cols.push(w.map(|z| z.conj()));
         }
         let left = DMatrix::from_columns(&cols);
-        Ok(Self { values: ordered, left })
+        Ok(Self {
+            values: ordered,
+            left,
+        })
     }
 
     /// The eigenvalues of `A` to move, in pair order.
@@ -132,8 +153,16 @@ impl ModalSet {
 
 /// Rotate a vector that should be real (the eigenvector of a real eigenvalue) to real.
 fn real_phase(w: nalgebra::DVector<C64>) -> nalgebra::DVector<C64> {
-    let big = w.iter().copied().max_by(|a, b| a.norm().total_cmp(&b.norm())).unwrap_or(C64::new(1.0, 0.0));
-    let phase = if big.norm() > 0.0 { big.conj() / big.norm() } else { C64::new(1.0, 0.0) };
+    let big = w
+        .iter()
+        .copied()
+        .max_by(|a, b| a.norm().total_cmp(&b.norm()))
+        .unwrap_or(C64::new(1.0, 0.0));
+    let phase = if big.norm() > 0.0 {
+        big.conj() / big.norm()
+    } else {
+        C64::new(1.0, 0.0)
+    };
     w.map(|z| C64::new((z * phase).re, 0.0))
 }
 
@@ -141,14 +170,24 @@ fn real_phase(w: nalgebra::DVector<C64>) -> nalgebra::DVector<C64> {
 /// is exactly symmetric (left = right eigenvectors), the general eigendecomposition otherwise.
 /// The selection grows past `k` rather than split a conjugate pair or (for a non-symmetric `A`)
 /// a cluster of equal eigenvalues.
-pub fn slowest_modes<B: Backend>(backend: &B, a: &DMatrix<f64>, k: usize) -> Result<ModalSet, PlaceError> {
+pub fn slowest_modes<B: Backend>(
+    backend: &B,
+    a: &DMatrix<f64>,
+    k: usize,
+) -> Result<ModalSet, PlaceError> {
     select_modes(backend, a, |sorted| k.min(sorted.len()))
 }
 
 /// The modes of `A` with real part above `-rate` (decaying slower than `rate`), computed densely.
 /// Errors with [`PlaceError::ModalData`] when there is none.
-pub fn modes_slower_than<B: Backend>(backend: &B, a: &DMatrix<f64>, rate: f64) -> Result<ModalSet, PlaceError> {
-    select_modes(backend, a, |sorted| sorted.iter().take_while(|z| z.re > -rate).count())
+pub fn modes_slower_than<B: Backend>(
+    backend: &B,
+    a: &DMatrix<f64>,
+    rate: f64,
+) -> Result<ModalSet, PlaceError> {
+    select_modes(backend, a, |sorted| {
+        sorted.iter().take_while(|z| z.re > -rate).count()
+    })
 }
 
 fn select_modes<B: Backend>(
@@ -160,19 +199,33 @@ fn select_modes<B: Backend>(
     let symmetric = a == &a.transpose();
     let (values, vectors): (Vec<C64>, DMatrix<C64>) = if symmetric {
         let e = backend.symmetric_eigen(a, true)?;
-        let v = e.vectors.ok_or_else(|| PlaceError::ModalData { what: "backend returned no eigenvectors".into() })?;
-        (e.values.iter().map(|&x| C64::new(x, 0.0)).collect(), crate::util::to_complex(&v))
+        let v = e.vectors.ok_or_else(|| PlaceError::ModalData {
+            what: "backend returned no eigenvectors".into(),
+        })?;
+        (
+            e.values.iter().map(|&x| C64::new(x, 0.0)).collect(),
+            crate::util::to_complex(&v),
+        )
     } else {
         let e = backend.eigen(a, EigenVectors::Both)?;
-        let w = e.left.ok_or_else(|| PlaceError::ModalData { what: "backend returned no left eigenvectors".into() })?;
+        let w = e.left.ok_or_else(|| PlaceError::ModalData {
+            what: "backend returned no left eigenvectors".into(),
+        })?;
         (e.values.iter().copied().collect(), w)
     };
     let mut order: Vec<usize> = (0..values.len()).collect();
-    order.sort_by(|&i, &j| values[j].re.total_cmp(&values[i].re).then(values[j].im.total_cmp(&values[i].im)));
+    order.sort_by(|&i, &j| {
+        values[j]
+            .re
+            .total_cmp(&values[i].re)
+            .then(values[j].im.total_cmp(&values[i].im))
+    });
     let sorted: Vec<C64> = order.iter().map(|&i| values[i]).collect();
     let mut k = count(&sorted);
     if k == 0 {
-        return Err(PlaceError::ModalData { what: "no mode matches the selection".into() });
+        return Err(PlaceError::ModalData {
+            what: "no mode matches the selection".into(),
+        });
     }
     let scale = sorted.iter().map(|z| z.norm()).fold(1.0, f64::max);
     // Do not split pairs (always) or clusters (non-symmetric only).
@@ -189,6 +242,9 @@ fn select_modes<B: Backend>(
     }
     let chosen: Vec<usize> = order[..k].to_vec();
     let vals: Vec<C64> = chosen.iter().map(|&i| values[i]).collect();
-    let cols: Vec<_> = chosen.iter().map(|&i| vectors.column(i).into_owned()).collect();
+    let cols: Vec<_> = chosen
+        .iter()
+        .map(|&i| vectors.column(i).into_owned())
+        .collect();
     ModalSet::new(vals, DMatrix::from_columns(&cols))
 }

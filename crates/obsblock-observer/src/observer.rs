@@ -29,7 +29,8 @@ use obsblock_linalg::{Backend, C64, EigenVectors};
 use crate::error::fmt_c;
 use crate::util::check_finite;
 use crate::{
-    ModalSet, PartialPlacement, PlaceError, PlaceMethod, PlaceParams, PlaceWarning, Placement, place, place_partial,
+    ModalSet, PartialPlacement, PlaceError, PlaceMethod, PlaceParams, PlaceWarning, Placement,
+    place, place_partial,
 };
 
 /// Why an observer could not be designed.
@@ -76,13 +77,20 @@ pub struct LocalFailure {
 impl fmt::Display for ObserverError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Self::Unobservable { mode, margin, threshold } => write!(
+            Self::Unobservable {
+                mode,
+                margin,
+                threshold,
+            } => write!(
                 f,
                 "the sensors cannot observe the mode {} of -L (PBH margin {margin:.2e} below {threshold:.1e}); \
                  add a sensor that sees this mode",
                 fmt_c(*mode)
             ),
-            Self::LocalUnobservable { failures, union_observable } => {
+            Self::LocalUnobservable {
+                failures,
+                union_observable,
+            } => {
                 write!(f, "local observers are not all possible:")?;
                 for x in failures {
                     let s: Vec<String> = x.sensors.iter().map(|s| (s + 1).to_string()).collect();
@@ -102,10 +110,15 @@ impl fmt::Display for ObserverError {
                          applies (observers exchange estimates; `distributed_consensus_observers`)"
                     )
                 } else {
-                    write!(f, " even the union of the local sensors does not observe the network; add sensors")
+                    write!(
+                        f,
+                        " even the union of the local sensors does not observe the network; add sensors"
+                    )
                 }
             }
-            Self::ConsensusNotCertified { what } => write!(f, "consensus observers not certified: {what}"),
+            Self::ConsensusNotCertified { what } => {
+                write!(f, "consensus observers not certified: {what}")
+            }
             Self::Place(e) => write!(f, "{e}"),
         }
     }
@@ -124,7 +137,15 @@ impl From<PlaceError> for ObserverError {
     fn from(e: PlaceError) -> Self {
         match e {
             // The dual pair's uncontrollable mode mu of -L^T is an unobservable mode of -L.
-            PlaceError::Uncontrollable { mode, margin, threshold } => Self::Unobservable { mode, margin, threshold },
+            PlaceError::Uncontrollable {
+                mode,
+                margin,
+                threshold,
+            } => Self::Unobservable {
+                mode,
+                margin,
+                threshold,
+            },
             other => Self::Place(other),
         }
     }
@@ -186,11 +207,23 @@ impl ObserverDesign {
 
 fn check_observer_input(l: &DMatrix<f64>, c_o: &DMatrix<f64>) -> Result<(), ObserverError> {
     if l.nrows() != l.ncols() || l.nrows() == 0 {
-        return Err(PlaceError::DimensionMismatch { what: format!("L is {} x {}; it must be square and non-empty", l.nrows(), l.ncols()) }.into());
+        return Err(PlaceError::DimensionMismatch {
+            what: format!(
+                "L is {} x {}; it must be square and non-empty",
+                l.nrows(),
+                l.ncols()
+            ),
+        }
+        .into());
     }
     if c_o.ncols() != l.nrows() || c_o.nrows() == 0 {
         return Err(PlaceError::DimensionMismatch {
-            what: format!("C_O is {} x {}; it needs {} columns and at least one row (sensor)", c_o.nrows(), c_o.ncols(), l.nrows()),
+            what: format!(
+                "C_O is {} x {}; it needs {} columns and at least one row (sensor)",
+                c_o.nrows(),
+                c_o.ncols(),
+                l.nrows()
+            ),
         }
         .into());
     }
@@ -237,7 +270,12 @@ pub fn observer_gain_partial<B: Backend>(
     check_observer_input(l, c_o)?;
     let a = -l.transpose();
     let b = c_o.transpose();
-    let PartialPlacement { placement, moved_modes, kept_max_error, .. } = place_partial(backend, &a, &b, modes, poles, params)?;
+    let PartialPlacement {
+        placement,
+        moved_modes,
+        kept_max_error,
+        ..
+    } = place_partial(backend, &a, &b, modes, poles, params)?;
     // The partial check recomputed eig(A - B G) = eig(-(L + K C_O))^T densely (or checked the
     // invariant subspace for large n); the spectra of a matrix and its transpose coincide.
     let k = placement.gain.transpose();
@@ -249,7 +287,10 @@ pub fn observer_gain_partial<B: Backend>(
         eigenvector_condition: placement.eigenvector_condition,
         gain_norm: placement.gain_norm,
         method: placement.method,
-        placement: ObserverPoles::Partial { moved_modes, kept_max_error },
+        placement: ObserverPoles::Partial {
+            moved_modes,
+            kept_max_error,
+        },
         warnings: placement.warnings,
     })
 }
@@ -264,7 +305,12 @@ fn finish_full<B: Backend>(
 ) -> Result<ObserverDesign, ObserverError> {
     let k = placement.gain.transpose();
     let closed = -(l + &k * c_o);
-    let computed: Vec<C64> = backend.eigen(&closed, EigenVectors::None)?.values.iter().copied().collect();
+    let computed: Vec<C64> = backend
+        .eigen(&closed, EigenVectors::None)?
+        .values
+        .iter()
+        .copied()
+        .collect();
     let floor = crate::poles::error_floor(crate::util::norm_bound(l), &placement.poles);
     let perm = crate::poles::match_poles(&placement.poles, &computed, floor);
     let achieved: Vec<C64> = perm.iter().map(|&i| computed[i]).collect();
@@ -277,7 +323,7 @@ fn finish_full<B: Backend>(
     let mut warnings = placement.warnings.clone();
     // The primal recomputation is the one reported; keep the warning consistent with it.
     warnings.retain(|w| !matches!(w, PlaceWarning::PolesMissed { .. }));
-    if !(max_rel_error <= params.accuracy) {
+    if crate::util::exceeds(max_rel_error, params.accuracy) {
         warnings.push(PlaceWarning::PolesMissed {
             max_rel_error,
             accuracy: params.accuracy,
@@ -309,7 +355,12 @@ pub fn default_poles<B: Backend>(
     let k = n.min(2 * sensors.max(1));
     let modes = crate::slowest_modes(backend, &a, k)?;
     let k = modes.len();
-    let all: Vec<C64> = backend.eigen(&a, EigenVectors::None)?.values.iter().copied().collect();
+    let all: Vec<C64> = backend
+        .eigen(&a, EigenVectors::None)?
+        .values
+        .iter()
+        .copied()
+        .collect();
     let rho = if k < n {
         // The slowest kept mode: the largest real part among the modes not moved.
         let mut re: Vec<f64> = all.iter().map(|z| z.re).collect();
@@ -322,15 +373,19 @@ pub fn default_poles<B: Backend>(
     // Keep a quarter of the spacing away from the kept modes: a new pole close to a kept
     // eigenvalue makes that eigenvalue sensitive (the pair approaches a Jordan block).
     let moved = crate::poles::match_poles(modes.values(), &all, 1.0);
-    let kept: Vec<C64> = (0..n).filter(|i| !moved.contains(i)).map(|i| all[i]).collect();
+    let kept: Vec<C64> = (0..n)
+        .filter(|i| !moved.contains(i))
+        .map(|i| all[i])
+        .collect();
     let gap = rho / (4.0 * k as f64);
     let poles = (1..=k)
         .map(|j| {
             let mut p = -rho * (1.0 + j as f64 / k as f64);
-            if let Some(mu) = kept.iter().min_by(|x, y| (x.re - p).abs().total_cmp(&(y.re - p).abs())) {
-                if (mu.re - p).abs() < gap && mu.im.abs() < gap {
-                    p = if p <= mu.re { mu.re - gap } else { mu.re + gap };
-                }
+            let nearest = kept
+                .iter()
+                .min_by(|x, y| (x.re - p).abs().total_cmp(&(y.re - p).abs()));
+            if let Some(mu) = nearest.filter(|mu| (mu.re - p).abs() < gap && mu.im.abs() < gap) {
+                p = if p <= mu.re { mu.re - gap } else { mu.re + gap };
             }
             C64::new(p, 0.0)
         })

@@ -86,18 +86,24 @@ pub fn place_partial<B: Backend>(
     let n = a.nrows();
     if modes.left().nrows() != n {
         return Err(PlaceError::DimensionMismatch {
-            what: format!("the modal vectors have {} entries but A has {n} states", modes.left().nrows()),
+            what: format!(
+                "the modal vectors have {} entries but A has {n} states",
+                modes.left().nrows()
+            ),
         });
     }
     if poles.len() != modes.len() {
-        return Err(PlaceError::PoleCount { expected: modes.len(), found: poles.len() });
+        return Err(PlaceError::PoleCount {
+            expected: modes.len(),
+            found: poles.len(),
+        });
     }
     let (w, ak) = modes.real_form();
     let wt = w.transpose();
     let norm_a = norm_bound(a).max(f64::MIN_POSITIVE);
     let scale = norm_a * w.norm();
     let modal_residual = (&wt * a - &ak * &wt).norm() / scale;
-    if !(modal_residual <= MODAL_RESIDUAL_TOL) {
+    if crate::util::exceeds(modal_residual, MODAL_RESIDUAL_TOL) {
         return Err(PlaceError::ModalData {
             what: format!(
                 "the eigenpairs are not accurate: relative residual {modal_residual:.2e} above {MODAL_RESIDUAL_TOL:.0e}; \
@@ -107,7 +113,16 @@ pub fn place_partial<B: Backend>(
     }
     let bk = &wt * b;
     // The small problem's modes are the moved modes of A, so its errors name the right modes.
-    let small = place(backend, &ak, &bk, poles, &PlaceParams { strict: false, ..*params })?;
+    let small = place(
+        backend,
+        &ak,
+        &bk,
+        poles,
+        &PlaceParams {
+            strict: false,
+            ..*params
+        },
+    )?;
     let f = small.gain.clone();
     let gain = &f * &wt;
     let invariance_residual = (&wt * (a - b * &gain) - (&ak - &bk * &f) * &wt).norm() / scale;
@@ -115,12 +130,25 @@ pub fn place_partial<B: Backend>(
     let mut placement = Placement { gain, ..small };
     let mut kept_max_error = None;
     let check = if n <= params.full_check_limit {
-        let open: Vec<C64> = backend.eigen(a, EigenVectors::None)?.values.iter().copied().collect();
-        let closed: Vec<C64> = backend.eigen(&(a - b * &placement.gain), EigenVectors::None)?.values.iter().copied().collect();
+        let open: Vec<C64> = backend
+            .eigen(a, EigenVectors::None)?
+            .values
+            .iter()
+            .copied()
+            .collect();
+        let closed: Vec<C64> = backend
+            .eigen(&(a - b * &placement.gain), EigenVectors::None)?
+            .values
+            .iter()
+            .copied()
+            .collect();
         let floor = error_floor(norm_a, &open);
         // The kept spectrum: the open-loop eigenvalues minus the moved ones.
         let moved_idx = match_poles(modes.values(), &open, floor);
-        let kept: Vec<C64> = (0..n).filter(|i| !moved_idx.contains(i)).map(|i| open[i]).collect();
+        let kept: Vec<C64> = (0..n)
+            .filter(|i| !moved_idx.contains(i))
+            .map(|i| open[i])
+            .collect();
         let mut expected = placement.poles.clone();
         expected.extend_from_slice(&kept);
         let perm = match_poles(&expected, &closed, floor);
@@ -130,28 +158,34 @@ pub fn place_partial<B: Backend>(
         placement.max_rel_error = (0..k).map(err).fold(0.0, f64::max);
         let kept_err = (k..n).map(err).fold(0.0, f64::max);
         kept_max_error = Some(kept_err);
-        placement.warnings.retain(|w| matches!(w, PlaceWarning::LargeGain { .. }));
-        if !(placement.max_rel_error <= params.accuracy) {
+        placement
+            .warnings
+            .retain(|w| matches!(w, PlaceWarning::LargeGain { .. }));
+        if crate::util::exceeds(placement.max_rel_error, params.accuracy) {
             placement.warnings.push(PlaceWarning::PolesMissed {
                 max_rel_error: placement.max_rel_error,
                 accuracy: params.accuracy,
                 eigenvector_condition: placement.eigenvector_condition,
             });
         }
-        if !(kept_err <= params.accuracy) {
-            placement.warnings.push(PlaceWarning::KeptModesMoved { max_rel_error: kept_err, accuracy: params.accuracy });
+        if crate::util::exceeds(kept_err, params.accuracy) {
+            placement.warnings.push(PlaceWarning::KeptModesMoved {
+                max_rel_error: kept_err,
+                accuracy: params.accuracy,
+            });
         }
         KeptCheck::Dense
     } else {
-        if !(invariance_residual <= params.accuracy) {
-            placement.warnings.push(PlaceWarning::KeptModesMoved { max_rel_error: invariance_residual, accuracy: params.accuracy });
+        if crate::util::exceeds(invariance_residual, params.accuracy) {
+            placement.warnings.push(PlaceWarning::KeptModesMoved {
+                max_rel_error: invariance_residual,
+                accuracy: params.accuracy,
+            });
         }
         KeptCheck::Residual
     };
-    if params.strict {
-        if let Some(w) = placement.warnings.first() {
-            return Err(PlaceError::Inaccurate { warning: w.clone() });
-        }
+    if let (true, Some(w)) = (params.strict, placement.warnings.first()) {
+        return Err(PlaceError::Inaccurate { warning: w.clone() });
     }
     Ok(PartialPlacement {
         placement,

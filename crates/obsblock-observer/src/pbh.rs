@@ -18,8 +18,8 @@
 use nalgebra::DMatrix;
 use obsblock_linalg::{Backend, C64, EigenVectors};
 
-use crate::util::{check_finite, to_complex};
 use crate::PlaceError;
+use crate::util::{check_finite, to_complex};
 
 /// Default PBH margin threshold (see the module docs).
 pub const DEFAULT_PBH_THRESHOLD: f64 = 1e-8;
@@ -54,7 +54,9 @@ pub struct PbhReport {
 impl PbhReport {
     /// The modes below the threshold.
     pub fn failing(&self) -> impl Iterator<Item = &ModeMargin> {
-        self.modes.iter().filter(move |m| !(m.margin >= self.threshold))
+        self.modes
+            .iter()
+            .filter(move |m| crate::util::exceeds(self.threshold, m.margin) || m.margin.is_nan())
     }
 }
 
@@ -100,7 +102,12 @@ pub fn observability_margins_with<B: Backend>(
 ) -> Result<PbhReport, PlaceError> {
     if c.ncols() != a.ncols() {
         return Err(PlaceError::DimensionMismatch {
-            what: format!("C is {} x {} but A has {} columns", c.nrows(), c.ncols(), a.ncols()),
+            what: format!(
+                "C is {} x {} but A has {} columns",
+                c.nrows(),
+                c.ncols(),
+                a.ncols()
+            ),
         });
     }
     controllability_margins_with(backend, &a.transpose(), &c.transpose(), threshold)
@@ -117,15 +124,27 @@ pub fn controllability_margins_with<B: Backend>(
     check_finite("A", a)?;
     let n = a.nrows();
     let m = b.ncols();
-    let ab = to_complex(&DMatrix::from_fn(n, n + m, |i, j| if j < n { a[(i, j)] } else { b[(i, j - n)] }));
-    let scale = backend.singular_values(&ab)?.iter().copied().fold(0.0, f64::max);
+    let ab = to_complex(&DMatrix::from_fn(n, n + m, |i, j| {
+        if j < n { a[(i, j)] } else { b[(i, j - n)] }
+    }));
+    let scale = backend
+        .singular_values(&ab)?
+        .iter()
+        .copied()
+        .fold(0.0, f64::max);
     let values = backend.eigen(a, EigenVectors::None)?.values;
     let mut modes: Vec<ModeMargin> = Vec::with_capacity(n);
     for &mu in values.iter() {
         // Conjugates and repeats share the margin of an already computed mode.
         let tol = CLUSTER_TOL * scale.max(mu.norm()).max(f64::MIN_POSITIVE);
-        if let Some(prev) = modes.iter().find(|p| (p.mode - mu).norm() <= tol || (p.mode - mu.conj()).norm() <= tol) {
-            modes.push(ModeMargin { mode: mu, margin: prev.margin });
+        if let Some(prev) = modes
+            .iter()
+            .find(|p| (p.mode - mu).norm() <= tol || (p.mode - mu.conj()).norm() <= tol)
+        {
+            modes.push(ModeMargin {
+                mode: mu,
+                margin: prev.margin,
+            });
             continue;
         }
         let margin = if scale == 0.0 {
@@ -145,7 +164,15 @@ pub fn controllability_margins_with<B: Backend>(
         .iter()
         .copied()
         .min_by(|x, y| x.margin.total_cmp(&y.margin))
-        .ok_or_else(|| PlaceError::DimensionMismatch { what: "A has no modes".into() })?;
+        .ok_or_else(|| PlaceError::DimensionMismatch {
+            what: "A has no modes".into(),
+        })?;
     let passed = modes.iter().all(|m| m.margin >= threshold);
-    Ok(PbhReport { modes, worst, threshold, scale, passed })
+    Ok(PbhReport {
+        modes,
+        worst,
+        threshold,
+        scale,
+        passed,
+    })
 }

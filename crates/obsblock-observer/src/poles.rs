@@ -43,7 +43,11 @@ pub(crate) fn normalize(poles: &[C64]) -> Result<Vec<C64>, PlaceError> {
         let target = p.conj();
         let partner = (0..poles.len())
             .filter(|&j| j != i && !used[j] && poles[j].im * p.im < 0.0)
-            .min_by(|&a, &b| (poles[a] - target).norm().total_cmp(&(poles[b] - target).norm()));
+            .min_by(|&a, &b| {
+                (poles[a] - target)
+                    .norm()
+                    .total_cmp(&(poles[b] - target).norm())
+            });
         match partner {
             Some(j) if (poles[j] - target).norm() <= CONJUGATE_TOL * p.norm().max(1.0) => {
                 used[i] = true;
@@ -63,7 +67,10 @@ pub(crate) fn max_multiplicity(poles: &[C64]) -> (usize, C64) {
     let mut best = (0, C64::new(0.0, 0.0));
     for (i, p) in poles.iter().enumerate() {
         let tol = REPEAT_TOL * p.norm().max(1.0);
-        let count = poles[i..].iter().filter(|q| (**q - p).norm() <= tol).count();
+        let count = poles[i..]
+            .iter()
+            .filter(|q| (**q - p).norm() <= tol)
+            .count();
         if count > best.0 {
             best = (count, *p);
         }
@@ -159,8 +166,10 @@ fn hungarian(rows: usize, cols: usize, cost: impl Fn(usize, usize) -> f64) -> Ve
 
 /// Closest pairs first.
 fn greedy(rows: usize, cols: usize, cost: impl Fn(usize, usize) -> f64) -> Vec<usize> {
-    let mut pairs: Vec<(f64, usize, usize)> =
-        (0..rows).flat_map(|i| (0..cols).map(move |j| (i, j))).map(|(i, j)| (cost(i, j), i, j)).collect();
+    let mut pairs: Vec<(f64, usize, usize)> = (0..rows)
+        .flat_map(|i| (0..cols).map(move |j| (i, j)))
+        .map(|(i, j)| (cost(i, j), i, j))
+        .collect();
     pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut result = vec![usize::MAX; rows];
     let mut taken = vec![false; cols];

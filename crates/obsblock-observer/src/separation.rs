@@ -81,7 +81,11 @@ pub fn augmented_check<B: Backend>(
         }
     }
     if let Some(&u) = uses.iter().find(|&&u| u >= observers.len()) {
-        return Err(bad(format!("an actuator uses observer {} but only {} exist", u + 1, observers.len())));
+        return Err(bad(format!(
+            "an actuator uses observer {} but only {} exist",
+            u + 1,
+            observers.len()
+        )));
     }
     let s = observers.len();
     let size = n * (1 + s);
@@ -97,11 +101,17 @@ pub fn augmented_check<B: Backend>(
     let mut observer_matrices = Vec::with_capacity(s);
     for (i, (k, c)) in observers.iter().enumerate() {
         let m = -(l + *k * *c);
-        big.view_mut((n * (1 + i), n * (1 + i)), (n, n)).copy_from(&m);
+        big.view_mut((n * (1 + i), n * (1 + i)), (n, n))
+            .copy_from(&m);
         observer_matrices.push(m);
     }
     let eig = |m: &DMatrix<f64>| -> Result<Vec<C64>, ObserverError> {
-        Ok(backend.eigen(m, EigenVectors::None)?.values.iter().copied().collect())
+        Ok(backend
+            .eigen(m, EigenVectors::None)?
+            .values
+            .iter()
+            .copied()
+            .collect())
     };
     let controller_poles = eig(&controller)?;
     let mut observer_poles = Vec::with_capacity(n * s);
@@ -114,7 +124,15 @@ pub fn augmented_check<B: Backend>(
     let floor = error_floor(norm_bound(&big), &union);
     let perm = match_poles(&union, &augmented, floor);
     let augmented_poles: Vec<C64> = perm.iter().map(|&i| augmented[i]).collect();
-    let max_rel_error =
-        union.iter().zip(&augmented_poles).map(|(&p, &z)| rel_error(p, z, floor)).fold(0.0, f64::max);
-    Ok(SeparationReport { controller_poles, observer_poles, augmented_poles, max_rel_error })
+    let max_rel_error = union
+        .iter()
+        .zip(&augmented_poles)
+        .map(|(&p, &z)| rel_error(p, z, floor))
+        .fold(0.0, f64::max);
+    Ok(SeparationReport {
+        controller_poles,
+        observer_poles,
+        augmented_poles,
+        max_rel_error,
+    })
 }

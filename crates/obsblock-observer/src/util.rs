@@ -20,8 +20,14 @@ pub(crate) fn norm_bound(a: &DMatrix<f64>) -> f64 {
     if a.is_empty() {
         return 0.0;
     }
-    let col = a.column_iter().map(|c| c.iter().map(|x| x.abs()).sum::<f64>()).fold(0.0, f64::max);
-    let row = a.row_iter().map(|r| r.iter().map(|x| x.abs()).sum::<f64>()).fold(0.0, f64::max);
+    let col = a
+        .column_iter()
+        .map(|c| c.iter().map(|x| x.abs()).sum::<f64>())
+        .fold(0.0, f64::max);
+    let row = a
+        .row_iter()
+        .map(|r| r.iter().map(|x| x.abs()).sum::<f64>())
+        .fold(0.0, f64::max);
     (col * row).sqrt()
 }
 
@@ -33,7 +39,11 @@ pub(crate) fn thin_norm2<B: Backend>(backend: &B, a: &DMatrix<f64>) -> Result<f6
     if a.iter().all(|&x| x == 0.0) {
         return Ok(0.0);
     }
-    let g = if a.nrows() <= a.ncols() { a * a.transpose() } else { a.transpose() * a };
+    let g = if a.nrows() <= a.ncols() {
+        a * a.transpose()
+    } else {
+        a.transpose() * a
+    };
     let e = backend.symmetric_eigen(&g, false)?;
     Ok(e.values.iter().copied().fold(0.0, f64::max).max(0.0).sqrt())
 }
@@ -43,7 +53,11 @@ pub(crate) fn check_finite(matrix: &'static str, a: &DMatrix<f64>) -> Result<(),
     for j in 0..a.ncols() {
         for i in 0..a.nrows() {
             if !a[(i, j)].is_finite() {
-                return Err(PlaceError::NonFinite { matrix, row: i + 1, col: j + 1 });
+                return Err(PlaceError::NonFinite {
+                    matrix,
+                    row: i + 1,
+                    col: j + 1,
+                });
             }
         }
     }
@@ -51,14 +65,24 @@ pub(crate) fn check_finite(matrix: &'static str, a: &DMatrix<f64>) -> Result<(),
 }
 
 /// Check that `a` is square and non-empty and that `b` has as many rows as `a`.
-pub(crate) fn check_pair(a: &DMatrix<f64>, b: &DMatrix<f64>, b_name: &'static str) -> Result<(), PlaceError> {
+pub(crate) fn check_pair(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    b_name: &'static str,
+) -> Result<(), PlaceError> {
     if a.nrows() != a.ncols() {
         return Err(PlaceError::DimensionMismatch {
-            what: format!("A is {} x {}; the state matrix must be square", a.nrows(), a.ncols()),
+            what: format!(
+                "A is {} x {}; the state matrix must be square",
+                a.nrows(),
+                a.ncols()
+            ),
         });
     }
     if a.nrows() == 0 {
-        return Err(PlaceError::DimensionMismatch { what: "A is empty (0 x 0)".into() });
+        return Err(PlaceError::DimensionMismatch {
+            what: "A is empty (0 x 0)".into(),
+        });
     }
     if b.nrows() != a.nrows() || b.ncols() == 0 {
         return Err(PlaceError::DimensionMismatch {
@@ -82,4 +106,12 @@ pub(crate) fn unit_random(state: &mut u64) -> f64 {
     z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
     z ^= z >> 31;
     (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+}
+
+/// `x > tol`, or `x` is NaN: the test every acceptance check needs (a NaN error never passes).
+pub(crate) fn exceeds(x: f64, tol: f64) -> bool {
+    !matches!(
+        x.partial_cmp(&tol),
+        Some(std::cmp::Ordering::Less | std::cmp::Ordering::Equal)
+    )
 }

@@ -17,8 +17,8 @@
 use nalgebra::{DMatrix, DVector};
 use obsblock_linalg::{Backend, C64, LinalgError};
 
-use crate::util::unit_random;
 use crate::PlaceError;
+use crate::util::unit_random;
 
 /// Below this modulus of a Sherman–Morrison denominator the inverse is refactored instead.
 const SM_GUARD: f64 = 1e-6;
@@ -147,5 +147,9 @@ pub(crate) fn knv0<B: Backend>(
             break;
         }
     }
-    Ok(Eigenvectors { x: best.1, iterations, converged })
+    Ok(Eigenvectors {
+        x: best.1,
+        iterations,
+        converged,
+    })
 }

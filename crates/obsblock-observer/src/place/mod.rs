@@ -15,8 +15,8 @@
 //! Then the result is checked independently: the eigenvalues of `A - B K` are recomputed, matched
 //! to the requested poles, and compared with a tolerance derived from the conditioning.
 
-mod subspace;
 mod knv;
+mod subspace;
 
 use nalgebra::DMatrix;
 use obsblock_linalg::{Backend, C64, EigenVectors};
@@ -64,7 +64,10 @@ pub struct Placement {
 impl Placement {
     /// No [`PlaceWarning::PolesMissed`] or [`PlaceWarning::WorseThanPredicted`].
     pub fn is_accurate(&self) -> bool {
-        !self.warnings.iter().any(|w| !matches!(w, PlaceWarning::LargeGain { .. }))
+        !self
+            .warnings
+            .iter()
+            .any(|w| !matches!(w, PlaceWarning::LargeGain { .. }))
     }
 }
 
@@ -97,31 +100,64 @@ pub fn place<B: Backend>(
     check_pair(a, b, "B")?;
     let n = a.nrows();
     if poles.len() != n {
-        return Err(PlaceError::PoleCount { expected: n, found: poles.len() });
+        return Err(PlaceError::PoleCount {
+            expected: n,
+            found: poles.len(),
+        });
     }
     let poles = normalize(poles)?;
     let comp = InputCompression::new(backend, a, b)?;
     let (multiplicity, pole) = max_multiplicity(&poles);
     if multiplicity > comp.rank {
-        return Err(PlaceError::Multiplicity { pole, multiplicity, rank: comp.rank });
+        return Err(PlaceError::Multiplicity {
+            pole,
+            multiplicity,
+            rank: comp.rank,
+        });
     }
     let pbh = controllability_margins_with(backend, a, b, params.pbh_threshold)?;
     if !pbh.passed {
-        return Err(PlaceError::Uncontrollable { mode: pbh.worst.mode, margin: pbh.worst.margin, threshold: pbh.threshold });
+        return Err(PlaceError::Uncontrollable {
+            mode: pbh.worst.mode,
+            margin: pbh.worst.margin,
+            threshold: pbh.threshold,
+        });
     }
-    let (gain, x, iterations, converged, method) = solve(backend, a, &comp, &poles, params)?;
+    let Solved {
+        gain,
+        x,
+        iterations,
+        converged,
+        method,
+    } = solve(backend, a, &comp, &poles, params)?;
     let kappa = condition(backend, &x)?;
-    assess(backend, a, b, gain, poles, kappa, iterations, converged, method, params)
+    assess(
+        backend, a, b, gain, poles, kappa, iterations, converged, method, params,
+    )
 }
 
-/// Steps 2-4 of the module docs on validated input: gain, eigenvectors, sweeps, convergence, method.
+/// What steps 2-4 produce.
+pub(crate) struct Solved {
+    /// The gain.
+    pub gain: DMatrix<f64>,
+    /// The chosen eigenvectors (unit columns).
+    pub x: DMatrix<C64>,
+    /// KNV sweeps.
+    pub iterations: usize,
+    /// Whether the sweeps converged.
+    pub converged: bool,
+    /// The method used.
+    pub method: PlaceMethod,
+}
+
+/// Steps 2-4 of the module docs on validated input.
 pub(crate) fn solve<B: Backend>(
     backend: &B,
     a: &DMatrix<f64>,
     comp: &InputCompression,
     poles: &[C64],
     params: &PlaceParams,
-) -> Result<(DMatrix<f64>, DMatrix<C64>, usize, bool, PlaceMethod), PlaceError> {
+) -> Result<Solved, PlaceError> {
     // One basis per distinct pole (repeated poles share it and get independent starting vectors).
     let mut distinct: Vec<(C64, DMatrix<C64>)> = Vec::new();
     let mut index = Vec::with_capacity(poles.len());
@@ -142,13 +178,26 @@ pub(crate) fn solve<B: Backend>(
         m => m,
     };
     let (x, iterations, converged) = if method == PlaceMethod::RobustKnv0 {
-        let e = knv::knv0(backend, &subspaces, poles, x0, params.max_iterations, params.convergence_tolerance)?;
+        let e = knv::knv0(
+            backend,
+            &subspaces,
+            poles,
+            x0,
+            params.max_iterations,
+            params.convergence_tolerance,
+        )?;
         (e.x, e.iterations, e.converged)
     } else {
         (x0, 0, true)
     };
     let gain = gain_from_eigenvectors(backend, a, comp, &x, poles)?;
-    Ok((gain, x, iterations, converged, method))
+    Ok(Solved {
+        gain,
+        x,
+        iterations,
+        converged,
+        method,
+    })
 }
 
 /// `K = V Sigma^{-1} U0^T (A - X Lambda X^{-1})`, in real arithmetic.
@@ -181,7 +230,10 @@ fn gain_from_eigenvectors<B: Backend>(
         }
     }
     // M X = X Lambda  <=>  X^T M^T = (X Lambda)^T.
-    let m = backend.lu(&xr)?.solve_transpose(&(&xr * &lr).transpose())?.transpose();
+    let m = backend
+        .lu(&xr)?
+        .solve_transpose(&(&xr * &lr).transpose())?
+        .transpose();
     Ok(&comp.v_sinv * (&comp.u0t * (a - m)))
 }
 
@@ -190,7 +242,11 @@ pub(crate) fn condition<B: Backend>(backend: &B, x: &DMatrix<C64>) -> Result<f64
     let s = backend.singular_values(x)?;
     let smax = s.iter().copied().fold(0.0, f64::max);
     let smin = s.iter().copied().fold(f64::INFINITY, f64::min);
-    Ok(if smin > 0.0 { smax / smin } else { f64::INFINITY })
+    Ok(if smin > 0.0 {
+        smax / smin
+    } else {
+        f64::INFINITY
+    })
 }
 
 /// Recompute `eig(A - B K)`, match, measure, warn.
@@ -208,14 +264,23 @@ pub(crate) fn assess<B: Backend>(
     params: &PlaceParams,
 ) -> Result<Placement, PlaceError> {
     let closed = a - b * &gain;
-    let computed: Vec<C64> = backend.eigen(&closed, EigenVectors::None)?.values.iter().copied().collect();
+    let computed: Vec<C64> = backend
+        .eigen(&closed, EigenVectors::None)?
+        .values
+        .iter()
+        .copied()
+        .collect();
     let norm_a = norm_bound(a);
     let norm_b = thin_norm2(backend, b)?;
     let gain_norm = thin_norm2(backend, &gain)?;
     let floor = error_floor(norm_a, &poles);
     let perm = match_poles(&poles, &computed, floor);
     let achieved: Vec<C64> = perm.iter().map(|&i| computed[i]).collect();
-    let errors: Vec<f64> = poles.iter().zip(&achieved).map(|(&p, &z)| rel_error(p, z, floor)).collect();
+    let errors: Vec<f64> = poles
+        .iter()
+        .zip(&achieved)
+        .map(|(&p, &z)| rel_error(p, z, floor))
+        .collect();
     let max_rel_error = errors.iter().copied().fold(0.0, f64::max);
     let n = poles.len() as f64;
     let scale = norm_a + norm_b * gain_norm;
@@ -224,24 +289,29 @@ pub(crate) fn assess<B: Backend>(
         .map(|p| PREDICTION_FACTOR * n * f64::EPSILON * kappa * scale / p.norm().max(floor))
         .fold(0.0, f64::max);
     let mut warnings = Vec::new();
-    if !(max_rel_error <= params.accuracy) {
+    if crate::util::exceeds(max_rel_error, params.accuracy) {
         warnings.push(PlaceWarning::PolesMissed {
             max_rel_error,
             accuracy: params.accuracy,
             eigenvector_condition: kappa,
         });
     } else if max_rel_error > predicted_error {
-        warnings.push(PlaceWarning::WorseThanPredicted { max_rel_error, predicted: predicted_error, eigenvector_condition: kappa });
+        warnings.push(PlaceWarning::WorseThanPredicted {
+            max_rel_error,
+            predicted: predicted_error,
+            eigenvector_condition: kappa,
+        });
     }
     let system_scale = poles.iter().map(|p| p.norm()).fold(norm_a, f64::max);
     let gain_threshold = params.gain_ratio * system_scale / norm_b.max(f64::MIN_POSITIVE);
     if gain_norm > gain_threshold {
-        warnings.push(PlaceWarning::LargeGain { norm: gain_norm, threshold: gain_threshold });
+        warnings.push(PlaceWarning::LargeGain {
+            norm: gain_norm,
+            threshold: gain_threshold,
+        });
     }
-    if params.strict {
-        if let Some(w) = warnings.first() {
-            return Err(PlaceError::Inaccurate { warning: w.clone() });
-        }
+    if let (true, Some(w)) = (params.strict, warnings.first()) {
+        return Err(PlaceError::Inaccurate { warning: w.clone() });
     }
     Ok(Placement {
         gain,

@@ -5,8 +5,8 @@
 use nalgebra::DMatrix;
 use obsblock_linalg::{Backend, C64, RankTolerance};
 
-use crate::util::to_complex;
 use crate::PlaceError;
+use crate::util::to_complex;
 
 /// `B = U0 Sigma_r V_r^T` with rank `r`, and what the gain formula needs from it.
 #[derive(Debug, Clone)]
@@ -26,7 +26,11 @@ pub(crate) struct InputCompression {
 impl InputCompression {
     /// Compress B by a full SVD (so that rank-deficient B is handled: the gain is the
     /// minimum-norm one and the multiplicity bound is rank(B)).
-    pub(crate) fn new<B: Backend>(backend: &B, a: &DMatrix<f64>, b: &DMatrix<f64>) -> Result<Self, PlaceError> {
+    pub(crate) fn new<B: Backend>(
+        backend: &B,
+        a: &DMatrix<f64>,
+        b: &DMatrix<f64>,
+    ) -> Result<Self, PlaceError> {
         let n = b.nrows();
         let svd = backend.svd(b)?;
         let smax = svd.s.iter().copied().fold(0.0, f64::max);
@@ -36,11 +40,34 @@ impl InputCompression {
         let u1t = svd.u.columns(rank, n - rank).transpose();
         let u1t_a = &u1t * a;
         let v_sinv = DMatrix::from_fn(b.ncols(), rank, |i, j| svd.v[(i, j)] / svd.s[j]);
-        Ok(Self { rank, u0t, u1t_a, u1t, v_sinv })
+        // Independent check of the factorisation the gain formula relies on.
+        let rebuilt = svd.u.columns(0, rank)
+            * DMatrix::from_fn(rank, b.ncols(), |i, j| svd.s[i] * svd.v[(j, i)]);
+        let residual = (rebuilt - b).norm() / b.norm().max(f64::MIN_POSITIVE);
+        let orth = (&u1t * b).norm() / b.norm().max(f64::MIN_POSITIVE);
+        let tol = 1e3 * (n + b.ncols()) as f64 * f64::EPSILON;
+        if !(residual <= tol && orth <= tol) {
+            return Err(PlaceError::BackendInconsistent {
+                what: format!(
+                    "SVD of B: relative reconstruction residual {residual:.1e}, |U1^T B| {orth:.1e}"
+                ),
+            });
+        }
+        Ok(Self {
+            rank,
+            u0t,
+            u1t_a,
+            u1t,
+            v_sinv,
+        })
     }
 
     /// Orthonormal basis (n x r) of `S(lambda)`.
-    pub(crate) fn admissible<B: Backend>(&self, backend: &B, lambda: C64) -> Result<DMatrix<C64>, PlaceError> {
+    pub(crate) fn admissible<B: Backend>(
+        &self,
+        backend: &B,
+        lambda: C64,
+    ) -> Result<DMatrix<C64>, PlaceError> {
         let n = self.u1t.ncols();
         let r = self.rank;
         if r == n {
