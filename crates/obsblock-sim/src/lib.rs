@@ -31,17 +31,22 @@
 //! assert!(trace.state(grid.len() - 1).unwrap().norm() < 1e-2);
 //! ```
 
+pub mod adversary;
 mod error;
 mod expm;
 mod grid;
 mod network;
 mod operator;
+pub mod plot;
 mod rk45;
 mod trace;
 
 pub mod closed_loop;
 mod exact;
+mod export;
+pub mod figures;
 
+pub use adversary::{AdversaryCheck, adversary_check};
 pub use closed_loop::{ClosedLoop, InitialState};
 pub use error::SimError;
 pub use exact::{Propagator, simulate_exact, simulate_exact_with};

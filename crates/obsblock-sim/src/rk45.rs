@@ -413,3 +413,117 @@ pub fn simulate_adaptive<M: LinearOperator>(
     }
     Ok((rec.finish(), stepper.stats()))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::DMatrix;
+
+    /// y' = -diag(1, 10) y, y(0) = (1, 1): exact solution exp(-d t).
+    fn decay() -> DMatrix<f64> {
+        DMatrix::from_diagonal(&nalgebra::DVector::from_row_slice(&[-1.0, -10.0]))
+    }
+
+    #[test]
+    fn steps_meet_the_tolerance_and_scale_with_it() {
+        let a = decay();
+        let mut errs = Vec::new();
+        for rtol in [1e-4, 1e-7, 1e-10] {
+            let opts = AdaptiveOptions {
+                rtol,
+                atol: rtol * 1e-3,
+                ..AdaptiveOptions::default()
+            };
+            let mut s = Stepper::new(&a, 0.0, &[1.0, 1.0], opts).unwrap();
+            let mut worst: f64 = 0.0;
+            while s.t() < 3.0 {
+                let t = s.step(3.0).unwrap();
+                worst = worst.max((s.y()[0] - (-t).exp()).abs() / (-t).exp());
+            }
+            assert_eq!(s.t(), 3.0);
+            errs.push(worst);
+            assert!(worst < 50.0 * rtol, "rtol {rtol}: global error {worst:e}");
+        }
+        // Tighter tolerance, smaller error (roughly proportional).
+        assert!(
+            errs[1] < errs[0] * 1e-2 && errs[2] < errs[1] * 1e-2,
+            "{errs:?}"
+        );
+    }
+
+    #[test]
+    fn dense_output_is_fourth_order_accurate() {
+        let a = decay();
+        let opts = AdaptiveOptions {
+            rtol: 1e-9,
+            atol: 1e-12,
+            ..AdaptiveOptions::default()
+        };
+        let mut s = Stepper::new(&a, 0.0, &[1.0, 1.0], opts).unwrap();
+        let mut out = [0.0; 2];
+        let mut worst: f64 = 0.0;
+        while s.t() < 2.0 {
+            let t1 = s.step(2.0).unwrap();
+            let t0 = t1 - s.stats().last_step;
+            for j in 1..10 {
+                let t = t0 + (t1 - t0) * j as f64 / 10.0;
+                s.interpolate(t, &mut out);
+                worst = worst
+                    .max((out[0] - (-t).exp()).abs())
+                    .max((out[1] - (-10.0 * t).exp()).abs());
+            }
+        }
+        assert!(worst < 1e-8, "dense output error {worst:e}");
+    }
+
+    #[test]
+    fn bad_options_are_rejected() {
+        let a = decay();
+        for opts in [
+            AdaptiveOptions {
+                rtol: -1.0,
+                ..AdaptiveOptions::default()
+            },
+            AdaptiveOptions {
+                rtol: 0.0,
+                atol: 0.0,
+                ..AdaptiveOptions::default()
+            },
+            AdaptiveOptions {
+                rtol: 1e-17,
+                ..AdaptiveOptions::default()
+            },
+            AdaptiveOptions {
+                initial_step: Some(0.0),
+                ..AdaptiveOptions::default()
+            },
+            AdaptiveOptions {
+                max_step: Some(f64::NAN),
+                ..AdaptiveOptions::default()
+            },
+            AdaptiveOptions {
+                max_steps: 0,
+                ..AdaptiveOptions::default()
+            },
+        ] {
+            assert!(matches!(
+                Stepper::new(&a, 0.0, &[1.0, 1.0], opts),
+                Err(SimError::InvalidOption { .. })
+            ));
+        }
+        assert!(matches!(
+            Stepper::new(&a, 0.0, &[1.0], AdaptiveOptions::default()),
+            Err(SimError::InitialStateLength {
+                expected: 2,
+                found: 1
+            })
+        ));
+        let opts = AdaptiveOptions {
+            max_steps: 3,
+            ..AdaptiveOptions::default()
+        };
+        let mut s = Stepper::new(&a, 0.0, &[1.0, 1.0], opts).unwrap();
+        let r = (0..10).try_for_each(|_| s.step(100.0).map(|_| ()));
+        assert!(matches!(r, Err(SimError::TooManySteps { steps: 3, .. })));
+    }
+}

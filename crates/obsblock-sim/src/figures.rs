@@ -1,0 +1,273 @@
+//! The figures a user wants to look at: estimation errors per state and per observer (the paper's
+//! Figures 2 and 3), node states, the adversary's indistinguishable outputs, and eigenvalues in
+//! the complex plane before and after closing the loop.
+
+use obsblock_linalg::{Backend, C64, EigenVectors};
+
+use crate::SimError;
+use crate::adversary::AdversaryCheck;
+use crate::closed_loop::ClosedLoop;
+use crate::operator::LinearOperator;
+use crate::plot::{Color, Figure, Marker, Panel, Scale, Series};
+use crate::trace::Trace;
+
+const WIDTH: u32 = 1200;
+const PANEL_HEIGHT: u32 = 440;
+
+/// One line per row of `m` (a quantity per node over the samples).
+fn rows_as_lines(
+    t: &[f64],
+    m: &nalgebra::DMatrix<f64>,
+    label: impl Fn(usize) -> String,
+) -> Vec<Series> {
+    (0..m.nrows())
+        .map(|r| {
+            Series::line(
+                label(r),
+                t.iter().copied().zip(m.row(r).iter().copied()).collect(),
+                Color::palette(r),
+            )
+        })
+        .collect()
+}
+
+/// The name of observer i of a trace: `observer at node r` for a distributed loop.
+fn observer_name(trace: &Trace, i: usize) -> String {
+    match (trace.kind, trace.labels.inputs.get(i).copied().flatten()) {
+        ("distributed", Some(node)) => format!("observer at node {node}"),
+        ("distributed", None) => format!("observer {}", i + 1),
+        _ => "observer".to_string(),
+    }
+}
+
+/// Estimation errors `e_k(t) = x_k - xhat_k` per state, one panel per observer (Figure 2 for one
+/// observer, Figure 3 for the distributed loop). Needs a trace with full records.
+pub fn estimation_error_figure(trace: &Trace) -> Result<Figure, SimError> {
+    if trace.observers() == 0 {
+        return Err(SimError::WrongLoop {
+            what: "an estimation-error figure",
+            found: trace.kind,
+        });
+    }
+    if trace.errors.iter().any(|e| e.nrows() != trace.nodes) {
+        return Err(SimError::InvalidOption {
+            what: "trace",
+            reason: "record the full trace (Record::Full) to plot errors per state".into(),
+        });
+    }
+    let mut fig = Figure::new(
+        format!(
+            "Estimation errors e(t) = x(t) - xhat(t), {} loop",
+            trace.kind
+        ),
+        WIDTH,
+        PANEL_HEIGHT,
+    );
+    for (i, e) in trace.errors.iter().enumerate() {
+        fig.panels.push(Panel {
+            title: format!(
+                "Estimation error of the {} for each state",
+                observer_name(trace, i)
+            ),
+            x_label: "time t".into(),
+            y_label: "e_k(t)".into(),
+            series: rows_as_lines(&trace.t, e, |k| format!("e{}", k + 1)),
+            ..Panel::default()
+        });
+    }
+    Ok(fig)
+}
+
+/// The norms `||e_i(t)||` of every observer on a log scale (works with any record).
+pub fn error_norm_figure(trace: &Trace) -> Result<Figure, SimError> {
+    if trace.observers() == 0 {
+        return Err(SimError::WrongLoop {
+            what: "an estimation-error figure",
+            found: trace.kind,
+        });
+    }
+    let mut fig = Figure::new(
+        format!("Estimation error norms, {} loop", trace.kind),
+        WIDTH,
+        PANEL_HEIGHT,
+    );
+    let series = trace
+        .error_norms
+        .iter()
+        .enumerate()
+        .map(|(i, e)| {
+            Series::line(
+                observer_name(trace, i),
+                trace.t.iter().copied().zip(e.iter().copied()).collect(),
+                Color::palette(i),
+            )
+        })
+        .collect();
+    fig.panels.push(Panel {
+        title: "||e(t)||_2 per observer".into(),
+        x_label: "time t".into(),
+        y_label: "||e(t)||".into(),
+        y_scale: Scale::Log10,
+        series,
+        ..Panel::default()
+    });
+    Ok(fig)
+}
+
+/// Node states `x_k(t)` and inputs `u(t)`.
+pub fn state_figure(trace: &Trace) -> Result<Figure, SimError> {
+    if trace.states.nrows() != trace.nodes {
+        return Err(SimError::InvalidOption {
+            what: "trace",
+            reason: "record the full trace (Record::Full) to plot states".into(),
+        });
+    }
+    let mut fig = Figure::new(
+        format!("Node states and inputs, {} loop", trace.kind),
+        WIDTH,
+        PANEL_HEIGHT,
+    );
+    fig.panels.push(Panel {
+        title: "States x_k(t)".into(),
+        x_label: "time t".into(),
+        y_label: "x_k(t)".into(),
+        series: rows_as_lines(&trace.t, &trace.states, |k| format!("x{}", k + 1)),
+        ..Panel::default()
+    });
+    if trace.inputs.nrows() > 0 && trace.kind != "open" {
+        let label = |r: usize| match trace.labels.inputs.get(r).copied().flatten() {
+            Some(node) => format!("u{} (node {node})", r + 1),
+            None => format!("u{}", r + 1),
+        };
+        fig.panels.push(Panel {
+            title: "Inputs u_i(t)".into(),
+            x_label: "time t".into(),
+            y_label: "u_i(t)".into(),
+            series: rows_as_lines(&trace.t, &trace.inputs, label),
+            ..Panel::default()
+        });
+    }
+    Ok(fig)
+}
+
+/// Two runs of the adversary's outputs: run 1 solid, run 2 dashed, one colour per compromised node.
+fn two_runs(runs: &[Trace; 2]) -> Vec<Series> {
+    let mut out = Vec::new();
+    for r in 0..runs[0].adversary_outputs.nrows() {
+        let node = runs[0]
+            .labels
+            .compromised
+            .get(r)
+            .copied()
+            .flatten()
+            .map_or(format!("yA{}", r + 1), |n| format!("node {n}"));
+        for (k, run) in runs.iter().enumerate() {
+            let pts = run
+                .t
+                .iter()
+                .copied()
+                .zip(run.adversary_outputs.row(r).iter().copied())
+                .collect();
+            let s = Series::line(format!("{node}, run {}", k + 1), pts, Color::palette(r));
+            out.push(if k == 1 { s.dashed() } else { s });
+        }
+    }
+    out
+}
+
+/// The adversary's view: closed-loop outputs of the two runs (indistinguishable), open-loop
+/// outputs (distinguishable), and the gap between the runs on a log scale.
+pub fn adversary_figure(check: &AdversaryCheck) -> Figure {
+    let mut fig = Figure::new(
+        format!(
+            "The adversary's view: two initial states differing by {:.3} vhat",
+            check.shift
+        ),
+        WIDTH,
+        PANEL_HEIGHT,
+    );
+    fig.panels.push(Panel {
+        title: format!(
+            "Closed loop: y_A of the two runs coincide (relative gap {:.1e})",
+            check.adversary_difference
+        ),
+        x_label: "time t".into(),
+        y_label: "y_A(t)".into(),
+        series: two_runs(&check.closed),
+        ..Panel::default()
+    });
+    fig.panels.push(Panel {
+        title: format!(
+            "Open loop: y_A tells the runs apart (relative gap {:.2})",
+            check.open_loop_difference
+        ),
+        x_label: "time t".into(),
+        y_label: "y_A(t)".into(),
+        series: two_runs(&check.open),
+        ..Panel::default()
+    });
+    let t = &check.closed[0].t;
+    let gap = |g: &[f64]| t.iter().copied().zip(g.iter().copied()).collect::<Vec<_>>();
+    fig.panels.push(Panel {
+        title: "max over compromised nodes of |y_A, run 1 - y_A, run 2|".into(),
+        x_label: "time t".into(),
+        y_label: "gap".into(),
+        y_scale: Scale::Log10,
+        series: vec![
+            Series::line("closed loop", gap(&check.adversary_gap), Color::palette(0)),
+            Series::line("open loop", gap(&check.open_loop_gap), Color::palette(3)),
+        ],
+        ..Panel::default()
+    });
+    fig
+}
+
+/// Eigenvalues of the open loop `-L` (circles) and the closed loop (crosses) in the complex plane,
+/// with the blocked mode marked.
+pub fn eigenvalue_figure(open: &[C64], closed: &[C64], blocked: Option<C64>) -> Figure {
+    let pts = |v: &[C64]| v.iter().map(|z| (z.re, z.im)).collect::<Vec<_>>();
+    let mut series = vec![
+        Series::markers(
+            "open loop, eig(-L)",
+            pts(open),
+            Color::palette(0),
+            Marker::Circle,
+        ),
+        Series::markers("closed loop", pts(closed), Color::palette(3), Marker::Cross),
+    ];
+    if let Some(z) = blocked {
+        series.push(Series::markers(
+            format!("blocked mode {:.4}", z.re),
+            vec![(z.re, z.im)],
+            Color::BLACK,
+            Marker::Dot,
+        ));
+    }
+    let mut fig = Figure::new(
+        "Eigenvalues before and after closing the loop",
+        WIDTH,
+        PANEL_HEIGHT + 80,
+    );
+    fig.panels.push(Panel {
+        title: "Complex plane".into(),
+        x_label: "Re".into(),
+        y_label: "Im".into(),
+        series,
+        zero_lines: true,
+        ..Panel::default()
+    });
+    fig
+}
+
+/// Eigenvalues of `-L` and of the loop's plant block `-(L + B F)`, for [`eigenvalue_figure`].
+pub fn loop_eigenvalues<B: Backend, M: LinearOperator>(
+    backend: &B,
+    cl: &ClosedLoop<M>,
+) -> Result<(Vec<C64>, Vec<C64>), SimError> {
+    let open = backend.eigen(&(-cl.network().laplacian().to_dense()), EigenVectors::None)?;
+    let closed = backend.eigen(&cl.plant_matrix(), EigenVectors::None)?;
+    Ok((
+        open.values.iter().copied().collect(),
+        closed.values.iter().copied().collect(),
+    ))
+}
