@@ -1,2 +1,168 @@
-//! Criterion benchmarks: linalg (TEMPORARY placeholder, being written).
-fn main() {}
+//! Criterion benchmarks of the linear-algebra backends on random Laplacians: symmetric
+//! eigendecomposition (values and vectors, undirected graph), general eigendecomposition (values
+//! and right vectors, directed graph) and the null space of `[L - lambda I, B]` (undirected,
+//! `lambda = lambda_2`, four actuators), at n = 100, 500, 1000, 2000.
+//!
+//! Ids follow `benches/lib.rs`: `<operation>/<backend>/er-<n>`. `OBSBLOCK_BENCH_QUICK=1` runs
+//! n = 50, 100 briefly; `OBSBLOCK_BENCH_SIZES` and `OBSBLOCK_BENCH_BACKEND` override sizes and
+//! backends. Large sizes use flat sampling with criterion's minimum of 10 samples.
+//!
+//! The matrices are built here from a seeded Erdős–Rényi graph (edge probability `2 ln(n) / n`,
+//! weights in [0.5, 1.5)), so the bench depends only on obsblock-linalg.
+
+use std::hint::black_box;
+
+use criterion::measurement::WallTime;
+use criterion::{BenchmarkGroup, Criterion, SamplingMode, criterion_group, criterion_main};
+use nalgebra::DMatrix;
+use obsblock_benches::{
+    Backend as BenchBackend, Family, backends, bench_id, configure, group_settings, sizes,
+};
+use obsblock_linalg::{Backend, C64, EigenVectors, Faer, Nalgebra, RankTolerance};
+
+const SEED: u64 = 0x0B5B_10C5;
+const FULL: [usize; 4] = [100, 500, 1000, 2000];
+const QUICK: [usize; 2] = [50, 100];
+/// Actuators of the null-space benchmark.
+const ACTUATORS: usize = 4;
+
+/// splitmix64, as in the linalg tests: seeded and platform independent.
+struct Rng(u64);
+
+impl Rng {
+    fn uniform(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// The Laplacian (`L[k][i] = -w` for an edge i -> k, row sums zero) of a seeded ER graph.
+fn laplacian(n: usize, directed: bool) -> DMatrix<f64> {
+    let mut rng = Rng(SEED ^ n as u64 ^ if directed { 1 << 40 } else { 0 });
+    let p = (2.0 * (n as f64).ln() / n as f64).min(1.0);
+    let mut l = DMatrix::zeros(n, n);
+    for i in 0..n {
+        for k in 0..n {
+            if i == k || (!directed && k < i) || rng.uniform() >= p {
+                continue;
+            }
+            let w = 0.5 + rng.uniform();
+            l[(k, i)] -= w;
+            l[(k, k)] += w;
+            if !directed {
+                l[(i, k)] -= w;
+                l[(i, i)] += w;
+            }
+        }
+    }
+    l
+}
+
+/// `[L - lambda_2 I, B]` with actuators spread over the nodes.
+fn pencil(l: &DMatrix<f64>) -> DMatrix<C64> {
+    let n = l.nrows();
+    let lambda = match Faer.symmetric_eigen(l, false) {
+        Ok(e) => e.values[1.min(n - 1)],
+        Err(e) => panic!("cannot set up the null-space bench at n = {n}: {e}"),
+    };
+    let mut s = DMatrix::from_fn(n, n + ACTUATORS, |i, j| {
+        if j < n {
+            C64::new(l[(i, j)] - if i == j { lambda } else { 0.0 }, 0.0)
+        } else {
+            C64::new(0.0, 0.0)
+        }
+    });
+    for k in 0..ACTUATORS {
+        s[(k * n / ACTUATORS, n + k)] = C64::new(1.0, 0.0);
+    }
+    s
+}
+
+fn settings(group: &mut BenchmarkGroup<'_, WallTime>, n: usize) {
+    group_settings(group, n);
+    group.sampling_mode(if n >= 500 {
+        SamplingMode::Flat
+    } else {
+        SamplingMode::Auto
+    });
+}
+
+/// One benchmark input: which operation, on which matrix.
+enum Input {
+    /// `symmetric_eigen` with vectors of an undirected Laplacian.
+    Symmetric(DMatrix<f64>),
+    /// `eigen` with right vectors of a directed Laplacian.
+    General(DMatrix<f64>),
+    /// `null_space` of `[L - lambda I, B]`.
+    Pencil(DMatrix<C64>),
+}
+
+impl Input {
+    fn operation(&self) -> &'static str {
+        match self {
+            Input::Symmetric(_) => "symmetric_eigen",
+            Input::General(_) => "eigen",
+            Input::Pencil(_) => "null_space",
+        }
+    }
+
+    fn build(operation: &str, n: usize) -> Input {
+        match operation {
+            "symmetric_eigen" => Input::Symmetric(laplacian(n, false)),
+            "eigen" => Input::General(laplacian(n, true)),
+            _ => Input::Pencil(pencil(&laplacian(n, false))),
+        }
+    }
+
+    /// Run the operation on backend `b`; a failure stops the bench (it would time an error path).
+    fn run<B: Backend>(&self, b: B) {
+        let ok = match self {
+            Input::Symmetric(a) => b.symmetric_eigen(a, true).map(|e| drop(black_box(e))),
+            Input::General(a) => b.eigen(a, EigenVectors::Right).map(|e| drop(black_box(e))),
+            Input::Pencil(s) => b
+                .null_space(s, RankTolerance::Default)
+                .map(|e| drop(black_box(e))),
+        };
+        if let Err(e) = ok {
+            panic!("{} failed on {}: {e}", self.operation(), B::NAME);
+        }
+    }
+}
+
+fn bench_operation(c: &mut Criterion, operation: &str) {
+    let mut group = c.benchmark_group(operation);
+    for n in sizes(&FULL, &QUICK) {
+        settings(&mut group, n);
+        let input = Input::build(operation, n);
+        for backend in backends().iter() {
+            let id = bench_id(backend, Some(Family::ErdosRenyi), n);
+            group.bench_function(id, |bencher| match backend {
+                BenchBackend::Nalgebra => bencher.iter(|| input.run(Nalgebra)),
+                BenchBackend::Faer => bencher.iter(|| input.run(Faer)),
+            });
+        }
+    }
+    group.finish();
+}
+
+fn symmetric_eigen(c: &mut Criterion) {
+    bench_operation(c, "symmetric_eigen");
+}
+
+fn eigen(c: &mut Criterion) {
+    bench_operation(c, "eigen");
+}
+
+fn null_space(c: &mut Criterion) {
+    bench_operation(c, "null_space");
+}
+
+criterion_group! {
+    name = benches;
+    config = configure(Criterion::default());
+    targets = symmetric_eigen, eigen, null_space
+}
+criterion_main!(benches);
