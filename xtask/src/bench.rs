@@ -23,6 +23,8 @@ Options:
   --backend <B>            nalgebra, faer or both (default both)
   --family <F>             er, ws, ba, grid, a comma list, or all (default: each bench's own)
   --sizes <LIST>           comma list of node counts overriding each bench's sizes
+  --bench <LIST>           only these bench targets (comma list of benches/benches/*.rs
+                           names, e.g. linalg,graph; default all)
   --out <DIR>              where summary.md, medians.csv and growth.csv go
                            (default bench-results/)
   --no-run                 only summarise the results already in target/criterion
@@ -45,6 +47,7 @@ pub struct Options {
     sizes: Option<String>,
     out: Option<PathBuf>,
     no_run: bool,
+    targets: Vec<String>,
     criterion_args: Vec<String>,
 }
 
@@ -67,6 +70,10 @@ impl Options {
             family: args.value("--family")?,
             sizes: args.value("--sizes")?,
             out: args.value("--out")?.map(PathBuf::from),
+            targets: args
+                .value("--bench")?
+                .map(|list| list.split(',').map(|t| t.trim().to_owned()).collect())
+                .unwrap_or_default(),
             criterion_args,
         };
         args.finish()?;
@@ -89,6 +96,16 @@ impl Options {
                 return Err(Error::new(format!("--family {f}: unknown family `{bad}`"))
                     .hint("use er, ws, ba, grid, a comma list of them, or all"));
             }
+        }
+        if let Some(bad) = self
+            .targets
+            .iter()
+            .find(|t| t.is_empty() || !t.chars().all(|c| c.is_ascii_alphanumeric() || c == '_'))
+        {
+            return Err(
+                Error::new(format!("--bench: `{bad}` is not a bench target name"))
+                    .hint("name files of benches/benches/ without .rs, e.g. --bench linalg,graph"),
+            );
         }
         if let Some(s) = &self.sizes {
             let ok = s
@@ -135,7 +152,13 @@ pub fn main(items: &[String]) -> Result<()> {
 
 fn bench_command(options: &Options) -> Command {
     let mut cmd = workspace::cargo();
-    cmd.args(["bench", "-p", "obsblock-benches", "--bench", "*"]);
+    cmd.args(["bench", "-p", "obsblock-benches"]);
+    if options.targets.is_empty() {
+        cmd.args(["--bench", "*"]);
+    }
+    for target in &options.targets {
+        cmd.args(["--bench", target]);
+    }
     for (name, value) in options.environment() {
         cmd.env(name, value);
     }
@@ -393,6 +416,7 @@ mod tests {
             &["--sizes", "10,x"],
             &["--sizes", "0"],
             &["--fast"],
+            &["--bench", "lin alg"],
         ] {
             let e = parse(bad).unwrap_err();
             let value = bad[bad.len() - 1];
