@@ -1,5 +1,5 @@
 //! Backend-independent Householder QR with the full square `Q`, for real and complex matrices,
-//! and the completion of orthonormal columns to a full unitary basis.
+//! used to reduce rectangular SVDs to a square core.
 //!
 //! nalgebra's QR yields only the thin `Q` and does not guard a zero column; the full SVD and the
 //! null space of a wide matrix need the orthogonal complement, so it is built here: reflectors
@@ -76,25 +76,4 @@ pub(crate) fn qr_full<T: ComplexField<RealField = f64> + Copy>(a: &DMatrix<T>) -
         }
     }
     Qr { q, r }
-}
-
-/// The `m x m` unitary `[C, C_perp]` extending the `m x k` orthonormal columns `c` (k <= m):
-/// the first `k` columns are `c` itself, the rest an orthonormal basis of its complement, taken
-/// from the full `Q` of `c`'s QR. `O(m^2 k)`.
-pub(crate) fn complete_basis<T: ComplexField<RealField = f64> + Copy>(
-    c: &DMatrix<T>,
-) -> DMatrix<T> {
-    let (m, k) = c.shape();
-    if k >= m {
-        return c.clone();
-    }
-    let q = if k == 0 {
-        DMatrix::identity(m, m)
-    } else {
-        qr_full(c).q
-    };
-    let mut out = DMatrix::zeros(m, m);
-    out.columns_mut(0, k).copy_from(c);
-    out.columns_mut(k, m - k).copy_from(&q.columns(k, m - k));
-    out
 }

@@ -12,6 +12,7 @@
 
 mod eigen;
 mod factor;
+mod jacobi;
 mod svd;
 
 use nalgebra::{DMatrix, DVector};
