@@ -348,7 +348,9 @@ pub fn settings(quick: bool, n: usize) -> Settings {
 }
 
 /// Criterion defaults for every obsblock bench target (use as `config = configure(Criterion::default())`
-/// in `criterion_group!`). Quick mode shortens warm-up and measurement and bootstraps less.
+/// in `criterion_group!`). Quick mode shortens warm-up and measurement, bootstraps less and draws
+/// no plots (plotting took about 3 s per benchmark on 2 busy cores, four times the measurement;
+/// a quick run is a smoke test, the full run keeps criterion's HTML report).
 pub fn configure(c: Criterion) -> Criterion {
     let quick = quick();
     let s = settings(quick, 0);
@@ -356,7 +358,11 @@ pub fn configure(c: Criterion) -> Criterion {
         .warm_up_time(s.warm_up)
         .measurement_time(s.measurement)
         .sample_size(s.sample_size);
-    if quick { c.nresamples(10_000) } else { c }
+    if quick {
+        c.nresamples(10_000).without_plots()
+    } else {
+        c
+    }
 }
 
 /// Applies [`settings`] for size `n` to the benchmarks added to `group` next.

@@ -31,8 +31,8 @@ Options:
   -h, --help               this help
 
 Everything after `--` goes to criterion, e.g. `-- symmetric_eigen` to filter by name.
-The summary covers the benchmarks of this run; criterion's HTML report stays in
-target/criterion/report/index.html. Runs `cargo bench -p obsblock-benches --bench '*'` with
+The summary covers the benchmarks of this run; criterion's HTML report of a full run is
+target/criterion/report/index.html (quick runs draw no plots). Runs `cargo bench -p obsblock-benches --bench '*'` with
 OBSBLOCK_BENCH_QUICK / _SIZES / _BACKEND / _FAMILY set (read by benches/lib.rs).";
 
 const BACKENDS: [&str; 4] = ["nalgebra", "faer", "both", "all"];
@@ -209,7 +209,9 @@ pub fn run(options: &Options) -> Result<()> {
         relative(&out)
     );
     let report = criterion.join("report").join("index.html");
-    if report.exists() {
+    if options.quick {
+        println!("quick mode draws no plots; criterion's HTML report comes from a full run");
+    } else if report.exists() {
         println!("criterion's HTML report: {}", report.display());
     }
     Ok(())
