@@ -10,10 +10,12 @@ use crate::{Error, Result, bench, snapshots};
 const HELP: &str = "\
 cargo xtask ci: run every CI check in order, stop at the first failure
 
-Usage: cargo xtask ci [--list]
+Usage: cargo xtask ci [--list | --keep-going]
 
-  --list     print the steps without running them
-  -h, --help this help
+  --list        print the steps without running them
+  --keep-going  run every step even after a failure, then fail if any failed (for a full
+                picture and step timings; .ci/run stops at the first failure)
+  -h, --help    this help
 
 Steps:
 STEPS
@@ -86,12 +88,13 @@ pub fn main(items: &[String]) -> Result<()> {
         return Ok(());
     }
     let list = args.flag("--list");
+    let keep_going = args.flag("--keep-going");
     args.finish()?;
     if list {
         println!("{}", step_list());
         return Ok(());
     }
-    run_all()
+    run_all(keep_going)
 }
 
 fn run_step(step: &Step) -> Result<()> {
@@ -102,30 +105,41 @@ fn run_step(step: &Step) -> Result<()> {
     }
 }
 
-fn run_all() -> Result<()> {
+fn run_all(keep_going: bool) -> Result<()> {
     let start = Instant::now();
     let mut timings: Vec<(&str, Duration, bool)> = Vec::new();
-    let mut failure = None;
+    let mut failures = Vec::new();
     for (i, step) in STEPS.iter().enumerate() {
         println!("\n==> [{}/{}] {}", i + 1, STEPS.len(), step.title);
         let t = Instant::now();
         let outcome = run_step(step);
         timings.push((step.title, t.elapsed(), outcome.is_ok()));
         if let Err(e) = outcome {
-            failure = Some((step.title, e));
-            break;
+            eprintln!("xtask: error: {e}");
+            failures.push(step.title);
+            if !keep_going {
+                break;
+            }
         }
     }
     println!(
         "\n{}",
         render_timings(&timings, start.elapsed(), STEPS.len())
     );
-    match failure {
-        None => {
+    match failures.as_slice() {
+        [] => {
             println!("CI passed");
             Ok(())
         }
-        Some((title, e)) => Err(Error::new(format!("CI failed at `{title}`: {e}"))),
+        [one] => Err(Error::new(format!("CI failed at `{one}`"))),
+        many => Err(Error::new(format!(
+            "CI failed at {} steps: {}",
+            many.len(),
+            many.iter()
+                .map(|t| format!("`{t}`"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ))),
     }
 }
 
