@@ -105,15 +105,27 @@ pub struct NullSpace<T: nalgebra::Scalar> {
 impl<T: ComplexField<RealField = f64> + Copy> NullSpace<T> {
     /// The null space from a full SVD of a `rows x cols` matrix: the columns of `V` past the rank.
     pub fn from_svd(svd: &Svd<T>, rows: usize, cols: usize, tol: RankTolerance) -> Self {
-        let sigma_max = svd.s.iter().copied().fold(0.0, f64::max);
+        Self::from_values_and_v(svd.s.clone(), &svd.v, rows, cols, tol)
+    }
+
+    /// The null space from descending singular values `s` and the full `V` of a `rows x cols`
+    /// matrix (for backends that compute `V` without `U`).
+    pub fn from_values_and_v(
+        s: DVector<f64>,
+        v: &DMatrix<T>,
+        rows: usize,
+        cols: usize,
+        tol: RankTolerance,
+    ) -> Self {
+        let sigma_max = s.iter().copied().fold(0.0, f64::max);
         let threshold = tol.threshold(rows, cols, sigma_max);
-        let rank = svd.s.iter().filter(|&&s| s > threshold).count();
-        let basis = svd.v.columns(rank, cols - rank).into_owned();
+        let rank = s.iter().filter(|&&x| x > threshold).count();
+        let basis = v.columns(rank, cols - rank).into_owned();
         Self {
             basis,
             rank,
             threshold,
-            singular_values: svd.s.clone(),
+            singular_values: s,
         }
     }
 }

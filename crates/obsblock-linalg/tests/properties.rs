@@ -135,6 +135,30 @@ fn svd_rank_deficient<B: Backend>(b: B) {
     null_checked(b, &zero, 5);
 }
 
+/// Many small exactly rank-deficient products, where nalgebra 0.35's own SVD returned wrong
+/// vectors for about a fifth of the 4 x 4 rank-one cases: full SVDs, null spaces and singular
+/// values must all hold.
+fn svd_rank_deficient_stress<B: Backend>(b: B) {
+    let mut rng = Rng::new(12);
+    for (m, n, r) in [
+        (2, 4, 1),
+        (4, 2, 1),
+        (4, 4, 1),
+        (6, 6, 3),
+        (10, 10, 5),
+        (5, 9, 2),
+    ] {
+        for _ in 0..60 {
+            let a = rng.complex(m, r) * rng.complex(r, n);
+            let svd = b.svd_complex(&a).expect("svd");
+            check_svd(&a, &svd, |x| x.clone());
+            let s = b.singular_values(&a).expect("singular values");
+            assert!((s - &svd.s).amax() <= SLACK * (m + n) as f64 * EPS * fro(&a));
+            null_checked(b, &a, n - r);
+        }
+    }
+}
+
 /// The null space of `[L - lambda I, B]` (n x (n+q)) at an eigenvalue of a Laplacian: q columns.
 fn null_space_of_pencil<B: Backend>(b: B) {
     let mut rng = Rng::new(6);
@@ -295,6 +319,10 @@ macro_rules! backend_tests {
             #[test]
             fn svd_rank_deficient() {
                 super::svd_rank_deficient($backend);
+            }
+            #[test]
+            fn svd_rank_deficient_stress() {
+                super::svd_rank_deficient_stress($backend);
             }
             #[test]
             fn null_space_of_pencil() {

@@ -7,6 +7,7 @@
 //! | `symmetric_eigen` | `self_adjoint_evd` (tridiagonal divide and conquer) | ascending sort | `O(n^3)` |
 //! | `svd`, `svd_complex` | `svd` with full `U`, `V` | sort check | `O(m n min(m,n) + m^3 + n^3)` |
 //! | `singular_values` | `svd` without vectors | sort | `O(m n min(m,n))` |
+//! | `null_space` | `svd` with `V` only | rank decision | `O(m n^2 + n^3)` |
 //! | `lu`, `lu_complex` | `lu_in_place` (partial pivoting) | — | `O(n^3)` |
 //! | `qr`, `qr_complex` | blocked Householder `Qr` with full `Q` | — | `O(m^2 n)` |
 //! | `schur` | — (faer 0.24 keeps its real Schur form private) | the nalgebra backend's Schur form | `O(n^3)` |
@@ -22,7 +23,8 @@ mod view;
 use nalgebra::{DMatrix, DVector};
 
 use crate::{
-    Backend, C64, Eigen, EigenVectors, LinalgError, Lu, Qr, RealSchur, Svd, SymmetricEigen,
+    Backend, C64, Eigen, EigenVectors, LinalgError, Lu, NullSpace, Qr, RankTolerance, RealSchur,
+    Svd, SymmetricEigen,
 };
 
 /// The faer backend (pure Rust, blocked, SIMD, multithreaded): the fast choice for large networks.
@@ -36,6 +38,14 @@ impl Backend for Faer {
     const NAME: &'static str = "faer";
 
     forward_to_backend_modules!();
+
+    fn null_space(
+        &self,
+        a: &DMatrix<C64>,
+        tol: RankTolerance,
+    ) -> Result<NullSpace<C64>, LinalgError> {
+        svd::null_space(a, tol)
+    }
 
     fn schur(&self, a: &DMatrix<f64>) -> Result<RealSchur, LinalgError> {
         crate::nalgebra_backend::Nalgebra.schur(a)

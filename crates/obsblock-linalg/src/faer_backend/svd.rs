@@ -7,7 +7,7 @@ use nalgebra::{DMatrix, DVector};
 
 use super::view::{Scalar, buffer, no_convergence, par, view, view_mut};
 use crate::types::{check_finite, sorted_singular_values, sorted_svd};
-use crate::{C64, LinalgError, Svd};
+use crate::{C64, LinalgError, NullSpace, RankTolerance, Svd};
 
 /// faer's SVD of `a` with vectors of the given kind written to `u`, `v` (if any); the values.
 fn run<T: Scalar>(
@@ -19,19 +19,15 @@ fn run<T: Scalar>(
     let (m, n) = a.shape();
     let mut s = vec![T::zero(); m.min(n)];
     let p = par(m.max(n));
-    let kind = if u.is_some() {
-        ComputeSvdVectors::Full
-    } else {
-        ComputeSvdVectors::No
+    let kind = |x: &Option<&mut DMatrix<T>>| {
+        if x.is_some() {
+            ComputeSvdVectors::Full
+        } else {
+            ComputeSvdVectors::No
+        }
     };
-    let mut mem = buffer(svd::svd_scratch::<T>(
-        m,
-        n,
-        kind,
-        kind,
-        p,
-        Default::default(),
-    ));
+    let (ku, kv) = (kind(&u), kind(&v));
+    let mut mem = buffer(svd::svd_scratch::<T>(m, n, ku, kv, p, Default::default()));
     let stack = MemStack::new(&mut mem);
     let (u, v) = (u.map(view_mut), v.map(view_mut));
     svd::svd(
@@ -69,4 +65,24 @@ pub(super) fn singular_values(a: &DMatrix<C64>) -> Result<DVector<f64>, LinalgEr
     check_finite(operation, a)?;
     let s = run(a, None, None, operation)?;
     sorted_singular_values(s, no_convergence(operation))
+}
+
+/// Null space from `V` alone (faer skips `U`, which a null space does not need); falls back to
+/// the full SVD in the (unseen) case that faer's values come back unsorted. `O(m n^2 + n^3)`.
+pub(super) fn null_space(
+    a: &DMatrix<C64>,
+    tol: RankTolerance,
+) -> Result<NullSpace<C64>, LinalgError> {
+    let operation = "null space";
+    check_finite(operation, a)?;
+    let (m, n) = a.shape();
+    let mut v = DMatrix::<C64>::zeros(n, n);
+    let s = run(a, None, Some(&mut v), operation)?;
+    let sorted = s.iter().zip(s.iter().skip(1)).all(|(x, y)| x >= y);
+    let finite = v.iter().all(|z| z.re.is_finite() && z.im.is_finite());
+    if !(sorted && finite && s.iter().all(|x| x.is_finite())) {
+        let svd = full_svd(a, operation)?;
+        return Ok(NullSpace::from_svd(&svd, m, n, tol));
+    }
+    Ok(NullSpace::from_values_and_v(s, &v, m, n, tol))
 }

@@ -9,6 +9,9 @@ use crate::householder::qr_full;
 use crate::types::{check_finite, sorted_svd};
 use crate::{C64, LinalgError, Svd};
 
+/// `(U, s, V)` of a square core.
+type Factors<T> = (DMatrix<T>, DVector<f64>, DMatrix<T>);
+
 /// Full SVD `A = U diag(s) V^H`.
 ///
 /// A rectangular matrix is first reduced to a square core by Householder QR (`A = Q [R; 0]` when
@@ -30,13 +33,12 @@ pub(super) fn full_svd<T: ComplexField<RealField = f64> + Copy>(
         iterations,
     };
     // nalgebra's bidiagonal SVD as a start, polished by one-sided Jacobi to full accuracy.
-    let square_svd =
-        |core: DMatrix<T>| -> Result<(DMatrix<T>, DVector<f64>, DMatrix<T>), LinalgError> {
-            let svd = SVD::try_new(core.clone(), false, true, f64::EPSILON, iterations)
-                .ok_or(fail.clone())?;
-            let v = svd.v_t.ok_or(fail.clone())?.adjoint();
-            polish(&core, v).ok_or(fail.clone())
-        };
+    let square_svd = |core: DMatrix<T>| -> Result<Factors<T>, LinalgError> {
+        let svd = SVD::try_new(core.clone(), false, true, f64::EPSILON, iterations)
+            .ok_or(fail.clone())?;
+        let v = svd.v_t.ok_or(fail.clone())?.adjoint();
+        polish(&core, v).ok_or(fail.clone())
+    };
     let (u, s, v) = if m == n {
         square_svd(a.clone())?
     } else if m > n {
