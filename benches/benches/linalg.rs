@@ -7,6 +7,11 @@
 //! n = 50, 100 briefly; `OBSBLOCK_BENCH_SIZES` and `OBSBLOCK_BENCH_BACKEND` override sizes and
 //! backends. Large sizes use flat sampling with criterion's minimum of 10 samples.
 //!
+//! The nalgebra backend is unblocked and single threaded: one general eigendecomposition at
+//! n = 2000 takes minutes and a null space (QR + Jacobi SVD) several, so by default it is measured
+//! only up to n = 1000 for `eigen` and `null_space` (all sizes for `symmetric_eigen`).
+//! `OBSBLOCK_BENCH_NALGEBRA_MAX=<n>` moves that cap (`0` = no cap).
+//!
 //! The matrices are built here from a seeded Erdős–Rényi graph (edge probability `2 ln(n) / n`,
 //! weights in [0.5, 1.5)), so the bench depends only on obsblock-linalg.
 
@@ -23,6 +28,26 @@ use obsblock_linalg::{Backend, C64, EigenVectors, Faer, Nalgebra, RankTolerance}
 const SEED: u64 = 0x0B5B_10C5;
 const FULL: [usize; 4] = [100, 500, 1000, 2000];
 const QUICK: [usize; 2] = [50, 100];
+/// Largest n measured on nalgebra for `eigen` and `null_space` unless overridden.
+const NALGEBRA_CAP: usize = 1000;
+/// Environment variable that moves [`NALGEBRA_CAP`] (`0` = no cap).
+const ENV_NALGEBRA_MAX: &str = "OBSBLOCK_BENCH_NALGEBRA_MAX";
+
+/// Whether the nalgebra backend is measured for `operation` at size `n`.
+fn nalgebra_measured(operation: &str, n: usize) -> bool {
+    if operation == "symmetric_eigen" {
+        return true;
+    }
+    let cap = match std::env::var(ENV_NALGEBRA_MAX) {
+        Ok(v) => v.trim().parse::<usize>().unwrap_or_else(|_| {
+            eprintln!("obsblock-benches: error: {ENV_NALGEBRA_MAX}={v:?} is not a node count");
+            std::process::exit(2)
+        }),
+        Err(_) => NALGEBRA_CAP,
+    };
+    cap == 0 || n <= cap
+}
+
 /// Actuators of the null-space benchmark.
 const ACTUATORS: usize = 4;
 
@@ -138,6 +163,9 @@ fn bench_operation(c: &mut Criterion, operation: &str) {
         settings(&mut group, n);
         let input = Input::build(operation, n);
         for backend in backends().iter() {
+            if backend == BenchBackend::Nalgebra && !nalgebra_measured(operation, n) {
+                continue;
+            }
             let id = bench_id(backend, Some(Family::ErdosRenyi), n);
             group.bench_function(id, |bencher| match backend {
                 BenchBackend::Nalgebra => bencher.iter(|| input.run(Nalgebra)),
