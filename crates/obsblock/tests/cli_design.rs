@@ -1,0 +1,186 @@
+//! The `obsblock` program end to end: `paper`, `check`, `design` on the paper's scenarios on both
+//! backends (one rounded, normalised snapshot shared by both), and bad input (exit code 2, one
+//! message, no panic).
+
+#![allow(clippy::unwrap_used)]
+
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+fn obsblock(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_obsblock"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// Round to 6 significant digits and clamp values below 1e-9 (rounding noise) to zero, so a
+/// snapshot is the same on every backend and platform.
+fn normalise(v: &Value) -> Value {
+    match v {
+        Value::Number(n) if n.is_i64() || n.is_u64() => v.clone(),
+        Value::Number(n) => {
+            let x = n.as_f64().unwrap();
+            if x.abs() < 1e-9 {
+                return Value::from(0.0);
+            }
+            let digits = 5 - x.abs().log10().floor() as i32;
+            let f = 10f64.powi(digits);
+            Value::from((x * f).round() / f)
+        }
+        Value::Array(items) => Value::Array(items.iter().map(normalise).collect()),
+        Value::Object(map) => {
+            Value::Object(map.iter().map(|(k, v)| (k.clone(), normalise(v))).collect())
+        }
+        other => other.clone(),
+    }
+}
+
+/// The first place where two JSON values differ, for a readable failure.
+fn first_difference(a: &Value, b: &Value, path: &str) -> Option<String> {
+    match (a, b) {
+        (Value::Object(x), Value::Object(y)) => x.iter().find_map(|(k, v)| {
+            first_difference(v, y.get(k).unwrap_or(&Value::Null), &format!("{path}.{k}"))
+        }),
+        (Value::Array(x), Value::Array(y)) if x.len() == y.len() => x
+            .iter()
+            .zip(y)
+            .enumerate()
+            .find_map(|(i, (p, q))| first_difference(p, q, &format!("{path}[{i}]"))),
+        _ if a == b => None,
+        _ => Some(format!("{path}: {a} vs {b}")),
+    }
+}
+
+fn assert_same(a: &Value, b: &Value) {
+    if let Some(d) = first_difference(a, b, "") {
+        panic!("backends disagree after rounding at {d}");
+    }
+}
+
+/// The design report without what legitimately differs between runs (backend name, residual
+/// sizes that are pure rounding) and rounded.
+fn design_json(scenario: &str, backend: &str) -> Value {
+    let out = obsblock(&["design", scenario, "--json", "--backend", backend]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let mut v: Value = serde_json::from_str(&stdout(&out)).unwrap();
+    v.as_object_mut().unwrap().remove("backend");
+    normalise(&v)
+}
+
+#[test]
+fn paper_reproduces_every_published_number() {
+    for backend in ["nalgebra", "faer"] {
+        let out = obsblock(&["paper", "--backend", backend]);
+        assert!(out.status.success(), "{}", stderr(&out));
+        let text = stdout(&out);
+        assert!(
+            text.contains("5 of 5 published quantities reproduced"),
+            "{text}"
+        );
+        assert!(text.contains("Corollary 2 case reproduced"), "{text}");
+    }
+}
+
+#[test]
+fn design_paper_output_feedback_snapshot() {
+    let faer = design_json("paper", "faer");
+    assert_same(&faer, &design_json("paper", "nalgebra"));
+    assert_eq!(faer["output_feedback"]["status"], "ok");
+    assert_eq!(faer["blocked_mode"]["blocking_set"], serde_json::json!([6]));
+    insta::assert_json_snapshot!("design_paper", faer);
+}
+
+#[test]
+fn design_paper_observer_snapshot() {
+    let faer = design_json("paper-observer", "faer");
+    assert_same(&faer, &design_json("paper-observer", "nalgebra"));
+    assert_eq!(faer["output_feedback"]["status"], "infeasible");
+    assert!(
+        faer["output_feedback"]["reason"]
+            .as_str()
+            .unwrap()
+            .contains("Corollary 2")
+    );
+    assert_eq!(faer["state_feedback"]["status"], "ok");
+    insta::assert_json_snapshot!("design_paper_observer", faer);
+}
+
+#[test]
+fn check_paper_finds_cutset_and_margins() {
+    let out = obsblock(&["check", "paper"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = stdout(&out);
+    assert!(text.contains("V_cut = {6}"), "{text}");
+    assert!(text.contains("V_2 = {7, 8, 9, 10, 11}"), "{text}");
+    assert!(
+        !text.contains("NOT"),
+        "everything is controllable and observable: {text}"
+    );
+    let json: Value =
+        serde_json::from_str(&stdout(&obsblock(&["check", "paper", "--json"]))).unwrap();
+    assert_eq!(json["cutset"]["cut"], serde_json::json!([6]));
+    assert_eq!(json["controllability_actuators"]["passed"], true);
+    assert_eq!(json["observability_compromised"]["passed"], true);
+}
+
+/// Bad input: exit code 2, one `obsblock: error:` message, no panic or backtrace.
+fn assert_clean_failure(args: &[&str], needle: &str) {
+    let out = obsblock(args);
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {}", stderr(&out));
+    let err = stderr(&out);
+    assert!(err.starts_with("obsblock: error:"), "{args:?}: {err}");
+    assert!(
+        err.contains(needle),
+        "{args:?}: expected `{needle}` in {err}"
+    );
+    assert!(
+        !err.contains("panicked") && !err.contains("RUST_BACKTRACE"),
+        "{err}"
+    );
+}
+
+#[test]
+fn bad_input_gives_one_clear_message() {
+    let dir = std::env::temp_dir().join(format!("obsblock-cli-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let write = |name: &str, text: &str| {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        p.to_string_lossy().into_owned()
+    };
+    assert_clean_failure(
+        &["design", "no-such-scenario"],
+        "no scenario file or built-in",
+    );
+    let malformed = write("malformed.json", "{\"network\": {\"nodes\": 3, ");
+    assert_clean_failure(&["design", &malformed], "malformed.json");
+    let unknown = write(
+        "unknown.json",
+        r#"{"network": {"nodes": 3, "directed": false, "edges": [[1, 2], [2, 3]]}, "actuators": [1], "compromised": [3], "colour": "red"}"#,
+    );
+    assert_clean_failure(&["design", &unknown], "colour");
+    let out_of_range = write(
+        "range.json",
+        r#"{"network": {"nodes": 3, "directed": false, "edges": [[1, 2], [2, 3]]}, "actuators": [1], "compromised": [4]}"#,
+    );
+    assert_clean_failure(&["check", &out_of_range], "4");
+    assert_clean_failure(&["design", "paper", "--mode-index", "0"], "1-based");
+    assert_clean_failure(&["design", "paper", "--mode-index", "12"], "does not exist");
+    assert_clean_failure(&["design", "paper", "--sensors", "4,99"], "out of range");
+    // Too few actuators to block at the compromised nodes, and no cutset asked for.
+    assert_clean_failure(
+        &["design", "paper", "--blocking", "compromised"],
+        "actuator",
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
