@@ -17,9 +17,12 @@ impl Args {
         }
     }
 
-    /// Whether `-h`/`--help` was given.
+    /// Whether `-h`/`--help` was given (before any `--`).
     pub fn wants_help(&self) -> bool {
-        self.items.iter().any(|a| a == "-h" || a == "--help")
+        self.items
+            .iter()
+            .take_while(|a| *a != "--")
+            .any(|a| a == "-h" || a == "--help")
     }
 
     /// Removes the flag `name` and reports whether it was present.
@@ -95,6 +98,8 @@ mod tests {
         assert_eq!(a.value("--out").unwrap().as_deref(), Some("res"));
         assert_eq!(a.value("--family").unwrap(), None);
         assert!(a.finish().is_ok());
+        assert!(args(&["--quick", "-h"]).wants_help());
+        assert!(!args(&["--", "--help"]).wants_help());
     }
 
     #[test]

@@ -143,7 +143,7 @@ impl Options {
 
 /// Entry point of `cargo xtask bench`.
 pub fn main(items: &[String]) -> Result<()> {
-    if Args::new("bench", items).wants_help() && !items.starts_with(&["--".to_owned()]) {
+    if Args::new("bench", items).wants_help() {
         println!("{HELP}");
         return Ok(());
     }
