@@ -7,6 +7,10 @@ use obsblock_assign::{
 };
 use obsblock_graph::Scenario;
 use obsblock_linalg::{Backend, C64};
+use obsblock_observer::{
+    DistributedDesign, ObserverDesign, PlaceParams, SeparationReport, distributed_observers,
+    local_sensors, observer_gain, separation_check,
+};
 
 use super::common::{load_scenario, print_json, scenario_label};
 use super::design_report::{report_json, report_text};
@@ -17,11 +21,31 @@ use super::{BackendChoice, CliError, CliResult, with_backend};
 pub enum Approach {
     /// Output feedback `u = -F1 y_O` (Algorithm 1).
     Output,
-    /// State feedback `u = -F2 x` (used with an observer: `u = -F2 xhat`).
+    /// State feedback `u = -F2 x` alone.
     State,
-    /// Both.
+    /// State feedback with a Luenberger observer, `u = -F2 xhat` (Theorem 2).
+    Observer,
+    /// State feedback with one local observer per actuation node (Theorem 3).
+    Distributed,
+    /// Output feedback, state feedback, the observer (when there are sensors) and the distributed
+    /// observers (when the scenario gives local sensors).
     #[default]
     All,
+}
+
+impl Approach {
+    fn output(self) -> bool {
+        matches!(self, Self::Output | Self::All)
+    }
+    fn state(self) -> bool {
+        !matches!(self, Self::Output)
+    }
+}
+
+/// An observer-based design: the observer gain and the separation check.
+pub struct ObserverPart {
+    pub design: ObserverDesign,
+    pub separation: SeparationReport,
 }
 
 /// Where to block.
@@ -84,13 +108,22 @@ pub struct DesignRun {
     pub design: BlockingDesign,
     pub state: Option<Result<StateFeedbackDesign, DesignError>>,
     pub output: Option<Result<OutputFeedbackOutcome, DesignError>>,
+    pub observer: Option<Result<ObserverPart, String>>,
+    pub distributed: Option<Result<DistributedDesign, String>>,
+    pub approach: Approach,
 }
 
 impl DesignRun {
     /// Whether at least one approach produced a gain.
+    /// Whether at least one requested approach produced a verified design.
     pub fn any_designed(&self) -> bool {
-        matches!(self.state, Some(Ok(_)))
-            || matches!(self.output, Some(Ok(OutputFeedbackOutcome::Designed(..))))
+        let state = matches!(self.state, Some(Ok(_)));
+        let output = matches!(self.output, Some(Ok(OutputFeedbackOutcome::Designed(..))));
+        match self.approach {
+            Approach::Observer => state && matches!(self.observer, Some(Ok(_))),
+            Approach::Distributed => state && matches!(self.distributed, Some(Ok(_))),
+            _ => state || output,
+        }
     }
 }
 
@@ -141,15 +174,96 @@ pub fn compute<B: Backend>(
         plant = plant.with_sensors(s.iter().map(|k| k - 1).collect())?;
     }
     let design = BlockingDesign::new(&backend, plant, &params)?;
-    let state = matches!(approach, Approach::State | Approach::All)
+    let state = approach
+        .state()
         .then(|| design.state_feedback(&backend, &params));
-    let output = matches!(approach, Approach::Output | Approach::All)
+    let output = approach
+        .output()
         .then(|| design.output_feedback(&backend, &params));
+    let spec = scenario.design();
+    let poles = spec.observer_poles.as_deref();
+    let f2 = match &state {
+        Some(Ok(sf)) => Some(&sf.gain.f2),
+        _ => None,
+    };
+    let plant = &design.plant;
+    let place = PlaceParams::default();
+    let wants_observer = approach == Approach::Observer
+        || (approach == Approach::All && !plant.sensors().is_empty());
+    let observer = match (wants_observer, f2) {
+        (false, _) => None,
+        (true, None) => Some(Err(MISSING_F2.to_string())),
+        (true, Some(f2)) => Some(observer_part(&backend, plant, f2, poles, &place)),
+    };
+    let wants_distributed = approach == Approach::Distributed
+        || (approach == Approach::All && spec.local_sensors.is_some());
+    let distributed = match (wants_distributed, f2) {
+        (false, _) => None,
+        (true, None) => Some(Err(MISSING_F2.to_string())),
+        (true, Some(f2)) => {
+            // Local sensors from the scenario, the default (itself and its in-neighbours) elsewhere.
+            let sets: Option<Vec<Vec<usize>>> = spec.local_sensors.as_ref().map(|given| {
+                let l = plant.laplacian();
+                plant
+                    .actuators()
+                    .iter()
+                    .map(|a| {
+                        given
+                            .get(a)
+                            .cloned()
+                            .unwrap_or_else(|| local_sensors(l, *a))
+                    })
+                    .collect()
+            });
+            let result = distributed_observers(
+                &backend,
+                plant.laplacian(),
+                plant.actuators(),
+                f2,
+                sets.as_deref(),
+                poles,
+                &place,
+            );
+            Some(result.map_err(|e| e.to_string()))
+        }
+    };
     Ok(DesignRun {
         design,
         state,
         output,
+        observer,
+        distributed,
+        approach,
     })
+}
+
+/// Why an observer-based approach has no result when state feedback failed.
+const MISSING_F2: &str = "needs the state-feedback gain F2, which could not be designed";
+
+/// The Luenberger observer for the plant's sensors and the separation check with `F2`.
+fn observer_part<B: Backend>(
+    backend: &B,
+    plant: &obsblock_assign::Plant,
+    f2: &nalgebra::DMatrix<f64>,
+    poles: Option<&[C64]>,
+    place: &PlaceParams,
+) -> Result<ObserverPart, String> {
+    if plant.sensors().is_empty() {
+        return Err("no sensors are given; an observer needs at least one".into());
+    }
+    let c_o = plant.sensor_matrix();
+    let design =
+        observer_gain(backend, plant.laplacian(), &c_o, poles, place).map_err(|e| e.to_string())?;
+    let separation = separation_check(
+        backend,
+        plant.laplacian(),
+        &plant.input_matrix(),
+        f2,
+        &design.k,
+        &c_o,
+    )
+    .map_err(|e| e.to_string())?;
+    Ok(ObserverPart { design, separation })
 }
 
 /// Run `obsblock design`.

@@ -92,6 +92,46 @@ pub fn report_json(label: &str, backend: &str, scenario: &Scenario, run: &Design
         }),
         Some(Err(e)) => json!({"status": "error", "reason": e.to_string()}),
     };
+    let observer = match &run.observer {
+        None => Value::Null,
+        Some(Ok(part)) => {
+            let d = &part.design;
+            json!({
+                "status": "ok",
+                "K": mat_json(&d.k),
+                "poles": cs_json(d.poles.iter()),
+                "achieved_poles": cs_json(d.achieved_poles.iter()),
+                "method": d.method_name(),
+                "max_rel_error": d.max_rel_error,
+                "eigenvector_condition": d.eigenvector_condition,
+                "gain_norm": d.gain_norm,
+                "warnings": d.warnings.iter().map(|w| w.to_string()).collect::<Vec<_>>(),
+                "separation_max_rel_error": part.separation.max_rel_error,
+            })
+        }
+        Some(Err(e)) => json!({"status": "error", "reason": e}),
+    };
+    let distributed = match &run.distributed {
+        None => Value::Null,
+        Some(Ok(d)) => json!({
+            "status": "ok",
+            "observers": d.observers.iter().map(|o| json!({
+                "node": o.node + 1,
+                "sensors": nodes_json(&o.sensors),
+                "K": mat_json(&o.design.k),
+                "poles": cs_json(o.design.poles.iter()),
+                "achieved_poles": cs_json(o.design.achieved_poles.iter()),
+                "max_rel_error": o.design.max_rel_error,
+                "gain_norm": o.design.gain_norm,
+                "observability_margin": o.observability.worst.margin,
+                "feedback": o.feedback.iter().copied().collect::<Vec<_>>(),
+                "warnings": o.design.warnings.iter().map(|w| w.to_string()).collect::<Vec<_>>(),
+            })).collect::<Vec<_>>(),
+            "max_gain_norm": d.max_gain_norm,
+            "separation_max_rel_error": d.separation.max_rel_error,
+        }),
+        Some(Err(e)) => json!({"status": "error", "reason": e}),
+    };
     json!({
         "scenario": label,
         "backend": backend,
@@ -104,6 +144,8 @@ pub fn report_json(label: &str, backend: &str, scenario: &Scenario, run: &Design
         "blocked_mode": blocked,
         "output_feedback": output,
         "state_feedback": state,
+        "observer": observer,
+        "distributed": distributed,
         "verification": Value::Object(verification),
     })
 }
@@ -203,6 +245,74 @@ pub fn report_text(
                     let _ = writeln!(out, "    {line}");
                 }
                 verification_text(&mut out, &sf.verification, "every other eigenpair");
+            }
+            Err(e) => {
+                let _ = writeln!(out, "  not possible: {e}");
+            }
+        }
+    }
+    if let Some(observer) = &run.observer {
+        out.push_str(
+            "\nObserver xhat' = -L xhat + B u + K (y_O - C_O xhat), u = -F2 xhat (Theorem 2)\n",
+        );
+        match observer {
+            Ok(part) => {
+                let d = &part.design;
+                let poles: Vec<String> = d.achieved_poles.iter().map(|&z| fmt_c(z)).collect();
+                let _ = writeln!(
+                    out,
+                    "  K ({} x {}, {}, ||K|| = {:.4e}); poles of -(L + K C_O) achieved: {}",
+                    d.k.nrows(),
+                    d.k.ncols(),
+                    d.method_name(),
+                    d.gain_norm,
+                    poles.join("  ")
+                );
+                let _ = writeln!(
+                    out,
+                    "  largest relative pole error {:.1e}; separation check (spectrum of [x; e] = union): {:.1e}",
+                    d.max_rel_error, part.separation.max_rel_error
+                );
+                if n <= LIST_LIMIT || full {
+                    let k_rows = node_labels(&(0..n).collect::<Vec<_>>());
+                    for line in
+                        gain_table(&d.k, &k_rows, &node_labels(plant.sensors()), max_cols).lines()
+                    {
+                        let _ = writeln!(out, "    {line}");
+                    }
+                }
+                for w in &d.warnings {
+                    let _ = writeln!(out, "  WARNING: {w}");
+                }
+            }
+            Err(e) => {
+                let _ = writeln!(out, "  not possible: {e}");
+            }
+        }
+    }
+    if let Some(distributed) = &run.distributed {
+        out.push_str("\nDistributed observers (Theorem 3): one observer per actuation node, u_i = -f_i^T xhat_i\n");
+        match distributed {
+            Ok(d) => {
+                for o in &d.observers {
+                    let _ = writeln!(
+                        out,
+                        "  node {}: sensors {}, (C_Oi, -L) observable with margin {:.3e}; ||K_i|| = {:.4e}, pole error {:.1e}",
+                        o.node + 1,
+                        fmt_nodes(&o.sensors),
+                        o.observability.worst.margin,
+                        o.design.gain_norm,
+                        o.design.max_rel_error
+                    );
+                    for w in &o.design.warnings {
+                        let _ = writeln!(out, "    WARNING: {w}");
+                    }
+                }
+                let _ = writeln!(
+                    out,
+                    "  separation check of [x; e_1; ...; e_q]: {:.1e}; the feedback rows are F2's",
+                    d.separation.max_rel_error
+                );
             }
             Err(e) => {
                 let _ = writeln!(out, "  not possible: {e}");

@@ -98,6 +98,7 @@ struct Report {
     diagnosis: String,
     output_case: DesignRun,
     observer_case: DesignRun,
+    distributed_case: DesignRun,
 }
 
 fn scenario(name: &str) -> Result<Scenario, CliError> {
@@ -113,6 +114,10 @@ fn reproduce<B: Backend>(published: &Value) -> Result<Report, CliError> {
     let observer_scenario = scenario("paper-observer")?;
     let params = obsblock::design_params_of(observer_scenario.design());
     let observer_case = compute::<B>(&observer_scenario, None, params, Approach::All)?;
+    let distributed_scenario = scenario("paper-distributed")?;
+    let params = obsblock::design_params_of(distributed_scenario.design());
+    let distributed_case =
+        compute::<B>(&distributed_scenario, None, params, Approach::Distributed)?;
 
     let mut rows = Vec::new();
     let lambda_p = output_case.design.mode.lambda.re;
@@ -211,6 +216,7 @@ fn reproduce<B: Backend>(published: &Value) -> Result<Report, CliError> {
         diagnosis,
         output_case,
         observer_case,
+        distributed_case,
     })
 }
 
@@ -292,6 +298,57 @@ impl Report {
                 v.max_kept_residual,
                 v.adversary_residual
             );
+        }
+        match &self.observer_case.observer {
+            Some(Ok(part)) => {
+                let _ = writeln!(
+                    out,
+                    "  Observer K ({}): poles -1, ..., -11 placed with largest relative error {:.1e}, ||K|| = {:.3e}; \
+                     the augmented [x; e] spectrum is the union of the two (mismatch {:.1e}).",
+                    part.design.method_name(),
+                    part.design.max_rel_error,
+                    part.design.gain_norm,
+                    part.separation.max_rel_error
+                );
+            }
+            Some(Err(e)) => {
+                let _ = writeln!(out, "  Observer: FAILED: {e}");
+            }
+            None => {}
+        }
+        let _ = writeln!(
+            out,
+            "\nCase 3, distributed observers (Theorem 3), C_O1 = [e_1 e_4]^T, C_O2 = [e_2 e_3]^T:"
+        );
+        match &self.distributed_case.distributed {
+            Some(Ok(d)) => {
+                for o in &d.observers {
+                    let _ = writeln!(
+                        out,
+                        "  node {}: sensors {} observable (PBH margin {:.3e}); K_{} placed to {:.1e}, ||K_{}|| = {:.3e}",
+                        o.node + 1,
+                        fmt_nodes(&o.sensors),
+                        o.observability.worst.margin,
+                        o.node + 1,
+                        o.design.max_rel_error,
+                        o.node + 1,
+                        o.design.gain_norm
+                    );
+                }
+                let same = match (&self.distributed_case.state, &self.observer_case.state) {
+                    (Some(Ok(a)), Some(Ok(b))) => (&a.gain.f2 - &b.gain.f2).norm(),
+                    _ => f64::NAN,
+                };
+                let _ = writeln!(
+                    out,
+                    "  controller gains identical to the observer-based F2 (difference {same:.1e}), as the paper remarks; \
+                     gains of order 1e6 are the price of two sensors per node and poles -1..-11 (the paper gives none)."
+                );
+            }
+            Some(Err(e)) => {
+                let _ = writeln!(out, "  FAILED: {e}");
+            }
+            None => {}
         }
         let ok = self.rows.iter().filter(|r| matches(r)).count();
         let _ = writeln!(
