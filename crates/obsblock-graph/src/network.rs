@@ -64,34 +64,32 @@ pub struct Network {
     outgoing: Adjacency,
 }
 
-/// Stable counting sort of arc ids by a key in `0..buckets`; returns the permuted ids and offsets.
-fn counting_sort(
-    ids: &[usize],
-    buckets: usize,
-    key: impl Fn(usize) -> usize,
-) -> (Vec<usize>, Vec<usize>) {
-    let mut offsets = vec![0usize; buckets + 1];
-    for &a in ids {
-        offsets[key(a) + 1] += 1;
+/// One entry of a neighbour list under construction: the other end, the edge it comes from, the weight.
+#[derive(Debug, Clone, Copy)]
+struct Slot {
+    node: usize,
+    edge: usize,
+    weight: f64,
+}
+
+/// Prefix sums of per-node counts: `offsets[v]..offsets[v + 1]` is node `v`'s range.
+fn offsets_from_counts(mut counts: Vec<usize>) -> Vec<usize> {
+    let mut total = 0;
+    for c in counts.iter_mut() {
+        let here = *c;
+        *c = total;
+        total += here;
     }
-    for v in 0..buckets {
-        offsets[v + 1] += offsets[v];
-    }
-    let mut next = offsets.clone();
-    let mut out = vec![0usize; ids.len()];
-    for &a in ids {
-        let b = key(a);
-        out[next[b]] = a;
-        next[b] += 1;
-    }
-    (out, offsets)
+    counts.push(total);
+    counts
 }
 
 impl Network {
     /// Build and validate a network on `nodes` nodes from 0-based edges.
     ///
     /// With `directed == false` every edge counts in both directions and `(i, k)`, `(k, i)` are the
-    /// same edge. Runs in O(nodes + edges) (two stable counting sorts per direction).
+    /// same edge. Runs in O(nodes + edges) plus sorting each neighbour list (O(d log d) for a node of
+    /// degree d).
     ///
     /// # Errors
     /// The first problem found, in edge order: [`GraphError::EmptyNetwork`],
@@ -131,58 +129,82 @@ impl Network {
                 });
             }
         }
-        // Arcs: arc 2j (or j when directed) is edge j forwards, arc 2j + 1 is edge j backwards.
-        let arc_count = if directed {
-            edges.len()
-        } else {
-            2 * edges.len()
-        };
-        let edge_of = |a: usize| if directed { a } else { a / 2 };
-        let tail = |a: usize| {
-            let e = &edges[edge_of(a)];
-            if directed || a.is_multiple_of(2) {
-                e.from
-            } else {
-                e.to
+        // Outgoing lists: one scatter pass in edge order (so each list holds its edges in
+        // ascending edge position), then a sort of each (short) list by neighbour.
+        let mut counts = vec![0usize; nodes];
+        for e in &edges {
+            counts[e.from] += 1;
+            if !directed {
+                counts[e.to] += 1;
             }
-        };
-        let head = |a: usize| {
-            let e = &edges[edge_of(a)];
-            if directed || a.is_multiple_of(2) {
-                e.to
-            } else {
-                e.from
-            }
-        };
-        let ids: Vec<usize> = (0..arc_count).collect();
-        // Outgoing lists sorted by (tail, head): sort by head, then stably by tail.
-        let (by_head, _) = counting_sort(&ids, nodes, head);
-        let (out_order, out_offsets) = counting_sort(&by_head, nodes, tail);
-        // Repeated arcs are adjacent in (tail, head) order; among equal arcs, ids are ascending.
-        if let Some(w) = out_order
-            .windows(2)
-            .find(|w| tail(w[0]) == tail(w[1]) && head(w[0]) == head(w[1]))
-        {
-            let (first, second) = (edge_of(w[0]), edge_of(w[1]));
-            let e = &edges[second];
-            return Err(GraphError::DuplicateEdge {
-                first,
-                second,
-                from: e.from,
-                to: e.to,
-            });
         }
-        let (by_tail, _) = counting_sort(&ids, nodes, tail);
-        let (in_order, in_offsets) = counting_sort(&by_tail, nodes, head);
-        let weight = |a: usize| edges[edge_of(a)].weight;
+        let out_offsets = offsets_from_counts(counts);
+        let mut next = out_offsets[..nodes].to_vec();
+        let mut slots = vec![
+            Slot {
+                node: 0,
+                edge: 0,
+                weight: 0.0
+            };
+            out_offsets[nodes]
+        ];
+        for (j, e) in edges.iter().enumerate() {
+            slots[next[e.from]] = Slot {
+                node: e.to,
+                edge: j,
+                weight: e.weight,
+            };
+            next[e.from] += 1;
+            if !directed {
+                slots[next[e.to]] = Slot {
+                    node: e.from,
+                    edge: j,
+                    weight: e.weight,
+                };
+                next[e.to] += 1;
+            }
+        }
+        for v in 0..nodes {
+            let row = &mut slots[out_offsets[v]..out_offsets[v + 1]];
+            if row.len() > 1 {
+                row.sort_unstable_by_key(|s| (s.node, s.edge));
+            }
+            // Repeated arcs are adjacent, the earlier edge first.
+            if let Some(w) = row.windows(2).find(|w| w[0].node == w[1].node) {
+                let (first, second) = (w[0].edge, w[1].edge);
+                let e = &edges[second];
+                return Err(GraphError::DuplicateEdge {
+                    first,
+                    second,
+                    from: e.from,
+                    to: e.to,
+                });
+            }
+        }
+        // Incoming lists: the transpose, filled in ascending tail order, so already sorted.
+        let mut counts = vec![0usize; nodes];
+        for s in &slots {
+            counts[s.node] += 1;
+        }
+        let in_offsets = offsets_from_counts(counts);
+        let mut next = in_offsets[..nodes].to_vec();
+        let mut in_nodes = vec![0usize; slots.len()];
+        let mut in_weights = vec![0.0; slots.len()];
+        for v in 0..nodes {
+            for s in &slots[out_offsets[v]..out_offsets[v + 1]] {
+                in_nodes[next[s.node]] = v;
+                in_weights[next[s.node]] = s.weight;
+                next[s.node] += 1;
+            }
+        }
         let outgoing = Adjacency {
-            nodes: out_order.iter().map(|&a| head(a)).collect(),
-            weights: out_order.iter().map(|&a| weight(a)).collect(),
+            nodes: slots.iter().map(|s| s.node).collect(),
+            weights: slots.iter().map(|s| s.weight).collect(),
             offsets: out_offsets,
         };
         let incoming = Adjacency {
-            nodes: in_order.iter().map(|&a| tail(a)).collect(),
-            weights: in_order.iter().map(|&a| weight(a)).collect(),
+            nodes: in_nodes,
+            weights: in_weights,
             offsets: in_offsets,
         };
         Ok(Network {

@@ -35,15 +35,20 @@ fn path_exists(
     false
 }
 
-/// Size of a minimum vertex cut by trying every subset of the free nodes (small n only).
-fn brute_force_minimum(net: &Network, actuators: &[usize], compromised: &[usize]) -> usize {
+/// Every minimum vertex cut, by trying every subset of the free nodes (small n only).
+fn brute_force_minimum_cuts(
+    net: &Network,
+    actuators: &[usize],
+    compromised: &[usize],
+) -> Vec<Vec<usize>> {
     let free: Vec<usize> = (0..net.node_count())
         .filter(|v| !actuators.contains(v) && !compromised.contains(v))
         .collect();
     let mut best = usize::MAX;
+    let mut cuts = Vec::new();
     for mask in 0u32..(1 << free.len()) {
         let size = mask.count_ones() as usize;
-        if size >= best {
+        if size > best {
             continue;
         }
         let removed: Vec<usize> = (0..free.len())
@@ -51,10 +56,33 @@ fn brute_force_minimum(net: &Network, actuators: &[usize], compromised: &[usize]
             .map(|b| free[b])
             .collect();
         if !path_exists(net, actuators, compromised, &removed) {
-            best = size;
+            if size < best {
+                best = size;
+                cuts.clear();
+            }
+            cuts.push(removed);
         }
     }
-    best
+    cuts
+}
+
+/// Nodes that can reach a compromised node along arcs avoiding `cut` (the smallest valid V_2).
+fn influencing(net: &Network, compromised: &[usize], cut: &[usize]) -> Vec<usize> {
+    let n = net.node_count();
+    let mut seen = vec![false; n];
+    let mut stack: Vec<usize> = compromised.to_vec();
+    for &c in compromised {
+        seen[c] = true;
+    }
+    while let Some(k) = stack.pop() {
+        for &i in net.in_neighbours(k) {
+            if !seen[i] && !cut.contains(&i) {
+                seen[i] = true;
+                stack.push(i);
+            }
+        }
+    }
+    (0..n).filter(|&v| seen[v]).collect()
 }
 
 #[test]
@@ -70,24 +98,32 @@ fn paper_cutset_is_node_6() {
 #[test]
 fn cutsets_separate_and_are_minimum_over_many_seeds() {
     let mut nontrivial = 0;
-    for seed in 0..150 {
+    for seed in 0..300 {
         let n = 6 + (seed as usize % 9);
         let directed = seed % 2 == 1;
-        let net = random_network(seed, n, 0.3, directed);
-        let actuators = [0, 1];
-        let compromised = [n - 1, n - 2];
+        let net = random_network(seed, n, 0.2 + 0.1 * (seed % 3) as f64, directed);
+        let (q, m) = (1 + (seed as usize / 2) % 3, 1 + (seed as usize / 6) % 3);
+        let actuators: Vec<usize> = (0..q).collect();
+        let compromised: Vec<usize> = (n - m..n).collect();
         match minimum_vertex_cutset(&net, &actuators, &compromised) {
             Ok(c) => {
                 assert!(
                     !path_exists(&net, &actuators, &compromised, &c.cut),
                     "seed {seed}: cut does not separate"
                 );
-                assert_eq!(
-                    c.size(),
-                    brute_force_minimum(&net, &actuators, &compromised),
-                    "seed {seed}"
-                );
+                let minimum = brute_force_minimum_cuts(&net, &actuators, &compromised);
+                assert_eq!(c.size(), minimum[0].len(), "seed {seed}");
+                assert!(minimum.contains(&c.cut), "seed {seed}");
                 check_sides(&net, &c, &actuators, &compromised);
+                assert_eq!(c.compromised_side, influencing(&net, &compromised, &c.cut));
+                // The cut closest to the compromised nodes: its V_2 lies inside every other's.
+                for other in &minimum {
+                    let v2 = influencing(&net, &compromised, other);
+                    assert!(
+                        c.compromised_side.iter().all(|v| v2.contains(v)),
+                        "seed {seed}: {other:?}"
+                    );
+                }
                 nontrivial += usize::from(c.size() > 0);
             }
             Err(CutsetError::ActuatorAdjacentToCompromised {
@@ -95,14 +131,41 @@ fn cutsets_separate_and_are_minimum_over_many_seeds() {
                 compromised: s,
             }) => {
                 assert!(net.arc_weight(actuator, s).is_some());
+                assert!(actuators.contains(&actuator) && compromised.contains(&s));
             }
             Err(e) => panic!("seed {seed}: unexpected {e}"),
         }
     }
     assert!(
-        nontrivial > 30,
+        nontrivial > 60,
         "too few nontrivial cuts exercised: {nontrivial}"
     );
+}
+
+#[test]
+fn large_network_cut_separates() {
+    // A 20 x 20 grid (too large for brute force): the cut must separate, and be no larger than
+    // two cuts known to separate, the free neighbours of either side.
+    let net = crate::generate::grid(20, 20).unwrap();
+    let actuators = [0, 21, 42];
+    let compromised = [399, 378, 210];
+    let c = minimum_vertex_cutset(&net, &actuators, &compromised).unwrap();
+    assert!(!path_exists(&net, &actuators, &compromised, &c.cut));
+    check_sides(&net, &c, &actuators, &compromised);
+    let free_neighbours = |set: &[usize]| {
+        let mut nb: Vec<usize> = set
+            .iter()
+            .flat_map(|&v| net.out_neighbours(v).to_vec())
+            .collect();
+        nb.sort_unstable();
+        nb.dedup();
+        nb.retain(|v| !actuators.contains(v) && !compromised.contains(v));
+        nb
+    };
+    for bound in [free_neighbours(&actuators), free_neighbours(&compromised)] {
+        assert!(!path_exists(&net, &actuators, &compromised, &bound));
+        assert!(c.size() <= bound.len());
+    }
 }
 
 fn check_sides(net: &Network, c: &crate::Cutset, actuators: &[usize], compromised: &[usize]) {
