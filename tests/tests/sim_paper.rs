@@ -329,3 +329,115 @@ fn figures_are_written() {
     assert!(csv.starts_with("t,x1,x2,"));
     assert_eq!(csv.lines().count(), grid.len() + 1);
 }
+
+/// The distributed loop in the coordinates `[x; xhat_1; xhat_2]` (what the error coordinates avoid).
+fn naive_distributed_matrix(cl: &ClosedLoop<DMatrix<f64>>) -> DMatrix<f64> {
+    let n = cl.nodes();
+    let Controller::Distributed { f2, observers } = cl.controller() else {
+        panic!("not distributed")
+    };
+    let (l, b, f) = (cl.network().laplacian(), cl.network().b(), f2.to_dense());
+    let q = observers.len();
+    let mut a = DMatrix::zeros(n * (1 + q), n * (1 + q));
+    a.view_mut((0, 0), (n, n)).copy_from(&-l);
+    for (i, o) in observers.iter().enumerate() {
+        let bf = b.column(i) * f.row(i);
+        let kc = &o.k * &o.c_o;
+        for r in 0..=q {
+            // Every block row gets B u = -sum_j b_j f_j^T xhat_j.
+            let mut blk = a.view_mut((n * r, n * (1 + i)), (n, n));
+            blk -= &bf;
+        }
+        a.view_mut((n * (1 + i), 0), (n, n)).copy_from(&kc);
+        let mut d = a.view_mut((n * (1 + i), n * (1 + i)), (n, n));
+        d -= l + &kc;
+    }
+    a
+}
+
+/// Largest relative error of observer 1's estimation error when the distributed loop is
+/// propagated exactly in `[x; xhat]` coordinates, against the error-coordinate simulation.
+fn estimate_coordinate_error(cl: &ClosedLoop<DMatrix<f64>>, grid: &TimeGrid) -> f64 {
+    let n = cl.nodes();
+    let exact = simulate_exact(&Nalgebra, cl, &x0(), grid).unwrap();
+    let phi = expm(&Nalgebra, &(naive_distributed_matrix(cl) * grid.times()[1])).unwrap();
+    let mut w = DVector::zeros(cl.state_dim());
+    w.rows_mut(0, n).copy_from(&x0().x);
+    let mut worst: f64 = 0.0;
+    for k in 1..grid.len() {
+        w = &phi * &w;
+        let e1 = w.rows(0, n) - w.rows(n, n);
+        let rel = (e1 - exact.errors[0].column(k)).amax() / exact.errors[0].amax();
+        worst = worst.max(if rel.is_finite() { rel } else { f64::INFINITY });
+    }
+    worst
+}
+
+fn max_gain(cl: &ClosedLoop<DMatrix<f64>>) -> f64 {
+    match cl.controller() {
+        Controller::Distributed { observers, .. } => {
+            observers.iter().map(|o| o.k.amax()).fold(0.0, f64::max)
+        }
+        _ => 0.0,
+    }
+}
+
+#[test]
+fn estimate_coordinates_lose_the_distributed_loop() {
+    let ls = loops(&Nalgebra);
+    let grid = TimeGrid::uniform(0.0, 10.0, 0.01).unwrap();
+    let worst = estimate_coordinate_error(&ls.distributed, &grid);
+    eprintln!(
+        "poles x1: |K| {:.2e}, [x; xhat] coordinates off by {worst:.2e}",
+        max_gain(&ls.distributed)
+    );
+    // Error coordinates agree with a direct evaluation to 5e-12 (see above); these do not.
+    assert!(
+        worst > 1e-9,
+        "the naive coordinates were expected to lose accuracy, got {worst:e}"
+    );
+    let f = match ls.distributed.controller() {
+        Controller::Distributed { f2, .. } => f2.to_dense(),
+        _ => unreachable!(),
+    };
+    // Faster poles need far larger gains; the naive form then overflows.
+    let fast: Vec<C64> = poles().iter().map(|p| p * 2.0).collect();
+    let dist = obsblock_observer::distributed_observers(
+        &Nalgebra,
+        &laplacian(),
+        &ACTUATORS,
+        &f,
+        Some(&[vec![0, 3], vec![1, 2]]),
+        Some(&fast),
+        &Default::default(),
+    )
+    .unwrap();
+    let observers = dist
+        .observers
+        .iter()
+        .map(|o| LocalObserver {
+            c_o: o.c_o.clone(),
+            k: o.design.k.clone(),
+        })
+        .collect();
+    let cl = ls
+        .distributed
+        .with_controller(Controller::Distributed {
+            f2: Gain::Dense(f),
+            observers,
+        })
+        .unwrap();
+    let naive = estimate_coordinate_error(&cl, &grid);
+    let trace = simulate_exact(&Nalgebra, &cl, &x0(), &grid).unwrap();
+    let final_error = trace
+        .error_norms
+        .iter()
+        .map(|e| e[e.len() - 1])
+        .fold(0.0, f64::max);
+    eprintln!(
+        "poles x2: |K| {:.2e}, [x; xhat] off by {naive:.2e}, error coordinates final ||e|| {final_error:.2e}",
+        max_gain(&cl)
+    );
+    assert!(naive > 1e-3, "{naive:e}");
+    assert!(final_error.is_finite() && final_error < 1e-3 * x0().x.norm());
+}

@@ -13,17 +13,23 @@
 //! [     0             0     ... -(L + K_p C_Op)  ]
 //! ```
 //!
-//! and the zero blocks are exact zeros in floating point. The observer blocks carry the large
-//! gains (1e6 to 1e8 in the paper's distributed case, where two measurements place eleven
-//! poles), and `L + K C_O` is then far from normal: its eigenvalues are extremely sensitive to
-//! perturbations. In the coordinates `[x; xhat]` the same loop has the full matrix
-//! `[[-L, -B F2], [K C_O, -(L + B F2 + K C_O)]]`: rounding errors of relative size `2^-53`
-//! in entries of size `|K|` fill the (exactly zero) lower-left block of the triangular form and
-//! couple the plant into the observer's hypersensitive spectrum, which moves eigenvalues by many
-//! orders of magnitude more than the perturbation, into the right half-plane: a double precision
-//! simulation then grows without bound (an independent check saw errors of 1e48). Error
-//! coordinates keep the structure exact, so each block is only perturbed within itself, the
-//! estimation errors decay as designed and `x` sees them only through the one-way coupling.
+//! and the zero blocks are exact zeros in floating point.
+//!
+//! The observer blocks carry the large gains: in the paper's distributed case two measurements
+//! per observer place eleven poles, and the gains reach 6e5 for the poles -1..-11 (3e10 when
+//! those poles are doubled; the gains grow like a high power of the pole radius). `L + K C_O` is
+//! then far from normal and its eigenvalues are very sensitive to perturbations. In the
+//! coordinates `[x; xhat_1; ...]` the same loop has full off-diagonal blocks (`K_i C_Oi` below
+//! the diagonal, `B F` everywhere above): rounding errors of relative size `2^-53` in entries of
+//! size `|K|` no longer respect the triangular structure, they couple the plant and the observers
+//! through the hypersensitive observer spectrum, and the estimation error `x - xhat` is then
+//! recovered by cancellation between two large, nearly equal numbers. Measured on the paper's
+//! distributed loop with exact propagation of both forms (test `sim_paper`): error coordinates
+//! agree with a direct evaluation to 5e-12, the `[x; xhat]` form only to 8e-8; with the poles
+//! doubled the `[x; xhat]` simulation overflows (an independent check with other tools saw
+//! "errors" of 1e48) while error coordinates stay finite and bounded. In error coordinates
+//! each block is only perturbed within itself, the estimation errors decay as designed and `x`
+//! sees them only through the one-way coupling.
 
 use nalgebra::{DMatrix, DVector};
 
@@ -278,8 +284,7 @@ impl<M: LinearOperator> LinearOperator for ClosedLoop<M> {
         let n = self.nodes();
         let u = self.input(z);
         let (out_x, out_e) = out.split_at_mut(n);
-        self.network.laplacian().apply(&z[..n], out_x);
-        out_x.iter_mut().for_each(|v| *v = -*v);
+        self.network.laplacian().apply_scaled(-1.0, &z[..n], out_x);
         self.network.b_sparse.mul_add(1.0, &u, out_x);
         for (i, (o, out_i)) in self
             .observers

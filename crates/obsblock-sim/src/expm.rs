@@ -211,14 +211,25 @@ pub fn expm_with_info<B: Backend>(
         (eta5 / theta13).log2().ceil().max(0.0) as u32
     };
     s += ell(&(a * 2f64.powi(-(s as i32))), 13);
-    let sc = 2f64.powi(-(s as i32));
-    let mut r = pade13(
-        backend,
-        &(a * sc),
-        &(a2 * sc.powi(2)),
-        &(a4 * sc.powi(4)),
-        &(a6 * sc.powi(6)),
-    )?;
+    // For strongly non-normal matrices eta can be far below ||A||, and the scaled argument may
+    // still be large in norm; should its Padé denominator then look singular to the LU solve,
+    // scale further, up to Higham 2005's norm-based s (where q_13 is provably well conditioned).
+    let norm = norm1(a);
+    let s_max = if norm <= theta13 {
+        0
+    } else {
+        (norm / theta13).log2().ceil() as u32
+    };
+    let mut r = loop {
+        let sc = 2f64.powi(-(s as i32));
+        let (a1, a2s, a4s, a6s) = (a * sc, &a2 * sc.powi(2), &a4 * sc.powi(4), &a6 * sc.powi(6));
+        match pade13(backend, &a1, &a2s, &a4s, &a6s) {
+            Err(SimError::Linalg(obsblock_linalg::LinalgError::Singular { .. })) if s < s_max => {
+                s += 1
+            }
+            other => break other?,
+        }
+    };
     for _ in 0..s {
         r = &r * &r;
     }

@@ -53,6 +53,6 @@ pub use exact::{Propagator, simulate_exact, simulate_exact_with};
 pub use expm::{ExpmInfo, expm, expm_with_info, norm1};
 pub use grid::TimeGrid;
 pub use network::{Controller, Gain, LocalObserver, Network, selector};
-pub use operator::{CsrMatrix, LinearOperator};
+pub use operator::{CompactCsr, LinearOperator};
 pub use rk45::{AdaptiveOptions, AdaptiveStats, Stepper, simulate_adaptive};
 pub use trace::{NodeLabels, Record, Trace};

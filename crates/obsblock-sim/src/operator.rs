@@ -1,14 +1,21 @@
 //! Linear operators `y = A x`: what the adaptive integrator needs of a system matrix.
 //!
 //! A [`LinearOperator`] only has to multiply a vector; the Laplacian of a large network is a
-//! [`CsrMatrix`] (compressed sparse rows, `u32` column indices to halve index traffic), a small
-//! one a dense [`DMatrix`]. Closed loops ([`crate::ClosedLoop`]) are operators too: one
+//! [`CompactCsr`] (compressed sparse rows with `u32` column indices: 12 bytes per entry instead
+//! of 16, which matters because a sparse product is limited by memory traffic) or the graph
+//! crate's [`obsblock_graph::CsrMatrix`], a small one a dense [`DMatrix`]. Closed loops ([`crate::ClosedLoop`]) are operators too: one
 //! application costs one Laplacian product per block plus the low-rank controller and observer
 //! terms.
 
 use nalgebra::DMatrix;
+use rayon::prelude::*;
 
 use crate::SimError;
+
+/// Sparse products of at least this many rows run on rayon's thread pool.
+const PARALLEL_ROWS: usize = 32_768;
+/// Rows per parallel task.
+const ROW_BLOCK: usize = 8192;
 
 /// A square linear map `x -> A x` on `R^dim`.
 pub trait LinearOperator {
@@ -17,6 +24,14 @@ pub trait LinearOperator {
 
     /// `y = A x`; both slices have length [`dim`](Self::dim).
     fn apply(&self, x: &[f64], y: &mut [f64]);
+
+    /// `y = alpha A x` (one pass for sparse matrices; by default `apply` then a scaling pass).
+    fn apply_scaled(&self, alpha: f64, x: &[f64], y: &mut [f64]) {
+        self.apply(x, y);
+        if alpha != 1.0 {
+            y.iter_mut().for_each(|v| *v *= alpha);
+        }
+    }
 
     /// Bytes of matrix data one application reads (for throughput reports); 0 when unknown.
     fn bytes_per_apply(&self) -> usize {
@@ -66,14 +81,14 @@ impl LinearOperator for DMatrix<f64> {
 
 /// A square sparse matrix in compressed sparse row form.
 #[derive(Debug, Clone, PartialEq)]
-pub struct CsrMatrix {
+pub struct CompactCsr {
     n: usize,
     row_start: Vec<usize>,
     cols: Vec<u32>,
     values: Vec<f64>,
 }
 
-impl CsrMatrix {
+impl CompactCsr {
     /// Build an `n x n` matrix from `(row, col, value)` triplets (0-based); duplicates are summed,
     /// explicit zeros dropped.
     pub fn from_triplets(n: usize, triplets: &[(usize, usize, f64)]) -> Result<Self, SimError> {
@@ -130,6 +145,23 @@ impl CsrMatrix {
         Ok(m)
     }
 
+    /// The compact form of the graph crate's CSR matrix (e.g. `Network::laplacian_csr()`).
+    pub fn from_graph(m: &obsblock_graph::CsrMatrix) -> Result<Self, SimError> {
+        if m.nrows() != m.ncols() {
+            return Err(SimError::DimensionMismatch {
+                what: "sparse Laplacian".into(),
+                expected: "a square matrix".into(),
+                found: format!("{} x {}", m.nrows(), m.ncols()),
+            });
+        }
+        let mut t = Vec::with_capacity(m.nnz());
+        for i in 0..m.nrows() {
+            let (cols, vals) = m.row(i);
+            t.extend(cols.iter().zip(vals).map(|(&j, &v)| (i, j, v)));
+        }
+        Self::from_triplets(m.nrows(), &t)
+    }
+
     /// The sparse form of a dense square matrix (exact zeros dropped).
     pub fn from_dense(a: &DMatrix<f64>) -> Result<Self, SimError> {
         crate::error::check_shape("dense matrix to convert", a, a.nrows(), a.nrows())?;
@@ -163,6 +195,19 @@ impl CsrMatrix {
         self.values.truncate(w);
     }
 
+    /// `ys[r] = alpha (A x)[first + r]` for the rows of `ys`.
+    fn rows_into(&self, first: usize, alpha: f64, x: &[f64], ys: &mut [f64]) {
+        let starts = &self.row_start[first..first + ys.len() + 1];
+        for (yi, w) in ys.iter_mut().zip(starts.windows(2)) {
+            let (cols, vals) = (&self.cols[w[0]..w[1]], &self.values[w[0]..w[1]]);
+            let mut s = 0.0;
+            for (&j, &v) in cols.iter().zip(vals) {
+                s += v * x[j as usize];
+            }
+            *yi = alpha * s;
+        }
+    }
+
     /// Number of stored entries.
     pub fn nnz(&self) -> usize {
         self.values.len()
@@ -175,19 +220,26 @@ impl CsrMatrix {
     }
 }
 
-impl LinearOperator for CsrMatrix {
+impl LinearOperator for CompactCsr {
     fn dim(&self) -> usize {
         self.n
     }
 
     fn apply(&self, x: &[f64], y: &mut [f64]) {
-        for (i, yi) in y.iter_mut().enumerate() {
-            let r = self.row_start[i]..self.row_start[i + 1];
-            let mut s = 0.0;
-            for (&j, &v) in self.cols[r.clone()].iter().zip(&self.values[r]) {
-                s += v * x[j as usize];
-            }
-            *yi = s;
+        self.apply_scaled(1.0, x, y);
+    }
+
+    fn apply_scaled(&self, alpha: f64, x: &[f64], y: &mut [f64]) {
+        let x = &x[..self.n];
+        let y = &mut y[..self.n];
+        if self.n >= PARALLEL_ROWS {
+            // Large networks: row blocks on rayon's pool (the product is bound by memory latency,
+            // so both cores' outstanding loads help).
+            y.par_chunks_mut(ROW_BLOCK)
+                .enumerate()
+                .for_each(|(b, ys)| self.rows_into(b * ROW_BLOCK, alpha, x, ys));
+        } else {
+            self.rows_into(0, alpha, x, y);
         }
     }
 
@@ -205,5 +257,23 @@ impl LinearOperator for CsrMatrix {
             }
         }
         a
+    }
+}
+
+impl LinearOperator for obsblock_graph::CsrMatrix {
+    fn dim(&self) -> usize {
+        self.nrows()
+    }
+
+    fn apply(&self, x: &[f64], y: &mut [f64]) {
+        self.mul_vec_into(x, y);
+    }
+
+    fn bytes_per_apply(&self) -> usize {
+        self.nnz() * (8 + 8) + (self.nrows() + 1) * 8 + 2 * 8 * self.nrows()
+    }
+
+    fn to_dense(&self) -> DMatrix<f64> {
+        obsblock_graph::CsrMatrix::to_dense(self)
     }
 }

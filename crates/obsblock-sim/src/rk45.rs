@@ -155,14 +155,29 @@ pub struct Stepper<'a, A: ?Sized> {
     stats: AdaptiveStats,
 }
 
-/// `dst = y + h (c1 k1 + ...)` for the stage weights given (zero weights skipped).
-fn combine(dst: &mut [f64], y: &[f64], h: f64, terms: &[(f64, &[f64])]) {
-    dst.copy_from_slice(y);
-    for &(c, k) in terms {
-        let hc = h * c;
-        for (d, kv) in dst.iter_mut().zip(k) {
-            *d += hc * kv;
+/// `dst = y + h (c_1 k_1 + ... + c_K k_K)` in one pass over the vectors.
+fn combine<const K: usize>(dst: &mut [f64], y: &[f64], h: f64, coef: [f64; K], ks: [&[f64]; K]) {
+    let n = dst.len();
+    let y = &y[..n];
+    let ks = ks.map(|k| &k[..n]);
+    for i in 0..n {
+        let mut s = 0.0;
+        for k in 0..K {
+            s += coef[k] * ks[k][i];
         }
+        dst[i] = y[i] + h * s;
+    }
+}
+
+/// The last stage `y_new = y + h (b_1 k_1 + b_3 k_3 + ... + b_6 k_6)` and, in the same pass,
+/// `part = e_1 k_1 + e_3 k_3 + ... + e_6 k_6` (the error estimate without its `k_7` term).
+fn last_stage(y_new: &mut [f64], part: &mut [f64], y: &[f64], h: f64, ks: [&[f64]; 5]) {
+    let n = y_new.len();
+    let (y, part) = (&y[..n], &mut part[..n]);
+    let [k1, k3, k4, k5, k6] = ks.map(|k| &k[..n]);
+    for i in 0..n {
+        y_new[i] = y[i] + h * (A71 * k1[i] + A73 * k3[i] + A74 * k4[i] + A75 * k5[i] + A76 * k6[i]);
+        part[i] = E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i];
     }
 }
 
@@ -226,7 +241,7 @@ impl<'a, A: LinearOperator + ?Sized> Stepper<'a, A> {
         };
         h = h.min(hmax);
         let (f0, rest) = self.k.split_at_mut(1);
-        combine(&mut self.tmp, &self.y, h, &[(1.0, &f0[0])]);
+        combine(&mut self.tmp, &self.y, h, [1.0], [&f0[0]]);
         self.op.apply(&self.tmp, &mut rest[0]);
         self.stats.applications += 1;
         let mut der2 = 0.0;
@@ -320,38 +335,29 @@ impl<'a, A: LinearOperator + ?Sized> Stepper<'a, A> {
     fn attempt(&mut self, h: f64) -> f64 {
         let [k1, k2, k3, k4, k5, k6, k7] = &mut self.k;
         let (y, tmp, op) = (&self.y, &mut self.tmp, self.op);
-        combine(tmp, y, h, &[(A21, k1)]);
+        combine(tmp, y, h, [A21], [k1]);
         op.apply(tmp, k2);
-        combine(tmp, y, h, &[(A31, k1), (A32, k2)]);
+        combine(tmp, y, h, [A31, A32], [k1, k2]);
         op.apply(tmp, k3);
-        combine(tmp, y, h, &[(A41, k1), (A42, k2), (A43, k3)]);
+        combine(tmp, y, h, [A41, A42, A43], [k1, k2, k3]);
         op.apply(tmp, k4);
-        combine(tmp, y, h, &[(A51, k1), (A52, k2), (A53, k3), (A54, k4)]);
+        combine(tmp, y, h, [A51, A52, A53, A54], [k1, k2, k3, k4]);
         op.apply(tmp, k5);
-        combine(
-            tmp,
-            y,
-            h,
-            &[(A61, k1), (A62, k2), (A63, k3), (A64, k4), (A65, k5)],
-        );
+        combine(tmp, y, h, [A61, A62, A63, A64, A65], [k1, k2, k3, k4, k5]);
         op.apply(tmp, k6);
-        combine(
-            &mut self.y_new,
-            y,
-            h,
-            &[(A71, k1), (A73, k3), (A74, k4), (A75, k5), (A76, k6)],
-        );
+        last_stage(&mut self.y_new, tmp, y, h, [k1, k3, k4, k5, k6]);
         op.apply(&self.y_new, k7);
         self.stats.applications += 6;
         let (rtol, atol) = (self.opts.rtol, self.opts.atol);
+        let n = y.len();
+        let (y_new, tmp, k7) = (&self.y_new[..n], &tmp[..n], &k7[..n]);
         let mut sum = 0.0;
-        for i in 0..y.len() {
-            let e =
-                h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
-            let sk = atol + rtol * y[i].abs().max(self.y_new[i].abs());
-            sum += (e / sk).powi(2);
+        for i in 0..n {
+            let e = h * (tmp[i] + E7 * k7[i]);
+            let sk = atol + rtol * y[i].abs().max(y_new[i].abs());
+            sum += (e / sk) * (e / sk);
         }
-        let err = (sum / y.len().max(1) as f64).sqrt();
+        let err = (sum / n.max(1) as f64).sqrt();
         if err.is_finite() { err } else { f64::INFINITY }
     }
 
