@@ -74,6 +74,14 @@ fn design_json(scenario: &str, backend: &str) -> Value {
     assert!(out.status.success(), "{}", stderr(&out));
     let mut v: Value = serde_json::from_str(&stdout(&out)).unwrap();
     v.as_object_mut().unwrap().remove("backend");
+    // An observer gain is not unique (multi-output placement has freedom beyond the poles) and
+    // robust placement is iterative, so K differs between backends in the 5th digit on this
+    // ill-conditioned example; the poles it achieves are what is compared.
+    if let Some(obs) = v["observer"].as_object_mut() {
+        for key in ["K", "gain_norm", "eigenvector_condition", "max_rel_error", "separation_max_rel_error"] {
+            obs.remove(key);
+        }
+    }
     normalise(&v)
 }
 
