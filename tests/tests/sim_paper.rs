@@ -441,3 +441,46 @@ fn estimate_coordinates_lose_the_distributed_loop() {
     assert!(naive > 1e-3, "{naive:e}");
     assert!(final_error.is_finite() && final_error < 1e-3 * x0().x.norm());
 }
+
+/// A number rounded to 4 significant digits, or a bound when it is at rounding level.
+fn rounded(x: f64) -> String {
+    if x.abs() < 1e-12 {
+        "< 1e-12".to_string()
+    } else {
+        format!("{x:.3e}")
+    }
+}
+
+#[test]
+fn summary_snapshot() {
+    let ls = loops(&Nalgebra);
+    let grid = TimeGrid::uniform(0.0, 10.0, 0.01).unwrap();
+    let mut out = String::new();
+    for cl in [&ls.observer, &ls.distributed] {
+        let trace = simulate_exact(&Nalgebra, cl, &x0(), &grid).unwrap();
+        for (i, norms) in trace.error_norms.iter().enumerate() {
+            let at: Vec<String> = [0.0, 0.5, 1.0, 2.0, 5.0, 10.0]
+                .iter()
+                .map(|&t| format!("t={t}: {}", rounded(norms[(t / 0.01_f64).round() as usize])))
+                .collect();
+            out.push_str(&format!(
+                "{} observer {}: ||e|| {}\n",
+                trace.kind,
+                i + 1,
+                at.join(", ")
+            ));
+        }
+    }
+    let adv_grid = TimeGrid::uniform(0.0, 20.0, 0.05).unwrap();
+    for cl in [&ls.output, &ls.observer, &ls.distributed] {
+        let c = adversary_check(&Nalgebra, cl, &x0(), &ls.vhat, &adv_grid).unwrap();
+        out.push_str(&format!(
+            "{}: adversary {}, operator {}, open loop {}\n",
+            cl.controller().kind(),
+            rounded(c.adversary_difference),
+            rounded(c.operator_difference),
+            rounded(c.open_loop_difference)
+        ));
+    }
+    insta::assert_snapshot!("paper_summary", out);
+}
