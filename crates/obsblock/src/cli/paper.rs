@@ -239,8 +239,8 @@ impl Report {
         let _ = writeln!(out, "{}\n", d.mode.blocking.reason);
         let _ = writeln!(
             out,
-            "{:<44} {:>14}  {}",
-            "published quantity", "max |diff|", "reproduced to printed precision?"
+            "{:<44} {:>14}  reproduced to printed precision?",
+            "published quantity", "max |diff|"
         );
         for row in &self.rows {
             let _ = writeln!(
