@@ -78,7 +78,13 @@ fn design_json(scenario: &str, backend: &str) -> Value {
     // robust placement is iterative, so K differs between backends in the 5th digit on this
     // ill-conditioned example; the poles it achieves are what is compared.
     if let Some(obs) = v["observer"].as_object_mut() {
-        for key in ["K", "gain_norm", "eigenvector_condition", "max_rel_error", "separation_max_rel_error"] {
+        for key in [
+            "K",
+            "gain_norm",
+            "eigenvector_condition",
+            "max_rel_error",
+            "separation_max_rel_error",
+        ] {
             obs.remove(key);
         }
     }
