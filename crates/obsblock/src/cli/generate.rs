@@ -263,3 +263,157 @@ pub fn run(args: Args) -> CliResult {
         },
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use clap::Parser;
+
+    use super::*;
+
+    #[derive(Parser)]
+    struct Cli {
+        #[command(flatten)]
+        args: Args,
+    }
+
+    fn parse(words: &[&str]) -> Args {
+        Cli::try_parse_from(std::iter::once("generate").chain(words.iter().copied()))
+            .unwrap()
+            .args
+    }
+
+    fn generate_to_file(words: &[&str], file: &str) -> (String, Scenario) {
+        let dir = std::env::temp_dir().join(format!("obsblock-generate-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join(file);
+        let mut args = parse(words);
+        args.out = Some(path.clone());
+        run(args).unwrap();
+        let text = std::fs::read_to_string(&path).unwrap();
+        let scenario = Scenario::load(&path).unwrap();
+        std::fs::remove_file(&path).unwrap();
+        (text, scenario)
+    }
+
+    #[test]
+    fn every_family_writes_a_loadable_reproducible_scenario() {
+        let cases: [&[&str]; 7] = [
+            &[
+                "--family",
+                "er",
+                "--nodes",
+                "40",
+                "--connected",
+                "--weights",
+                "0.5,2",
+            ],
+            &[
+                "--family",
+                "er",
+                "--nodes",
+                "40",
+                "--directed",
+                "--degree",
+                "3",
+            ],
+            &[
+                "--family", "ws", "--nodes", "40", "--degree", "6", "--rewire", "0.2",
+            ],
+            &[
+                "--family",
+                "ba",
+                "--nodes",
+                "40",
+                "--disjoint",
+                "--sensors",
+                "5",
+            ],
+            &["--family", "ring", "--nodes", "40", "--directed"],
+            &["--family", "path", "--nodes", "40", "--format", "edges"],
+            &["--family", "grid", "--nodes", "40", "--seed", "7"],
+        ];
+        for (j, words) in cases.iter().enumerate() {
+            let (text, scenario) = generate_to_file(words, &format!("case{j}"));
+            assert_eq!(scenario.network().node_count(), 40, "{words:?}");
+            assert_eq!(scenario.roles().actuators().len(), 2);
+            // The description is the command line that regenerates the same file.
+            let line = scenario.description().unwrap().to_string();
+            let again: Vec<&str> = line.split_whitespace().skip(2).collect();
+            let mut again = again.clone();
+            if words.contains(&"edges") {
+                again.extend(["--format", "edges"]);
+            }
+            let (text2, _) = generate_to_file(&again, &format!("again{j}"));
+            assert_eq!(text, text2, "{line}");
+        }
+    }
+
+    #[test]
+    fn families_get_the_documented_parameters() {
+        let er = family(&parse(&[
+            "--family", "er", "--nodes", "10", "--degree", "3",
+        ]))
+        .unwrap();
+        assert_eq!(
+            er,
+            Family::ErdosRenyi {
+                nodes: 10,
+                edges: 15,
+                directed: false,
+                connected: false
+            }
+        );
+        let ba = family(&parse(&[
+            "--family", "ba", "--nodes", "10", "--degree", "6",
+        ]))
+        .unwrap();
+        assert_eq!(
+            ba,
+            Family::BarabasiAlbert {
+                nodes: 10,
+                attach: 3
+            }
+        );
+        let grid = family(&parse(&["--family", "grid", "--nodes", "12"])).unwrap();
+        assert_eq!(grid, Family::Grid { rows: 3, cols: 4 });
+    }
+
+    #[test]
+    fn bad_requests_explain_themselves() {
+        let err = |words: &[&str]| run(parse(words)).unwrap_err().to_string();
+        assert!(
+            err(&["--family", "ws", "--nodes", "10", "--directed"])
+                .starts_with("--directed is not available for --family ws")
+        );
+        assert!(
+            err(&["--family", "grid", "--nodes", "12", "--rows", "5"])
+                .starts_with("--rows 5 does not divide --nodes 12")
+        );
+        assert!(
+            err(&["--family", "er", "--nodes", "10", "--weights", "1"])
+                .starts_with("--weights \"1\" is not a range LO,HI")
+        );
+        assert!(
+            err(&["--family", "er", "--nodes", "10", "--weights", "0,1"])
+                .starts_with("weights = 0 cannot be generated")
+        );
+        assert!(
+            err(&["--family", "ws", "--nodes", "10", "--degree", "3"])
+                .starts_with("degree = 3 cannot be generated")
+        );
+        let roles = err(&[
+            "--family",
+            "ring",
+            "--nodes",
+            "5",
+            "--actuators",
+            "3",
+            "--compromised",
+            "3",
+        ]);
+        assert!(
+            roles.contains("but the network has 5\nhint: lower --actuators"),
+            "{roles}"
+        );
+    }
+}
