@@ -115,6 +115,7 @@ fn check_error(seed: u64, case: &Case, e: &DesignError) {
 #[derive(Default)]
 struct Tally {
     designed_state: usize,
+    complex_state: usize,
     designed_output: usize,
     infeasible_output: usize,
     errors: usize,
@@ -142,20 +143,6 @@ fn run_case<B: Backend>(
         "seed {seed}: null-space residual {}",
         step.residual
     );
-    if step.blocking_residual >= 1e-9 {
-        eprintln!(
-            "seed {seed}: n={} q={} m={} blocking={:?} kind={:?} lambda={} n4={:.3e} basis={:.3e} vhat={:.3e}",
-            case.plant.node_count(),
-            case.plant.actuators().len(),
-            case.plant.compromised().len(),
-            design.mode.blocking.nodes,
-            design.mode.blocking.kind,
-            step.lambda,
-            step.n4,
-            step.blocking_basis,
-            step.vhat
-        );
-    }
     assert!(
         step.blocking_residual < 1e-9,
         "seed {seed}: vhat on the blocking set {}",
@@ -177,6 +164,18 @@ fn run_case<B: Backend>(
     match design.state_feedback(backend, &case.params) {
         Ok(sf) => {
             tally.designed_state += 1;
+            if design.mode.lambda.im != 0.0 {
+                tally.complex_state += 1;
+                assert_eq!(
+                    sf.gain.rank(),
+                    2,
+                    "seed {seed}: a complex pair needs a rank-two F2"
+                );
+                assert!(
+                    sf.gain.imaginary_residual < 1e-10,
+                    "seed {seed}: F2 is not real"
+                );
+            }
             let v = &sf.verification;
             let gain = 1.0 + sf.gain.gain_norm() / scale;
             assert!(
@@ -293,13 +292,16 @@ fn run_all<B: Backend>(backend: B) -> Vec<Option<nalgebra::DMatrix<f64>>> {
         .map(|seed| run_case(&backend, seed, &mut tally))
         .collect();
     eprintln!(
-        "{}: {} state-feedback designs, {} output-feedback designs, {} output-feedback infeasible, {} typed errors",
+        "{}: {} state-feedback designs ({} for a complex pair), {} output-feedback designs, \
+         {} output-feedback infeasible, {} typed errors",
         B::NAME,
         tally.designed_state,
+        tally.complex_state,
         tally.designed_output,
         tally.infeasible_output,
         tally.errors
     );
+    assert!(tally.complex_state > 0, "no complex lambda_p was exercised");
     assert!(
         tally.designed_state > CASES as usize / 3,
         "too few designs succeeded to mean anything"
