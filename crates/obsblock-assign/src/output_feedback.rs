@@ -30,6 +30,29 @@ pub enum LambdaDChoice {
     },
 }
 
+impl std::fmt::Display for LambdaDChoice {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Given => write!(f, "given"),
+            Self::Automatic {
+                exhaustive: true,
+                evaluated,
+            } => {
+                write!(f, "best conditioned of all {evaluated} admissible sets")
+            }
+            Self::Automatic {
+                exhaustive: false,
+                evaluated,
+            } => {
+                write!(
+                    f,
+                    "chosen greedily for conditioning, {evaluated} candidates evaluated"
+                )
+            }
+        }
+    }
+}
+
 /// A designed output-feedback gain.
 #[derive(Debug, Clone)]
 pub struct OutputFeedback {

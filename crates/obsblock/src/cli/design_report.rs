@@ -81,7 +81,7 @@ pub fn report_json(label: &str, backend: &str, scenario: &Scenario, run: &Design
                 "v_hat": cvec_json(&step.vhat),
                 "closed_loop_eigenvalues": v.closed_loop_eigenvalues.as_ref().map_or(Value::Null, |e| cs_json(e.iter())),
                 "condition_co_vh": of.condition,
-                "lambda_d_choice": format!("{:?}", of.choice),
+                "lambda_d_choice": of.choice.to_string(),
                 "stable": v.stability.map(|s| s.stable),
             })
         }
@@ -326,7 +326,7 @@ pub fn report_text(
                 let lambda_d: Vec<String> = of.lambda_d.iter().map(|&z| fmt_c(z)).collect();
                 let _ = writeln!(
                     out,
-                    "  Lambda_D = {{{}}} ({:?}), cond(C_O V_h) = {:.3e}",
+                    "  Lambda_D = {{{}}} ({}), cond(C_O V_h) = {:.3e}",
                     lambda_d.join(", "),
                     of.choice,
                     of.condition
