@@ -17,6 +17,9 @@ use obsblock_graph::{Network, Rng, Scenario};
 
 const SEED: u64 = 2024;
 
+/// Largest dense Laplacian benchmarked (128 MB).
+const DENSE_MAX: usize = 4_000;
+
 fn family(f: BenchFamily, n: usize) -> Family {
     // Every bench family tag is one of obsblock-graph's standard families.
     Family::standard(f.tag(), n).unwrap_or(Family::Ring {
@@ -54,7 +57,11 @@ fn generate(c: &mut Criterion) {
 fn laplacian(c: &mut Criterion) {
     let mut group = c.benchmark_group("laplacian");
     for f in families(&[BenchFamily::WattsStrogatz, BenchFamily::ErdosRenyi]) {
-        for n in sizes(&[100, 500, 1_000, 2_000], &[100, 500]) {
+        // n^2 doubles: sizes above DENSE_MAX (from OBSBLOCK_BENCH_SIZES) are skipped.
+        for n in sizes(&[100, 500, 1_000, 2_000], &[100, 500])
+            .into_iter()
+            .filter(|&n| n <= DENSE_MAX)
+        {
             group_settings(&mut group, n);
             let net = network(f, n);
             group.bench_function(bench_id("dense", Some(f), n), |b| {

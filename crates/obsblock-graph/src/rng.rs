@@ -95,7 +95,8 @@ impl Rng {
         self.next_f64() < p
     }
 
-    /// A uniform `f64` in `[lo, hi)` (`lo` when `lo == hi`).
+    /// A uniform `f64` in `[lo, hi)`: `lo + (hi - lo) u` with `u` from [`Rng::next_f64`] (rounding
+    /// can give `hi` itself when `hi - lo` is tiny relative to `lo`; `lo` when `lo == hi`).
     pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
         lo + (hi - lo) * self.next_f64()
     }
