@@ -270,9 +270,11 @@ impl Figure {
                 vertical: false,
             },
         );
+        // One legend width for every panel, so the time axes line up.
+        let legend_w = self.panels.iter().map(legend_width).fold(0.0, f64::max);
         for (i, p) in self.panels.iter().enumerate() {
             let top = TITLE_H + i as f64 * f64::from(self.panel_height);
-            draw_panel(c, p, top, w, f64::from(self.panel_height));
+            draw_panel(c, p, top, w, f64::from(self.panel_height), legend_w);
         }
     }
 
@@ -319,17 +321,22 @@ impl Axis {
     }
 }
 
-fn draw_panel(c: &mut dyn Canvas, p: &Panel, top: f64, width: f64, height: f64) {
-    let legend: Vec<&Series> = p.series.iter().filter(|s| !s.label.is_empty()).collect();
-    let legend_w = legend
-        .iter()
+/// Width of a panel's legend box (0 without labelled series).
+fn legend_width(p: &Panel) -> f64 {
+    let labels = p.series.iter().filter(|s| !s.label.is_empty());
+    let widest = labels
+        .clone()
         .map(|s| TextSize::Small.width(&s.label))
         .fold(0.0, f64::max);
-    let legend_w = if legend.is_empty() {
+    if labels.count() == 0 {
         0.0
     } else {
-        legend_w + 56.0
-    };
+        widest + 56.0
+    }
+}
+
+fn draw_panel(c: &mut dyn Canvas, p: &Panel, top: f64, width: f64, height: f64, legend_w: f64) {
+    let legend: Vec<&Series> = p.series.iter().filter(|s| !s.label.is_empty()).collect();
     let plot = Rect {
         x: MARGIN_LEFT,
         y: top + MARGIN_TOP,
