@@ -1,0 +1,277 @@
+//! Eigenvalues of `L` nearest a real shift `sigma`, with right and left eigenvectors, by
+//! shift-invert Arnoldi: the Krylov space of `(L - sigma I)^{-1}` (one sparse LU, then one solve
+//! per step) for the right vectors and of `(L - sigma I)^{-T}` (the same LU, transposed solves)
+//! for the left ones, the two runs in parallel. Real arithmetic throughout, so conjugate pairs
+//! come out exactly conjugate and real eigenvalues exactly real, as on the dense path.
+//!
+//! The basis grows to `m` vectors; when the wanted Ritz pairs have not converged, the run
+//! restarts explicitly from the sum of the unconverged wanted Ritz vectors.
+
+use nalgebra::{DMatrix, DVector};
+use obsblock_graph::Rng;
+use obsblock_linalg::{Backend, C64, EigenVectors, Faer};
+
+use crate::basis::Basis;
+use crate::lu::{SparseLu, shifted_entries};
+use crate::modes::{EigenMethod, SparseModes};
+use crate::plant::norm;
+use crate::{SparseError, SparsePlant};
+
+/// Settings of shift-invert Arnoldi.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ArnoldiParams {
+    /// A Ritz pair is converged when `||L v - lambda v|| <= tolerance * scale`.
+    pub tolerance: f64,
+    /// Basis size `m` (`None`: `max(3k, k + 40)`, at most `n`).
+    pub basis: Option<usize>,
+    /// Explicit restarts allowed.
+    pub max_restarts: usize,
+    /// Seed of the start vector.
+    pub seed: u64,
+}
+
+impl Default for ArnoldiParams {
+    fn default() -> Self {
+        Self {
+            tolerance: 1e-12,
+            basis: None,
+            max_restarts: 30,
+            seed: 0x5eed_a5d1,
+        }
+    }
+}
+
+struct Run {
+    values: Vec<C64>,
+    vectors: DMatrix<C64>,
+    residuals: Vec<f64>,
+    solves: usize,
+}
+
+/// The `k` eigenpairs of `L` nearest the real part of `target`, right and left.
+pub(crate) fn shift_invert_modes(
+    plant: &SparsePlant,
+    target: C64,
+    k: usize,
+    params: &ArnoldiParams,
+) -> Result<SparseModes, SparseError> {
+    let n = plant.node_count();
+    let sigma = target.re;
+    let lu = SparseLu::<f64>::new(n, &shifted_entries(plant, sigma))?;
+    let (right, left) = if plant.is_symmetric() {
+        (run(plant, &lu, sigma, k, false, params)?, None)
+    } else {
+        let (r, l) = rayon::join(
+            || run(plant, &lu, sigma, k, false, params),
+            || run(plant, &lu, sigma, k, true, params),
+        );
+        (r?, Some(l?))
+    };
+    let Some(left) = left else {
+        // Symmetric: real values and vectors, w = v.
+        let values: Vec<C64> = right.values.iter().map(|z| C64::new(z.re, 0.0)).collect();
+        let vectors = real_vectors(&right.vectors);
+        return Ok(SparseModes {
+            values,
+            left: vectors.clone(),
+            right: vectors.clone(),
+            symmetric: true,
+            left_residuals: right.residuals.clone(),
+            residuals: right.residuals,
+            work: right.solves,
+            method: EigenMethod::ShiftInvert,
+            real_vectors: Some(vectors.map(|z| z.re)),
+        });
+    };
+    // Pair each right eigenvalue with the nearest unused left one.
+    let mut used = vec![false; left.values.len()];
+    let mut lefts = DMatrix::<C64>::zeros(n, right.values.len());
+    let mut left_residuals = Vec::with_capacity(right.values.len());
+    for (c, &z) in right.values.iter().enumerate() {
+        let best = (0..left.values.len())
+            .filter(|&j| !used[j])
+            .min_by(|&a, &b| {
+                (left.values[a] - z)
+                    .norm()
+                    .total_cmp(&(left.values[b] - z).norm())
+            });
+        let Some(j) = best else {
+            return Err(SparseError::NotConverged {
+                what: "shift-invert Arnoldi (left eigenvectors)",
+                iterations: left.solves,
+                residual: f64::INFINITY,
+            });
+        };
+        if (left.values[j] - z).norm() > 1e-6 * plant.scale().max(1.0) {
+            return Err(SparseError::NotConverged {
+                what: "shift-invert Arnoldi (left and right eigenvalues disagree)",
+                iterations: left.solves + right.solves,
+                residual: (left.values[j] - z).norm(),
+            });
+        }
+        used[j] = true;
+        lefts.set_column(c, &left.vectors.column(j));
+        left_residuals.push(left.residuals[j]);
+    }
+    Ok(SparseModes {
+        values: right.values,
+        right: right.vectors,
+        left: lefts,
+        symmetric: false,
+        residuals: right.residuals,
+        left_residuals,
+        work: right.solves + left.solves,
+        method: EigenMethod::ShiftInvert,
+        real_vectors: None,
+    })
+}
+
+/// Rotate each column so its largest entry is real, and drop the (rounding) imaginary part.
+fn real_vectors(v: &DMatrix<C64>) -> DMatrix<C64> {
+    let mut out = v.clone();
+    for mut col in out.column_iter_mut() {
+        let big = col
+            .iter()
+            .copied()
+            .max_by(|a, b| a.norm().total_cmp(&b.norm()))
+            .unwrap_or(C64::new(1.0, 0.0));
+        let phase = big.conj() / big.norm().max(f64::MIN_POSITIVE);
+        for z in col.iter_mut() {
+            *z = C64::new((*z * phase).re, 0.0);
+        }
+        let nrm = col.norm();
+        col.unscale_mut(nrm);
+    }
+    out
+}
+
+/// One Arnoldi run on `(L - sigma I)^{-1}` (or its transpose).
+fn run(
+    plant: &SparsePlant,
+    lu: &SparseLu<f64>,
+    sigma: f64,
+    k: usize,
+    transpose: bool,
+    params: &ArnoldiParams,
+) -> Result<Run, SparseError> {
+    let n = plant.node_count();
+    let scale = plant.scale().max(f64::MIN_POSITIVE);
+    let m = params
+        .basis
+        .unwrap_or((3 * k).max(k + 40))
+        .clamp(k.min(n), n);
+    let mut rng = Rng::seed_from_u64(params.seed ^ u64::from(transpose));
+    let mut start: Vec<f64> = (0..n).map(|_| rng.uniform(-1.0, 1.0)).collect();
+    let lt = if transpose {
+        Some(plant.laplacian().transpose())
+    } else {
+        None
+    };
+    let apply_l = |x: &[f64], y: &mut [f64]| match &lt {
+        Some(t) => crate::plant::apply_csr(t, x, y),
+        None => plant.apply(x, y),
+    };
+    let mut solves = 0;
+    let mut best: Option<Run> = None;
+    for _restart in 0..=params.max_restarts {
+        let s = norm(&start);
+        start.iter_mut().for_each(|x| *x /= s);
+        let mut basis = Basis::with_capacity(n, m + 1);
+        basis.push(&start);
+        let mut h = DMatrix::<f64>::zeros(m + 1, m);
+        let mut size = m;
+        for j in 0..m {
+            let mut w = basis.column(j).to_vec();
+            lu.solve_in_place(&mut w, 1, transpose)?;
+            solves += 1;
+            if w.iter().any(|x| !x.is_finite()) {
+                return Err(SparseError::Factorization {
+                    reason: format!(
+                        "L - sigma I is singular at sigma = {sigma:.6e}; choose another target"
+                    ),
+                });
+            }
+            let coeffs = basis.orthogonalize(&mut w);
+            for (i, c) in coeffs.iter().enumerate() {
+                h[(i, j)] = *c;
+            }
+            let beta = norm(&w);
+            h[(j + 1, j)] = beta;
+            if beta <= 1e-14 * coeffs.iter().map(|c| c.abs()).fold(0.0, f64::max) || j + 1 == n {
+                size = j + 1;
+                break;
+            }
+            w.iter_mut().for_each(|x| *x /= beta);
+            basis.push(&w);
+        }
+        let hm = h.view((0, 0), (size, size)).into_owned();
+        let eig = Faer.eigen(&hm, EigenVectors::Right)?;
+        let y = eig.right.unwrap_or_else(|| DMatrix::zeros(size, size));
+        // Largest |mu| first: eigenvalues of L nearest sigma.
+        let mut order: Vec<usize> = (0..size).collect();
+        order.sort_by(|&a, &b| eig.values[b].norm().total_cmp(&eig.values[a].norm()));
+        let want = k.min(size);
+        let mut values = Vec::with_capacity(want);
+        let mut vectors = DMatrix::<C64>::zeros(n, want);
+        let mut residuals = Vec::with_capacity(want);
+        let mut lv = vec![0.0; n];
+        let mut unconverged = vec![0.0; n];
+        for (c, &i) in order[..want].iter().enumerate() {
+            let mu = eig.values[i];
+            let lambda = C64::new(sigma, 0.0) + C64::new(1.0, 0.0) / mu;
+            let yi: DVector<C64> = y.column(i).into_owned();
+            let re: Vec<f64> = yi.iter().map(|z| z.re).collect();
+            let im: Vec<f64> = yi.iter().map(|z| z.im).collect();
+            let vr = basis.combine(&re, 1, 1).column(0).to_vec();
+            let vi = basis.combine(&im, 1, 1).column(0).to_vec();
+            let mut v =
+                DVector::from_iterator(n, vr.iter().zip(&vi).map(|(a, b)| C64::new(*a, *b)));
+            let nrm = v.norm();
+            v.unscale_mut(nrm);
+            // ||L v - lambda v|| from two real products.
+            let vre: Vec<f64> = v.iter().map(|z| z.re).collect();
+            let vim: Vec<f64> = v.iter().map(|z| z.im).collect();
+            apply_l(&vre, &mut lv);
+            let mut r2 = 0.0;
+            let mut li = vec![0.0; n];
+            apply_l(&vim, &mut li);
+            for t in 0..n {
+                let lz = C64::new(lv[t], li[t]);
+                r2 += (lz - lambda * v[t]).norm_sqr();
+            }
+            let res = r2.sqrt() / scale;
+            if res > params.tolerance {
+                for t in 0..n {
+                    unconverged[t] += v[t].re + v[t].im;
+                }
+            }
+            values.push(if eig.values[i].im == 0.0 {
+                C64::new(lambda.re, 0.0)
+            } else {
+                lambda
+            });
+            vectors.set_column(c, &v);
+            residuals.push(res);
+        }
+        let worst = residuals.iter().copied().fold(0.0, f64::max);
+        let current = Run {
+            values,
+            vectors,
+            residuals,
+            solves,
+        };
+        if worst <= params.tolerance || size < m {
+            return Ok(current);
+        }
+        best = Some(current);
+        start = unconverged;
+    }
+    let worst = best.as_ref().map_or(f64::INFINITY, |b| {
+        b.residuals.iter().copied().fold(0.0, f64::max)
+    });
+    Err(SparseError::NotConverged {
+        what: "shift-invert Arnoldi",
+        iterations: solves,
+        residual: worst,
+    })
+}

@@ -1,0 +1,99 @@
+//! A block of long orthonormal vectors stored column-major (`n x len`), with the two dense
+//! operations Krylov methods spend their non-matvec time on: classical Gram–Schmidt twice against
+//! the block, and recombination `V S`. Both run through faer's parallel matrix products.
+
+use faer::linalg::matmul::matmul;
+use faer::{Accum, MatMut, MatRef, Par};
+
+/// Orthonormal columns `v_0..v_{len-1}` of length `n`.
+#[derive(Debug, Clone)]
+pub(crate) struct Basis {
+    n: usize,
+    data: Vec<f64>,
+}
+
+fn par(n: usize) -> Par {
+    if n >= 1 << 15 {
+        Par::rayon(0)
+    } else {
+        Par::Seq
+    }
+}
+
+impl Basis {
+    /// An empty basis for vectors of length `n` with room for `capacity` columns.
+    pub(crate) fn with_capacity(n: usize, capacity: usize) -> Self {
+        Self {
+            n,
+            data: Vec::with_capacity(n * capacity),
+        }
+    }
+
+    /// Number of columns.
+    pub(crate) fn len(&self) -> usize {
+        self.data.len() / self.n.max(1)
+    }
+
+    /// Column `j`.
+    pub(crate) fn column(&self, j: usize) -> &[f64] {
+        &self.data[j * self.n..(j + 1) * self.n]
+    }
+
+    /// Append a column (assumed normalised and orthogonal to the others).
+    pub(crate) fn push(&mut self, v: &[f64]) {
+        self.data.extend_from_slice(v);
+    }
+
+    fn view(&self) -> MatRef<'_, f64> {
+        MatRef::from_column_major_slice(&self.data, self.n, self.len())
+    }
+
+    /// `w -= V (V^T w)` twice (CGS2); returns the accumulated coefficients `V^T w`.
+    pub(crate) fn orthogonalize(&self, w: &mut [f64]) -> Vec<f64> {
+        let k = self.len();
+        let mut total = vec![0.0; k];
+        if k == 0 {
+            return total;
+        }
+        let p = par(self.n);
+        for _pass in 0..2 {
+            let mut h = vec![0.0; k];
+            matmul(
+                MatMut::from_column_major_slice_mut(&mut h, k, 1),
+                Accum::Replace,
+                self.view().transpose(),
+                MatRef::from_column_major_slice(w, self.n, 1),
+                1.0,
+                p,
+            );
+            matmul(
+                MatMut::from_column_major_slice_mut(w, self.n, 1),
+                Accum::Add,
+                self.view(),
+                MatRef::from_column_major_slice(&h, k, 1),
+                -1.0,
+                p,
+            );
+            for (t, x) in total.iter_mut().zip(&h) {
+                *t += x;
+            }
+        }
+        total
+    }
+
+    /// `V S` for `S` (len x cols, column-major): the new basis of recombined columns.
+    pub(crate) fn combine(&self, s: &[f64], cols: usize, capacity: usize) -> Basis {
+        let k = self.len();
+        let mut out = Basis::with_capacity(self.n, capacity.max(cols));
+        out.data.resize(self.n * cols, 0.0);
+        matmul(
+            MatMut::from_column_major_slice_mut(&mut out.data, self.n, cols),
+            Accum::Replace,
+            self.view(),
+            MatRef::from_column_major_slice(s, k, cols),
+            1.0,
+            par(self.n),
+        );
+        out
+    }
+}

@@ -1,0 +1,421 @@
+//! The whole sparse design: the window of modes, `lambda_p` by index or target, the blocking
+//! set, the null-space step by bordered sparse solves, then the low-rank `F2` (and `F1`) with
+//! their certificates.
+//!
+//! Which solver runs ([`SolverPath`]):
+//! * symmetric `L` and a mode by index: thick-restart Lanczos for the slowest modes and deflated
+//!   conjugate gradients for the bordered solves. Only products with `L`: `O(nnz)` memory, so it
+//!   reaches a million nodes on small-world networks, whose LU factors would fill in.
+//! * otherwise (directed `L`, or a target value): shift-invert Arnoldi on a sparse LU of
+//!   `L - sigma I` and a sparse LU of the bordered matrix, up to [`LU_NODE_LIMIT`] nodes.
+
+use nalgebra::{DMatrix, DVector};
+use obsblock_linalg::C64;
+use rayon::prelude::*;
+
+use crate::certificate::ClosedLoopOperator;
+use crate::deflated::{CgParams, Deflation};
+use crate::lu::{SparseLu, bordered_entries_complex, bordered_entries_real};
+use crate::modes::{EigenMethod, EigenParams, ModeWindow};
+use crate::null_space::{controllability_margin, input_basis};
+use crate::{
+    Certificate, LowRankGain, SparseError, SparseModes, SparseNullSpace, SparseNullSpaceParams,
+    SparsePlant,
+};
+
+/// Networks above this many nodes are refused by the LU path (fill-in; see the `lu` module).
+pub const LU_NODE_LIMIT: usize = 50_000;
+
+/// How to choose `lambda_p`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SparseModeChoice {
+    /// The i-th (0-based) eigenvalue from the low end, ascending by real part (index 0 is the
+    /// consensus mode of a Laplacian, index 1 the slowest nontrivial one).
+    Index(usize),
+    /// The eigenvalue nearest this value.
+    Nearest(C64),
+}
+
+impl Default for SparseModeChoice {
+    fn default() -> Self {
+        Self::Index(1)
+    }
+}
+
+/// Which solver the design used or should use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SolverPath {
+    /// Lanczos + deflated CG for symmetric `L` and an index; LU otherwise.
+    #[default]
+    Auto,
+    /// Thick-restart Lanczos and deflated conjugate gradients (symmetric `L`, index only).
+    Krylov,
+    /// Shift-invert Arnoldi and bordered sparse LU.
+    Lu,
+}
+
+/// Every setting of a sparse design.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SparseParams {
+    /// Which mode to block.
+    pub mode: SparseModeChoice,
+    /// Modes computed beyond those needed (for gaps, deflation and `Lambda_D`).
+    pub extra_modes: usize,
+    /// At least this many modes (e.g. the `k` slowest for partial observer placement).
+    pub min_modes: usize,
+    /// Which solver.
+    pub path: SolverPath,
+    /// Eigensolver settings.
+    pub eigen: EigenParams,
+    /// Deflated CG settings.
+    pub cg: CgParams,
+    /// Null-space tolerances.
+    pub null_space: SparseNullSpaceParams,
+    /// `lambda_p` must be at least `gap_tolerance * scale` from every other computed mode.
+    pub gap_tolerance: f64,
+    /// Largest network for the LU path.
+    pub lu_node_limit: usize,
+}
+
+impl Default for SparseParams {
+    fn default() -> Self {
+        Self {
+            mode: SparseModeChoice::default(),
+            extra_modes: 6,
+            min_modes: 0,
+            path: SolverPath::Auto,
+            eigen: EigenParams::default(),
+            cg: CgParams::default(),
+            null_space: SparseNullSpaceParams::default(),
+            gap_tolerance: 1e-8,
+            lu_node_limit: LU_NODE_LIMIT,
+        }
+    }
+}
+
+/// A sparse design: the computed modes, the blocked one, and its null-space step.
+#[derive(Debug, Clone)]
+pub struct SparseDesign {
+    /// The plant.
+    pub plant: SparsePlant,
+    /// The computed modes (sorted like the dense spectrum).
+    pub modes: SparseModes,
+    /// Index of `lambda_p` among `modes` (equal to the dense index for [`SparseModeChoice::Index`]).
+    pub index: usize,
+    /// `lambda_p`.
+    pub lambda: C64,
+    /// Distance from `lambda_p` to the nearest other computed mode.
+    pub gap: f64,
+    /// The solver that ran.
+    pub path: SolverPath,
+    /// The null-space step (blocking at the compromised nodes).
+    pub step: SparseNullSpace,
+}
+
+/// A state-feedback gain in low-rank form with its certificates.
+#[derive(Debug, Clone)]
+pub struct SparseStateFeedback {
+    /// `F2 = left * right`.
+    pub gain: LowRankGain,
+    /// Residual certificates.
+    pub certificate: Certificate,
+}
+
+/// An output-feedback gain (Algorithm 1) with its certificates.
+#[derive(Debug, Clone)]
+pub struct SparseOutputFeedback {
+    /// `Lambda_D` (h values, in sensor-column order of `V_h`).
+    pub lambda_d: Vec<C64>,
+    /// Their indices among the computed modes.
+    pub lambda_d_indices: Vec<usize>,
+    /// `F1` (q x h).
+    pub f1: DMatrix<f64>,
+    /// 2-norm condition number of `C_O V_h` with unit columns.
+    pub condition: f64,
+    /// Largest imaginary part dropped from `F1`, relative to `max |F1|`.
+    pub imaginary_residual: f64,
+    /// Residual certificates (kept = the other members of `Lambda_D`).
+    pub certificate: Certificate,
+}
+
+impl SparseDesign {
+    /// Compute the modes, choose `lambda_p`, and run the null-space step at the compromised nodes.
+    pub fn new(plant: SparsePlant, params: &SparseParams) -> Result<Self, SparseError> {
+        let n = plant.node_count();
+        let q = plant.actuators().len();
+        let m = plant.compromised().len();
+        let h = plant.sensors().len();
+        let krylov = match params.path {
+            SolverPath::Krylov => {
+                if !plant.is_symmetric() || !matches!(params.mode, SparseModeChoice::Index(_)) {
+                    return Err(SparseError::Unsupported {
+                        reason: "the Krylov path needs a symmetric L and a mode by index; use the LU path".into(),
+                    });
+                }
+                true
+            }
+            SolverPath::Lu => false,
+            SolverPath::Auto => {
+                plant.is_symmetric() && matches!(params.mode, SparseModeChoice::Index(_))
+            }
+        };
+        if !krylov && n > params.lu_node_limit {
+            return Err(SparseError::Unsupported {
+                reason: format!(
+                    "{n} nodes is above the LU path's limit of {} (sparse LU of L - sigma I fills in on networks \
+                     without small separators); for a symmetric L choose the mode by index to use the Krylov path",
+                    params.lu_node_limit
+                ),
+            });
+        }
+        let mut eigen = params.eigen;
+        eigen.method = if krylov {
+            EigenMethod::Lanczos
+        } else {
+            EigenMethod::ShiftInvert
+        };
+        let (window, wanted) = match params.mode {
+            SparseModeChoice::Index(i) => {
+                if i >= n {
+                    return Err(SparseError::NoSuchMode {
+                        index: i + 1,
+                        modes: n,
+                    });
+                }
+                let k = (i + 1).max(h).max(params.min_modes) + params.extra_modes;
+                (ModeWindow::Slowest(k.min(n)), None)
+            }
+            SparseModeChoice::Nearest(z) => {
+                let k = 1 + h.max(params.min_modes) + params.extra_modes;
+                (
+                    ModeWindow::Nearest {
+                        target: z,
+                        count: k.min(n),
+                    },
+                    Some(z),
+                )
+            }
+        };
+        let modes = SparseModes::compute(&plant, window, &eigen)?;
+        let p = match (params.mode, wanted) {
+            (SparseModeChoice::Index(i), _) if i < modes.len() => i,
+            (SparseModeChoice::Index(i), _) => {
+                return Err(SparseError::NoSuchMode {
+                    index: i + 1,
+                    modes: modes.len(),
+                });
+            }
+            (_, Some(z)) => modes.nearest(z),
+            (_, None) => 0,
+        };
+        let lambda = modes.values[p];
+        let gap = modes.gap(p);
+        let tolerance = params.gap_tolerance * plant.scale();
+        if gap < tolerance {
+            return Err(SparseError::ModeNotSimple {
+                lambda,
+                gap,
+                tolerance,
+            });
+        }
+        let real = modes.is_real(p);
+        let need = m + if real { 1 } else { 2 };
+        if q < need {
+            return Err(SparseError::TooFewActuators { have: q, need });
+        }
+        let v = modes.right_vector(p);
+        let w = modes.left_vector(p);
+        let margin = controllability_margin(&plant, &w);
+        if margin <= params.null_space.controllability_tolerance {
+            return Err(SparseError::Uncontrollable { lambda, margin });
+        }
+        let inputs = input_basis(&plant, &w);
+        let (xs, solve_residual, solve_iterations) = if krylov {
+            deflated_solves(&plant, &modes, p, &inputs, &params.cg)?
+        } else {
+            lu_solves(&plant, lambda, real, &v, &w, &inputs)?
+        };
+        let step = SparseNullSpace::assemble(
+            &plant,
+            lambda,
+            &v,
+            &inputs,
+            xs,
+            plant.compromised(),
+            &params.null_space,
+            solve_residual,
+            solve_iterations,
+        )?;
+        Ok(Self {
+            plant,
+            modes,
+            index: p,
+            lambda,
+            gap,
+            path: if krylov {
+                SolverPath::Krylov
+            } else {
+                SolverPath::Lu
+            },
+            step,
+        })
+    }
+
+    /// Indices of the computed modes other than `lambda_p` (and its conjugate).
+    fn kept_indices(&self) -> Vec<usize> {
+        let pair = self.modes.conjugate_of(self.index);
+        (0..self.modes.len())
+            .filter(|&i| i != self.index && Some(i) != pair)
+            .collect()
+    }
+
+    /// The low-rank state-feedback gain `F2` and its certificates (kept = every other computed mode).
+    pub fn state_feedback(&self) -> Result<SparseStateFeedback, SparseError> {
+        let w = self.modes.left_vector(self.index);
+        let gain = LowRankGain::new(&w, &self.step, self.modes.is_real(self.index))?;
+        let kept = self.kept_indices();
+        let apply = |x: &[C64]| gain.apply_complex(x);
+        let op = ClosedLoopOperator {
+            plant: &self.plant,
+            state_gain: &apply,
+        };
+        let certificate = op.certify(
+            self.lambda,
+            &self.step.vhat,
+            &self.modes.right_vector(self.index),
+            &kept
+                .iter()
+                .map(|&i| self.modes.values[i])
+                .collect::<Vec<_>>(),
+            &self.modes.right.select_columns(kept.iter()),
+            gain.frobenius_norm(),
+        );
+        Ok(SparseStateFeedback { gain, certificate })
+    }
+
+    /// Output feedback by Algorithm 1 with `Lambda_D` given (matched to the nearest computed
+    /// modes) or chosen greedily among the computed modes to keep `C_O V_h` best conditioned.
+    pub fn output_feedback(
+        &self,
+        lambda_d: Option<&[C64]>,
+        singular_tolerance: f64,
+    ) -> Result<SparseOutputFeedback, SparseError> {
+        crate::output_feedback::design(self, lambda_d, singular_tolerance)
+    }
+}
+
+type Solves = (DMatrix<C64>, f64, usize);
+
+/// The `q - 1` bordered solves by deflated CG (symmetric `L`), in parallel.
+fn deflated_solves(
+    plant: &SparsePlant,
+    modes: &SparseModes,
+    p: usize,
+    inputs: &DMatrix<C64>,
+    cg: &CgParams,
+) -> Result<Solves, SparseError> {
+    let n = plant.node_count();
+    let vectors = modes
+        .real_vectors
+        .as_ref()
+        .ok_or_else(|| SparseError::Unsupported {
+            reason: "deflated solves need real symmetric modes".into(),
+        })?;
+    let values: Vec<f64> = modes.values.iter().map(|z| z.re).collect();
+    let deflation = Deflation::new(plant, &values, vectors, p)?;
+    let solutions: Vec<_> = (0..inputs.ncols())
+        .into_par_iter()
+        .map(|j| {
+            let mut b = vec![0.0; n];
+            for (a, &r) in plant.actuators().iter().enumerate() {
+                b[r] = -inputs[(a, j)].re;
+            }
+            deflation.solve(&b, cg)
+        })
+        .collect::<Result<_, _>>()?;
+    let mut xs = DMatrix::<C64>::zeros(n, inputs.ncols());
+    let mut residual: f64 = 0.0;
+    let mut iterations = 0;
+    for (j, s) in solutions.iter().enumerate() {
+        for (i, &x) in s.x.iter().enumerate() {
+            xs[(i, j)] = C64::new(x, 0.0);
+        }
+        residual = residual.max(s.residual);
+        iterations += s.iterations;
+    }
+    Ok((xs, residual, iterations))
+}
+
+/// The `q - 1` bordered solves by one sparse LU of the bordered matrix.
+fn lu_solves(
+    plant: &SparsePlant,
+    lambda: C64,
+    real: bool,
+    v: &DVector<C64>,
+    w: &DVector<C64>,
+    inputs: &DMatrix<C64>,
+) -> Result<Solves, SparseError> {
+    let n = plant.node_count();
+    let cols = inputs.ncols();
+    let xs = if real {
+        let vr: Vec<f64> = v.iter().map(|z| z.re).collect();
+        let wr: Vec<f64> = w.iter().map(|z| z.re).collect();
+        let lu = SparseLu::<f64>::new(n + 1, &bordered_entries_real(plant, lambda.re, &vr, &wr))?;
+        let mut rhs = vec![0.0; (n + 1) * cols];
+        for j in 0..cols {
+            for (a, &r) in plant.actuators().iter().enumerate() {
+                rhs[j * (n + 1) + r] = -inputs[(a, j)].re;
+            }
+        }
+        lu.solve_in_place(&mut rhs, cols, false)?;
+        DMatrix::from_fn(n, cols, |i, j| C64::new(rhs[j * (n + 1) + i], 0.0))
+    } else {
+        let lu = SparseLu::<C64>::new(
+            n + 1,
+            &bordered_entries_complex(plant, lambda, v.as_slice(), w.as_slice()),
+        )?;
+        let mut rhs = vec![C64::new(0.0, 0.0); (n + 1) * cols];
+        for j in 0..cols {
+            for (a, &r) in plant.actuators().iter().enumerate() {
+                rhs[j * (n + 1) + r] = -inputs[(a, j)];
+            }
+        }
+        lu.solve_in_place(&mut rhs, cols, false)?;
+        DMatrix::from_fn(n, cols, |i, j| rhs[j * (n + 1) + i])
+    };
+    if xs.iter().any(|z| !z.re.is_finite() || !z.im.is_finite()) {
+        return Err(SparseError::Factorization {
+            reason: "the bordered matrix is singular: lambda_p is not simple".into(),
+        });
+    }
+    // Residual of (L - lambda I) x + conj(w) mu = -B u with mu = 0 to first order: report
+    // ||(L - lambda I) x + B u - conj(w) (w^T (...))|| relative to scale ||x||.
+    let scale = plant.scale().max(f64::MIN_POSITIVE);
+    let mut worst: f64 = 0.0;
+    let mut lx = vec![C64::new(0.0, 0.0); n];
+    for j in 0..cols {
+        let x: Vec<C64> = xs.column(j).iter().copied().collect();
+        plant.apply_complex(&x, &mut lx);
+        let mut r: Vec<C64> = lx.iter().zip(&x).map(|(a, b)| a - b * lambda).collect();
+        for (a, &node) in plant.actuators().iter().enumerate() {
+            r[node] += inputs[(a, j)];
+        }
+        // Remove the border component (mu conj(w)).
+        let ww: f64 = w.iter().map(|z| z.norm_sqr()).sum();
+        let mu: C64 = w.iter().zip(&r).map(|(a, b)| a * b).sum::<C64>() / ww;
+        let rn = r
+            .iter()
+            .zip(w.iter())
+            .map(|(a, b)| (a - b.conj() * mu).norm_sqr())
+            .sum::<f64>()
+            .sqrt();
+        let xn = x
+            .iter()
+            .map(|z| z.norm_sqr())
+            .sum::<f64>()
+            .sqrt()
+            .max(1.0 / scale);
+        worst = worst.max(rn / (scale * xn));
+    }
+    Ok((xs, worst, 0))
+}

@@ -1,0 +1,180 @@
+//! Typed errors of the sparse path. Messages name nodes 1-based and say what to do.
+
+use std::fmt;
+
+use obsblock_linalg::{C64, LinalgError};
+
+/// Everything that can go wrong on the sparse path.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SparseError {
+    /// The plant is malformed (sizes, node ids, non-finite entries).
+    InvalidPlant {
+        /// What is wrong.
+        reason: String,
+    },
+    /// The request would need a dense `n x n` matrix above the documented limit.
+    DenseTooLarge {
+        /// What needed the dense matrix.
+        what: &'static str,
+        /// Network size.
+        n: usize,
+        /// The limit ([`crate::DENSE_LIMIT`] unless overridden).
+        limit: usize,
+    },
+    /// The requested mode index exceeds the number of modes.
+    NoSuchMode {
+        /// 1-based index requested.
+        index: usize,
+        /// Number of modes.
+        modes: usize,
+    },
+    /// The request is outside what this path supports (e.g. an interior target on the Lanczos path).
+    Unsupported {
+        /// What and what to do instead.
+        reason: String,
+    },
+    /// A Krylov iteration did not reach its tolerance.
+    NotConverged {
+        /// Which iteration.
+        what: &'static str,
+        /// Iterations (or matrix-vector products) spent.
+        iterations: usize,
+        /// Relative residual reached.
+        residual: f64,
+    },
+    /// A sparse factorization failed (exactly singular shifted matrix, out of memory).
+    Factorization {
+        /// What failed.
+        reason: String,
+    },
+    /// `lambda_p` is not simple (gap below tolerance).
+    ModeNotSimple {
+        /// The eigenvalue.
+        lambda: C64,
+        /// Distance to the nearest other computed eigenvalue.
+        gap: f64,
+        /// Required distance.
+        tolerance: f64,
+    },
+    /// `(-L, B)` is not controllable at `lambda_p` (`B^T w_p ~ 0`).
+    Uncontrollable {
+        /// The eigenvalue.
+        lambda: C64,
+        /// `||B^T w_p|| / ||w_p||`.
+        margin: f64,
+    },
+    /// Too few actuators for the blocking set.
+    TooFewActuators {
+        /// Actuators available.
+        have: usize,
+        /// Actuators needed.
+        need: usize,
+    },
+    /// `null(N4)` is trivial: no admissible direction blocks the mode.
+    NoBlockingDirection {
+        /// The eigenvalue.
+        lambda: C64,
+        /// `sigma_min / sigma_max` of `N4`.
+        sigma_min: f64,
+    },
+    /// `w_p^T vhat ~ 0`: the low-rank gain does not exist.
+    DegenerateEigenvector {
+        /// The eigenvalue.
+        lambda: C64,
+        /// `|w_p^T vhat|`.
+        overlap: f64,
+    },
+    /// `C_O V_h` is singular: output feedback cannot block with these sensors.
+    SingularSensing {
+        /// Reciprocal condition number of `C_O V_h`.
+        reciprocal_condition: f64,
+    },
+    /// A dense kernel failed.
+    Linalg(LinalgError),
+}
+
+impl fmt::Display for SparseError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::InvalidPlant { reason } => write!(f, "invalid plant: {reason}"),
+            Self::DenseTooLarge { what, n, limit } => write!(
+                f,
+                "{what} needs a dense {n} x {n} matrix, above the limit of {limit} nodes \
+                 ({:.1} GiB); use the sparse low-rank design, or raise the limit explicitly",
+                (*n as f64).powi(2) * 8.0 / (1u64 << 30) as f64
+            ),
+            Self::NoSuchMode { index, modes } => {
+                write!(
+                    f,
+                    "mode {index} does not exist: the network has {modes} modes"
+                )
+            }
+            Self::Unsupported { reason } => write!(f, "not supported on the sparse path: {reason}"),
+            Self::NotConverged {
+                what,
+                iterations,
+                residual,
+            } => write!(
+                f,
+                "{what} did not converge in {iterations} iterations (relative residual {residual:.2e}); \
+                 raise the iteration limit or loosen the tolerance"
+            ),
+            Self::Factorization { reason } => write!(f, "sparse factorization failed: {reason}"),
+            Self::ModeNotSimple {
+                lambda,
+                gap,
+                tolerance,
+            } => write!(
+                f,
+                "lambda_p = {} is not simple (gap {gap:.3e} < {tolerance:.3e}); choose another mode",
+                fmt_c(*lambda)
+            ),
+            Self::Uncontrollable { lambda, margin } => write!(
+                f,
+                "(-L, B) is not controllable at lambda_p = {} (||B^T w_p|| = {margin:.2e}); \
+                 add an actuator where the mode is visible or choose another mode",
+                fmt_c(*lambda)
+            ),
+            Self::TooFewActuators { have, need } => write!(
+                f,
+                "{have} actuator(s) cannot block this set: {need} needed (q >= m + 1 for a real mode, m + 2 for a complex one)"
+            ),
+            Self::NoBlockingDirection { lambda, sigma_min } => write!(
+                f,
+                "no direction of null([L - lambda I, B]) vanishes on the blocking set at lambda_p = {} \
+                 (N4 has full column rank, sigma_min/sigma_max = {sigma_min:.2e}); add actuators",
+                fmt_c(*lambda)
+            ),
+            Self::DegenerateEigenvector { lambda, overlap } => write!(
+                f,
+                "w_p^T vhat = {overlap:.2e} at lambda_p = {}: the low-rank gain does not exist; choose another mode",
+                fmt_c(*lambda)
+            ),
+            Self::SingularSensing {
+                reciprocal_condition,
+            } => write!(
+                f,
+                "C_O V_h is singular (reciprocal condition {reciprocal_condition:.2e}): condition 3 of Theorem 1 fails; \
+                 move or add sensors, or use state feedback with an observer"
+            ),
+            Self::Linalg(e) => write!(f, "dense kernel failed: {e}"),
+        }
+    }
+}
+
+impl std::error::Error for SparseError {}
+
+impl From<LinalgError> for SparseError {
+    fn from(e: LinalgError) -> Self {
+        Self::Linalg(e)
+    }
+}
+
+/// `a+bi` with 6 significant digits.
+pub(crate) fn fmt_c(z: C64) -> String {
+    if z.im == 0.0 {
+        format!("{:.6}", z.re)
+    } else {
+        format!("{:.6}{:+.6}i", z.re, z.im)
+    }
+}

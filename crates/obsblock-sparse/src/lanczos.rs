@@ -1,0 +1,369 @@
+//! The `k` smallest eigenpairs of a symmetric sparse `L` by thick-restart Lanczos (Wu and Simon,
+//! SIAM J. Matrix Anal. Appl. 22, 2000) with full reorthogonalisation (CGS2) against a basis of
+//! at most `m` vectors. Only products with `L` are used, so nothing is factored: this is the path
+//! that scales to a million nodes, where a sparse LU of `L - sigma I` fills in (a small-world
+//! network has no small separators).
+//!
+//! Each cycle extends the basis to `m` columns, solves the `m x m` Rayleigh–Ritz problem, and
+//! keeps the `keep` wanted Ritz vectors plus the residual direction; the projected matrix is kept
+//! as the exact Rayleigh quotient `V^T A V` (accumulated from the reorthogonalisation
+//! coefficients), so the restart needs no special arrowhead bookkeeping.
+//!
+//! On large networks the reorthogonalisation, not the product with `L`, dominates (a basis of
+//! 40 vectors is 8x the memory traffic of one sparse product). There the iteration runs on a
+//! Chebyshev filter `A = T_d((c I - L) / e)` of `L` instead, which maps the unwanted interval
+//! `[a, b]` (`a` above the wanted modes, from one plain cycle: Ritz values bound eigenvalues from
+//! above, so `a` is safe; `b = scale >= lambda_max`) into `[-1, 1]` and stretches the low end:
+//! the same eigenvectors, `d` products per step and `d` times fewer orthogonalisations.
+//! Eigenvalues are then the Rayleigh quotients `v^T L v` and convergence is judged on the true
+//! residual `||L v - lambda v||`.
+
+use nalgebra::{DMatrix, SymmetricEigen};
+use obsblock_graph::Rng;
+
+use crate::basis::Basis;
+use crate::plant::norm;
+use crate::{SparseError, SparsePlant};
+
+/// Settings of the Lanczos eigensolver.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LanczosParams {
+    /// A Ritz pair is converged when `||L v - lambda v||` is below `tolerance * scale`.
+    pub tolerance: f64,
+    /// Basis size `m` (`None`: `max(2k + 16, k + 32)`, at most `n`).
+    pub basis: Option<usize>,
+    /// Give up after this many products with `L`.
+    pub max_matvecs: usize,
+    /// Seed of the random start vector.
+    pub seed: u64,
+    /// Degree of the Chebyshev filter (1 or less: plain Lanczos).
+    pub filter_degree: usize,
+    /// Use the filter from this many nodes on.
+    pub filter_min_nodes: usize,
+}
+
+impl Default for LanczosParams {
+    fn default() -> Self {
+        Self {
+            tolerance: 1e-13,
+            basis: None,
+            max_matvecs: 200_000,
+            seed: 0x0b5b_10c4,
+            filter_degree: 8,
+            filter_min_nodes: 5000,
+        }
+    }
+}
+
+/// Eigenpairs of a symmetric `L`, ascending.
+#[derive(Debug, Clone)]
+pub struct SymmetricModes {
+    /// The `k` smallest eigenvalues.
+    pub values: Vec<f64>,
+    /// Unit eigenvectors as columns (n x k).
+    pub vectors: DMatrix<f64>,
+    /// `||L v - lambda v|| / scale` for each pair, recomputed from `L`.
+    pub residuals: Vec<f64>,
+    /// Products with `L` spent.
+    pub matvecs: usize,
+}
+
+/// The operator the iteration runs on: `L`, or the Chebyshev filter `T_d((c I - L) / e)`.
+struct Operator<'a> {
+    l: &'a SparsePlant,
+    /// `(degree, c, e)`.
+    filter: Option<(usize, f64, f64)>,
+}
+
+impl Operator<'_> {
+    /// `y = A x`; returns the number of products with `L`.
+    fn apply(&self, x: &[f64], y: &mut [f64]) -> usize {
+        let Some((d, c, e)) = self.filter else {
+            self.l.apply(x, y);
+            return 1;
+        };
+        // y_0 = x, y_1 = (c x - L x) / e, y_{j+1} = 2 (c y_j - L y_j) / e - y_{j-1}.
+        let n = x.len();
+        let mut prev = x.to_vec();
+        let mut cur = vec![0.0; n];
+        self.l.apply(x, &mut cur);
+        cur.iter_mut()
+            .zip(x)
+            .for_each(|(t, xi)| *t = (c * xi - *t) / e);
+        let mut lx = vec![0.0; n];
+        for _ in 1..d {
+            self.l.apply(&cur, &mut lx);
+            for i in 0..n {
+                let next = 2.0 * (c * cur[i] - lx[i]) / e - prev[i];
+                prev[i] = cur[i];
+                cur[i] = next;
+            }
+        }
+        y.copy_from_slice(&cur);
+        d
+    }
+
+    /// Whether the wanted end is the top of the operator's spectrum.
+    fn wants_largest(&self) -> bool {
+        self.filter.is_some()
+    }
+}
+
+/// The outcome of one thick-restart run.
+struct Run {
+    vectors: Basis,
+    matvecs: usize,
+    /// The `k` wanted Ritz values of the operator (`A`), in wanted order.
+    ritz: Vec<f64>,
+}
+
+/// The `k` smallest eigenpairs of the symmetric plant matrix `L`.
+pub fn smallest_symmetric(
+    plant: &SparsePlant,
+    k: usize,
+    params: &LanczosParams,
+) -> Result<SymmetricModes, SparseError> {
+    let n = plant.node_count();
+    let l = plant;
+    if !plant.is_symmetric() {
+        return Err(SparseError::Unsupported {
+            reason: "Lanczos needs a symmetric L; use the shift-invert Arnoldi path for directed networks".into(),
+        });
+    }
+    if k == 0 || k > n {
+        return Err(SparseError::NoSuchMode { index: k, modes: n });
+    }
+    let scale = plant.scale().max(f64::MIN_POSITIVE);
+    let m = params
+        .basis
+        .unwrap_or((2 * k + 16).max(k + 32))
+        .clamp((k + 2).min(n), n);
+    let mut rng = Rng::seed_from_u64(params.seed);
+    let mut start: Vec<f64> = (0..n).map(|_| rng.uniform(-1.0, 1.0)).collect();
+    let plain = Operator { l, filter: None };
+    let filtered = params.filter_degree > 1 && n >= params.filter_min_nodes && m < n;
+    let mut matvecs = 0;
+    let run = if filtered {
+        // One plain cycle bounds the wanted eigenvalues from above (Cauchy interlacing).
+        let probe = thick_restart(&plain, &start, k, m, params, scale, Some(m), &mut rng)?;
+        matvecs += probe.matvecs;
+        let a_index = (k + 2).min(probe.ritz.len() - 1);
+        let a = probe.ritz[a_index].max(probe.ritz[k - 1] + 1e-3 * scale);
+        let b = scale * 1.01;
+        if a >= b {
+            let run = thick_restart(&plain, &start, k, m, params, scale, None, &mut rng)?;
+            let total = matvecs + run.matvecs;
+            return finish(plant, run, k, total, params, scale);
+        }
+        start = vec![0.0; n];
+        for c in 0..k {
+            crate::plant::axpy(1.0, probe.vectors.column(c), &mut start);
+        }
+        let op = Operator {
+            l,
+            filter: Some((params.filter_degree, 0.5 * (a + b), 0.5 * (b - a))),
+        };
+        let run = thick_restart(&op, &start, k, m, params, scale, None, &mut rng)?;
+        matvecs += run.matvecs;
+        run
+    } else {
+        let run = thick_restart(&plain, &start, k, m, params, scale, None, &mut rng)?;
+        matvecs += run.matvecs;
+        run
+    };
+    finish(plant, run, k, matvecs, params, scale)
+}
+
+/// Rayleigh quotients, true residuals and the convergence verdict for the wanted Ritz vectors.
+fn finish(
+    plant: &SparsePlant,
+    run: Run,
+    k: usize,
+    matvecs: usize,
+    params: &LanczosParams,
+    scale: f64,
+) -> Result<SymmetricModes, SparseError> {
+    let n = plant.node_count();
+    let (mut values, vectors, residuals) = rayleigh(plant, &run.vectors, k, scale);
+    let worst = residuals.iter().copied().fold(0.0, f64::max);
+    if worst > params.tolerance * 10.0 {
+        return Err(SparseError::NotConverged {
+            what: "thick-restart Lanczos",
+            iterations: matvecs,
+            residual: worst,
+        });
+    }
+    let mut order: Vec<usize> = (0..k).collect();
+    order.sort_by(|&a, &b| values[a].total_cmp(&values[b]));
+    let sorted = DMatrix::from_fn(n, k, |r, c| vectors[(r, order[c])]);
+    let res = order.iter().map(|&i| residuals[i]).collect();
+    values = order.iter().map(|&i| values[i]).collect();
+    Ok(SymmetricModes {
+        values,
+        vectors: sorted,
+        residuals: res,
+        matvecs: matvecs + k,
+    })
+}
+
+/// `(v^T L v, v, ||L v - theta v|| / scale)` for the first `k` columns.
+fn rayleigh(
+    plant: &SparsePlant,
+    vectors: &Basis,
+    k: usize,
+    scale: f64,
+) -> (Vec<f64>, DMatrix<f64>, Vec<f64>) {
+    let n = plant.node_count();
+    let mut out = DMatrix::<f64>::zeros(n, k);
+    let mut values = Vec::with_capacity(k);
+    let mut residuals = Vec::with_capacity(k);
+    let mut lv = vec![0.0; n];
+    for c in 0..k {
+        let mut v = vectors.column(c).to_vec();
+        let s = norm(&v);
+        v.iter_mut().for_each(|x| *x /= s);
+        plant.apply(&v, &mut lv);
+        let theta = crate::plant::dot(&v, &lv);
+        let r = lv
+            .iter()
+            .zip(&v)
+            .map(|(a, b)| (a - theta * b).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        values.push(theta);
+        residuals.push(r / scale);
+        out.column_mut(c).copy_from_slice(&v);
+    }
+    (values, out, residuals)
+}
+
+/// Thick-restart Lanczos on `op` from `start`: the `k` wanted Ritz vectors. With `cycle_limit`,
+/// stop after that many steps (one cycle) whatever the convergence.
+#[allow(clippy::too_many_arguments)]
+fn thick_restart(
+    op: &Operator<'_>,
+    start: &[f64],
+    k: usize,
+    m: usize,
+    params: &LanczosParams,
+    scale: f64,
+    cycle_limit: Option<usize>,
+    rng: &mut Rng,
+) -> Result<Run, SparseError> {
+    let n = start.len();
+    let keep = (k + (m - k) / 2).min(m - 1);
+    let mut basis = Basis::with_capacity(n, m + 1);
+    let mut v = start.to_vec();
+    let s = norm(&v);
+    v.iter_mut().for_each(|x| *x /= s);
+    basis.push(&v);
+    let mut t = DMatrix::<f64>::zeros(m, m);
+    let mut matvecs = 0;
+    let mut w = vec![0.0; n];
+    let l = op.l;
+    loop {
+        let mut j = basis.len() - 1;
+        let (beta, residual_vector) = loop {
+            matvecs += op.apply(basis.column(j), &mut w);
+            let h = basis.orthogonalize(&mut w);
+            for (i, &x) in h.iter().enumerate() {
+                t[(i, j)] = x;
+                t[(j, i)] = x;
+            }
+            let mut beta = norm(&w);
+            if beta <= 1e-14 * h.iter().map(|x| x.abs()).fold(scale, f64::max) {
+                // Invariant subspace: continue with a fresh random direction.
+                for x in w.iter_mut() {
+                    *x = rng.uniform(-1.0, 1.0);
+                }
+                basis.orthogonalize(&mut w);
+                let s = norm(&w);
+                w.iter_mut().for_each(|x| *x /= s);
+                beta = 0.0;
+            } else {
+                w.iter_mut().for_each(|x| *x /= beta);
+            }
+            if j + 1 == m || j + 1 == n {
+                break (beta, w.clone());
+            }
+            basis.push(&w);
+            j += 1;
+        };
+        let size = basis.len();
+        let eig = SymmetricEigen::new(t.view((0, 0), (size, size)).into_owned());
+        let mut order: Vec<usize> = (0..size).collect();
+        if op.wants_largest() {
+            order.sort_by(|&a, &b| eig.eigenvalues[b].total_cmp(&eig.eigenvalues[a]));
+        } else {
+            order.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));
+        }
+        let ritz_vectors = |count: usize, capacity: usize| {
+            let cols: Vec<f64> = order[..count]
+                .iter()
+                .flat_map(|&c| {
+                    eig.eigenvectors
+                        .column(c)
+                        .iter()
+                        .copied()
+                        .collect::<Vec<_>>()
+                })
+                .collect();
+            basis.combine(&cols, count, capacity)
+        };
+        let ritz: Vec<f64> = order.iter().map(|&c| eig.eigenvalues[c]).collect();
+        let done = if cycle_limit.is_some() || size == n {
+            true
+        } else if op.wants_largest() {
+            // Judge on the true residual with respect to L.
+            let candidate = ritz_vectors(k, k);
+            let plant_scale = scale;
+            let mut lv = vec![0.0; n];
+            let mut ok = true;
+            for c in 0..k {
+                let v = candidate.column(c);
+                l.apply(v, &mut lv);
+                let theta = crate::plant::dot(v, &lv);
+                let r: f64 = lv
+                    .iter()
+                    .zip(v)
+                    .map(|(a, b)| (a - theta * b).powi(2))
+                    .sum::<f64>()
+                    .sqrt();
+                if r > params.tolerance * plant_scale {
+                    ok = false;
+                    break;
+                }
+            }
+            matvecs += k;
+            ok
+        } else {
+            order[..k].iter().all(|&c| {
+                (beta * eig.eigenvectors[(size - 1, c)]).abs() <= params.tolerance * scale
+            })
+        };
+        if done {
+            return Ok(Run {
+                vectors: ritz_vectors(k.min(size), k),
+                matvecs,
+                ritz,
+            });
+        }
+        if matvecs >= params.max_matvecs {
+            return Err(SparseError::NotConverged {
+                what: "thick-restart Lanczos",
+                iterations: matvecs,
+                residual: order[..k]
+                    .iter()
+                    .map(|&c| (beta * eig.eigenvectors[(size - 1, c)]).abs() / scale)
+                    .fold(0.0, f64::max),
+            });
+        }
+        // Thick restart: keep the wanted `keep` Ritz vectors and the residual direction.
+        basis = ritz_vectors(keep, m + 1);
+        basis.push(&residual_vector);
+        t.fill(0.0);
+        for (i, &c) in order[..keep].iter().enumerate() {
+            t[(i, i)] = eig.eigenvalues[c];
+        }
+    }
+}

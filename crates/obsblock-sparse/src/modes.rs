@@ -1,0 +1,190 @@
+//! The few eigenpairs a design needs, computed without a full eigendecomposition: the `k`
+//! slowest modes (smallest real part) or the `k` nearest to a target, with right and left
+//! eigenvectors, sorted as the dense `obsblock_assign::Spectrum` sorts (ascending real part, then
+//! descending imaginary part, so a conjugate pair is adjacent).
+
+use nalgebra::{DMatrix, DVector};
+use obsblock_linalg::C64;
+
+use crate::arnoldi::{ArnoldiParams, shift_invert_modes};
+use crate::lanczos::{LanczosParams, smallest_symmetric};
+use crate::{SparseError, SparsePlant};
+
+/// Which modes to compute.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ModeWindow {
+    /// The `k` modes of smallest real part (for a Laplacian: the slowest; 0 first).
+    Slowest(usize),
+    /// The `k` eigenvalues nearest to a target.
+    Nearest {
+        /// The target value.
+        target: C64,
+        /// How many.
+        count: usize,
+    },
+}
+
+/// Which Krylov method computes the modes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum EigenMethod {
+    /// Lanczos for symmetric `L` with the slowest window, shift-invert Arnoldi otherwise.
+    #[default]
+    Auto,
+    /// Thick-restart Lanczos on `L` itself (symmetric `L`, slowest window only; no factorization).
+    Lanczos,
+    /// Shift-invert Arnoldi on a sparse LU of `L - sigma I` (any `L`, any window).
+    ShiftInvert,
+}
+
+/// Settings of the eigensolvers.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct EigenParams {
+    /// Which method.
+    pub method: EigenMethod,
+    /// Lanczos settings.
+    pub lanczos: LanczosParams,
+    /// Shift-invert Arnoldi settings.
+    pub arnoldi: ArnoldiParams,
+}
+
+/// A few eigenpairs of `L`, sorted like the dense spectrum.
+#[derive(Debug, Clone)]
+pub struct SparseModes {
+    /// Eigenvalues.
+    pub values: Vec<C64>,
+    /// Unit right eigenvectors (n x k).
+    pub right: DMatrix<C64>,
+    /// Unit left eigenvectors (n x k), `w^T L = lambda w^T`; equal to `right` for symmetric `L`.
+    pub left: DMatrix<C64>,
+    /// `L` is symmetric (real modes, `w = v`).
+    pub symmetric: bool,
+    /// `||L v - lambda v|| / scale` per mode.
+    pub residuals: Vec<f64>,
+    /// `||w^T L - lambda w^T|| / scale` per mode.
+    pub left_residuals: Vec<f64>,
+    /// Products with `L` (Lanczos) or solves with the LU (Arnoldi) spent.
+    pub work: usize,
+    /// Which method ran.
+    pub method: EigenMethod,
+    /// The real symmetric eigenvectors (n x k) for the deflated solves (symmetric only).
+    pub(crate) real_vectors: Option<DMatrix<f64>>,
+}
+
+impl SparseModes {
+    /// Compute the window of modes.
+    pub fn compute(
+        plant: &SparsePlant,
+        window: ModeWindow,
+        params: &EigenParams,
+    ) -> Result<Self, SparseError> {
+        let n = plant.node_count();
+        let use_lanczos = match (params.method, window) {
+            (EigenMethod::Lanczos, ModeWindow::Nearest { .. }) => {
+                return Err(SparseError::Unsupported {
+                    reason: "Lanczos computes the slowest modes only; use the shift-invert method for a target value".into(),
+                });
+            }
+            (EigenMethod::Lanczos, _) => true,
+            (EigenMethod::Auto, ModeWindow::Slowest(_)) => plant.is_symmetric(),
+            _ => false,
+        };
+        if let (true, ModeWindow::Slowest(k)) = (use_lanczos, window) {
+            let modes = smallest_symmetric(plant, k.min(n), &params.lanczos)?;
+            let right = modes.vectors.map(|x| C64::new(x, 0.0));
+            return Ok(Self {
+                values: modes.values.iter().map(|&x| C64::new(x, 0.0)).collect(),
+                left: right.clone(),
+                right,
+                symmetric: true,
+                left_residuals: modes.residuals.clone(),
+                residuals: modes.residuals,
+                work: modes.matvecs,
+                method: EigenMethod::Lanczos,
+                real_vectors: Some(modes.vectors),
+            });
+        }
+        let (target, count) = match window {
+            ModeWindow::Slowest(k) => (C64::new(-1e-3 * plant.scale().max(1e-300), 0.0), k),
+            ModeWindow::Nearest { target, count } => (target, count),
+        };
+        let mut modes = shift_invert_modes(plant, target, count.min(n), &params.arnoldi)?;
+        modes.sort_like_dense();
+        Ok(modes)
+    }
+
+    /// Number of computed modes.
+    pub fn len(&self) -> usize {
+        self.values.len()
+    }
+
+    /// Whether no mode was computed.
+    pub fn is_empty(&self) -> bool {
+        self.values.is_empty()
+    }
+
+    /// Right eigenvector `i`.
+    pub fn right_vector(&self, i: usize) -> DVector<C64> {
+        self.right.column(i).into_owned()
+    }
+
+    /// Left eigenvector `i`.
+    pub fn left_vector(&self, i: usize) -> DVector<C64> {
+        self.left.column(i).into_owned()
+    }
+
+    /// Whether mode `i` is real.
+    pub fn is_real(&self, i: usize) -> bool {
+        self.symmetric || self.values[i].im == 0.0
+    }
+
+    /// Index of the conjugate of mode `i` among the computed ones.
+    pub fn conjugate_of(&self, i: usize) -> Option<usize> {
+        if self.is_real(i) {
+            return None;
+        }
+        let target = self.values[i].conj();
+        (0..self.len()).filter(|&j| j != i).min_by(|&a, &b| {
+            (self.values[a] - target)
+                .norm()
+                .total_cmp(&(self.values[b] - target).norm())
+        })
+    }
+
+    /// Distance from mode `i` to the nearest other computed mode.
+    pub fn gap(&self, i: usize) -> f64 {
+        let z = self.values[i];
+        self.values
+            .iter()
+            .enumerate()
+            .filter(|&(j, _)| j != i)
+            .map(|(_, &y)| (y - z).norm())
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// Index of the computed mode nearest to `target`.
+    pub fn nearest(&self, target: C64) -> usize {
+        let mut best = 0;
+        for (i, z) in self.values.iter().enumerate() {
+            if (z - target).norm() < (self.values[best] - target).norm() {
+                best = i;
+            }
+        }
+        best
+    }
+
+    /// Sort ascending by real part, then descending imaginary part (as the dense spectrum).
+    pub(crate) fn sort_like_dense(&mut self) {
+        let n = self.right.nrows();
+        let k = self.len();
+        let mut order: Vec<usize> = (0..k).collect();
+        order.sort_by(|&a, &b| {
+            let (x, y) = (self.values[a], self.values[b]);
+            x.re.total_cmp(&y.re).then(y.im.total_cmp(&x.im))
+        });
+        self.values = order.iter().map(|&i| self.values[i]).collect();
+        self.residuals = order.iter().map(|&i| self.residuals[i]).collect();
+        self.left_residuals = order.iter().map(|&i| self.left_residuals[i]).collect();
+        self.right = DMatrix::from_fn(n, k, |r, c| self.right[(r, order[c])]);
+        self.left = DMatrix::from_fn(n, k, |r, c| self.left[(r, order[c])]);
+    }
+}

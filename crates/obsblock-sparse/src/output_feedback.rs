@@ -1,0 +1,183 @@
+//! Output feedback `u = -F1 y_O` on the sparse path (the paper's Algorithm 1):
+//! `F1 = (Z - L1 V_h) (C_O V_h)^{-1}` needs only the rows of `V_h` at the sensors and at the
+//! actuators' in-neighbourhoods, and `L1 V_h` (the actuator rows of `L` times `V_h`): `O(q d h)`
+//! work for mean degree `d` once the `h` eigenpairs of `Lambda_D` are known. `Lambda_D` is given
+//! (each value matched to the nearest computed mode) or chosen greedily among the computed modes.
+
+use nalgebra::DMatrix;
+use obsblock_linalg::{Backend, C64, Faer};
+
+use crate::certificate::ClosedLoopOperator;
+use crate::{SparseDesign, SparseError, SparseOutputFeedback};
+
+/// Algorithm 1 for the design's blocked mode.
+pub(crate) fn design(
+    design: &SparseDesign,
+    lambda_d: Option<&[C64]>,
+    singular_tolerance: f64,
+) -> Result<SparseOutputFeedback, SparseError> {
+    let plant = &design.plant;
+    let modes = &design.modes;
+    let p = design.index;
+    let sensors = plant.sensors();
+    let h = sensors.len();
+    let pair = modes.conjugate_of(p);
+    let core: Vec<usize> = match pair {
+        Some(pc) => vec![p, pc],
+        None => vec![p],
+    };
+    if h < core.len() {
+        return Err(SparseError::InvalidPlant {
+            reason: format!(
+                "output feedback needs at least {} sensor(s) for this mode, {h} given",
+                core.len()
+            ),
+        });
+    }
+    let column = |i: usize| -> Vec<C64> {
+        if i == p {
+            design.step.vhat.iter().copied().collect()
+        } else if Some(i) == pair {
+            design.step.vhat.iter().map(|z| z.conj()).collect()
+        } else {
+            modes.right.column(i).iter().copied().collect()
+        }
+    };
+    // Rows of V_h at the sensors for a candidate set, with unit columns.
+    let sensing = |set: &[usize]| -> DMatrix<C64> {
+        DMatrix::from_fn(h, set.len(), |r, c| {
+            let col = column(set[c]);
+            let nrm = col.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
+            col[sensors[r]] / nrm
+        })
+    };
+    let rcond = |set: &[usize]| -> Result<f64, SparseError> {
+        let s = Faer.singular_values(&sensing(set))?;
+        let hi = s.iter().copied().fold(0.0, f64::max);
+        let lo = s.iter().copied().fold(f64::INFINITY, f64::min);
+        Ok(if hi > 0.0 { lo / hi } else { 0.0 })
+    };
+    let set: Vec<usize> = match lambda_d {
+        Some(given) => {
+            let mut set = Vec::new();
+            for &z in given {
+                let i = modes.nearest(z);
+                if set.contains(&i) {
+                    return Err(SparseError::InvalidPlant {
+                        reason: format!(
+                            "Lambda_D repeats the computed mode {}",
+                            crate::error::fmt_c(modes.values[i])
+                        ),
+                    });
+                }
+                set.push(i);
+            }
+            if set.len() != h || core.iter().any(|c| !set.contains(c)) {
+                return Err(SparseError::InvalidPlant {
+                    reason: format!(
+                        "Lambda_D must have {h} values (one per sensor) and contain lambda_p (and its conjugate)"
+                    ),
+                });
+            }
+            set
+        }
+        None => {
+            let mut set = core.clone();
+            let mut units: Vec<Vec<usize>> = Vec::new();
+            for i in 0..modes.len() {
+                if core.contains(&i) {
+                    continue;
+                }
+                match modes.conjugate_of(i) {
+                    None => units.push(vec![i]),
+                    Some(j) if j > i && !core.contains(&j) => units.push(vec![i, j]),
+                    Some(_) => {}
+                }
+            }
+            let mut used = vec![false; units.len()];
+            while set.len() < h {
+                let mut best: Option<(usize, f64)> = None;
+                for (u, unit) in units.iter().enumerate() {
+                    if used[u] || set.len() + unit.len() > h {
+                        continue;
+                    }
+                    let mut trial = set.clone();
+                    trial.extend(unit.iter().copied());
+                    let r = rcond(&trial)?;
+                    if best.is_none_or(|(_, b)| r > b) {
+                        best = Some((u, r));
+                    }
+                }
+                let Some((u, _)) = best else {
+                    return Err(SparseError::InvalidPlant {
+                        reason: format!(
+                            "only {} computed modes for {h} sensors; compute more modes (min_modes)",
+                            modes.len()
+                        ),
+                    });
+                };
+                used[u] = true;
+                set.extend(units[u].iter().copied());
+            }
+            set
+        }
+    };
+    let rc = rcond(&set)?;
+    if rc < singular_tolerance {
+        return Err(SparseError::SingularSensing {
+            reciprocal_condition: rc,
+        });
+    }
+    let values: Vec<C64> = set.iter().map(|&i| modes.values[i]).collect();
+    let cols: Vec<Vec<C64>> = set.iter().map(|&i| column(i)).collect();
+    // rhs = Z - L1 V_h (q x h), X = C_O V_h (h x h); F1 = rhs X^{-1}.
+    let l = plant.laplacian();
+    let q = plant.actuators().len();
+    let mut rhs = DMatrix::<C64>::zeros(q, h);
+    for (j, &r) in plant.actuators().iter().enumerate() {
+        let (nbrs, vals) = l.row(r);
+        for c in 0..h {
+            let lv: C64 = nbrs.iter().zip(vals).map(|(&k, &a)| cols[c][k] * a).sum();
+            rhs[(j, c)] = values[c] * cols[c][r] - lv;
+        }
+    }
+    let x = DMatrix::from_fn(h, h, |r, c| cols[c][sensors[r]]);
+    let f1t = Faer.lu_complex(&x.transpose())?.solve(&rhs.transpose())?;
+    let f1c = f1t.transpose();
+    let f1 = f1c.map(|z| z.re);
+    let big = f1
+        .iter()
+        .map(|v| v.abs())
+        .fold(0.0, f64::max)
+        .max(f64::MIN_POSITIVE);
+    let imaginary_residual = f1c.iter().map(|z| z.im.abs()).fold(0.0, f64::max) / big;
+    let f1c_real = f1.map(|v| C64::new(v, 0.0));
+    let apply = |x: &[C64]| {
+        let y = nalgebra::DVector::from_iterator(h, sensors.iter().map(|&s| x[s]));
+        &f1c_real * y
+    };
+    let op = ClosedLoopOperator {
+        plant,
+        state_gain: &apply,
+    };
+    let kept: Vec<usize> = (0..set.len())
+        .filter(|&c| set[c] != p && Some(set[c]) != pair)
+        .collect();
+    let kept_vectors = DMatrix::from_fn(plant.node_count(), kept.len(), |r, c| cols[kept[c]][r]);
+    let certificate = op.certify(
+        design.lambda,
+        &design.step.vhat,
+        &modes.right_vector(p),
+        &kept.iter().map(|&c| values[c]).collect::<Vec<_>>(),
+        &kept_vectors,
+        f1.norm(),
+    );
+    Ok(SparseOutputFeedback {
+        lambda_d: values,
+        lambda_d_indices: set,
+        f1,
+        condition: 1.0 / rc,
+        imaginary_residual,
+        certificate,
+    })
+}

@@ -1,0 +1,280 @@
+//! The plant on a sparse Laplacian: `L` in CSR, the three node sets, symmetry and the norm scale,
+//! and the `O(nnz)` products every other module builds on (parallel over rows with rayon for
+//! large networks).
+
+use obsblock_graph::{CsrMatrix, Network};
+use obsblock_linalg::C64;
+use rayon::prelude::*;
+
+use crate::SparseError;
+
+/// Rows per rayon task in the parallel products (below this a product runs serially).
+const PAR_CHUNK: usize = 1 << 14;
+
+/// A network plant `x' = -L x + B u`, `y_O = C_O x`, `y_A = C_A x`, with `L` sparse.
+///
+/// Node indices are 0-based here and 1-based in messages.
+#[derive(Debug, Clone)]
+pub struct SparsePlant {
+    laplacian: CsrMatrix,
+    kernel: Kernel,
+    actuators: Vec<usize>,
+    sensors: Vec<usize>,
+    compromised: Vec<usize>,
+    symmetric: bool,
+    scale: f64,
+}
+
+impl SparsePlant {
+    /// Validate and build a plant, with the same rules (and the same scale) as the dense
+    /// `obsblock_assign::Plant`: square finite `L`, node ids in range and not repeated, at least
+    /// one actuator and one compromised node. `O(nnz)`.
+    pub fn new(
+        laplacian: CsrMatrix,
+        actuators: Vec<usize>,
+        sensors: Vec<usize>,
+        compromised: Vec<usize>,
+    ) -> Result<Self, SparseError> {
+        let invalid = |reason: String| SparseError::InvalidPlant { reason };
+        let n = laplacian.nrows();
+        if n == 0 || laplacian.ncols() != n {
+            return Err(invalid(format!(
+                "L must be square and non-empty, got {} x {}",
+                n,
+                laplacian.ncols()
+            )));
+        }
+        for r in 0..n {
+            let (cols, vals) = laplacian.row(r);
+            if let Some(p) = vals.iter().position(|x| !x.is_finite()) {
+                return Err(invalid(format!(
+                    "L({}, {}) is not finite",
+                    r + 1,
+                    cols[p] + 1
+                )));
+            }
+        }
+        for (name, set) in [
+            ("actuators", &actuators),
+            ("sensors", &sensors),
+            ("compromised", &compromised),
+        ] {
+            let mut seen = vec![false; n];
+            for (pos, &k) in set.iter().enumerate() {
+                if k >= n {
+                    return Err(invalid(format!(
+                        "{name}[{}]: node {} is out of range 1..={n}",
+                        pos + 1,
+                        k + 1
+                    )));
+                }
+                if seen[k] {
+                    return Err(invalid(format!("{name}: node {} is listed twice", k + 1)));
+                }
+                seen[k] = true;
+            }
+        }
+        if actuators.is_empty() {
+            return Err(invalid(
+                "there are no actuators: give at least one actuation node".into(),
+            ));
+        }
+        if compromised.is_empty() {
+            return Err(invalid(
+                "there are no compromised nodes: nothing to block".into(),
+            ));
+        }
+        let transpose = laplacian.transpose();
+        let symmetric = transpose == laplacian;
+        let row_sum = |m: &CsrMatrix| {
+            (0..n)
+                .map(|r| m.row(r).1.iter().map(|x| x.abs()).sum::<f64>())
+                .fold(0.0, f64::max)
+        };
+        let scale = row_sum(&laplacian).max(row_sum(&transpose));
+        let kernel = Kernel::new(&laplacian)?;
+        Ok(Self {
+            kernel,
+            laplacian,
+            actuators,
+            sensors,
+            compromised,
+            symmetric,
+            scale,
+        })
+    }
+
+    /// The plant of a network with the given roles (`L` from [`Network::laplacian_csr`]).
+    pub fn from_network(
+        network: &Network,
+        actuators: &[usize],
+        sensors: &[usize],
+        compromised: &[usize],
+    ) -> Result<Self, SparseError> {
+        Self::new(
+            network.laplacian_csr(),
+            actuators.to_vec(),
+            sensors.to_vec(),
+            compromised.to_vec(),
+        )
+    }
+
+    /// `L` in CSR.
+    pub fn laplacian(&self) -> &CsrMatrix {
+        &self.laplacian
+    }
+
+    /// Number of nodes.
+    pub fn node_count(&self) -> usize {
+        self.laplacian.nrows()
+    }
+
+    /// Actuation nodes, in gain-row order.
+    pub fn actuators(&self) -> &[usize] {
+        &self.actuators
+    }
+
+    /// Sensor nodes, in `y_O` order.
+    pub fn sensors(&self) -> &[usize] {
+        &self.sensors
+    }
+
+    /// Compromised nodes, in `y_A` order.
+    pub fn compromised(&self) -> &[usize] {
+        &self.compromised
+    }
+
+    /// `L` is exactly symmetric (undirected network).
+    pub fn is_symmetric(&self) -> bool {
+        self.symmetric
+    }
+
+    /// `max(||L||_1, ||L||_inf)`, the scale of every tolerance (as on the dense path).
+    pub fn scale(&self) -> f64 {
+        self.scale
+    }
+
+    /// `y = L x` (real), parallel over row blocks for large `n`.
+    pub fn apply(&self, x: &[f64], y: &mut [f64]) {
+        self.kernel.apply(x, y);
+    }
+
+    /// `y = L x` (complex).
+    pub fn apply_complex(&self, x: &[C64], y: &mut [C64]) {
+        let kr = &self.kernel;
+        let body = |(r, yr): (usize, &mut C64)| {
+            let range = kr.offsets[r]..kr.offsets[r + 1];
+            let mut s = C64::new(0.0, 0.0);
+            for (&c, &v) in kr.cols[range.clone()].iter().zip(&kr.vals[range]) {
+                s += x[c as usize] * v;
+            }
+            *yr = s;
+        };
+        if y.len() >= PAR_CHUNK {
+            y.par_iter_mut()
+                .enumerate()
+                .with_min_len(PAR_CHUNK)
+                .for_each(body);
+        } else {
+            y.iter_mut().enumerate().for_each(body);
+        }
+    }
+}
+
+/// A compact copy of `L` for the products (32-bit column indices: 12 bytes per entry instead of
+/// 16, and no cross-crate call per row), which dominate every Krylov method here.
+#[derive(Debug, Clone)]
+struct Kernel {
+    offsets: Vec<usize>,
+    cols: Vec<u32>,
+    vals: Vec<f64>,
+}
+
+impl Kernel {
+    fn new(a: &CsrMatrix) -> Result<Self, SparseError> {
+        let cols = a
+            .col_indices()
+            .iter()
+            .map(|&c| u32::try_from(c))
+            .collect::<Result<Vec<u32>, _>>()
+            .map_err(|_| SparseError::InvalidPlant {
+                reason: "at most 2^32 nodes".into(),
+            })?;
+        Ok(Self {
+            offsets: a.row_offsets().to_vec(),
+            cols,
+            vals: a.values().to_vec(),
+        })
+    }
+
+    fn apply(&self, x: &[f64], y: &mut [f64]) {
+        let body = |(r, yr): (usize, &mut f64)| {
+            let range = self.offsets[r]..self.offsets[r + 1];
+            let mut s = 0.0;
+            for (&c, &v) in self.cols[range.clone()].iter().zip(&self.vals[range]) {
+                s += v * x[c as usize];
+            }
+            *yr = s;
+        };
+        if y.len() >= PAR_CHUNK {
+            y.par_chunks_mut(PAR_CHUNK)
+                .enumerate()
+                .for_each(|(b, chunk)| {
+                    chunk
+                        .iter_mut()
+                        .enumerate()
+                        .for_each(|(i, yr)| body((b * PAR_CHUNK + i, yr)));
+                });
+        } else {
+            y.iter_mut().enumerate().for_each(body);
+        }
+    }
+}
+
+/// `y = A x` for a CSR matrix, parallel over row blocks for large sizes.
+pub(crate) fn apply_csr(a: &CsrMatrix, x: &[f64], y: &mut [f64]) {
+    let body = |(r, yr): (usize, &mut f64)| {
+        let (cols, vals) = a.row(r);
+        let mut s = 0.0;
+        for (&c, &v) in cols.iter().zip(vals) {
+            s += v * x[c];
+        }
+        *yr = s;
+    };
+    if y.len() >= PAR_CHUNK {
+        y.par_iter_mut()
+            .enumerate()
+            .with_min_len(PAR_CHUNK)
+            .for_each(body);
+    } else {
+        y.iter_mut().enumerate().for_each(body);
+    }
+}
+
+/// Dot product, parallel for long vectors.
+pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
+    if a.len() >= PAR_CHUNK {
+        a.par_chunks(PAR_CHUNK)
+            .zip(b.par_chunks(PAR_CHUNK))
+            .map(|(x, y)| x.iter().zip(y).map(|(p, q)| p * q).sum::<f64>())
+            .sum()
+    } else {
+        a.iter().zip(b).map(|(p, q)| p * q).sum()
+    }
+}
+
+/// `y += alpha x`, parallel for long vectors.
+pub(crate) fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {
+    if y.len() >= PAR_CHUNK {
+        y.par_chunks_mut(PAR_CHUNK)
+            .zip(x.par_chunks(PAR_CHUNK))
+            .for_each(|(yc, xc)| yc.iter_mut().zip(xc).for_each(|(p, q)| *p += alpha * q));
+    } else {
+        y.iter_mut().zip(x).for_each(|(p, q)| *p += alpha * q);
+    }
+}
+
+/// Euclidean norm.
+pub(crate) fn norm(a: &[f64]) -> f64 {
+    dot(a, a).sqrt()
+}
