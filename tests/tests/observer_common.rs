@@ -1,6 +1,7 @@
 //! Shared fixtures of the observer tests (included with `#[path]` by the `observer_*` test files;
 //! compiled alone it only checks its own fixtures).
 
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a failed unwrap is a failed test
 #![allow(dead_code)]
 
 use nalgebra::DMatrix;
@@ -23,17 +24,14 @@ pub const PAPER_EDGES: [(usize, usize); 13] = [
     (10, 11),
 ];
 
-/// Laplacian of an undirected unit-weight network from 1-based edges.
+/// Laplacian of an undirected unit-weight network from 1-based edges (via the graph crate).
 pub fn laplacian(n: usize, edges: &[(usize, usize)]) -> DMatrix<f64> {
-    let mut l = DMatrix::zeros(n, n);
-    for &(i, k) in edges {
-        let (i, k) = (i - 1, k - 1);
-        l[(i, k)] -= 1.0;
-        l[(k, i)] -= 1.0;
-        l[(i, i)] += 1.0;
-        l[(k, k)] += 1.0;
-    }
-    l
+    let edges = edges
+        .iter()
+        .map(|&(i, k)| obsblock_graph::Edge::unit(i - 1, k - 1));
+    obsblock_graph::Network::from_edges(n, false, edges)
+        .expect("valid network")
+        .laplacian()
 }
 
 /// The paper's Laplacian.

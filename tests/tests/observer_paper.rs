@@ -2,6 +2,8 @@
 //! {6, 7, 8} at poles {-1, ..., -11}, the separation principle, and the distributed observers of
 //! Theorem 3 (local sensors {1, 4} and {2, 3}).
 
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a failed unwrap is a failed test
+
 #[path = "observer_common.rs"]
 mod common;
 
@@ -9,8 +11,8 @@ use common::*;
 use nalgebra::DMatrix;
 use obsblock_linalg::{Backend, Faer, Nalgebra};
 use obsblock_observer::{
-    ObserverPoles, PlaceParams, PlaceWarning, distributed_observers, local_sensors, observer_gain,
-    separation_check,
+    ObserverPoles, PlaceParams, PlaceWarning, distributed_consensus_observers,
+    distributed_observers, local_sensors, observer_gain, separation_check,
 };
 
 fn centralized<B: Backend>(backend: B) {
@@ -183,6 +185,87 @@ fn unobservable_local_pair_is_named<B: Backend>(backend: B) {
     assert!(msg.contains("consensus"), "{msg}");
 }
 
+fn consensus_variant<B: Backend>(backend: B) {
+    // A star with hub 1 and leaves 2, 3, 4; actuators at leaves 2 and 3 see themselves and the hub.
+    // Each is blind to one leaf-difference mode (eigenvalue 1 of L), the union sees everything.
+    let l = laplacian(4, &[(1, 2), (1, 3), (1, 4)]);
+    let f2 = DMatrix::zeros(2, 4);
+    let e = distributed_observers(
+        &backend,
+        &l,
+        &[1, 2],
+        &f2,
+        None,
+        None,
+        &PlaceParams::default(),
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("consensus"), "{e}");
+    let comm = DMatrix::from_row_slice(2, 2, &[1.0, -1.0, -1.0, 1.0]);
+    let d = distributed_consensus_observers(
+        &backend,
+        &l,
+        &[1, 2],
+        &f2,
+        None,
+        &comm,
+        &PlaceParams::default(),
+    )
+    .unwrap();
+    assert_eq!(d.observers.len(), 2);
+    assert_eq!(d.observers[0].sensors, vec![0, 1]);
+    assert!(d.observers.iter().all(|o| o.observable_dimension == 3));
+    assert!(d.spectral_abscissa < 0.0 && d.spectral_abscissa <= d.abscissa_without_coupling);
+    // Independent certificate: build -(I ⊗ L + blockdiag(K_i C_i) + gamma A ⊗ I) here.
+    let n = 4;
+    let mut m = DMatrix::<f64>::zeros(2 * n, 2 * n);
+    for (i, o) in d.observers.iter().enumerate() {
+        let c = sensors(n, &o.sensors.iter().map(|s| s + 1).collect::<Vec<_>>());
+        m.view_mut((i * n, i * n), (n, n))
+            .copy_from(&-(&l + &o.k * c));
+        for j in 0..2 {
+            for k in 0..n {
+                m[(i * n + k, j * n + k)] -= d.coupling * comm[(i, j)];
+            }
+        }
+    }
+    let eig = backend
+        .eigen(&m, obsblock_linalg::EigenVectors::None)
+        .unwrap();
+    let abscissa = eig
+        .values
+        .iter()
+        .map(|z| z.re)
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert!(
+        (abscissa - d.spectral_abscissa).abs() < 1e-8 && abscissa < -1e-3,
+        "{abscissa}"
+    );
+    // A directed network is refused with the reason.
+    let mut ld = l.clone();
+    ld[(0, 1)] = 0.0;
+    ld[(0, 0)] = 2.0;
+    let e = distributed_consensus_observers(
+        &backend,
+        &ld,
+        &[1, 2],
+        &f2,
+        None,
+        &comm,
+        &PlaceParams::default(),
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("symmetric L"), "{e}");
+}
+
+#[test]
+fn consensus_nalgebra() {
+    consensus_variant(Nalgebra);
+}
+#[test]
+fn consensus_faer() {
+    consensus_variant(Faer);
+}
 #[test]
 fn centralized_nalgebra() {
     centralized(Nalgebra);

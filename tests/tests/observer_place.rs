@@ -1,5 +1,7 @@
 //! Pole placement on classic test systems from the literature and every typed error.
 
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a failed unwrap is a failed test
+
 #[path = "observer_common.rs"]
 mod common;
 
@@ -131,7 +133,8 @@ fn rank_deficient_input<B: Backend>(backend: B) {
         Ok(p) => {
             assert!(p.max_rel_error < 1e-9, "{}: {:e}", B::NAME, p.max_rel_error);
             assert_eq!(p.method, PlaceMethod::Direct);
-            assert_eq!(p.gain.row(0), p.gain.row(1)); // minimum-norm: the inputs share the work
+            // Minimum-norm gain: the two identical inputs share the work equally.
+            assert!((p.gain.row(0) - p.gain.row(1)).norm() < 1e-12 * p.gain.norm());
         }
         // The nalgebra backend's full SVD of a rank-deficient matrix was wrong when this was written
         // (singular value 5.0008 instead of 4.7303, reconstruction residual 1.6); the placement

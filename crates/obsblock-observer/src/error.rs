@@ -61,6 +61,12 @@ pub enum PlaceError {
         /// What is inconsistent.
         what: String,
     },
+    /// The closed-loop eigenvector matrix is numerically singular: these poles cannot be placed
+    /// through these inputs in double precision (typical for many poles and few inputs).
+    IllConditioned {
+        /// Estimated condition number of the eigenvector matrix (at least `1 / eps`).
+        eigenvector_condition: f64,
+    },
     /// `PlaceParams::strict` was set and the result carries a warning.
     Inaccurate {
         /// The warning that made the result unacceptable.
@@ -119,6 +125,15 @@ impl fmt::Display for PlaceError {
                  (the pair is uncontrollable there; add an input that reaches this mode, or keep it with \
                  partial placement)",
                 fmt_c(*mode)
+            ),
+            Self::IllConditioned {
+                eigenvector_condition,
+            } => write!(
+                f,
+                "full placement is hopelessly ill-conditioned here: the closed-loop eigenvector matrix is \
+                 singular to working precision (condition about {eigenvector_condition:.1e}); move only the slow \
+                 modes with partial placement (`obsblock place --partial`, `place_partial`), use more inputs, or \
+                 cluster the poles less"
             ),
             Self::ModalData { what } => write!(f, "inconsistent modal data: {what}"),
             Self::Inaccurate { warning } => {

@@ -10,7 +10,8 @@
 //! * [`observer_gain`]: the observer gain `K` with `eig(-(L + K C_O)) = poles` by duality.
 //! * [`separation_check`]: the spectrum of the observer-based closed loop is the union of the
 //!   controller's and the observer's.
-//! * [`distributed_observers`]: Theorem 3, one local observer per actuation node.
+//! * [`distributed_observers`]: Theorem 3, one local observer per actuation node; and
+//!   [`distributed_consensus_observers`], the consensus variant, certified Hurwitz.
 //! * [`pbh`]: PBH controllability / observability margins.
 //!
 //! All algorithms are generic over the linear-algebra [`Backend`](obsblock_linalg::Backend).
@@ -46,6 +47,7 @@ mod place;
 mod poles;
 mod util;
 
+pub use consensus::{ConsensusDesign, ConsensusObserver, distributed_consensus_observers};
 pub use distributed::{
     DistributedDesign, LocalObserver, distributed_observers, local_sensors, output_matrix,
 };
@@ -60,6 +62,7 @@ pub use partial::{KeptCheck, MODAL_RESIDUAL_TOL, PartialPlacement, place_partial
 pub use place::{Placement, place};
 pub use separation::{SeparationReport, augmented_check, separation_check};
 
+mod consensus;
 mod distributed;
 mod modal;
 mod observer;

@@ -65,7 +65,7 @@ impl ModalSet {
             let w = left.column(i).into_owned();
             if is_real(p) {
                 ordered.push(C64::new(p.re, 0.0));
-                cols.push(real_phase(w));
+                cols.push(crate::util::real_phase(w));
                 continue;
             }
             let partner = (0..values.len())
@@ -149,21 +149,6 @@ impl ModalSet {
         }
         (w, ak)
     }
-}
-
-/// Rotate a vector that should be real (the eigenvector of a real eigenvalue) to real.
-fn real_phase(w: nalgebra::DVector<C64>) -> nalgebra::DVector<C64> {
-    let big = w
-        .iter()
-        .copied()
-        .max_by(|a, b| a.norm().total_cmp(&b.norm()))
-        .unwrap_or(C64::new(1.0, 0.0));
-    let phase = if big.norm() > 0.0 {
-        big.conj() / big.norm()
-    } else {
-        C64::new(1.0, 0.0)
-    };
-    w.map(|z| C64::new((z * phase).re, 0.0))
 }
 
 /// The `k` slowest modes of `A` (largest real parts), computed densely: symmetric eigen when `A`

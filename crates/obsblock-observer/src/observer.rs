@@ -304,22 +304,9 @@ fn finish_full<B: Backend>(
     params: &PlaceParams,
 ) -> Result<ObserverDesign, ObserverError> {
     let k = placement.gain.transpose();
-    let closed = -(l + &k * c_o);
-    let computed: Vec<C64> = backend
-        .eigen(&closed, EigenVectors::None)?
-        .values
-        .iter()
-        .copied()
-        .collect();
+    let computed = crate::poles::spectrum(backend, &-(l + &k * c_o))?;
     let floor = crate::poles::error_floor(crate::util::norm_bound(l), &placement.poles);
-    let perm = crate::poles::match_poles(&placement.poles, &computed, floor);
-    let achieved: Vec<C64> = perm.iter().map(|&i| computed[i]).collect();
-    let max_rel_error = placement
-        .poles
-        .iter()
-        .zip(&achieved)
-        .map(|(&p, &z)| crate::poles::rel_error(p, z, floor))
-        .fold(0.0, f64::max);
+    let (achieved, max_rel_error) = crate::poles::matched(&placement.poles, &computed, floor);
     let mut warnings = placement.warnings.clone();
     // The primal recomputation is the one reported; keep the warning consistent with it.
     warnings.retain(|w| !matches!(w, PlaceWarning::PolesMissed { .. }));

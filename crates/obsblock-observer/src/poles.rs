@@ -102,6 +102,32 @@ pub(crate) fn match_poles(requested: &[C64], computed: &[C64], floor: f64) -> Ve
     }
 }
 
+/// Match computed eigenvalues to `requested` and measure: the matched values (in the order of
+/// `requested`) and the largest relative error.
+pub(crate) fn matched(requested: &[C64], computed: &[C64], floor: f64) -> (Vec<C64>, f64) {
+    let perm = match_poles(requested, computed, floor);
+    let achieved: Vec<C64> = perm.iter().map(|&i| computed[i]).collect();
+    let max = requested
+        .iter()
+        .zip(&achieved)
+        .map(|(&p, &z)| rel_error(p, z, floor))
+        .fold(0.0, f64::max);
+    (achieved, max)
+}
+
+/// The eigenvalues of `m` (no vectors).
+pub(crate) fn spectrum<B: obsblock_linalg::Backend>(
+    backend: &B,
+    m: &nalgebra::DMatrix<f64>,
+) -> Result<Vec<C64>, obsblock_linalg::LinalgError> {
+    Ok(backend
+        .eigen(m, obsblock_linalg::EigenVectors::None)?
+        .values
+        .iter()
+        .copied()
+        .collect())
+}
+
 /// Minimum-cost assignment of `rows` rows to distinct columns out of `cols >= rows`
 /// (shortest augmenting paths with potentials, O(rows^2 cols)).
 fn hungarian(rows: usize, cols: usize, cost: impl Fn(usize, usize) -> f64) -> Vec<usize> {

@@ -13,7 +13,7 @@
 use nalgebra::DMatrix;
 use obsblock_linalg::{Backend, C64, EigenVectors};
 
-use crate::poles::{error_floor, match_poles, rel_error};
+use crate::poles::{error_floor, matched};
 use crate::util::norm_bound;
 use crate::{ObserverError, PlaceError};
 
@@ -122,13 +122,7 @@ pub fn augmented_check<B: Backend>(
     let mut union = controller_poles.clone();
     union.extend_from_slice(&observer_poles);
     let floor = error_floor(norm_bound(&big), &union);
-    let perm = match_poles(&union, &augmented, floor);
-    let augmented_poles: Vec<C64> = perm.iter().map(|&i| augmented[i]).collect();
-    let max_rel_error = union
-        .iter()
-        .zip(&augmented_poles)
-        .map(|(&p, &z)| rel_error(p, z, floor))
-        .fold(0.0, f64::max);
+    let (augmented_poles, max_rel_error) = matched(&union, &augmented, floor);
     Ok(SeparationReport {
         controller_poles,
         observer_poles,

@@ -115,3 +115,18 @@ pub(crate) fn exceeds(x: f64, tol: f64) -> bool {
         Some(std::cmp::Ordering::Less | std::cmp::Ordering::Equal)
     )
 }
+
+/// Rotate a vector that should be real (the eigenvector of a real eigenvalue) to real.
+pub(crate) fn real_phase(w: nalgebra::DVector<C64>) -> nalgebra::DVector<C64> {
+    let big = w
+        .iter()
+        .copied()
+        .max_by(|a, b| a.norm().total_cmp(&b.norm()))
+        .unwrap_or(C64::new(1.0, 0.0));
+    let phase = if big.norm() > 0.0 {
+        big.conj() / big.norm()
+    } else {
+        C64::new(1.0, 0.0)
+    };
+    w.map(|z| C64::new((z * phase).re, 0.0))
+}

@@ -1,5 +1,7 @@
 //! `obsblock place` end to end: the binary's JSON output, partial placement, and error exits.
 
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a failed unwrap is a failed test
+
 use std::process::Command;
 
 fn write(name: &str, text: &str) -> std::path::PathBuf {

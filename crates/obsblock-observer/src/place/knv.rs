@@ -95,6 +95,49 @@ fn replace_column<B: Backend>(
     Ok(())
 }
 
+/// QR sweeps allowed to escape a numerically singular start.
+const QR_SWEEPS: usize = 3;
+
+/// One KNV sweep with the normal `y_j` of the other columns from a QR factorisation of `X`
+/// without column `j` (the textbook form; `O(n^4)`, used only while `X` is singular).
+fn qr_sweep<B: Backend>(
+    backend: &B,
+    subspaces: &[&DMatrix<C64>],
+    poles: &[C64],
+    x: &mut DMatrix<C64>,
+) -> Result<(), PlaceError> {
+    let n = poles.len();
+    if n < 2 {
+        return Ok(());
+    }
+    let mut j = 0;
+    while j < n {
+        let real = poles[j].im == 0.0;
+        let others = x.clone().remove_column(j);
+        let q = backend.qr_complex(&others)?.q;
+        let mut y: DVector<C64> = q.column(n - 1).into_owned();
+        if real {
+            // The complement of a conjugate-closed set is conjugate-closed: rotate y to real.
+            y = crate::util::real_phase(y);
+        }
+        let s = subspaces[j];
+        let mut v = s * (s.adjoint() * &y);
+        if real {
+            v.iter_mut().for_each(|z| z.im = 0.0);
+        }
+        let nv = v.norm();
+        if nv > f64::EPSILON {
+            v /= C64::new(nv, 0.0);
+            x.set_column(j, &v);
+            if !real {
+                x.set_column(j + 1, &v.map(|z| z.conj()));
+            }
+        }
+        j += if real { 1 } else { 2 };
+    }
+    Ok(())
+}
+
 /// KNV method 0 sweeps from `x0`.
 pub(crate) fn knv0<B: Backend>(
     backend: &B,
@@ -106,7 +149,24 @@ pub(crate) fn knv0<B: Backend>(
 ) -> Result<Eigenvectors, PlaceError> {
     let n = poles.len();
     let mut x = x0;
-    let (mut xinv, mut logdet) = inverse(backend, &x)?;
+    // A numerically singular start (many poles through few inputs): orthogonal-complement sweeps
+    // by QR, which need no inverse, until X can be factored.
+    let mut qr_sweeps = 0;
+    let (mut xinv, mut logdet) = loop {
+        match inverse(backend, &x) {
+            Ok(v) => break v,
+            Err(LinalgError::Singular { rcond, .. }) if qr_sweeps >= QR_SWEEPS => {
+                return Err(PlaceError::IllConditioned {
+                    eigenvector_condition: 1.0 / rcond.max(f64::MIN_POSITIVE),
+                });
+            }
+            Err(LinalgError::Singular { .. }) => {
+                qr_sweep(backend, subspaces, poles, &mut x)?;
+                qr_sweeps += 1;
+            }
+            Err(e) => return Err(e.into()),
+        }
+    };
     let mut best = (logdet, x.clone());
     let mut iterations = 0;
     let mut converged = false;

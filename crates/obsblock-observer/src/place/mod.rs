@@ -19,12 +19,12 @@ mod knv;
 mod subspace;
 
 use nalgebra::DMatrix;
-use obsblock_linalg::{Backend, C64, EigenVectors};
+use obsblock_linalg::{Backend, C64};
 
 pub(crate) use subspace::InputCompression;
 
 use crate::pbh::controllability_margins_with;
-use crate::poles::{error_floor, match_poles, max_multiplicity, normalize, rel_error};
+use crate::poles::{error_floor, matched, max_multiplicity, normalize, spectrum};
 use crate::util::{check_pair, norm_bound, thin_norm2};
 use crate::{PlaceError, PlaceMethod, PlaceParams, PlaceWarning};
 
@@ -230,10 +230,15 @@ fn gain_from_eigenvectors<B: Backend>(
         }
     }
     // M X = X Lambda  <=>  X^T M^T = (X Lambda)^T.
-    let m = backend
-        .lu(&xr)?
-        .solve_transpose(&(&xr * &lr).transpose())?
-        .transpose();
+    let m = match backend.lu(&xr)?.solve_transpose(&(&xr * &lr).transpose()) {
+        Ok(mt) => mt.transpose(),
+        Err(obsblock_linalg::LinalgError::Singular { rcond, .. }) => {
+            return Err(PlaceError::IllConditioned {
+                eigenvector_condition: 1.0 / rcond.max(f64::MIN_POSITIVE),
+            });
+        }
+        Err(e) => return Err(e.into()),
+    };
     Ok(&comp.v_sinv * (&comp.u0t * (a - m)))
 }
 
@@ -263,25 +268,12 @@ pub(crate) fn assess<B: Backend>(
     method: PlaceMethod,
     params: &PlaceParams,
 ) -> Result<Placement, PlaceError> {
-    let closed = a - b * &gain;
-    let computed: Vec<C64> = backend
-        .eigen(&closed, EigenVectors::None)?
-        .values
-        .iter()
-        .copied()
-        .collect();
+    let computed = spectrum(backend, &(a - b * &gain))?;
     let norm_a = norm_bound(a);
     let norm_b = thin_norm2(backend, b)?;
     let gain_norm = thin_norm2(backend, &gain)?;
     let floor = error_floor(norm_a, &poles);
-    let perm = match_poles(&poles, &computed, floor);
-    let achieved: Vec<C64> = perm.iter().map(|&i| computed[i]).collect();
-    let errors: Vec<f64> = poles
-        .iter()
-        .zip(&achieved)
-        .map(|(&p, &z)| rel_error(p, z, floor))
-        .collect();
-    let max_rel_error = errors.iter().copied().fold(0.0, f64::max);
+    let (achieved, max_rel_error) = matched(&poles, &computed, floor);
     let n = poles.len() as f64;
     let scale = norm_a + norm_b * gain_norm;
     let predicted_error = poles

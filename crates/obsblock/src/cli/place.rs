@@ -262,15 +262,13 @@ fn matrix(map: &Map<String, Value>, key: &str) -> Result<DMatrix<f64>, String> {
                 })
             })
             .collect::<Result<Vec<f64>, String>>()?;
-        if let Some(first) = data.first() {
-            if vals.len() != first.len() {
-                return Err(format!(
-                    "`{key}` row {} has {} entries but row 1 has {}",
-                    i + 1,
-                    vals.len(),
-                    first.len()
-                ));
-            }
+        if let Some(first) = data.first().filter(|f| f.len() != vals.len()) {
+            return Err(format!(
+                "`{key}` row {} has {} entries but row 1 has {}",
+                i + 1,
+                vals.len(),
+                first.len()
+            ));
         }
         data.push(vals);
     }
@@ -285,12 +283,12 @@ fn pole(i: usize, v: &Value) -> Result<C64, String> {
     if let Some(x) = v.as_f64() {
         return Ok(C64::new(x, 0.0));
     }
-    if let Value::Array(p) = v {
-        if let [re, im] = p.as_slice() {
-            if let (Some(re), Some(im)) = (re.as_f64(), im.as_f64()) {
-                return Ok(C64::new(re, im));
-            }
-        }
+    let pair = v.as_array().and_then(|p| match p.as_slice() {
+        [re, im] => re.as_f64().zip(im.as_f64()),
+        _ => None,
+    });
+    if let Some((re, im)) = pair {
+        return Ok(C64::new(re, im));
     }
     Err(format!(
         "pole {} must be a number or a pair [re, im]",
