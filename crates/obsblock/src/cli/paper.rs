@@ -11,7 +11,7 @@ use serde_json::{Value, json};
 
 use super::common::{fmt_nodes, print_json};
 use super::design::{Approach, DesignRun, compute};
-use super::{BackendChoice, CliError, CliResult, with_backend};
+use super::{BackendChoice, CliError, CliResult, simulate, with_backend};
 
 /// The published example: network, node sets, printed numbers and errata.
 const PUBLISHED: &str = include_str!("../../data/example-11.json");
@@ -22,9 +22,16 @@ pub struct Args {
     /// Linear-algebra backend.
     #[arg(long, value_enum, default_value_t)]
     pub backend: BackendChoice,
-    /// Print the comparison as JSON.
+    /// Print the comparison as JSON (no figures are written then).
     #[arg(long)]
     pub json: bool,
+    /// Folder for the simulations' traces and figures (Figures 2 and 3, the adversary's view,
+    /// eigenvalues before and after), one subfolder per loop.
+    #[arg(long, default_value = "obsblock-paper-output")]
+    pub out: std::path::PathBuf,
+    /// Skip the simulations and figures.
+    #[arg(long)]
+    pub no_figures: bool,
 }
 
 /// One published quantity against its computed value.
@@ -82,6 +89,9 @@ pub fn run(args: Args) -> CliResult {
                            "errata": published["errata"]}))?;
     } else {
         print!("{}", report.text(backend_name, &published));
+        if !args.no_figures {
+            simulations(&args)?;
+        }
     }
     if all_ok {
         Ok(())
@@ -90,6 +100,50 @@ pub fn run(args: Args) -> CliResult {
             "some published numbers were not reproduced (see the table above)",
         ))
     }
+}
+
+/// Section IV's simulations from `x(0) = [1, 2, ..., 11]`, observers at zero: the output-feedback
+/// loop, the observer-based loop (Figure 2) and the distributed loop (Figure 3), each with the
+/// adversary check, traces and figures in a subfolder of `args.out`.
+fn simulations(args: &Args) -> CliResult {
+    for (scenario, approach, folder, title) in [
+        (
+            "paper",
+            simulate::Approach::Output,
+            "output-feedback",
+            "output feedback, sensors {4, 5, 6, 7, 8}",
+        ),
+        (
+            "paper-observer",
+            simulate::Approach::Observer,
+            "observer",
+            "observer-based, sensors {6, 7, 8} (Figure 2)",
+        ),
+        (
+            "paper-distributed",
+            simulate::Approach::Distributed,
+            "distributed",
+            "distributed observers (Figure 3)",
+        ),
+    ] {
+        println!("\n=== Simulation: {title} ===");
+        simulate::run(simulate::Args {
+            scenario: scenario.into(),
+            approach,
+            t_end: None,
+            dt: None,
+            x0: Some("ramp".into()),
+            out: Some(args.out.join(folder)),
+            json: false,
+            backend: args.backend,
+        })?;
+    }
+    let folder = std::fs::canonicalize(&args.out).unwrap_or_else(|_| args.out.clone());
+    println!(
+        "\nTraces and figures of Section IV are in {}",
+        folder.display()
+    );
+    Ok(())
 }
 
 struct Report {
