@@ -78,6 +78,13 @@ pub enum GraphError {
         /// Head of the repeated edge (0-based).
         to: usize,
     },
+    /// More nodes or edges than obsblock indexes (2^32 - 1 of each).
+    TooLarge {
+        /// Number of nodes asked for.
+        nodes: usize,
+        /// Number of edges given.
+        edges: usize,
+    },
     /// Nodes without any edge, where the operation needs every node to be linked.
     IsolatedNodes {
         /// The isolated nodes (0-based, ascending).
@@ -157,6 +164,10 @@ impl fmt::Display for GraphError {
                 "edges[{second}] repeats edges[{first}] (between nodes {} and {}); give each edge once",
                 from + 1,
                 to + 1
+            ),
+            GraphError::TooLarge { nodes, edges } => write!(
+                f,
+                "{nodes} nodes and {edges} edges: obsblock supports at most 2^32 - 1 of each"
             ),
             GraphError::IsolatedNodes { nodes } => write!(
                 f,

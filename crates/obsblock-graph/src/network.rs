@@ -60,15 +60,16 @@ pub struct Network {
     nodes: usize,
     directed: bool,
     edges: Vec<Edge>,
-    incoming: Adjacency,
+    /// `None` for undirected networks, whose incoming lists are the outgoing ones.
+    incoming: Option<Adjacency>,
     outgoing: Adjacency,
 }
 
 /// One entry of a neighbour list under construction: the other end, the edge it comes from, the weight.
 #[derive(Debug, Clone, Copy)]
 struct Slot {
-    node: usize,
-    edge: usize,
+    node: u32,
+    edge: u32,
     weight: f64,
 }
 
@@ -129,6 +130,12 @@ impl Network {
                 });
             }
         }
+        if nodes > u32::MAX as usize || edges.len() > u32::MAX as usize {
+            return Err(GraphError::TooLarge {
+                nodes,
+                edges: edges.len(),
+            });
+        }
         // Outgoing lists: one scatter pass in edge order (so each list holds its edges in
         // ascending edge position), then a sort of each (short) list by neighbour.
         let mut counts = vec![0usize; nodes];
@@ -139,6 +146,7 @@ impl Network {
             }
         }
         let out_offsets = offsets_from_counts(counts);
+        let arcs = out_offsets[nodes];
         let mut next = out_offsets[..nodes].to_vec();
         let mut slots = vec![
             Slot {
@@ -146,24 +154,29 @@ impl Network {
                 edge: 0,
                 weight: 0.0
             };
-            out_offsets[nodes]
+            arcs
         ];
         for (j, e) in edges.iter().enumerate() {
+            // In range by the checks above.
+            let j = j as u32;
             slots[next[e.from]] = Slot {
-                node: e.to,
+                node: e.to as u32,
                 edge: j,
                 weight: e.weight,
             };
             next[e.from] += 1;
             if !directed {
                 slots[next[e.to]] = Slot {
-                    node: e.from,
+                    node: e.from as u32,
                     edge: j,
                     weight: e.weight,
                 };
                 next[e.to] += 1;
             }
         }
+        drop(next);
+        let mut out_nodes = Vec::with_capacity(arcs);
+        let mut out_weights = Vec::with_capacity(arcs);
         for v in 0..nodes {
             let row = &mut slots[out_offsets[v]..out_offsets[v + 1]];
             if row.len() > 1 {
@@ -171,7 +184,7 @@ impl Network {
             }
             // Repeated arcs are adjacent, the earlier edge first.
             if let Some(w) = row.windows(2).find(|w| w[0].node == w[1].node) {
-                let (first, second) = (w[0].edge, w[1].edge);
+                let (first, second) = (w[0].edge as usize, w[1].edge as usize);
                 let e = &edges[second];
                 return Err(GraphError::DuplicateEdge {
                     first,
@@ -180,33 +193,40 @@ impl Network {
                     to: e.to,
                 });
             }
+            out_nodes.extend(row.iter().map(|s| s.node as usize));
+            out_weights.extend(row.iter().map(|s| s.weight));
         }
-        // Incoming lists: the transpose, filled in ascending tail order, so already sorted.
-        let mut counts = vec![0usize; nodes];
-        for s in &slots {
-            counts[s.node] += 1;
-        }
-        let in_offsets = offsets_from_counts(counts);
-        let mut next = in_offsets[..nodes].to_vec();
-        let mut in_nodes = vec![0usize; slots.len()];
-        let mut in_weights = vec![0.0; slots.len()];
-        for v in 0..nodes {
-            for s in &slots[out_offsets[v]..out_offsets[v + 1]] {
-                in_nodes[next[s.node]] = v;
-                in_weights[next[s.node]] = s.weight;
-                next[s.node] += 1;
-            }
-        }
+        drop(slots);
         let outgoing = Adjacency {
-            nodes: slots.iter().map(|s| s.node).collect(),
-            weights: slots.iter().map(|s| s.weight).collect(),
             offsets: out_offsets,
+            nodes: out_nodes,
+            weights: out_weights,
         };
-        let incoming = Adjacency {
-            nodes: in_nodes,
-            weights: in_weights,
-            offsets: in_offsets,
-        };
+        // Undirected: the incoming lists are the outgoing ones. Directed: the transpose, filled in
+        // ascending tail order, so already sorted.
+        let incoming = directed.then(|| {
+            let mut counts = vec![0usize; nodes];
+            for &k in &outgoing.nodes {
+                counts[k] += 1;
+            }
+            let offsets = offsets_from_counts(counts);
+            let mut next = offsets[..nodes].to_vec();
+            let mut in_nodes = vec![0usize; arcs];
+            let mut in_weights = vec![0.0; arcs];
+            for v in 0..nodes {
+                for p in outgoing.range(v) {
+                    let k = outgoing.nodes[p];
+                    in_nodes[next[k]] = v;
+                    in_weights[next[k]] = outgoing.weights[p];
+                    next[k] += 1;
+                }
+            }
+            Adjacency {
+                offsets,
+                nodes: in_nodes,
+                weights: in_weights,
+            }
+        });
         Ok(Network {
             nodes,
             directed,
@@ -214,6 +234,11 @@ impl Network {
             incoming,
             outgoing,
         })
+    }
+
+    /// The incoming lists (the outgoing ones when undirected).
+    fn incoming(&self) -> &Adjacency {
+        self.incoming.as_ref().unwrap_or(&self.outgoing)
     }
 
     /// Number of nodes `n`.
@@ -238,7 +263,7 @@ impl Network {
 
     /// Number of directed arcs (an undirected edge counts twice); the off-diagonal entries of `L`.
     pub fn arc_count(&self) -> usize {
-        self.incoming.nodes.len()
+        self.outgoing.nodes.len()
     }
 
     /// Every arc `(from, to, weight)` in the direction influence flows, sorted by `(from, to)`.
@@ -257,7 +282,7 @@ impl Network {
     /// # Panics
     /// If `k >= node_count()`.
     pub fn in_neighbours(&self, k: usize) -> &[usize] {
-        &self.incoming.nodes[self.incoming.range(k)]
+        &self.incoming().nodes[self.incoming().range(k)]
     }
 
     /// The weights of the arcs into `k`, matching [`Network::in_neighbours`].
@@ -265,7 +290,7 @@ impl Network {
     /// # Panics
     /// If `k >= node_count()`.
     pub fn in_weights(&self, k: usize) -> &[f64] {
-        &self.incoming.weights[self.incoming.range(k)]
+        &self.incoming().weights[self.incoming().range(k)]
     }
 
     /// The out-neighbours of node `i` (nodes `k` with an arc `i -> k`), ascending.

@@ -31,14 +31,13 @@ pub fn watts_strogatz(rng: &mut Rng, n: usize, k: usize, p: f64) -> Result<Netwo
     }
     let half = k / 2;
     let mut pairs = Vec::with_capacity(n * half);
-    let mut set = EdgeSet::with_capacity(n, false, n * half);
     for j in 1..=half {
         for i in 0..n {
-            let t = (i + j) % n;
-            pairs.push((i, t));
-            set.insert(i, t);
+            pairs.push((i, (i + j) % n));
         }
     }
+    let expected_rewired = (p * (n * half) as f64) as usize + 16;
+    let mut current = CurrentEdges::new(n, half, expected_rewired);
     let mut degree = vec![k; n];
     for pair in pairs.iter_mut() {
         let (i, t) = *pair;
@@ -47,15 +46,67 @@ pub fn watts_strogatz(rng: &mut Rng, n: usize, k: usize, p: f64) -> Result<Netwo
         }
         let w = loop {
             let w = rng.index(n);
-            if w != i && !set.contains(i, w) {
+            if w != i && !current.contains(i, w) {
                 break w;
             }
         };
-        set.remove(i, t);
-        set.insert(i, w);
+        current.remove(i, t);
+        current.insert(i, w);
         degree[t] -= 1;
         degree[w] += 1;
         *pair = (i, w);
     }
     from_pairs(n, false, pairs)
+}
+
+/// The edges of the network being rewired: the ring lattice (known by arithmetic) minus the
+/// lattice edges rewired away, plus the edges rewired in. Only the changes are stored, so the
+/// hash sets hold about `p n k / 2` pairs instead of all `n k / 2`.
+struct CurrentEdges {
+    n: usize,
+    half: usize,
+    removed: EdgeSet,
+    added: EdgeSet,
+}
+
+impl CurrentEdges {
+    fn new(n: usize, half: usize, capacity: usize) -> Self {
+        CurrentEdges {
+            n,
+            half,
+            removed: EdgeSet::with_capacity(n, false, capacity),
+            added: EdgeSet::with_capacity(n, false, capacity),
+        }
+    }
+
+    /// Whether `{i, w}` is a lattice edge: ring distance between 1 and `k / 2`.
+    fn in_lattice(&self, i: usize, w: usize) -> bool {
+        let d = i.abs_diff(w);
+        let d = d.min(self.n - d);
+        (1..=self.half).contains(&d)
+    }
+
+    fn contains(&self, i: usize, w: usize) -> bool {
+        if self.in_lattice(i, w) {
+            !self.removed.contains(i, w)
+        } else {
+            self.added.contains(i, w)
+        }
+    }
+
+    fn remove(&mut self, i: usize, w: usize) {
+        if self.in_lattice(i, w) {
+            self.removed.insert(i, w);
+        } else {
+            self.added.remove(i, w);
+        }
+    }
+
+    fn insert(&mut self, i: usize, w: usize) {
+        if self.in_lattice(i, w) {
+            self.removed.remove(i, w);
+        } else {
+            self.added.insert(i, w);
+        }
+    }
 }
