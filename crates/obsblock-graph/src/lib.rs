@@ -4,6 +4,20 @@
 //! This crate is pure structure: it validates networks and emits matrices; it performs no
 //! decomposition.
 //!
+//! # Map
+//! * [`Network`], [`Edge`]: validated weighted digraphs, built in O(n + edges); neighbour lists,
+//!   connectivity, isolated nodes.
+//! * [`Network::laplacian`], [`Network::laplacian_csr`] ([`CsrMatrix`]),
+//!   [`Network::induced_laplacian_block`].
+//! * [`Roles`]: actuators, sensors, compromised nodes and `B`, `C_O`, `C_A`; [`selection_matrix`].
+//! * [`minimum_vertex_cutset`] -> [`Cutset`] (`V_cut`, `V_1`, `V_2`).
+//! * [`generate`]: seeded Erdős–Rényi, Watts–Strogatz, Barabási–Albert, ring, path and grid
+//!   networks, random weights and roles, all driven by the platform-independent [`Rng`].
+//! * [`scenario`]: JSON and edge-list scenario files, built-in scenarios from the paper.
+//!
+//! Errors are typed ([`GraphError`], [`RoleError`], [`CutsetError`], [`GenerateError`],
+//! [`ScenarioError`]) and name nodes 1-based.
+//!
 //! # Conventions
 //! * Nodes are 0-based `usize` in the code and 1-based (`1..=n`) in files, reports and error messages,
 //!   as in the paper. Array positions in messages (`actuators[2]`) are 0-based, as in JSON paths.

@@ -14,6 +14,22 @@
 //!
 //! All generators give unit weights; [`random_weights`] redraws them, [`random_roles`] picks
 //! actuators, sensors and compromised nodes.
+//!
+//! ```
+//! use obsblock_graph::Rng;
+//! use obsblock_graph::generate::{RoleOverlap, random_roles, random_weights, watts_strogatz};
+//!
+//! let mut rng = Rng::seed_from_u64(7);
+//! let net = watts_strogatz(&mut rng, 1000, 6, 0.1)?;
+//! let net = random_weights(&mut rng, &net, 0.5, 2.0)?;
+//! let roles = random_roles(&mut rng, &net, 3, 10, 2, RoleOverlap::SensorsAnywhere)?;
+//! assert_eq!((net.edge_count(), roles.actuators().len()), (3000, 3));
+//! // Same seed, same network.
+//! let again = watts_strogatz(&mut Rng::seed_from_u64(7), 1000, 6, 0.1)?;
+//! assert_eq!(again.edges()[..10].iter().map(|e| (e.from, e.to)).collect::<Vec<_>>(),
+//!            net.edges()[..10].iter().map(|e| (e.from, e.to)).collect::<Vec<_>>());
+//! # Ok::<(), obsblock_graph::GenerateError>(())
+//! ```
 
 use std::fmt;
 

@@ -319,6 +319,18 @@ impl Scenario {
 
     /// Parse and validate a JSON scenario.
     ///
+    /// ```
+    /// use obsblock_graph::Scenario;
+    /// let text = r#"{"network": {"nodes": 3, "edges": [[1, 2], [2, 3, 0.5]]},
+    ///               "actuators": [1], "compromised": [3]}"#;
+    /// let s = Scenario::from_json_str(text)?;
+    /// assert_eq!(s.network().arc_weight(2, 1), Some(0.5)); // 0-based in code
+    /// let bad = text.replace("[1], \"comp", "[4], \"comp");
+    /// let err = Scenario::from_json_str(&bad).unwrap_err();
+    /// assert_eq!(err.to_string(), "actuators[0]: node 4 is out of range 1..=3");
+    /// # Ok::<(), obsblock_graph::ScenarioError>(())
+    /// ```
+    ///
     /// # Errors
     /// [`ScenarioError::Json`] (with line and column) for syntax, unknown keys or wrong types;
     /// [`ScenarioError::Field`], [`ScenarioError::Network`], [`ScenarioError::Roles`] for values
