@@ -28,6 +28,8 @@ pub struct ArnoldiParams {
     pub max_restarts: usize,
     /// Seed of the start vector.
     pub seed: u64,
+    /// The shift is `Re(target) + shift_offset * scale`.
+    pub shift_offset: f64,
 }
 
 impl Default for ArnoldiParams {
@@ -37,6 +39,7 @@ impl Default for ArnoldiParams {
             basis: None,
             max_restarts: 30,
             seed: 0x5eed_a5d1,
+            shift_offset: 1.37e-4,
         }
     }
 }
@@ -48,7 +51,8 @@ struct Run {
     solves: usize,
 }
 
-/// The `k` eigenpairs of `L` nearest the real part of `target`, right and left.
+/// The `k` eigenpairs of `L` nearest the real part of `target` (offset, see
+/// [`ArnoldiParams::shift_offset`]), right and left.
 pub(crate) fn shift_invert_modes(
     plant: &SparsePlant,
     target: C64,
@@ -56,14 +60,19 @@ pub(crate) fn shift_invert_modes(
     params: &ArnoldiParams,
 ) -> Result<SparseModes, SparseError> {
     let n = plant.node_count();
-    let sigma = target.re;
+    // Keep the shift off an eigenvalue the caller may have passed exactly: at a shift within
+    // rounding of an eigenvalue the inverse swamps every other direction.
+    let sigma = target.re + params.shift_offset * plant.scale();
     let lu = SparseLu::<f64>::new(n, &shifted_entries(plant, sigma))?;
     let (right, left) = if plant.is_symmetric() {
-        (run(plant, &lu, sigma, k, false, params)?, None)
+        (run(plant, &lu, sigma, k, k, false, params)?, None)
     } else {
+        // One more mode each: a conjugate pair ties in distance to a real shift, so the window's
+        // edge may split it; the unpaired one is dropped below.
+        let extra = (k + 1).min(n);
         let (r, l) = rayon::join(
-            || run(plant, &lu, sigma, k, false, params),
-            || run(plant, &lu, sigma, k, true, params),
+            || run(plant, &lu, sigma, k, extra, false, params),
+            || run(plant, &lu, sigma, k, extra, true, params),
         );
         (r?, Some(l?))
     };
@@ -83,10 +92,11 @@ pub(crate) fn shift_invert_modes(
             real_vectors: Some(vectors.map(|z| z.re)),
         });
     };
-    // Pair each right eigenvalue with the nearest unused left one.
+    // Pair each right eigenvalue with the nearest unused left one; the extra (k+1-th) mode
+    // only when it converged and pairs.
+    let scale = plant.scale().max(1.0);
     let mut used = vec![false; left.values.len()];
-    let mut lefts = DMatrix::<C64>::zeros(n, right.values.len());
-    let mut left_residuals = Vec::with_capacity(right.values.len());
+    let mut chosen: Vec<(usize, usize)> = Vec::new();
     for (c, &z) in right.values.iter().enumerate() {
         let best = (0..left.values.len())
             .filter(|&j| !used[j])
@@ -95,31 +105,45 @@ pub(crate) fn shift_invert_modes(
                     .norm()
                     .total_cmp(&(left.values[b] - z).norm())
             });
-        let Some(j) = best else {
-            return Err(SparseError::NotConverged {
-                what: "shift-invert Arnoldi (left eigenvectors)",
-                iterations: left.solves,
-                residual: f64::INFINITY,
-            });
-        };
-        if (left.values[j] - z).norm() > 1e-6 * plant.scale().max(1.0) {
-            return Err(SparseError::NotConverged {
-                what: "shift-invert Arnoldi (left and right eigenvalues disagree)",
-                iterations: left.solves + right.solves,
-                residual: (left.values[j] - z).norm(),
-            });
+        let paired = best.filter(|&j| (left.values[j] - z).norm() <= 1e-6 * scale);
+        match paired {
+            Some(j)
+                if c < k
+                    || right.residuals[c].max(left.residuals[j]) <= 10.0 * params.tolerance =>
+            {
+                used[j] = true;
+                chosen.push((c, j));
+            }
+            _ if c >= k => {}
+            _ => {
+                return Err(SparseError::NotConverged {
+                    what: "shift-invert Arnoldi (left and right eigenvalues disagree)",
+                    iterations: left.solves + right.solves,
+                    residual: best.map_or(f64::INFINITY, |j| (left.values[j] - z).norm()),
+                });
+            }
         }
-        used[j] = true;
-        lefts.set_column(c, &left.vectors.column(j));
-        left_residuals.push(left.residuals[j]);
     }
+    // Drop a complex mode whose conjugate fell outside the window.
+    let has_partner = |c: usize| {
+        let z = right.values[c];
+        z.im == 0.0
+            || chosen
+                .iter()
+                .any(|&(d, _)| d != c && (right.values[d] - z.conj()).norm() <= 1e-6 * scale)
+    };
+    let chosen: Vec<(usize, usize)> = chosen
+        .iter()
+        .copied()
+        .filter(|&(c, _)| has_partner(c))
+        .collect();
     Ok(SparseModes {
-        values: right.values,
-        right: right.vectors,
-        left: lefts,
+        values: chosen.iter().map(|&(c, _)| right.values[c]).collect(),
+        right: DMatrix::from_fn(n, chosen.len(), |r, i| right.vectors[(r, chosen[i].0)]),
+        left: DMatrix::from_fn(n, chosen.len(), |r, i| left.vectors[(r, chosen[i].1)]),
         symmetric: false,
-        residuals: right.residuals,
-        left_residuals,
+        residuals: chosen.iter().map(|&(c, _)| right.residuals[c]).collect(),
+        left_residuals: chosen.iter().map(|&(_, j)| left.residuals[j]).collect(),
         work: right.solves + left.solves,
         method: EigenMethod::ShiftInvert,
         real_vectors: None,
@@ -145,11 +169,13 @@ fn real_vectors(v: &DMatrix<C64>) -> DMatrix<C64> {
     out
 }
 
-/// One Arnoldi run on `(L - sigma I)^{-1}` (or its transpose).
+/// One Arnoldi run on `(L - sigma I)^{-1}` (or its transpose): the `k` nearest pairs (the
+/// first `required` of them converged).
 fn run(
     plant: &SparsePlant,
     lu: &SparseLu<f64>,
     sigma: f64,
+    required: usize,
     k: usize,
     transpose: bool,
     params: &ArnoldiParams,
@@ -240,7 +266,7 @@ fn run(
                 r2 += (lz - lambda * v[t]).norm_sqr();
             }
             let res = r2.sqrt() / scale;
-            if res > params.tolerance {
+            if res > params.tolerance && c < required {
                 for t in 0..n {
                     unconverged[t] += v[t].re + v[t].im;
                 }
@@ -253,7 +279,7 @@ fn run(
             vectors.set_column(c, &v);
             residuals.push(res);
         }
-        let worst = residuals.iter().copied().fold(0.0, f64::max);
+        let worst = residuals.iter().take(required).copied().fold(0.0, f64::max);
         let current = Run {
             values,
             vectors,

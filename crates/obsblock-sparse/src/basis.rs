@@ -81,15 +81,16 @@ impl Basis {
         total
     }
 
-    /// `V S` for `S` (len x cols, column-major): the new basis of recombined columns.
+    /// `V_k S` for `S` (k x cols, column-major, `k = s.len() / cols <= len`): the new basis of
+    /// recombined columns, from the first `k` columns.
     pub(crate) fn combine(&self, s: &[f64], cols: usize, capacity: usize) -> Basis {
-        let k = self.len();
+        let k = s.len() / cols.max(1);
         let mut out = Basis::with_capacity(self.n, capacity.max(cols));
         out.data.resize(self.n * cols, 0.0);
         matmul(
             MatMut::from_column_major_slice_mut(&mut out.data, self.n, cols),
             Accum::Replace,
-            self.view(),
+            self.view().subcols(0, k),
             MatRef::from_column_major_slice(s, k, cols),
             1.0,
             par(self.n),

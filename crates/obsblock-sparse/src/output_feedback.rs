@@ -43,13 +43,17 @@ pub(crate) fn design(
             modes.right.column(i).iter().copied().collect()
         }
     };
-    // Rows of V_h at the sensors for a candidate set, with unit columns.
+    // Rows of V_h at the sensors for a candidate set, each column scaled to unit norm (as the
+    // dense path measures the conditioning of C_O V_h).
     let sensing = |set: &[usize]| -> DMatrix<C64> {
-        DMatrix::from_fn(h, set.len(), |r, c| {
-            let col = column(set[c]);
-            let nrm = col.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
-            col[sensors[r]] / nrm
-        })
+        let mut x = DMatrix::from_fn(h, set.len(), |r, c| column(set[c])[sensors[r]]);
+        for mut col in x.column_iter_mut() {
+            let nrm = col.norm();
+            if nrm > 0.0 {
+                col.unscale_mut(nrm);
+            }
+        }
+        x
     };
     let rcond = |set: &[usize]| -> Result<f64, SparseError> {
         let s = Faer.singular_values(&sensing(set))?;
