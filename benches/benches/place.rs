@@ -5,6 +5,9 @@
 //!   inputs, poles a seeded mix of reals and conjugate pairs with real parts in [-5, -0.2].
 //!   The systems are written to `$TMPDIR/obsblock-place-systems.json` (`{"a", "b", "poles"}`
 //!   per size, the `obsblock place` format) so that other tools can be timed on the same input.
+//! * `place/<backend>/ws-<n>` (full runs only): the hard cases, observers of Watts–Strogatz
+//!   networks (degree 4, rewiring 0.1) with n = 40 / 5 sensors and n = 100 / 10 sensors, poles
+//!   evenly spread over [-3, -1]; also written to the JSON file (keys `ws-40`, `ws-100`).
 //! * `place_partial/<backend>/ws-<n>`: partial placement of the 10 slowest modes of an observer on
 //!   a Watts–Strogatz network (degree 4, rewiring 0.1, unit weights) observed by 10 sensors, at
 //!   n = 500 and 2000. The modal data (10 left eigenpairs) are computed once outside the timing,
@@ -19,7 +22,7 @@ use std::hint::black_box;
 use criterion::{Criterion, SamplingMode, criterion_group, criterion_main};
 use nalgebra::DMatrix;
 use obsblock_benches::{
-    Backend as BenchBackend, Family, backends, bench_id, configure, group_settings, sizes,
+    Backend as BenchBackend, Family, backends, bench_id, configure, group_settings, quick, sizes,
 };
 use obsblock_graph::Rng;
 use obsblock_graph::generate::watts_strogatz;
@@ -83,7 +86,7 @@ fn matrix_json(m: &DMatrix<f64>) -> String {
 }
 
 /// Write the systems in the `obsblock place` format, one per size, keyed by n.
-fn dump(systems: &[(usize, System)]) {
+fn dump(systems: &[(String, System)]) {
     let mut s = String::from("{");
     for (i, (n, (a, b, poles))) in systems.iter().enumerate() {
         let p: Vec<String> = poles
@@ -108,10 +111,47 @@ fn dump(systems: &[(usize, System)]) {
 }
 
 fn run_place<B: Backend>(b: B, sys: &System) {
-    match place(&b, &sys.0, &sys.1, &sys.2, &PlaceParams::default()) {
-        Ok(p) => drop(black_box(p)),
-        Err(e) => panic!("place failed on {}: {e}", B::NAME),
+    // An error (reported once by `report`) is timed like a result; both are values of `place`.
+    drop(black_box(place(
+        &b,
+        &sys.0,
+        &sys.1,
+        &sys.2,
+        &PlaceParams::default(),
+    )));
+}
+
+/// Print the accuracy of one placement (outside the timing).
+fn report(backend: BenchBackend, n: usize, sys: &System) {
+    let p = match backend {
+        BenchBackend::Nalgebra => place(&Nalgebra, &sys.0, &sys.1, &sys.2, &PlaceParams::default()),
+        BenchBackend::Faer => place(&Faer, &sys.0, &sys.1, &sys.2, &PlaceParams::default()),
+    };
+    match p {
+        Ok(p) => eprintln!(
+            "place {backend} n={n} m={}: max_rel_error {:.2e}, cond {:.2e}, ||K|| {:.3e}, {} sweeps",
+            sys.1.ncols(),
+            p.max_rel_error,
+            p.eigenvector_condition,
+            p.gain_norm,
+            p.iterations
+        ),
+        Err(e) => eprintln!("place {backend} n={n}: {e}"),
     }
+}
+
+/// `A = -L^T`, `B = C_O^T` for a Watts–Strogatz network (degree 4, rewiring 0.1) with `h` sensors.
+fn ws_observer(n: usize, h: usize) -> (DMatrix<f64>, DMatrix<f64>) {
+    let mut rng = Rng::seed_from_u64(SEED ^ n as u64);
+    let net = match watts_strogatz(&mut rng, n, 4, 0.1) {
+        Ok(net) => net,
+        Err(e) => panic!("cannot generate the bench network: {e}"),
+    };
+    let mut b = DMatrix::zeros(n, h);
+    for j in 0..h {
+        b[(j * n / h, j)] = 1.0;
+    }
+    (-net.laplacian().transpose(), b)
 }
 
 fn full(c: &mut Criterion) {
@@ -120,32 +160,37 @@ fn full(c: &mut Criterion) {
     for n in sizes(&[10, 20, 50], &[10, 20]) {
         group_settings(&mut group, n);
         let sys = system(n);
-        // Report the accuracy once, outside the timing.
         for backend in backends().iter() {
-            let p = match backend {
-                BenchBackend::Nalgebra => {
-                    place(&Nalgebra, &sys.0, &sys.1, &sys.2, &PlaceParams::default())
-                }
-                BenchBackend::Faer => place(&Faer, &sys.0, &sys.1, &sys.2, &PlaceParams::default()),
-            };
-            match p {
-                Ok(p) => eprintln!(
-                    "place {backend} n={n} m={}: max_rel_error {:.2e}, cond {:.2e}, ||K|| {:.3e}, {} sweeps",
-                    sys.1.ncols(),
-                    p.max_rel_error,
-                    p.eigenvector_condition,
-                    p.gain_norm,
-                    p.iterations
-                ),
-                Err(e) => panic!("place failed at n = {n}: {e}"),
-            }
+            report(backend, n, &sys);
             let id = bench_id(backend, None, n);
             group.bench_function(id, |bencher| match backend {
                 BenchBackend::Nalgebra => bencher.iter(|| run_place(Nalgebra, &sys)),
                 BenchBackend::Faer => bencher.iter(|| run_place(Faer, &sys)),
             });
         }
-        systems.push((n, sys));
+        systems.push((n.to_string(), sys));
+    }
+    // The hard cases: observers of Watts–Strogatz networks, poles spread over [-3, -1].
+    if !quick() {
+        for (n, h) in [(40, 5), (100, 10)] {
+            // Seconds per call at n = 100: criterion's minimum sample count.
+            group_settings(&mut group, n);
+            group.sample_size(10).sampling_mode(SamplingMode::Flat);
+            let (a, b) = ws_observer(n, h);
+            let poles = (0..n)
+                .map(|j| C64::new(-1.0 - 2.0 * j as f64 / (n - 1) as f64, 0.0))
+                .collect();
+            let sys = (a, b, poles);
+            for backend in backends().iter() {
+                report(backend, n, &sys);
+                let id = bench_id(backend, Some(Family::WattsStrogatz), n);
+                group.bench_function(id, |bencher| match backend {
+                    BenchBackend::Nalgebra => bencher.iter(|| run_place(Nalgebra, &sys)),
+                    BenchBackend::Faer => bencher.iter(|| run_place(Faer, &sys)),
+                });
+            }
+            systems.push((format!("ws-{n}"), sys));
+        }
     }
     group.finish();
     dump(&systems);
@@ -154,16 +199,7 @@ fn full(c: &mut Criterion) {
 /// The observer dual of a Watts–Strogatz network with `SENSORS` evenly spread sensors:
 /// `A = -L^T`, `B = C_O^T`, the `MOVED` slowest modes and their new poles.
 fn partial_problem(n: usize) -> (DMatrix<f64>, DMatrix<f64>, ModalSet, Vec<C64>) {
-    let mut rng = Rng::seed_from_u64(SEED ^ n as u64);
-    let net = match watts_strogatz(&mut rng, n, 4, 0.1) {
-        Ok(net) => net,
-        Err(e) => panic!("cannot generate the bench network: {e}"),
-    };
-    let a = -net.laplacian().transpose();
-    let mut b = DMatrix::zeros(n, SENSORS);
-    for j in 0..SENSORS {
-        b[(j * n / SENSORS, j)] = 1.0;
-    }
+    let (a, b) = ws_observer(n, SENSORS);
     let modes = match slowest_modes(&Faer, &a, MOVED) {
         Ok(m) => m,
         Err(e) => panic!("cannot compute the slow modes: {e}"),

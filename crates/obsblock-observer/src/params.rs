@@ -34,7 +34,8 @@ pub struct PlaceParams {
     pub method: PlaceMethod,
     /// Maximum number of KNV sweeps.
     pub max_iterations: usize,
-    /// Sweeps stop when `log |det X|` grows by less than this between two sweeps.
+    /// Sweeps stop when `log |det X|` changes by less than this between two sweeps (a relative
+    /// change of `|det X|`; the last sweeps of KNV0 gain little, see the bench notes).
     pub convergence_tolerance: f64,
     /// Largest acceptable relative pole error; above it the result carries
     /// [`crate::PlaceWarning::PolesMissed`].
@@ -55,8 +56,8 @@ impl Default for PlaceParams {
     fn default() -> Self {
         Self {
             method: PlaceMethod::Auto,
-            max_iterations: 100,
-            convergence_tolerance: 1e-10,
+            max_iterations: 50,
+            convergence_tolerance: 1e-6,
             accuracy: 1e-6,
             gain_ratio: 1e3,
             pbh_threshold: crate::pbh::DEFAULT_PBH_THRESHOLD,
