@@ -266,7 +266,7 @@ fn run_case<B: Backend>(
         }
     }
     // The textbook SVD null space gives the same vhat as the bordered one.
-    if seed % 10 == 0 {
+    if seed.is_multiple_of(10) {
         let svd_params = DesignParams {
             mode: ModeChoice::Index(p),
             null_space: obsblock_assign::NullSpaceParams {
