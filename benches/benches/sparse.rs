@@ -1,2 +1,125 @@
-//! Criterion benchmarks: sparse (TEMPORARY placeholder, being written).
-fn main() {}
+//! Benchmarks of the sparse design path (obsblock-sparse) on seeded Watts–Strogatz networks
+//! (mean degree 6, rewiring 0.1, 3 actuators, 2 compromised, lambda_p = lambda_2):
+//!
+//! * `sparse_state_feedback`: Lanczos modes, null-space step by deflated CG, low-rank F2 and its
+//!   certificates, criterion-sampled at n = 10^4 and 10^5 (quick: 10^4);
+//! * `sparse_output_feedback`: the same plus Algorithm 1 with 10 sensors, at n = 10^5 (quick: 10^4);
+//! * a one-shot scaling report on stderr for every size (default 10^4, 10^5, 10^6; quick 10^4):
+//!   wall time of one design, peak resident memory (VmHWM), the certificate, and the growth
+//!   exponent `log(t2/t1) / log(n2/n1)` between consecutive sizes. Sizes of 5e5 and more are only
+//!   measured one-shot (ten criterion samples of a 10^6-node design would take minutes).
+//!
+//! `OBSBLOCK_BENCH_SIZES` overrides the size list.
+
+use std::hint::black_box;
+use std::time::Instant;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use obsblock_benches::{Family, bench_id, configure, group_settings, quick, sizes};
+use obsblock_graph::generate::{RoleOverlap, random_roles, watts_strogatz};
+use obsblock_graph::{Network, Rng, Roles};
+use obsblock_sparse::{SparseDesign, SparseParams, SparsePlant};
+
+const FULL: [usize; 3] = [10_000, 100_000, 1_000_000];
+const QUICK: [usize; 1] = [10_000];
+/// Largest size sampled by criterion; larger ones are one-shot only.
+const SAMPLED_LIMIT: usize = 200_000;
+
+fn network(n: usize, sensors: usize) -> (Network, Roles) {
+    let mut rng = Rng::seed_from_u64(0x5BA5_E000 ^ n as u64);
+    let net = watts_strogatz(&mut rng, n, 6, 0.1).expect("valid Watts-Strogatz parameters");
+    let roles =
+        random_roles(&mut rng, &net, 3, sensors, 2, RoleOverlap::Disjoint).expect("roles fit");
+    (net, roles)
+}
+
+fn plant(net: &Network, roles: &Roles) -> SparsePlant {
+    SparsePlant::from_network(net, roles.actuators(), roles.sensors(), roles.compromised())
+        .expect("valid plant")
+}
+
+/// Peak resident set size of this process in MiB (Linux `VmHWM`), if known.
+fn peak_rss_mib() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kib: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib / 1024.0)
+}
+
+/// One design per size, timed once, with its certificate and the growth exponent.
+fn scaling_report() {
+    let mut previous: Option<(usize, f64)> = None;
+    for n in sizes(&FULL, &QUICK) {
+        let (net, roles) = network(n, 0);
+        let start = Instant::now();
+        let design =
+            SparseDesign::new(plant(&net, &roles), &SparseParams::default()).expect("design");
+        let sf = design.state_feedback().expect("state feedback");
+        let secs = start.elapsed().as_secs_f64();
+        let c = &sf.certificate;
+        let exponent = previous
+            .map(|(m, t)| format!("{:.2}", (secs / t).ln() / ((n as f64) / (m as f64)).ln()))
+            .unwrap_or_else(|| "-".into());
+        eprintln!(
+            "sparse one-shot ws-{n}: {secs:.2} s (exponent {exponent}), peak RSS {:.0} MiB, \
+             {} Lanczos products, {} CG steps, certificate blocked {:.1e} adversary {:.1e} pbh {:.1e} \
+             kept {:.1e}, lambda_p = {:.6}",
+            peak_rss_mib().unwrap_or(f64::NAN),
+            design.modes.work,
+            design.step.solve_iterations,
+            c.blocked_residual,
+            c.adversary_residual,
+            c.pbh_certificate,
+            c.max_kept_residual,
+            design.lambda.re
+        );
+        assert!(c.passes(1e-9), "certificate failed at n = {n}: {c:?}");
+        previous = Some((n, secs));
+    }
+}
+
+fn sparse_state_feedback(c: &mut Criterion) {
+    scaling_report();
+    let mut group = c.benchmark_group("sparse_state_feedback");
+    for n in sizes(&FULL, &QUICK)
+        .into_iter()
+        .filter(|&n| n <= SAMPLED_LIMIT)
+    {
+        group_settings(&mut group, n);
+        let (net, roles) = network(n, 0);
+        group.bench_function(bench_id("sparse", Some(Family::WattsStrogatz), n), |b| {
+            b.iter(|| {
+                let design = SparseDesign::new(plant(&net, &roles), &SparseParams::default())
+                    .expect("design");
+                black_box(design.state_feedback().expect("state feedback"))
+            })
+        });
+    }
+    group.finish();
+}
+
+fn sparse_output_feedback(c: &mut Criterion) {
+    let mut group = c.benchmark_group("sparse_output_feedback");
+    let n = if quick() { 10_000 } else { 100_000 };
+    group_settings(&mut group, n);
+    let (net, roles) = network(n, 10);
+    group.bench_function(bench_id("sparse", Some(Family::WattsStrogatz), n), |b| {
+        b.iter(|| {
+            let design =
+                SparseDesign::new(plant(&net, &roles), &SparseParams::default()).expect("design");
+            black_box(
+                design
+                    .output_feedback(None, 1e-10)
+                    .expect("output feedback"),
+            )
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(
+    name = benches;
+    config = configure(Criterion::default());
+    targets = sparse_state_feedback, sparse_output_feedback
+);
+criterion_main!(benches);
