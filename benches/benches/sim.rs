@@ -19,7 +19,7 @@ use std::hint::black_box;
 use std::time::Instant;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DVector;
 use obsblock_benches::{
     Backend, Family, backends, bench_id, configure, group_settings, quick, sizes,
 };
@@ -155,6 +155,27 @@ fn adaptive_steps(c: &mut Criterion) {
     group.finish();
 }
 
+/// CPU time (user + system, all threads) of this process so far, from `/proc/self/stat` (Linux;
+/// `None` elsewhere). On a shared machine it tells the cost apart from the waiting.
+fn cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // Fields after the parenthesised command name; utime and stime are fields 14 and 15.
+    let rest = &stat[stat.rfind(')')? + 2..];
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks: f64 = f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
+}
+
+/// The 1-minute load average, to judge how shared the machine was during the run.
+fn load_average() -> Option<f64> {
+    std::fs::read_to_string("/proc/loadavg")
+        .ok()?
+        .split_whitespace()
+        .next()?
+        .parse()
+        .ok()
+}
+
 /// The issue's target run, timed once: 10,000 adaptive steps of the 100,000-node loop.
 fn target_run() {
     let (n, steps) = if quick() {
@@ -164,12 +185,17 @@ fn target_run() {
     };
     let cl = ws_loop(n, sparse_laplacian);
     let z0 = values(n, 1);
-    let start = Instant::now();
+    let (start, cpu0) = (Instant::now(), cpu_seconds());
     let mut s = Stepper::new(&cl, 0.0, &z0, AdaptiveOptions::default()).expect("stepper");
     for _ in 0..steps {
         s.step(f64::INFINITY).expect("step");
     }
     let total = start.elapsed().as_secs_f64();
+    let cpu = match (cpu0, cpu_seconds()) {
+        (Some(a), Some(b)) => format!("{:.1} s CPU over all threads", b - a),
+        _ => "CPU time unknown".into(),
+    };
+    let load = load_average().map_or("unknown".into(), |l| format!("{l:.1}"));
     let stats = s.stats();
     // Time the Laplacian products alone, as many as the run made.
     let l = cl.network().laplacian();
@@ -190,20 +216,20 @@ fn target_run() {
     }
     let triad_gbs = (3 * 8 * len * reps) as f64 / start.elapsed().as_secs_f64() / 1e9;
     eprintln!(
-        "adaptive target run: n = {n}, nnz(L) = {}, {} accepted + {} rejected steps to t = {:.1} in {total:.2} s \
-         ({:.2} ms per step; {} operator applications, Laplacian products {:.0}% of the time); \
+        "adaptive target run: n = {n}, nnz(L) = {}, {} accepted + {} rejected steps to t = {:.1} in {total:.2} s wall, {cpu}, \
+         load average {load} on {} cores ({:.2} ms per step; {} operator applications, Laplacian products {:.0}% of the time); \
          CSR product {:.2} GB/s vs triad bandwidth {triad_gbs:.2} GB/s ({:.0}%)",
         cl.network().laplacian().nnz(),
         stats.accepted,
         stats.rejected,
         s.t(),
+        std::thread::available_parallelism().map_or(1, |p| p.get()),
         1e3 * total / steps as f64,
         stats.applications,
         100.0 * per_matvec * stats.applications as f64 / total,
         gbs,
         100.0 * gbs / triad_gbs,
     );
-    let _ = black_box(DMatrix::<f64>::zeros(1, 1));
 }
 
 fn benches(c: &mut Criterion) {

@@ -43,6 +43,28 @@ fn laplacian() -> DMatrix<f64> {
     l
 }
 
+/// The distributed observers of Section IV: `C_O1 = [e1 e4]^T`, `C_O2 = [e2 e3]^T`.
+fn local_observers<B: Backend>(b: &B, f2: &DMatrix<f64>, poles: &[C64]) -> Vec<LocalObserver> {
+    let local = [vec![0, 3], vec![1, 2]];
+    let dist = obsblock_observer::distributed_observers(
+        b,
+        &laplacian(),
+        &ACTUATORS,
+        f2,
+        Some(&local),
+        Some(poles),
+        &Default::default(),
+    )
+    .unwrap();
+    dist.observers
+        .iter()
+        .map(|o| LocalObserver {
+            c_o: o.c_o.clone(),
+            k: o.design.k.clone(),
+        })
+        .collect()
+}
+
 fn poles() -> Vec<C64> {
     (1..=11).map(|k| C64::new(-(k as f64), 0.0)).collect()
 }
@@ -110,26 +132,8 @@ fn loops<B: Backend>(b: &B) -> Loops {
         },
     )
     .unwrap();
-    // Distributed: C_O1 = [e1 e4]^T, C_O2 = [e2 e3]^T, poles -1..-11 at both nodes.
-    let local = [vec![0, 3], vec![1, 2]];
-    let dist = obsblock_observer::distributed_observers(
-        b,
-        &l,
-        &ACTUATORS,
-        &sf.f2,
-        Some(&local),
-        Some(&poles()),
-        &Default::default(),
-    )
-    .unwrap();
-    let observers = dist
-        .observers
-        .iter()
-        .map(|o| LocalObserver {
-            c_o: o.c_o.clone(),
-            k: o.design.k.clone(),
-        })
-        .collect();
+    // Distributed, poles -1..-11 at both nodes.
+    let observers = local_observers(b, &sf.f2, &poles());
     let net = Network::with_nodes(l.clone(), &ACTUATORS, &[0, 1, 2, 3], &COMPROMISED).unwrap();
     let distributed = ClosedLoop::new(net, Controller::Distributed { f2, observers }).unwrap();
     let vhat = design.mode.step.vhat.map(|z| z.re);
@@ -402,24 +406,7 @@ fn estimate_coordinates_lose_the_distributed_loop() {
     };
     // Faster poles need far larger gains; the naive form then overflows.
     let fast: Vec<C64> = poles().iter().map(|p| p * 2.0).collect();
-    let dist = obsblock_observer::distributed_observers(
-        &Nalgebra,
-        &laplacian(),
-        &ACTUATORS,
-        &f,
-        Some(&[vec![0, 3], vec![1, 2]]),
-        Some(&fast),
-        &Default::default(),
-    )
-    .unwrap();
-    let observers = dist
-        .observers
-        .iter()
-        .map(|o| LocalObserver {
-            c_o: o.c_o.clone(),
-            k: o.design.k.clone(),
-        })
-        .collect();
+    let observers = local_observers(&Nalgebra, &f, &fast);
     let cl = ls
         .distributed
         .with_controller(Controller::Distributed {
@@ -453,26 +440,47 @@ fn rounded(x: f64) -> String {
 
 #[test]
 fn summary_snapshot() {
+    // Only gains that the paper's data determine uniquely (F1 for the published Lambda_D, F2 for
+    // the blocked vhat) and a fixed output-injection observer K = 3 C_O^T (L + K C_O is then
+    // symmetric positive definite): multi-output pole placement has many solutions, and the
+    // snapshot should not change when the placement method does.
     let ls = loops(&Nalgebra);
+    let f2 = match ls.observer.controller() {
+        Controller::ObserverBased { f2, .. } => f2.clone(),
+        _ => unreachable!(),
+    };
+    let k = ls.observer.network().c_o().transpose() * 3.0;
+    let injection = ls
+        .observer
+        .with_controller(Controller::ObserverBased { f2: f2.clone(), k })
+        .unwrap();
+    let ideal = ls
+        .observer
+        .with_controller(Controller::StateFeedback { f2 })
+        .unwrap();
     let grid = TimeGrid::uniform(0.0, 10.0, 0.01).unwrap();
+    let picks = [0.0, 0.5, 1.0, 2.0, 5.0, 10.0];
+    let at = |v: &dyn Fn(usize) -> f64| {
+        let cells: Vec<String> = picks
+            .iter()
+            .map(|&t| format!("t={t}: {}", rounded(v((t / 0.01_f64).round() as usize))))
+            .collect();
+        cells.join(", ")
+    };
     let mut out = String::new();
-    for cl in [&ls.observer, &ls.distributed] {
+    for cl in [&ls.output, &ideal, &injection] {
         let trace = simulate_exact(&Nalgebra, cl, &x0(), &grid).unwrap();
-        for (i, norms) in trace.error_norms.iter().enumerate() {
-            let at: Vec<String> = [0.0, 0.5, 1.0, 2.0, 5.0, 10.0]
-                .iter()
-                .map(|&t| format!("t={t}: {}", rounded(norms[(t / 0.01_f64).round() as usize])))
-                .collect();
-            out.push_str(&format!(
-                "{} observer {}: ||e|| {}\n",
-                trace.kind,
-                i + 1,
-                at.join(", ")
-            ));
+        out.push_str(&format!(
+            "{}: ||x|| {}\n",
+            trace.kind,
+            at(&|k| trace.states.column(k).norm())
+        ));
+        for norms in &trace.error_norms {
+            out.push_str(&format!("{}: ||e|| {}\n", trace.kind, at(&|k| norms[k])));
         }
     }
     let adv_grid = TimeGrid::uniform(0.0, 20.0, 0.05).unwrap();
-    for cl in [&ls.output, &ls.observer, &ls.distributed] {
+    for cl in [&ls.output, &ideal, &injection] {
         let c = adversary_check(&Nalgebra, cl, &x0(), &ls.vhat, &adv_grid).unwrap();
         out.push_str(&format!(
             "{}: adversary {}, operator {}, open loop {}\n",
@@ -483,4 +491,41 @@ fn summary_snapshot() {
         ));
     }
     insta::assert_snapshot!("paper_summary", out);
+}
+
+#[test]
+fn a_model_identified_from_y_a_misses_the_blocked_mode() {
+    let ls = loops(&Nalgebra);
+    let dt = 0.25;
+    let grid = TimeGrid::uniform(0.0, 40.0, dt).unwrap();
+    let blocked = C64::new(-ls.lambda_p, 0.0);
+    let open = ls.output.with_controller(Controller::Open).unwrap();
+    let y_open = simulate_exact(&Nalgebra, &open, &x0(), &grid)
+        .unwrap()
+        .adversary_outputs;
+    let model = obsblock_sim::identify_modes(&Nalgebra, &y_open, dt, 11, 1e-9).unwrap();
+    assert!(
+        model.distance_to(blocked) < 1e-3,
+        "open loop: {:?}",
+        model.modes
+    );
+    for cl in [&ls.output, &ls.observer] {
+        let y = simulate_exact(&Nalgebra, cl, &x0(), &grid)
+            .unwrap()
+            .adversary_outputs;
+        let model = obsblock_sim::identify_modes(&Nalgebra, &y, dt, 22, 1e-9).unwrap();
+        eprintln!(
+            "{}: order {}, nearest mode to -lambda_p at {:.3e}",
+            cl.controller().kind(),
+            model.order,
+            model.distance_to(blocked)
+        );
+        assert!(model.order >= 3);
+        assert!(
+            model.distance_to(blocked) > 0.05,
+            "{}: {:?}",
+            cl.controller().kind(),
+            model.modes
+        );
+    }
 }

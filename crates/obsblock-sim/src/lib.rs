@@ -45,6 +45,7 @@ pub mod closed_loop;
 mod exact;
 mod export;
 pub mod figures;
+pub mod identify;
 
 pub use adversary::{AdversaryCheck, adversary_check};
 pub use closed_loop::{ClosedLoop, InitialState};
@@ -52,6 +53,7 @@ pub use error::SimError;
 pub use exact::{Propagator, simulate_exact, simulate_exact_with};
 pub use expm::{ExpmInfo, expm, expm_with_info, norm1};
 pub use grid::TimeGrid;
+pub use identify::{IdentifiedModel, identify_modes};
 pub use network::{Controller, Gain, LocalObserver, Network, selector};
 pub use operator::{CompactCsr, LinearOperator};
 pub use rk45::{AdaptiveOptions, AdaptiveStats, Stepper, simulate_adaptive};
