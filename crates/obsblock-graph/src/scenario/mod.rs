@@ -340,8 +340,8 @@ impl Scenario {
         validate::from_raw(raw)
     }
 
-    /// Read a scenario file: JSON when its first non-blank character is `{`, the edge-list format
-    /// otherwise.
+    /// Read a scenario file: JSON for a `.json` file, the edge-list format for `.edges`, and
+    /// otherwise JSON when the first non-blank character is `{`.
     ///
     /// # Errors
     /// [`ScenarioError::Io`], or the parse error wrapped in [`ScenarioError::InFile`].
@@ -351,7 +351,12 @@ impl Scenario {
             path: path.to_path_buf(),
             source,
         })?;
-        Scenario::from_str_any(&text).map_err(|e| ScenarioError::InFile {
+        let parsed = match path.extension().and_then(|e| e.to_str()) {
+            Some("json") => Scenario::from_json_str(&text),
+            Some("edges") => Scenario::from_edge_list_str(&text),
+            _ => Scenario::from_str_any(&text),
+        };
+        parsed.map_err(|e| ScenarioError::InFile {
             path: path.to_path_buf(),
             error: Box::new(e),
         })

@@ -167,6 +167,15 @@ fn save_and_load_use_the_file_system() {
     let err = Scenario::load(&missing).unwrap_err();
     assert!(matches!(err, ScenarioError::Io { .. }));
     assert!(err.to_string().starts_with(&missing.display().to_string()));
+    std::fs::write(&json, "").unwrap();
+    let err = Scenario::load(&json).unwrap_err().to_string();
+    assert!(
+        err.starts_with(&format!("{}: EOF while parsing a value", json.display())),
+        "{err}"
+    );
+    let other = dir.join("s.txt");
+    std::fs::write(&other, s.to_edge_list_string()).unwrap();
+    assert_eq!(Scenario::load(&other).unwrap().network(), s.network());
     std::fs::write(&json, "{\"network\": 3}").unwrap();
     let err = Scenario::load(&json).unwrap_err().to_string();
     assert!(
