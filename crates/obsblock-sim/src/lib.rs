@@ -8,7 +8,14 @@
 //!   squaring Padé exponential ([`expm`]); large sparse loops are integrated by an adaptive
 //!   Dormand–Prince 5(4) method ([`simulate_adaptive`]) that only multiplies vectors by the
 //!   sparse Laplacian and by low-rank gains.
-//! * Traces hold every sample's states, estimation errors, inputs and outputs.
+//! * [`Trace`]s hold every sample's states, estimates, estimation errors, inputs and outputs, and
+//!   write themselves as CSV and JSON.
+//! * [`adversary`]: two initial states that differ along the blocked eigenvector give the same
+//!   compromised outputs in the closed loop and different ones in the open loop
+//!   ([`adversary_check`]); [`identify`]: the modes a model fitted to `y_A` can show.
+//! * [`figures`]: estimation errors per state and per observer (the paper's Figures 2 and 3),
+//!   states and inputs, the adversary's view, eigenvalues before and after; drawn by [`plot`] as
+//!   SVG and PNG with no font files or system fonts.
 //!
 //! The crate does not design anything: gains (`F1`, `F2` or its rank-one factors, `K`, `K_i`) come
 //! from the design and observer crates or from the caller.
