@@ -32,8 +32,9 @@ Options:
 
 Everything after `--` goes to criterion, e.g. `-- symmetric_eigen` to filter by name.
 The summary covers the benchmarks of this run; criterion's HTML report of a full run is
-target/criterion/report/index.html (quick runs draw no plots). Runs `cargo bench -p obsblock-benches --bench '*'` with
-OBSBLOCK_BENCH_QUICK / _SIZES / _BACKEND / _FAMILY set (read by benches/lib.rs).";
+target/criterion/report/index.html (quick runs draw no plots). Runs `cargo bench -p obsblock-benches -p obsblock --bench '*'` with
+OBSBLOCK_BENCH_QUICK / _SIZES / _BACKEND / _FAMILY set (read by benches/lib.rs); `-p obsblock`
+is selected too so that the release build is shared with the obsblock binary.";
 
 const BACKENDS: [&str; 4] = ["nalgebra", "faer", "both", "all"];
 const FAMILIES: [&str; 5] = ["er", "ws", "ba", "grid", "all"];
@@ -150,9 +151,16 @@ pub fn main(items: &[String]) -> Result<()> {
     run(&Options::parse(items)?)
 }
 
+/// The packages of every release-mode build (benches and the paper run in CI). Selecting
+/// `obsblock` too, although only obsblock-benches has bench targets, makes cargo unify features
+/// over both, so the CI's paper run reuses this build: with obsblock-benches alone, criterion's
+/// feature choices (num-traits `default`, either `use_std`) differ from the binary's and cargo
+/// rebuilds nalgebra and faer from scratch (measured: a second full release build).
+pub const RELEASE_PACKAGES: [&str; 4] = ["-p", "obsblock-benches", "-p", "obsblock"];
+
 fn bench_command(options: &Options) -> Command {
     let mut cmd = workspace::cargo();
-    cmd.args(["bench", "-p", "obsblock-benches"]);
+    cmd.arg("bench").args(RELEASE_PACKAGES);
     if options.targets.is_empty() {
         cmd.args(["--bench", "*"]);
     }

@@ -19,7 +19,9 @@ Usage: cargo xtask ci [--list | --keep-going]
 
 Steps:
 STEPS
-The release-mode steps (bench, paper) share one build: both use cargo's `bench` profile.";
+The release-mode steps (bench, paper) share one build: both use cargo's `bench` profile and the
+same package selection (-p obsblock-benches -p obsblock), so features unify identically; the
+paper step builds the binary that way and runs it from target/release/.";
 
 /// One CI step.
 struct Step {
@@ -31,6 +33,7 @@ enum Action {
     Cargo(&'static [&'static str]),
     Snapshots,
     QuickBench,
+    Paper,
 }
 
 const STEPS: [Step; 7] = [
@@ -66,8 +69,8 @@ const STEPS: [Step; 7] = [
         action: Action::QuickBench,
     },
     Step {
-        title: "cargo run --profile bench -p obsblock -- paper",
-        action: Action::Cargo(&["run", "--profile", "bench", "-p", "obsblock", "--", "paper"]),
+        title: "obsblock paper (the main job, on the bench build)",
+        action: Action::Paper,
     },
 ];
 
@@ -102,7 +105,27 @@ fn run_step(step: &Step) -> Result<()> {
         Action::Cargo(args) => workspace::run(workspace::cargo().args(args)),
         Action::Snapshots => snapshots::check(),
         Action::QuickBench => bench::run(&bench::Options::quick()),
+        Action::Paper => paper(),
     }
+}
+
+/// The main job (`cargo run --release -p obsblock -- paper` in the README) on the bench step's
+/// build: same profile and package selection, then the binary from `target/release/`.
+fn paper() -> Result<()> {
+    let mut build = workspace::cargo();
+    build
+        .args(["build", "--profile", "bench"])
+        .args(bench::RELEASE_PACKAGES)
+        .args(["--bench", "*", "--bin", "obsblock"]);
+    println!("xtask: {}", workspace::describe(&build));
+    workspace::run(&mut build)?;
+    let binary = workspace::target_dir()
+        .join("release")
+        .join(format!("obsblock{}", std::env::consts::EXE_SUFFIX));
+    let mut run = std::process::Command::new(&binary);
+    run.arg("paper").current_dir(workspace::root());
+    println!("xtask: {} paper", binary.display());
+    workspace::run(&mut run)
 }
 
 fn run_all(keep_going: bool) -> Result<()> {
