@@ -6,8 +6,12 @@
 //! measures what matters.
 //!
 //! * [`Nalgebra`]: nalgebra's own decompositions; what nalgebra lacks (nonsymmetric eigenvectors, a
-//!   full SVD, left eigenvectors) is derived here from the real Schur form and Householder QR.
-//! * [`Faer`] (cargo feature `faer`, on by default): faer's blocked, multithreaded decompositions.
+//!   full SVD, left eigenvectors) is derived here from the real Schur form and Householder QR, and
+//!   its SVD (whose vectors are wrong for many rank-deficient inputs) is polished by one-sided
+//!   Jacobi. Single threaded and unblocked: the reference, and the build without faer.
+//! * [`Faer`] (cargo feature `faer`, on by default): faer's blocked, multithreaded decompositions,
+//!   on rayon's global pool (`RAYON_NUM_THREADS`) from order 96 up. faer 0.24 keeps its real Schur
+//!   form private, so `Faer::schur` is the nalgebra backend's.
 //!
 //! # Conventions
 //! * Right eigenvectors: `A v_i = lambda_i v_i`, each column of unit 2-norm.

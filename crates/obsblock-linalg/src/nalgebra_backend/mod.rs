@@ -4,8 +4,8 @@
 //! |---|---|---|---|
 //! | `eigen` | real Schur form (Francis QR) | 2x2 blocks standardised, eigenvectors by substitution on `T` | `O(n^3)` |
 //! | `symmetric_eigen` | `SymmetricEigen` (tridiagonal QR) | ascending sort | `O(n^3)` (vectors always formed) |
-//! | `svd`, `svd_complex` | thin `SVD` (bidiagonal QR) | sort, full `U`/`V` by Householder completion | `O(m n min(m,n) + m^3 + n^3)` |
-//! | `singular_values` | `SVD` without vectors | sort | `O(m n min(m,n))` |
+//! | `svd`, `svd_complex` | `SVD` of the square core (start for Jacobi) | Householder QR to a square core, one-sided Jacobi polish (nalgebra's vectors are wrong on many rank-deficient inputs), sort | `O(m n k + max(m,n)^2 k + sweeps k^3)`, `k = min(m,n)` |
+//! | `singular_values` | as `svd_complex` | — | as `svd_complex` |
 //! | `lu`, `lu_complex` | `LU` (partial pivoting) | permutation vector | `O(n^3)` |
 //! | `qr`, `qr_complex` | — | Householder QR with full `Q` (crate's own) | `O(m^2 n)` |
 //! | `schur` | real Schur form | 2x2 blocks standardised | `O(n^3)` |
