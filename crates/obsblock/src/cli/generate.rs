@@ -84,9 +84,9 @@ pub struct Args {
     /// Seed of the random generator.
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// Output format.
-    #[arg(long, value_enum, default_value_t = FormatArg::Json)]
-    format: FormatArg,
+    /// Output format (default: `edges` when --out ends in `.edges`, else `json`).
+    #[arg(long, value_enum)]
+    format: Option<FormatArg>,
     /// Output file (standard output when absent).
     #[arg(long)]
     out: Option<PathBuf>,
@@ -247,7 +247,17 @@ pub fn run(args: Args) -> CliResult {
     let scenario = Scenario::new(network, roles)?
         .with_name(name)
         .with_description(command_line(&args, &family));
-    let text = match args.format {
+    let from_extension = args
+        .out
+        .as_ref()
+        .and_then(|p| p.extension())
+        .is_some_and(|e| e == "edges");
+    let format = args.format.unwrap_or(if from_extension {
+        FormatArg::Edges
+    } else {
+        FormatArg::Json
+    });
+    let text = match format {
         FormatArg::Json => scenario.to_json_string_pretty(),
         FormatArg::Edges => scenario.to_edge_list_string(),
     };
@@ -282,14 +292,19 @@ mod tests {
             .args
     }
 
-    fn generate_to_file(words: &[&str], file: &str) -> (String, Scenario) {
+    /// Run with `--out` set to a temporary `file`; the file's text and the path.
+    fn generate_text(words: &[&str], file: &str) -> (String, PathBuf) {
         let dir = std::env::temp_dir().join(format!("obsblock-generate-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let path = dir.join(file);
         let mut args = parse(words);
         args.out = Some(path.clone());
         run(args).unwrap();
-        let text = std::fs::read_to_string(&path).unwrap();
+        (std::fs::read_to_string(&path).unwrap(), path)
+    }
+
+    fn generate_to_file(words: &[&str], file: &str) -> (String, Scenario) {
+        let (text, path) = generate_text(words, file);
         let scenario = Scenario::load(&path).unwrap();
         std::fs::remove_file(&path).unwrap();
         (text, scenario)
@@ -332,6 +347,14 @@ mod tests {
             &["--family", "path", "--nodes", "40", "--format", "edges"],
             &["--family", "grid", "--nodes", "40", "--seed", "7"],
         ];
+        // The format follows the file name unless given.
+        let (text, _) = generate_to_file(&["--family", "ring", "--nodes", "5"], "ring.edges");
+        assert!(text.starts_with("# obsblock edge list"));
+        let (text, _) = generate_text(
+            &["--family", "ring", "--nodes", "5", "--format", "json"],
+            "ring2.edges",
+        );
+        assert!(text.starts_with('{'));
         for (j, words) in cases.iter().enumerate() {
             let (text, scenario) = generate_to_file(words, &format!("case{j}"));
             assert_eq!(scenario.network().node_count(), 40, "{words:?}");
