@@ -168,6 +168,7 @@ impl Summary {
             push_row(&mut out, &row);
         }
         out.push_str("\n## Growth exponent k (time ~ n^k, least squares on log t vs log n)\n\n");
+        out.push_str("R² is shown from three sizes on (two points always fit exactly).\n\n");
         if self.growth.is_empty() {
             out.push_str("(needs at least two sizes per operation)\n");
         } else {
@@ -185,7 +186,7 @@ impl Summary {
                         family_cell(family).to_owned(),
                         function.clone(),
                         format!("{:.2}", fit.exponent),
-                        format!("{:.3}", fit.r_squared),
+                        r_squared_cell(fit, 3),
                         sizes,
                     ],
                 );
@@ -244,11 +245,20 @@ impl Summary {
                 family.clone().unwrap_or_default(),
                 function.clone(),
                 format!("{:.4}", fit.exponent),
-                format!("{:.4}", fit.r_squared),
+                r_squared_cell(fit, 4).replace('-', ""),
                 fit.points.to_string(),
             ]));
         }
         out
+    }
+}
+
+/// R² of a fit, or `-` for two points (a line through two points always has R² = 1).
+fn r_squared_cell(fit: &PowerLaw, decimals: usize) -> String {
+    if fit.points < 3 {
+        "-".to_owned()
+    } else {
+        format!("{:.decimals$}", fit.r_squared)
     }
 }
 
@@ -353,7 +363,7 @@ mod tests {
         );
         assert!(md.contains("| symmetric_eigen | er | 100 | 2.00 ms | 1.00 ms | - | 0.50 |"));
         assert!(md.contains("| laplacian | - | 1000 | - | - | 5.00 µs | - |"));
-        assert!(md.contains("| symmetric_eigen | er | faer | 3.00 | 1.000 | 100, 200 |"));
+        assert!(md.contains("| symmetric_eigen | er | faer | 3.00 | - | 100, 200 |"));
         assert!(md.contains("| odd/big | 10.0 ns |"));
     }
 
