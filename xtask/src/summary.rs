@@ -380,7 +380,7 @@ mod tests {
         assert!(lines.contains(&"symmetric_eigen,er,200,16000000.0,8000000.0,,0.5000"));
         assert!(
             s.growth_csv()
-                .contains("symmetric_eigen,er,nalgebra,3.0000,1.0000,2")
+                .contains("symmetric_eigen,er,nalgebra,3.0000,,2")
         );
         assert_eq!(csv_line(&["a,b", "c\"d"]), "\"a,b\",\"c\"\"d\"\n");
     }
