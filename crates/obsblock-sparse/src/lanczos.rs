@@ -73,6 +73,20 @@ struct Operator<'a> {
     l: &'a SparsePlant,
     /// `(degree, c, e)`.
     filter: Option<(usize, f64, f64)>,
+    /// Three work vectors of the recurrence, reused (fresh 8 MB buffers per product at a million
+    /// nodes cost more in page faults than the product itself).
+    scratch: std::cell::RefCell<[Vec<f64>; 3]>,
+}
+
+impl<'a> Operator<'a> {
+    fn new(l: &'a SparsePlant, filter: Option<(usize, f64, f64)>) -> Self {
+        let n = if filter.is_some() { l.node_count() } else { 0 };
+        Self {
+            l,
+            filter,
+            scratch: std::cell::RefCell::new([vec![0.0; n], vec![0.0; n], vec![0.0; n]]),
+        }
+    }
 }
 
 impl Operator<'_> {
@@ -84,22 +98,22 @@ impl Operator<'_> {
         };
         // y_0 = x, y_1 = (c x - L x) / e, y_{j+1} = 2 (c y_j - L y_j) / e - y_{j-1}.
         let n = x.len();
-        let mut prev = x.to_vec();
-        let mut cur = vec![0.0; n];
-        self.l.apply(x, &mut cur);
+        let mut scratch = self.scratch.borrow_mut();
+        let [prev, cur, lx] = &mut *scratch;
+        prev.copy_from_slice(x);
+        self.l.apply(x, cur);
         cur.iter_mut()
             .zip(x)
             .for_each(|(t, xi)| *t = (c * xi - *t) / e);
-        let mut lx = vec![0.0; n];
         for _ in 1..d {
-            self.l.apply(&cur, &mut lx);
+            self.l.apply(cur, lx);
             for i in 0..n {
                 let next = 2.0 * (c * cur[i] - lx[i]) / e - prev[i];
                 prev[i] = cur[i];
                 cur[i] = next;
             }
         }
-        y.copy_from_slice(&cur);
+        y.copy_from_slice(cur);
         d
     }
 
@@ -140,7 +154,7 @@ pub fn smallest_symmetric(
         .clamp((k + 2).min(n), n);
     let mut rng = Rng::seed_from_u64(params.seed);
     let mut start: Vec<f64> = (0..n).map(|_| rng.uniform(-1.0, 1.0)).collect();
-    let plain = Operator { l, filter: None };
+    let plain = Operator::new(l, None);
     let filtered = params.filter_degree > 1 && n >= params.filter_min_nodes && m < n;
     let mut matvecs = 0;
     let run = if filtered {
@@ -159,10 +173,10 @@ pub fn smallest_symmetric(
         for c in 0..k {
             crate::plant::axpy(1.0, probe.vectors.column(c), &mut start);
         }
-        let op = Operator {
+        let op = Operator::new(
             l,
-            filter: Some((params.filter_degree, 0.5 * (a + b), 0.5 * (b - a))),
-        };
+            Some((params.filter_degree, 0.5 * (a + b), 0.5 * (b - a))),
+        );
         let run = thick_restart(&op, &start, k, m, params, scale, None, &mut rng)?;
         matvecs += run.matvecs;
         run

@@ -101,7 +101,13 @@ pub struct Args {
     /// Print every column of wide gain matrices.
     #[arg(long)]
     pub full: bool,
+    /// Design path: dense, sparse (large networks; state and output feedback), auto (sparse from 3000 nodes).
+    #[arg(long, value_enum, default_value_t)]
+    pub path: design_sparse::PathChoice,
 }
+
+#[path = "design_sparse.rs"]
+mod design_sparse;
 
 /// A computed design: the shared part and each approach asked for.
 pub struct DesignRun {
@@ -269,6 +275,9 @@ fn observer_part<B: Backend>(
 /// Run `obsblock design`.
 pub fn run(args: Args) -> CliResult {
     let scenario = load_scenario(&args.scenario)?;
+    if let Some(done) = design_sparse::run_if_sparse(&scenario, &args) {
+        return done;
+    }
     let params = params_for(&scenario, &args)?;
     let label = scenario_label(&scenario, &args.scenario);
     let run = with_backend!(args.backend, B => compute::<B>(&scenario, args.sensors.as_deref(), params, args.approach)?);
