@@ -63,3 +63,6 @@ pub use lanczos::{LanczosParams, SymmetricModes, smallest_symmetric};
 pub use modes::{EigenMethod, EigenParams, ModeWindow, SparseModes};
 pub use null_space::{SparseNullSpace, SparseNullSpaceParams};
 pub use plant::SparsePlant;
+
+#[cfg(test)]
+mod tests;

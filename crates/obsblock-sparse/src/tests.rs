@@ -1,0 +1,78 @@
+//! Unit tests: each Krylov building block against a dense reference.
+
+#![allow(clippy::unwrap_used)]
+
+use nalgebra::DVector;
+use obsblock_graph::Rng;
+use obsblock_graph::generate::{erdos_renyi, watts_strogatz};
+use obsblock_linalg::{Backend, C64, EigenVectors, Faer};
+
+use crate::null_space::input_basis;
+use crate::{EigenParams, LanczosParams, ModeWindow, SparseModes, SparsePlant, smallest_symmetric};
+
+fn ws_plant(n: usize, seed: u64) -> SparsePlant {
+    let net = watts_strogatz(&mut Rng::seed_from_u64(seed), n, 6, 0.1).unwrap();
+    SparsePlant::from_network(&net, &[0, n / 2, n - 1], &[], &[n / 4]).unwrap()
+}
+
+#[test]
+fn lanczos_plain_and_filtered_match_the_dense_spectrum() {
+    let plant = ws_plant(600, 2);
+    let dense = Faer
+        .symmetric_eigen(&plant.laplacian().to_dense(), false)
+        .unwrap()
+        .values;
+    for filter_min_nodes in [usize::MAX, 100] {
+        let params = LanczosParams {
+            filter_min_nodes,
+            ..Default::default()
+        };
+        let modes = smallest_symmetric(&plant, 8, &params).unwrap();
+        for (i, &x) in modes.values.iter().enumerate() {
+            assert!(
+                (x - dense[i]).abs() < 1e-11,
+                "mode {i}: {x} vs {}",
+                dense[i]
+            );
+            assert!(modes.residuals[i] < 1e-12);
+        }
+        let gram = modes.vectors.transpose() * &modes.vectors;
+        assert!((gram - nalgebra::DMatrix::identity(8, 8)).norm() < 1e-12);
+    }
+}
+
+#[test]
+fn shift_invert_finds_left_and_right_vectors_of_a_directed_laplacian() {
+    let net = erdos_renyi(&mut Rng::seed_from_u64(5), 150, 450, true, true).unwrap();
+    let plant = SparsePlant::from_network(&net, &[0, 1], &[], &[2]).unwrap();
+    let modes =
+        SparseModes::compute(&plant, ModeWindow::Slowest(6), &EigenParams::default()).unwrap();
+    let l = plant.laplacian().to_dense().map(|x| C64::new(x, 0.0));
+    let dense = Faer
+        .eigen(&plant.laplacian().to_dense(), EigenVectors::None)
+        .unwrap();
+    for i in 0..modes.len() {
+        let z = modes.values[i];
+        let v = modes.right_vector(i);
+        let w = modes.left_vector(i);
+        assert!((&l * &v - &v * z).norm() < 1e-11 * plant.scale());
+        assert!((l.transpose() * &w - &w * z).norm() < 1e-11 * plant.scale());
+        let d = dense
+            .values
+            .iter()
+            .map(|y| (y - z).norm())
+            .fold(f64::INFINITY, f64::min);
+        assert!(d < 1e-10, "{z} is not an eigenvalue ({d:e})");
+    }
+}
+
+#[test]
+fn input_basis_is_orthonormal_and_annihilated_by_the_left_vector() {
+    let plant = ws_plant(50, 1);
+    let w = DVector::from_fn(50, |i, _| C64::new((i as f64).sin(), (i as f64).cos()));
+    let u = input_basis(&plant, &w);
+    assert_eq!(u.shape(), (3, 2));
+    let c = DVector::from_iterator(3, plant.actuators().iter().map(|&r| w[r]));
+    assert!((u.transpose() * c).norm() < 1e-14);
+    assert!((u.adjoint() * &u - nalgebra::DMatrix::identity(2, 2)).norm() < 1e-14);
+}
