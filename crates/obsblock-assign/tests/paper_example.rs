@@ -7,24 +7,9 @@ use obsblock_assign::{
     BlockingDesign, BlockingKind, DesignParams, InfeasibilityKind, ModeChoice,
     OutputFeedbackOutcome, OutputFeedbackParams, Plant,
 };
-use obsblock_graph::{Edge, Network};
+use obsblock_graph::Scenario;
 use obsblock_linalg::{Backend, C64, Nalgebra};
 
-const EDGES: [(usize, usize); 13] = [
-    (1, 4),
-    (2, 3),
-    (3, 4),
-    (3, 5),
-    (4, 6),
-    (5, 6),
-    (6, 7),
-    (7, 8),
-    (7, 9),
-    (7, 10),
-    (8, 9),
-    (9, 10),
-    (10, 11),
-];
 const PRINTED: f64 = 5e-5;
 const VHAT: [f64; 11] = [
     0.6389, -0.7006, -0.25, 0.1388, -0.1388, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
@@ -44,12 +29,8 @@ const F2: [[f64; 11]; 2] = [
 ];
 
 fn plant(sensors: &[usize]) -> Plant {
-    let net = Network::from_edges(
-        11,
-        false,
-        EDGES.iter().map(|&(i, k)| Edge::unit(i - 1, k - 1)),
-    )
-    .unwrap();
+    // The paper's network, shipped once as the graph crate's built-in scenario.
+    let net = Scenario::builtin("paper").unwrap().network().clone();
     Plant::new(
         net.laplacian(),
         vec![0, 1],
