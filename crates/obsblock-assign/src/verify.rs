@@ -203,7 +203,14 @@ impl Verification {
         let max_kept_residual = kept_res.iter().copied().fold(0.0, f64::max);
         let max_eigenvalue_error = errors.map(|e| e.iter().copied().fold(0.0, f64::max));
 
-        let l_cl_c = l_cl.map(|x| C64::new(x, 0.0));
+        // The complex copy of L_cl only when a PBH matrix is formed (n^2 complex entries).
+        let needs_pbh = params.pbh_blocked.wanted(n, params.dense_limit)
+            || (closed.is_some() && params.pbh_all_modes.wanted(n, params.all_modes_limit));
+        let l_cl_c = if needs_pbh {
+            l_cl.map(|x| C64::new(x, 0.0))
+        } else {
+            DMatrix::zeros(0, 0)
+        };
         let pbh_blocked = if params.pbh_blocked.wanted(n, params.dense_limit) {
             Some(pbh_margin(backend, plant, &l_cl_c, cl.lambda_p)?)
         } else {
@@ -244,21 +251,31 @@ impl Verification {
     }
 }
 
-/// `(L + B F) V` using the sparsity of `L` when it has at most `n^2 / 8` nonzeros.
+/// `(L + B F) V` using the sparsity of `L` when it has at most `n^2 / 8` nonzeros: the nonzeros
+/// are gathered by row once, then each column of `V` is multiplied with contiguous access
+/// (`O(nnz)` per column instead of a dense `O(n^2)` product).
 fn apply_closed_loop(plant: &Plant, gain: &DMatrix<f64>, v: &DMatrix<C64>) -> DMatrix<C64> {
     let l = plant.laplacian();
     let n = l.nrows();
     let nnz = l.iter().filter(|x| **x != 0.0).count();
     let mut out = if nnz <= n * n / 8 {
-        let mut out = DMatrix::<C64>::zeros(n, v.ncols());
-        for j in 0..n {
-            for i in 0..n {
+        let mut offsets = Vec::with_capacity(n + 1);
+        let mut entries = Vec::with_capacity(nnz);
+        offsets.push(0);
+        for i in 0..n {
+            entries.extend((0..n).filter_map(|j| {
                 let a = l[(i, j)];
-                if a != 0.0 {
-                    for c in 0..v.ncols() {
-                        out[(i, c)] += v[(j, c)] * a;
-                    }
-                }
+                (a != 0.0).then_some((j, a))
+            }));
+            offsets.push(entries.len());
+        }
+        let mut out = DMatrix::<C64>::zeros(n, v.ncols());
+        for (vc, mut oc) in v.column_iter().zip(out.column_iter_mut()) {
+            for i in 0..n {
+                oc[i] = entries[offsets[i]..offsets[i + 1]]
+                    .iter()
+                    .map(|&(j, a)| vc[j] * a)
+                    .sum();
             }
         }
         out

@@ -84,17 +84,31 @@ impl Basis {
     /// `V_k S` for `S` (k x cols, column-major, `k = s.len() / cols <= len`): the new basis of
     /// recombined columns, from the first `k` columns.
     pub(crate) fn combine(&self, s: &[f64], cols: usize, capacity: usize) -> Basis {
+        let mut data = Vec::with_capacity(self.n * capacity.max(cols));
+        self.combine_into(s, cols, &mut data);
+        Basis { n: self.n, data }
+    }
+
+    /// `V_k S` into `out` (resized to `n x cols`), reusing its allocation: at a million nodes a
+    /// fresh basis per restart costs more in page faults than the products it serves.
+    pub(crate) fn combine_into(&self, s: &[f64], cols: usize, out: &mut Vec<f64>) {
         let k = s.len() / cols.max(1);
-        let mut out = Basis::with_capacity(self.n, capacity.max(cols));
-        out.data.resize(self.n * cols, 0.0);
+        out.clear();
+        out.resize(self.n * cols, 0.0);
         matmul(
-            MatMut::from_column_major_slice_mut(&mut out.data, self.n, cols),
+            MatMut::from_column_major_slice_mut(out, self.n, cols),
             Accum::Replace,
             self.view().subcols(0, k),
             MatRef::from_column_major_slice(s, k, cols),
             1.0,
             par(self.n),
         );
-        out
+    }
+
+    /// Replace the basis by `V_k S` (see [`Basis::combine`]), computed into `spare`, which then
+    /// receives the old columns' allocation for the next restart.
+    pub(crate) fn recombine(&mut self, s: &[f64], cols: usize, spare: &mut Vec<f64>) {
+        self.combine_into(s, cols, spare);
+        std::mem::swap(&mut self.data, spare);
     }
 }

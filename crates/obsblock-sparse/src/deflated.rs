@@ -136,8 +136,8 @@ impl<'a> Deflation<'a> {
 
     /// `out = (L - lambda I) x`.
     fn shifted(&self, x: &[f64], out: &mut [f64]) {
-        self.plant.apply(x, out);
-        axpy(-self.lambda, x, out);
+        let lambda = self.lambda;
+        self.plant.update(x, out, |lx, xr, _| lx - lambda * xr);
     }
 
     /// Solve the bordered system for `b` (which should satisfy `v_p^T b ~ 0`).

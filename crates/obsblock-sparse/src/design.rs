@@ -59,7 +59,11 @@ pub enum SolverPath {
 pub struct SparseParams {
     /// Which mode to block.
     pub mode: SparseModeChoice,
-    /// Modes computed beyond those needed (for gaps, deflation and `Lambda_D`).
+    /// Modes computed beyond those needed (for the gap above `lambda_p` and the deflation of
+    /// the solves, which uses `lambda_p` and the two modes above it). Default 2: every extra
+    /// mode must converge to the same tolerance, and in a crowded low spectrum the last one is
+    /// the slowest (a million-node Watts–Strogatz design needs 2280 products with 6 extra
+    /// modes, 1256 with 2).
     pub extra_modes: usize,
     /// At least this many modes (e.g. the `k` slowest for partial observer placement).
     pub min_modes: usize,
@@ -81,7 +85,7 @@ impl Default for SparseParams {
     fn default() -> Self {
         Self {
             mode: SparseModeChoice::default(),
-            extra_modes: 6,
+            extra_modes: 2,
             min_modes: 0,
             path: SolverPath::Auto,
             eigen: EigenParams::default(),

@@ -73,9 +73,9 @@ struct Operator<'a> {
     l: &'a SparsePlant,
     /// `(degree, c, e)`.
     filter: Option<(usize, f64, f64)>,
-    /// Three work vectors of the recurrence, reused (fresh 8 MB buffers per product at a million
+    /// Two work vectors of the recurrence, reused (fresh 8 MB buffers per product at a million
     /// nodes cost more in page faults than the product itself).
-    scratch: std::cell::RefCell<[Vec<f64>; 3]>,
+    scratch: std::cell::RefCell<[Vec<f64>; 2]>,
 }
 
 impl<'a> Operator<'a> {
@@ -84,7 +84,7 @@ impl<'a> Operator<'a> {
         Self {
             l,
             filter,
-            scratch: std::cell::RefCell::new([vec![0.0; n], vec![0.0; n], vec![0.0; n]]),
+            scratch: std::cell::RefCell::new([vec![0.0; n], vec![0.0; n]]),
         }
     }
 }
@@ -96,22 +96,16 @@ impl Operator<'_> {
             self.l.apply(x, y);
             return 1;
         };
-        // y_0 = x, y_1 = (c x - L x) / e, y_{j+1} = 2 (c y_j - L y_j) / e - y_{j-1}.
-        let n = x.len();
+        // y_0 = x, y_1 = (c x - L x) / e, y_{j+1} = 2 (c y_j - L y_j) / e - y_{j-1}: each step
+        // one fused pass that overwrites y_{j-1} with y_{j+1}.
         let mut scratch = self.scratch.borrow_mut();
-        let [prev, cur, lx] = &mut *scratch;
+        let [prev, cur] = &mut *scratch;
         prev.copy_from_slice(x);
-        self.l.apply(x, cur);
-        cur.iter_mut()
-            .zip(x)
-            .for_each(|(t, xi)| *t = (c * xi - *t) / e);
+        self.l.update(x, cur, |lx, xr, _| (c * xr - lx) / e);
         for _ in 1..d {
-            self.l.apply(cur, lx);
-            for i in 0..n {
-                let next = 2.0 * (c * cur[i] - lx[i]) / e - prev[i];
-                prev[i] = cur[i];
-                cur[i] = next;
-            }
+            self.l
+                .update(cur, prev, |lx, xr, pr| 2.0 * (c * xr - lx) / e - pr);
+            std::mem::swap(prev, cur);
         }
         y.copy_from_slice(cur);
         d
@@ -274,10 +268,14 @@ fn thick_restart(
     let mut t = DMatrix::<f64>::zeros(m, m);
     let mut matvecs = 0;
     let mut w = vec![0.0; n];
+    // Buffers reused across restarts (see `Basis::recombine`).
+    let mut spare: Vec<f64> = Vec::with_capacity(n * (m + 1));
+    let mut candidate: Vec<f64> = Vec::new();
+    let mut lv = vec![0.0; n];
     let l = op.l;
     loop {
         let mut j = basis.len() - 1;
-        let (beta, residual_vector) = loop {
+        let beta = loop {
             matvecs += op.apply(basis.column(j), &mut w);
             let h = basis.orthogonalize(&mut w);
             for (i, &x) in h.iter().enumerate() {
@@ -298,7 +296,7 @@ fn thick_restart(
                 w.iter_mut().for_each(|x| *x /= beta);
             }
             if j + 1 == m || j + 1 == n {
-                break (beta, w.clone());
+                break beta;
             }
             basis.push(&w);
             j += 1;
@@ -311,8 +309,8 @@ fn thick_restart(
         } else {
             order.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));
         }
-        let ritz_vectors = |count: usize, capacity: usize| {
-            let cols: Vec<f64> = order[..count]
+        let coefficients = |count: usize| -> Vec<f64> {
+            order[..count]
                 .iter()
                 .flat_map(|&c| {
                     eig.eigenvectors
@@ -321,20 +319,18 @@ fn thick_restart(
                         .copied()
                         .collect::<Vec<_>>()
                 })
-                .collect();
-            basis.combine(&cols, count, capacity)
+                .collect()
         };
         let ritz: Vec<f64> = order.iter().map(|&c| eig.eigenvalues[c]).collect();
         let done = if cycle_limit.is_some() || size == n {
             true
         } else if op.wants_largest() {
             // Judge on the true residual with respect to L.
-            let candidate = ritz_vectors(k, k);
+            basis.combine_into(&coefficients(k), k, &mut candidate);
             let plant_scale = scale;
-            let mut lv = vec![0.0; n];
             let mut ok = true;
             for c in 0..k {
-                let v = candidate.column(c);
+                let v = &candidate[c * n..(c + 1) * n];
                 l.apply(v, &mut lv);
                 let theta = crate::plant::dot(v, &lv);
                 let r: f64 = lv
@@ -356,8 +352,9 @@ fn thick_restart(
             })
         };
         if done {
+            let count = k.min(size);
             return Ok(Run {
-                vectors: ritz_vectors(k.min(size), k),
+                vectors: basis.combine(&coefficients(count), count, k),
                 matvecs,
                 ritz,
             });
@@ -373,8 +370,8 @@ fn thick_restart(
             });
         }
         // Thick restart: keep the wanted `keep` Ritz vectors and the residual direction.
-        basis = ritz_vectors(keep, m + 1);
-        basis.push(&residual_vector);
+        basis.recombine(&coefficients(keep), keep, &mut spare);
+        basis.push(&w);
         t.fill(0.0);
         for (i, &c) in order[..keep].iter().enumerate() {
             t[(i, i)] = eig.eigenvalues[c];

@@ -42,6 +42,7 @@ mod dense;
 mod design;
 mod error;
 mod gain;
+mod kernel;
 mod lanczos;
 mod lu;
 mod modes;

@@ -8,8 +8,7 @@ use rayon::prelude::*;
 
 use crate::SparseError;
 
-/// Rows per rayon task in the parallel products (below this a product runs serially).
-const PAR_CHUNK: usize = 1 << 14;
+use crate::kernel::{Kernel, PAR_CHUNK};
 
 /// A network plant `x' = -L x + B u`, `y_O = C_O x`, `y_A = C_A x`, with `L` sparse.
 ///
@@ -161,73 +160,12 @@ impl SparsePlant {
 
     /// `y = L x` (complex).
     pub fn apply_complex(&self, x: &[C64], y: &mut [C64]) {
-        let kr = &self.kernel;
-        let body = |(r, yr): (usize, &mut C64)| {
-            let range = kr.offsets[r]..kr.offsets[r + 1];
-            let mut s = C64::new(0.0, 0.0);
-            for (&c, &v) in kr.cols[range.clone()].iter().zip(&kr.vals[range]) {
-                s += x[c as usize] * v;
-            }
-            *yr = s;
-        };
-        if y.len() >= PAR_CHUNK {
-            y.par_iter_mut()
-                .enumerate()
-                .with_min_len(PAR_CHUNK)
-                .for_each(body);
-        } else {
-            y.iter_mut().enumerate().for_each(body);
-        }
-    }
-}
-
-/// A compact copy of `L` for the products (32-bit column indices: 12 bytes per entry instead of
-/// 16, and no cross-crate call per row), which dominate every Krylov method here.
-#[derive(Debug, Clone)]
-struct Kernel {
-    offsets: Vec<usize>,
-    cols: Vec<u32>,
-    vals: Vec<f64>,
-}
-
-impl Kernel {
-    fn new(a: &CsrMatrix) -> Result<Self, SparseError> {
-        let cols = a
-            .col_indices()
-            .iter()
-            .map(|&c| u32::try_from(c))
-            .collect::<Result<Vec<u32>, _>>()
-            .map_err(|_| SparseError::InvalidPlant {
-                reason: "at most 2^32 nodes".into(),
-            })?;
-        Ok(Self {
-            offsets: a.row_offsets().to_vec(),
-            cols,
-            vals: a.values().to_vec(),
-        })
+        self.kernel.apply(x, y);
     }
 
-    fn apply(&self, x: &[f64], y: &mut [f64]) {
-        let body = |(r, yr): (usize, &mut f64)| {
-            let range = self.offsets[r]..self.offsets[r + 1];
-            let mut s = 0.0;
-            for (&c, &v) in self.cols[range.clone()].iter().zip(&self.vals[range]) {
-                s += v * x[c as usize];
-            }
-            *yr = s;
-        };
-        if y.len() >= PAR_CHUNK {
-            y.par_chunks_mut(PAR_CHUNK)
-                .enumerate()
-                .for_each(|(b, chunk)| {
-                    chunk
-                        .iter_mut()
-                        .enumerate()
-                        .for_each(|(i, yr)| body((b * PAR_CHUNK + i, yr)));
-                });
-        } else {
-            y.iter_mut().enumerate().for_each(body);
-        }
+    /// `y_r = f((L x)_r, x_r, y_r)` in one pass (a product fused with an elementwise update).
+    pub(crate) fn update(&self, x: &[f64], y: &mut [f64], f: impl Fn(f64, f64, f64) -> f64 + Sync) {
+        self.kernel.update(x, y, f);
     }
 }
 
