@@ -46,6 +46,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+mod compact;
 mod cutset;
 mod error;
 pub mod generate;
@@ -55,6 +56,7 @@ mod rng;
 mod roles;
 pub mod scenario;
 
+pub use compact::{CompactMatrix, KernelScalar};
 pub use cutset::{Cutset, minimum_vertex_cutset};
 pub use error::{CutsetError, GraphError, Role, RoleError};
 pub use generate::{Family, GenerateError, RoleOverlap};

@@ -47,6 +47,7 @@ mod operator;
 pub mod plot;
 mod rk45;
 mod trace;
+mod vector;
 
 pub mod closed_loop;
 mod exact;

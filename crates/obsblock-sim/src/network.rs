@@ -273,7 +273,7 @@ impl Gain {
             }
             Self::LowRank { g, w } => {
                 for k in 0..g.ncols() {
-                    let t: f64 = w.column(k).iter().zip(x).map(|(a, b)| a * b).sum();
+                    let t = crate::vector::dot(w.column(k).as_slice(), x);
                     for (yi, gik) in y.iter_mut().zip(g.column(k).iter()) {
                         *yi += alpha * gik * t;
                     }
@@ -287,7 +287,7 @@ impl Gain {
         match self {
             Self::Dense(f) => f.row(i).iter().zip(x).map(|(a, b)| a * b).sum(),
             Self::LowRank { g, w } => (0..g.ncols())
-                .map(|k| g[(i, k)] * w.column(k).iter().zip(x).map(|(a, b)| a * b).sum::<f64>())
+                .map(|k| g[(i, k)] * crate::vector::dot(w.column(k).as_slice(), x))
                 .sum(),
         }
     }

@@ -1,13 +1,15 @@
 //! Linear operators `y = A x`: what the adaptive integrator needs of a system matrix.
 //!
 //! A [`LinearOperator`] only has to multiply a vector; the Laplacian of a large network is a
-//! [`CompactCsr`] (compressed sparse rows with `u32` column indices: 12 bytes per entry instead
-//! of 16, which matters because a sparse product is limited by memory traffic) or the graph
-//! crate's [`obsblock_graph::CsrMatrix`], a small one a dense [`DMatrix`]. Closed loops ([`crate::ClosedLoop`]) are operators too: one
+//! [`CompactCsr`] (the graph crate's compact layout: `u32` column indices and, for unweighted
+//! networks, no stored off-diagonal values, because a sparse product is limited by memory
+//! traffic) or the graph crate's [`obsblock_graph::CsrMatrix`], a small one a dense
+//! [`DMatrix`]. Closed loops ([`crate::ClosedLoop`]) are operators too: one
 //! application costs one Laplacian product per block plus the low-rank controller and observer
 //! terms.
 
 use nalgebra::DMatrix;
+use obsblock_graph::CompactMatrix;
 use rayon::prelude::*;
 
 use crate::SimError;
@@ -79,13 +81,12 @@ impl LinearOperator for DMatrix<f64> {
     }
 }
 
-/// A square sparse matrix in compressed sparse row form.
+/// A square sparse matrix in the graph crate's compact product layout ([`CompactMatrix`]:
+/// `u32` column indices, no stored off-diagonal values when they are all equal, as in the
+/// Laplacian of an unweighted network), with products parallel over row blocks for large sizes.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CompactCsr {
-    n: usize,
-    row_start: Vec<usize>,
-    cols: Vec<u32>,
-    values: Vec<f64>,
+    matrix: CompactMatrix,
 }
 
 impl CompactCsr {
@@ -116,33 +117,31 @@ impl CompactCsr {
             sorted.push((i, j, v));
         }
         sorted.sort_unstable_by_key(|&(i, j, _)| (i, j));
-        let mut row_start = vec![0usize; n + 1];
-        let mut cols = Vec::with_capacity(sorted.len());
-        let mut values: Vec<f64> = Vec::with_capacity(sorted.len());
-        let mut last: Option<(usize, usize)> = None;
+        // Sum duplicates, then drop the entries that are (or summed to) zero.
+        let mut merged: Vec<(usize, usize, f64)> = Vec::with_capacity(sorted.len());
         for (i, j, v) in sorted {
-            if last == Some((i, j)) {
-                if let Some(x) = values.last_mut() {
-                    *x += v;
-                }
-            } else {
-                cols.push(j as u32);
-                values.push(v);
-                row_start[i + 1] += 1;
-                last = Some((i, j));
+            match merged.last_mut() {
+                Some(last) if (last.0, last.1) == (i, j) => last.2 += v,
+                _ => merged.push((i, j, v)),
             }
         }
-        for i in 0..n {
-            row_start[i + 1] += row_start[i];
+        merged.retain(|e| e.2 != 0.0);
+        let mut offsets = vec![0usize; n + 1];
+        for &(i, _, _) in &merged {
+            offsets[i + 1] += 1;
         }
-        let mut m = Self {
-            n,
-            row_start,
-            cols,
-            values,
-        };
-        m.drop_zeros();
-        Ok(m)
+        for i in 0..n {
+            offsets[i + 1] += offsets[i];
+        }
+        let cols = merged.iter().map(|e| e.1).collect();
+        let values = merged.iter().map(|e| e.2).collect();
+        let csr = obsblock_graph::CsrMatrix::from_parts(n, n, offsets, cols, values).map_err(
+            |reason| SimError::InvalidOption {
+                what: "sparse matrix",
+                reason,
+            },
+        )?;
+        Self::from_graph(&csr)
     }
 
     /// The compact form of the graph crate's CSR matrix (e.g. `Network::laplacian_csr()`).
@@ -154,12 +153,23 @@ impl CompactCsr {
                 found: format!("{} x {}", m.nrows(), m.ncols()),
             });
         }
-        let mut t = Vec::with_capacity(m.nnz());
-        for i in 0..m.nrows() {
-            let (cols, vals) = m.row(i);
-            t.extend(cols.iter().zip(vals).map(|(&j, &v)| (i, j, v)));
+        if let Some((i, j)) = (0..m.nrows()).find_map(|i| {
+            let (c, v) = m.row(i);
+            c.iter()
+                .zip(v)
+                .find(|(_, v)| !v.is_finite())
+                .map(|(&j, _)| (i, j))
+        }) {
+            return Err(SimError::NonFinite {
+                what: "sparse matrix".into(),
+                at: format!("row {}, column {}", i + 1, j + 1),
+            });
         }
-        Self::from_triplets(m.nrows(), &t)
+        let matrix = CompactMatrix::from_csr(m).map_err(|reason| SimError::InvalidOption {
+            what: "sparse matrix",
+            reason,
+        })?;
+        Ok(Self { matrix })
     }
 
     /// The sparse form of a dense square matrix (exact zeros dropped).
@@ -176,53 +186,20 @@ impl CompactCsr {
         Self::from_triplets(a.nrows(), &t)
     }
 
-    fn drop_zeros(&mut self) {
-        let mut w = 0;
-        let mut start = 0;
-        for i in 0..self.n {
-            let end = self.row_start[i + 1];
-            for k in start..end {
-                if self.values[k] != 0.0 {
-                    self.cols[w] = self.cols[k];
-                    self.values[w] = self.values[k];
-                    w += 1;
-                }
-            }
-            start = end;
-            self.row_start[i + 1] = w;
-        }
-        self.cols.truncate(w);
-        self.values.truncate(w);
-    }
-
-    /// `ys[r] = alpha (A x)[first + r]` for the rows of `ys`.
-    fn rows_into(&self, first: usize, alpha: f64, x: &[f64], ys: &mut [f64]) {
-        let starts = &self.row_start[first..first + ys.len() + 1];
-        for (yi, w) in ys.iter_mut().zip(starts.windows(2)) {
-            let (cols, vals) = (&self.cols[w[0]..w[1]], &self.values[w[0]..w[1]]);
-            let mut s = 0.0;
-            for (&j, &v) in cols.iter().zip(vals) {
-                s += v * x[j as usize];
-            }
-            *yi = alpha * s;
-        }
-    }
-
-    /// Number of stored entries.
+    /// Number of entries that may be nonzero.
     pub fn nnz(&self) -> usize {
-        self.values.len()
+        self.matrix.nnz()
     }
 
-    /// The entries of row `i`: column indices and values.
-    pub fn row(&self, i: usize) -> (&[u32], &[f64]) {
-        let r = self.row_start[i]..self.row_start[i + 1];
-        (&self.cols[r.clone()], &self.values[r])
+    /// The entries of row `i` as `(column, value)` pairs.
+    pub fn row(&self, i: usize) -> impl Iterator<Item = (usize, f64)> + '_ {
+        self.matrix.row(i)
     }
 }
 
 impl LinearOperator for CompactCsr {
     fn dim(&self) -> usize {
-        self.n
+        self.matrix.dim()
     }
 
     fn apply(&self, x: &[f64], y: &mut [f64]) {
@@ -230,30 +207,31 @@ impl LinearOperator for CompactCsr {
     }
 
     fn apply_scaled(&self, alpha: f64, x: &[f64], y: &mut [f64]) {
-        let x = &x[..self.n];
-        let y = &mut y[..self.n];
-        if self.n >= PARALLEL_ROWS {
+        let n = self.matrix.dim();
+        let x = &x[..n];
+        let y = &mut y[..n];
+        let scaled = |ax: f64, _: f64, _: f64| alpha * ax;
+        if n >= PARALLEL_ROWS {
             // Large networks: row blocks on rayon's pool (the product is bound by memory latency,
             // so both cores' outstanding loads help).
             y.par_chunks_mut(ROW_BLOCK)
                 .enumerate()
-                .for_each(|(b, ys)| self.rows_into(b * ROW_BLOCK, alpha, x, ys));
+                .for_each(|(b, ys)| self.matrix.update_rows(b * ROW_BLOCK, x, ys, scaled));
         } else {
-            self.rows_into(0, alpha, x, y);
+            self.matrix.update_rows(0, x, y, scaled);
         }
     }
 
     fn bytes_per_apply(&self) -> usize {
-        // values + column indices + row pointers + x gathered once + y written once.
-        self.nnz() * (8 + 4) + (self.n + 1) * 8 + 2 * 8 * self.n
+        self.matrix.bytes_per_apply()
     }
 
     fn to_dense(&self) -> DMatrix<f64> {
-        let mut a = DMatrix::zeros(self.n, self.n);
-        for i in 0..self.n {
-            let (c, v) = self.row(i);
-            for (&j, &x) in c.iter().zip(v) {
-                a[(i, j as usize)] = x;
+        let n = self.matrix.dim();
+        let mut a = DMatrix::zeros(n, n);
+        for i in 0..n {
+            for (j, x) in self.row(i) {
+                a[(i, j)] = x;
             }
         }
         a

@@ -13,11 +13,14 @@
 //! is explicit: its stability bound limits `h |lambda_max|` to about 3.3, so a loop with large
 //! observer gains is stiff and should be propagated exactly (see [`crate::simulate_exact`]).
 
+use rayon::prelude::*;
+
 use crate::SimError;
 use crate::closed_loop::{ClosedLoop, InitialState};
 use crate::grid::TimeGrid;
 use crate::operator::LinearOperator;
 use crate::trace::{Record, Recorder, Trace};
+use crate::vector::{CHUNK, PARALLEL_LEN, by_chunks};
 
 // Dormand–Prince tableau (the nodes c_i are not needed: the system is autonomous).
 const A21: f64 = 1.0 / 5.0;
@@ -157,27 +160,67 @@ pub struct Stepper<'a, A: ?Sized> {
 
 /// `dst = y + h (c_1 k_1 + ... + c_K k_K)` in one pass over the vectors.
 fn combine<const K: usize>(dst: &mut [f64], y: &[f64], h: f64, coef: [f64; K], ks: [&[f64]; K]) {
-    let n = dst.len();
-    let y = &y[..n];
-    let ks = ks.map(|k| &k[..n]);
-    for i in 0..n {
-        let mut s = 0.0;
-        for k in 0..K {
-            s += coef[k] * ks[k][i];
+    by_chunks(dst, |first, dst| {
+        let n = dst.len();
+        let y = &y[first..first + n];
+        let ks = ks.map(|k| &k[first..first + n]);
+        for i in 0..n {
+            let mut s = 0.0;
+            for k in 0..K {
+                s += coef[k] * ks[k][i];
+            }
+            dst[i] = y[i] + h * s;
         }
-        dst[i] = y[i] + h * s;
-    }
+    });
 }
 
 /// The last stage `y_new = y + h (b_1 k_1 + b_3 k_3 + ... + b_6 k_6)` and, in the same pass,
 /// `part = e_1 k_1 + e_3 k_3 + ... + e_6 k_6` (the error estimate without its `k_7` term).
 fn last_stage(y_new: &mut [f64], part: &mut [f64], y: &[f64], h: f64, ks: [&[f64]; 5]) {
     let n = y_new.len();
-    let (y, part) = (&y[..n], &mut part[..n]);
-    let [k1, k3, k4, k5, k6] = ks.map(|k| &k[..n]);
-    for i in 0..n {
-        y_new[i] = y[i] + h * (A71 * k1[i] + A73 * k3[i] + A74 * k4[i] + A75 * k5[i] + A76 * k6[i]);
-        part[i] = E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i];
+    let body = |first: usize, y_new: &mut [f64], part: &mut [f64]| {
+        let m = y_new.len();
+        let y = &y[first..first + m];
+        let [k1, k3, k4, k5, k6] = ks.map(|k| &k[first..first + m]);
+        for i in 0..m {
+            y_new[i] =
+                y[i] + h * (A71 * k1[i] + A73 * k3[i] + A74 * k4[i] + A75 * k5[i] + A76 * k6[i]);
+            part[i] = E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i];
+        }
+    };
+    let part = &mut part[..n];
+    if n >= PARALLEL_LEN {
+        y_new
+            .par_chunks_mut(CHUNK)
+            .zip(part.par_chunks_mut(CHUNK))
+            .enumerate()
+            .for_each(|(b, (yc, pc))| body(b * CHUNK, yc, pc));
+    } else {
+        body(0, y_new, part);
+    }
+}
+
+/// `sum_i (h (part_i + e_7 k7_i) / (atol + rtol max(|y_i|, |y_new_i|)))^2`, in parallel for long
+/// vectors.
+fn error_sum(y: &[f64], y_new: &[f64], part: &[f64], k7: &[f64], h: f64, tol: (f64, f64)) -> f64 {
+    let (rtol, atol) = tol;
+    let range = |first: usize, last: usize| -> f64 {
+        (first..last)
+            .map(|i| {
+                let e = h * (part[i] + E7 * k7[i]);
+                let sk = atol + rtol * y[i].abs().max(y_new[i].abs());
+                (e / sk) * (e / sk)
+            })
+            .sum()
+    };
+    let n = y_new.len();
+    if n >= PARALLEL_LEN {
+        (0..n.div_ceil(CHUNK))
+            .into_par_iter()
+            .map(|b| range(b * CHUNK, ((b + 1) * CHUNK).min(n)))
+            .sum()
+    } else {
+        range(0, n)
     }
 }
 
@@ -348,15 +391,9 @@ impl<'a, A: LinearOperator + ?Sized> Stepper<'a, A> {
         last_stage(&mut self.y_new, tmp, y, h, [k1, k3, k4, k5, k6]);
         op.apply(&self.y_new, k7);
         self.stats.applications += 6;
-        let (rtol, atol) = (self.opts.rtol, self.opts.atol);
         let n = y.len();
-        let (y_new, tmp, k7) = (&self.y_new[..n], &tmp[..n], &k7[..n]);
-        let mut sum = 0.0;
-        for i in 0..n {
-            let e = h * (tmp[i] + E7 * k7[i]);
-            let sk = atol + rtol * y[i].abs().max(y_new[i].abs());
-            sum += (e / sk) * (e / sk);
-        }
+        let tol = (self.opts.rtol, self.opts.atol);
+        let sum = error_sum(y, &self.y_new[..n], &tmp[..n], &k7[..n], h, tol);
         let err = (sum / n.max(1) as f64).sqrt();
         if err.is_finite() { err } else { f64::INFINITY }
     }

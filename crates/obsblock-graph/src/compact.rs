@@ -1,0 +1,268 @@
+//! [`CompactMatrix`]: a square sparse matrix laid out for fast products `y = A x`, which every
+//! Krylov method and every time step of a large network spends its time in.
+//!
+//! Column indices are 32-bit, and when every off-diagonal entry has the same value (the
+//! Laplacian of an unweighted network) the off-diagonal values are not stored at all:
+//! `(A x)_r = d_r x_r + w sum_{c ~ r} x_c`, 4 bytes per off-diagonal entry instead of 16 in a
+//! general CSR. A product is bound by memory traffic and, on a million-node small-world
+//! network, by the latency of the gathers along rewired edges, so the smaller layout pays twice.
+//!
+//! The kernel is serial over a range of rows ([`CompactMatrix::update_rows`]), generic over the
+//! scalar (real or complex vectors), and fuses an elementwise update into the product
+//! (`y_r = f((A x)_r, x_r, y_r)`), so that a Chebyshev step or a shifted product streams the
+//! vectors once. Callers split the rows over threads (obsblock-sparse and obsblock-sim do with
+//! rayon); this crate stays free of a thread pool.
+
+use std::ops::{Add, Mul};
+
+use crate::CsrMatrix;
+
+/// How the stored entries carry their values.
+#[derive(Debug, Clone, PartialEq)]
+enum Values {
+    /// One value per stored entry (diagonal included).
+    General(Vec<f64>),
+    /// Off-diagonal entries all equal `weight` and are not stored; the diagonal apart.
+    Uniform { diagonal: Vec<f64>, weight: f64 },
+}
+
+/// A square sparse matrix in a compact row layout for products (see the module docs).
+#[derive(Debug, Clone, PartialEq)]
+pub struct CompactMatrix {
+    offsets: Vec<usize>,
+    cols: Vec<u32>,
+    values: Values,
+}
+
+/// Scalars the kernel multiplies: `f64` and complex numbers (anything that adds and scales by
+/// a real).
+pub trait KernelScalar:
+    Copy + Default + Send + Sync + Add<Output = Self> + Mul<f64, Output = Self>
+{
+}
+
+impl<T> KernelScalar for T where
+    T: Copy + Default + Send + Sync + Add<Output = T> + Mul<f64, Output = T>
+{
+}
+
+impl CompactMatrix {
+    /// The compact form of a square CSR matrix; the uniform layout when every off-diagonal entry
+    /// has the same value.
+    ///
+    /// # Errors
+    /// A message when `a` is not square or has more than `u32::MAX` columns.
+    pub fn from_csr(a: &CsrMatrix) -> Result<Self, String> {
+        let n = a.nrows();
+        if a.ncols() != n {
+            return Err(format!("a {} x {} matrix is not square", n, a.ncols()));
+        }
+        if u32::try_from(n).is_err() {
+            return Err(format!(
+                "{n} rows exceed the 2^32 limit of the compact layout"
+            ));
+        }
+        let off_diagonal = |r: usize| {
+            let (c, v) = a.row(r);
+            c.iter()
+                .zip(v)
+                .filter(move |(c, _)| **c != r)
+                .map(|(_, v)| *v)
+        };
+        let weight = (0..n).flat_map(off_diagonal).next();
+        let uniform = weight.is_some_and(|w| (0..n).all(|r| off_diagonal(r).all(|v| v == w)));
+        if let (true, Some(weight)) = (uniform, weight) {
+            let mut offsets = Vec::with_capacity(n + 1);
+            let mut cols = Vec::with_capacity(a.nnz());
+            let mut diagonal = vec![0.0; n];
+            offsets.push(0);
+            for (r, d) in diagonal.iter_mut().enumerate() {
+                let (c, v) = a.row(r);
+                for (&c, &v) in c.iter().zip(v) {
+                    if c == r {
+                        *d = v;
+                    } else {
+                        cols.push(c as u32);
+                    }
+                }
+                offsets.push(cols.len());
+            }
+            return Ok(Self {
+                offsets,
+                cols,
+                values: Values::Uniform { diagonal, weight },
+            });
+        }
+        Ok(Self {
+            offsets: a.row_offsets().to_vec(),
+            cols: a.col_indices().iter().map(|&c| c as u32).collect(),
+            values: Values::General(a.values().to_vec()),
+        })
+    }
+
+    /// Number of rows (and columns).
+    pub fn dim(&self) -> usize {
+        self.offsets.len() - 1
+    }
+
+    /// Whether the off-diagonal values are one shared weight (not stored).
+    pub fn is_uniform(&self) -> bool {
+        matches!(self.values, Values::Uniform { .. })
+    }
+
+    /// Number of entries of the matrix that may be nonzero (stored or implied).
+    pub fn nnz(&self) -> usize {
+        match &self.values {
+            Values::General(v) => v.len(),
+            Values::Uniform { diagonal, .. } => self.cols.len() + diagonal.len(),
+        }
+    }
+
+    /// Bytes one product reads and writes: the layout, one read of `x` and one write of `y`
+    /// (for throughput reports).
+    pub fn bytes_per_apply(&self) -> usize {
+        let values = match &self.values {
+            Values::General(v) => 8 * v.len(),
+            Values::Uniform { diagonal, .. } => 8 * diagonal.len(),
+        };
+        4 * self.cols.len() + 8 * self.offsets.len() + values + 2 * 8 * self.dim()
+    }
+
+    /// Row `r` as `(column, value)` pairs, ascending by column except that the diagonal comes
+    /// first in the uniform layout.
+    ///
+    /// # Panics
+    /// If `r >= dim()`.
+    pub fn row(&self, r: usize) -> impl Iterator<Item = (usize, f64)> + '_ {
+        let range = self.offsets[r]..self.offsets[r + 1];
+        let cols = self.cols[range.clone()].iter().map(|&c| c as usize);
+        let (diag, vals): (Option<(usize, f64)>, Box<dyn Iterator<Item = f64>>) = match &self.values
+        {
+            Values::General(v) => (None, Box::new(v[range].iter().copied())),
+            Values::Uniform { diagonal, weight } => {
+                (Some((r, diagonal[r])), Box::new(std::iter::repeat(*weight)))
+            }
+        };
+        diag.into_iter().chain(cols.zip(vals))
+    }
+
+    /// `ys[i] = f((A x)_r, x_r, ys[i])` for the rows `r = first + i` of the slice `ys`.
+    ///
+    /// # Panics
+    /// If `x.len() < dim()` or the rows run past `dim()`.
+    #[inline]
+    pub fn update_rows<T: KernelScalar>(
+        &self,
+        first: usize,
+        x: &[T],
+        ys: &mut [T],
+        f: impl Fn(T, T, T) -> T,
+    ) {
+        let offsets = &self.offsets[first..first + ys.len() + 1];
+        match &self.values {
+            Values::General(v) => {
+                for (i, (yr, w)) in ys.iter_mut().zip(offsets.windows(2)).enumerate() {
+                    let (cols, vals) = (&self.cols[w[0]..w[1]], &v[w[0]..w[1]]);
+                    let s = sum_pairs(cols.len(), |k| x[cols[k] as usize] * vals[k]);
+                    *yr = f(s, x[first + i], *yr);
+                }
+            }
+            Values::Uniform { diagonal, weight } => {
+                let diagonal = &diagonal[first..first + ys.len()];
+                let rows = ys.iter_mut().zip(offsets.windows(2)).zip(diagonal);
+                for (i, ((yr, w), &d)) in rows.enumerate() {
+                    let cols = &self.cols[w[0]..w[1]];
+                    let s = sum_pairs(cols.len(), |k| x[cols[k] as usize]);
+                    let xr = x[first + i];
+                    *yr = f(xr * d + s * *weight, xr, *yr);
+                }
+            }
+        }
+    }
+
+    /// `y = A x`, serially (callers with a thread pool split [`CompactMatrix::update_rows`]).
+    ///
+    /// # Panics
+    /// If `x.len()` or `y.len()` differs from `dim()`.
+    pub fn mul_vec_into<T: KernelScalar>(&self, x: &[T], y: &mut [T]) {
+        assert_eq!(x.len(), self.dim(), "x must have dim entries");
+        assert_eq!(y.len(), self.dim(), "y must have dim entries");
+        self.update_rows(0, x, y, |ax, _, _| ax);
+    }
+}
+
+/// `sum_{k < len} term(k)` with two interleaved accumulators: a row of a network Laplacian has a
+/// handful of entries, and a single running sum would make each addition wait for the previous
+/// one (the product is then bound by the adder's latency, not by memory).
+#[inline(always)]
+fn sum_pairs<T: KernelScalar>(len: usize, term: impl Fn(usize) -> T) -> T {
+    let (mut s0, mut s1) = (T::default(), T::default());
+    let mut k = 0;
+    while k + 1 < len {
+        s0 = s0 + term(k);
+        s1 = s1 + term(k + 1);
+        k += 2;
+    }
+    if k < len {
+        s0 = s0 + term(k);
+    }
+    s0 + s1
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Edge, Network};
+
+    fn laplacian(weights: &[f64]) -> CsrMatrix {
+        let edges = [(0, 1), (1, 2), (2, 0), (2, 3)]
+            .iter()
+            .zip(weights)
+            .map(|(&(a, b), &w)| Edge::new(a, b, w));
+        Network::from_edges(4, false, edges)
+            .unwrap()
+            .laplacian_csr()
+    }
+
+    #[test]
+    fn both_layouts_match_the_csr_product_and_fuse_updates() {
+        let x = [0.3, -1.0, 2.5, 0.7];
+        for (a, uniform) in [
+            (laplacian(&[2.0; 4]), true),
+            (laplacian(&[1.0, 2.0, 0.5, 3.0]), false),
+        ] {
+            let k = CompactMatrix::from_csr(&a).unwrap();
+            assert_eq!(k.is_uniform(), uniform);
+            assert_eq!(k.nnz(), a.nnz());
+            let mut want = [0.0; 4];
+            a.mul_vec_into(&x, &mut want);
+            let mut got = [0.0; 4];
+            k.mul_vec_into(&x, &mut got);
+            for (g, w) in got.iter().zip(&want) {
+                assert!(
+                    (g - w).abs() <= 1e-15 * w.abs().max(1.0),
+                    "{got:?} vs {want:?}"
+                );
+            }
+            let mut y = [1.0; 2];
+            k.update_rows(2, &x, &mut y, |ax, xr, yr| ax - 2.0 * xr + yr);
+            for (i, yi) in y.iter().enumerate() {
+                assert!((yi - (want[2 + i] - 2.0 * x[2 + i] + 1.0)).abs() <= 1e-14);
+            }
+            for (r, w) in want.iter().enumerate() {
+                let s: f64 = k.row(r).map(|(c, v)| v * x[c]).sum();
+                assert!((s - w).abs() <= 1e-14);
+            }
+        }
+    }
+
+    #[test]
+    fn non_square_is_refused() {
+        let a = CsrMatrix::from_parts(1, 2, vec![0, 1], vec![1], vec![1.0]).unwrap();
+        assert!(
+            CompactMatrix::from_csr(&a)
+                .unwrap_err()
+                .contains("not square")
+        );
+    }
+}
