@@ -7,23 +7,6 @@
 use nalgebra::DMatrix;
 use obsblock_linalg::{Backend, C64, EigenVectors};
 
-/// The 11-node network of the paper's Section IV (undirected, unit weights), 1-based edges.
-pub const PAPER_EDGES: [(usize, usize); 13] = [
-    (1, 4),
-    (2, 3),
-    (3, 4),
-    (3, 5),
-    (4, 6),
-    (5, 6),
-    (6, 7),
-    (7, 8),
-    (7, 9),
-    (7, 10),
-    (8, 9),
-    (9, 10),
-    (10, 11),
-];
-
 /// Laplacian of an undirected unit-weight network from 1-based edges (via the graph crate).
 pub fn laplacian(n: usize, edges: &[(usize, usize)]) -> DMatrix<f64> {
     let edges = edges
@@ -34,9 +17,12 @@ pub fn laplacian(n: usize, edges: &[(usize, usize)]) -> DMatrix<f64> {
         .laplacian()
 }
 
-/// The paper's Laplacian.
+/// The paper's Laplacian (Section IV), from the built-in scenario.
 pub fn paper_laplacian() -> DMatrix<f64> {
-    laplacian(11, &PAPER_EDGES)
+    obsblock_graph::Scenario::builtin("paper")
+        .expect("the paper scenario is built in")
+        .network()
+        .laplacian()
 }
 
 /// Output matrix of 1-based sensor nodes.

@@ -13,34 +13,14 @@ use obsblock_sim::{
     adversary_check, expm, figures, simulate_adaptive, simulate_exact,
 };
 
-const EDGES: [(usize, usize); 13] = [
-    (1, 4),
-    (2, 3),
-    (3, 4),
-    (3, 5),
-    (4, 6),
-    (5, 6),
-    (6, 7),
-    (7, 8),
-    (7, 9),
-    (7, 10),
-    (8, 9),
-    (9, 10),
-    (10, 11),
-];
 const ACTUATORS: [usize; 2] = [0, 1];
 const COMPROMISED: [usize; 4] = [6, 8, 9, 10];
 
 fn laplacian() -> DMatrix<f64> {
-    let mut l = DMatrix::zeros(11, 11);
-    for (i, k) in EDGES {
-        let (i, k) = (i - 1, k - 1);
-        l[(i, k)] -= 1.0;
-        l[(k, i)] -= 1.0;
-        l[(i, i)] += 1.0;
-        l[(k, k)] += 1.0;
-    }
-    l
+    obsblock_graph::Scenario::builtin("paper")
+        .expect("the paper scenario is built in")
+        .network()
+        .laplacian()
 }
 
 /// The distributed observers of Section IV: `C_O1 = [e1 e4]^T`, `C_O2 = [e2 e3]^T`.
