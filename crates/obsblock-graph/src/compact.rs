@@ -310,6 +310,25 @@ mod tests {
     }
 
     #[test]
+    fn the_prefetching_path_computes_the_same_product() {
+        // A ring just above the prefetch threshold, so the hinted loop runs.
+        let n = PREFETCH_MIN_DIM + 3;
+        let edges = (0..n).map(|i| Edge::unit(i, (i + 1) % n));
+        let a = Network::from_edges(n, false, edges)
+            .unwrap()
+            .laplacian_csr();
+        let k = CompactMatrix::from_csr(&a).unwrap();
+        assert!(k.is_uniform());
+        let x: Vec<f64> = (0..n)
+            .map(|i| ((i * 7919) % 1000) as f64 / 1000.0)
+            .collect();
+        let (mut want, mut got) = (vec![0.0; n], vec![0.0; n]);
+        a.mul_vec_into(&x, &mut want);
+        k.mul_vec_into(&x, &mut got);
+        assert!(got.iter().zip(&want).all(|(g, w)| (g - w).abs() <= 1e-14));
+    }
+
+    #[test]
     fn non_square_is_refused() {
         let a = CsrMatrix::from_parts(1, 2, vec![0, 1], vec![1], vec![1.0]).unwrap();
         assert!(
