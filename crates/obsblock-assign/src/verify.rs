@@ -145,7 +145,8 @@ impl Verification {
             row += cl.gain.row(j);
         }
         // Kept pairs: ||L_cl v - lambda v|| column by column.
-        let applied = apply_closed_loop(plant, cl.gain, &cl.kept_vectors);
+        let product = ClosedLoopProduct::new(plant, cl.gain);
+        let applied = product.apply(&cl.kept_vectors);
         let kept_res: Vec<f64> = (0..cl.kept_values.len())
             .map(|c| {
                 let v = cl.kept_vectors.column(c);
@@ -153,7 +154,7 @@ impl Verification {
             })
             .collect();
         let vhat_m = DMatrix::from_column_slice(n, 1, cl.vhat.as_slice());
-        let av = apply_closed_loop(plant, cl.gain, &vhat_m);
+        let av = product.apply(&vhat_m);
         let blocked_vec = av.column(0) - cl.vhat * cl.lambda_p;
         let vnorm = cl.vhat.norm();
         let blocked_residual = blocked_vec.norm() / (scale * vnorm);
@@ -251,44 +252,66 @@ impl Verification {
     }
 }
 
-/// `(L + B F) V` using the sparsity of `L` when it has at most `n^2 / 8` nonzeros: the nonzeros
-/// are gathered by row once, then each column of `V` is multiplied with contiguous access
-/// (`O(nnz)` per column instead of a dense `O(n^2)` product).
-fn apply_closed_loop(plant: &Plant, gain: &DMatrix<f64>, v: &DMatrix<C64>) -> DMatrix<C64> {
-    let l = plant.laplacian();
-    let n = l.nrows();
-    let nnz = l.iter().filter(|x| **x != 0.0).count();
-    let mut out = if nnz <= n * n / 8 {
-        let mut offsets = Vec::with_capacity(n + 1);
-        let mut entries = Vec::with_capacity(nnz);
-        offsets.push(0);
-        for i in 0..n {
-            entries.extend((0..n).filter_map(|j| {
-                let a = l[(i, j)];
-                (a != 0.0).then_some((j, a))
-            }));
-            offsets.push(entries.len());
-        }
-        let mut out = DMatrix::<C64>::zeros(n, v.ncols());
-        for (vc, mut oc) in v.column_iter().zip(out.column_iter_mut()) {
+/// `(L + B F) V` for the verification's blocks of vectors. When `L` has at most `n^2 / 8`
+/// nonzeros they are gathered by row once, and each column of `V` is multiplied with contiguous
+/// access (`O(nnz)` per column instead of a dense `O(n^2)` product).
+/// Row offsets into the entries, and the `(column, value)` nonzeros of `L` row by row.
+type RowForm = (Vec<usize>, Vec<(usize, f64)>);
+
+struct ClosedLoopProduct<'a> {
+    plant: &'a Plant,
+    gain: &'a DMatrix<f64>,
+    /// `L` by rows; `None`: dense `L`.
+    rows: Option<RowForm>,
+}
+
+impl<'a> ClosedLoopProduct<'a> {
+    fn new(plant: &'a Plant, gain: &'a DMatrix<f64>) -> Self {
+        let l = plant.laplacian();
+        let n = l.nrows();
+        let nnz = l.iter().filter(|x| **x != 0.0).count();
+        let rows = (nnz <= n * n / 8).then(|| {
+            let mut offsets = Vec::with_capacity(n + 1);
+            let mut entries = Vec::with_capacity(nnz);
+            offsets.push(0);
             for i in 0..n {
-                oc[i] = entries[offsets[i]..offsets[i + 1]]
-                    .iter()
-                    .map(|&(j, a)| vc[j] * a)
-                    .sum();
+                entries.extend((0..n).filter_map(|j| {
+                    let a = l[(i, j)];
+                    (a != 0.0).then_some((j, a))
+                }));
+                offsets.push(entries.len());
+            }
+            (offsets, entries)
+        });
+        Self { plant, gain, rows }
+    }
+
+    fn apply(&self, v: &DMatrix<C64>) -> DMatrix<C64> {
+        let l = self.plant.laplacian();
+        let n = l.nrows();
+        let mut out = match &self.rows {
+            Some((offsets, entries)) => {
+                let mut out = DMatrix::<C64>::zeros(n, v.ncols());
+                for (vc, mut oc) in v.column_iter().zip(out.column_iter_mut()) {
+                    for i in 0..n {
+                        oc[i] = entries[offsets[i]..offsets[i + 1]]
+                            .iter()
+                            .map(|&(j, a)| vc[j] * a)
+                            .sum();
+                    }
+                }
+                out
+            }
+            None => l.map(|x| C64::new(x, 0.0)) * v,
+        };
+        let fv = self.gain.map(|x| C64::new(x, 0.0)) * v;
+        for (j, &r) in self.plant.actuators().iter().enumerate() {
+            for c in 0..v.ncols() {
+                out[(r, c)] += fv[(j, c)];
             }
         }
         out
-    } else {
-        l.map(|x| C64::new(x, 0.0)) * v
-    };
-    let fv = gain.map(|x| C64::new(x, 0.0)) * v;
-    for (j, &r) in plant.actuators().iter().enumerate() {
-        for c in 0..v.ncols() {
-            out[(r, c)] += fv[(j, c)];
-        }
     }
-    out
 }
 
 /// For each promised eigenvalue, the distance to its closed-loop partner (greedy nearest without reuse).

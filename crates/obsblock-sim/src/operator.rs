@@ -14,10 +14,7 @@ use rayon::prelude::*;
 
 use crate::SimError;
 
-/// Sparse products of at least this many rows run on rayon's thread pool.
-const PARALLEL_ROWS: usize = 32_768;
-/// Rows per parallel task.
-const ROW_BLOCK: usize = 8192;
+use crate::vector::{CHUNK as ROW_BLOCK, PARALLEL_LEN as PARALLEL_ROWS};
 
 /// A square linear map `x -> A x` on `R^dim`.
 pub trait LinearOperator {

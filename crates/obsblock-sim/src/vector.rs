@@ -1,5 +1,5 @@
 //! Long-vector kernels of the integrator and the low-rank gains: chunked over rayon's pool for
-//! vectors of at least [`PARALLEL_LEN`] entries, and reductions with independent partial sums
+//! vectors of at least [`PARALLEL_LEN`] entries (the sparse products split their rows the same way), and reductions with independent partial sums
 //! (a single running sum makes each addition wait for the previous one: at 10^5 entries that
 //! cost as much as a sparse product).
 

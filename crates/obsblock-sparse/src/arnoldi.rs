@@ -189,12 +189,12 @@ fn run(
     let mut rng = Rng::seed_from_u64(params.seed ^ u64::from(transpose));
     let mut start: Vec<f64> = (0..n).map(|_| rng.uniform(-1.0, 1.0)).collect();
     let lt = if transpose {
-        Some(plant.laplacian().transpose())
+        Some(crate::kernel::Kernel::new(&plant.laplacian().transpose())?)
     } else {
         None
     };
     let apply_l = |x: &[f64], y: &mut [f64]| match &lt {
-        Some(t) => crate::plant::apply_csr(t, x, y),
+        Some(t) => t.apply(x, y),
         None => plant.apply(x, y),
     };
     let mut solves = 0;

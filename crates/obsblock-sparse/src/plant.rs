@@ -169,26 +169,6 @@ impl SparsePlant {
     }
 }
 
-/// `y = A x` for a CSR matrix, parallel over row blocks for large sizes.
-pub(crate) fn apply_csr(a: &CsrMatrix, x: &[f64], y: &mut [f64]) {
-    let body = |(r, yr): (usize, &mut f64)| {
-        let (cols, vals) = a.row(r);
-        let mut s = 0.0;
-        for (&c, &v) in cols.iter().zip(vals) {
-            s += v * x[c];
-        }
-        *yr = s;
-    };
-    if y.len() >= PAR_CHUNK {
-        y.par_iter_mut()
-            .enumerate()
-            .with_min_len(PAR_CHUNK)
-            .for_each(body);
-    } else {
-        y.iter_mut().enumerate().for_each(body);
-    }
-}
-
 /// Dot product, parallel for long vectors.
 pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     if a.len() >= PAR_CHUNK {
