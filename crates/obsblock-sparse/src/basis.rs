@@ -1,6 +1,6 @@
 //! A block of long orthonormal vectors stored column-major (`n x len`), with the two dense
-//! operations Krylov methods spend their non-matvec time on: classical Gram–Schmidt twice against
-//! the block, and recombination `V S`. Both run through faer's parallel matrix products.
+//! operations Krylov methods spend their non-matvec time on: classical Gram–Schmidt against the
+//! block (a second pass only when the first cancelled much of the norm), and recombination `V S`. Both run through faer's parallel matrix products.
 
 use faer::linalg::matmul::matmul;
 use faer::{Accum, MatMut, MatRef, Par};
@@ -48,37 +48,61 @@ impl Basis {
         MatRef::from_column_major_slice(&self.data, self.n, self.len())
     }
 
-    /// `w -= V (V^T w)` twice (CGS2); returns the accumulated coefficients `V^T w`.
+    /// Orthogonalise `w` against the basis; returns the accumulated coefficients `V^T w`.
+    ///
+    /// A Lanczos product is mostly along the newest two columns (the three-term recurrence), so
+    /// they are removed first; one classical Gram–Schmidt pass against the whole basis then
+    /// works on the small remainder, and a second runs only when that pass cancelled more than
+    /// `1 - 1/sqrt(2)` of the norm (the Daniel–Gragg–Kaufman–Stewart criterion: otherwise one
+    /// pass is orthogonal to working precision). Each full pass reads the basis twice, so this
+    /// halves the traffic of unconditional CGS2 on most steps.
     pub(crate) fn orthogonalize(&self, w: &mut [f64]) -> Vec<f64> {
         let k = self.len();
         let mut total = vec![0.0; k];
-        if k == 0 {
-            return total;
+        if k > 2 {
+            self.gram_schmidt_pass(k - 2, w, &mut total);
         }
-        let p = par(self.n);
+        let mut before = crate::plant::norm(w);
         for _pass in 0..2 {
-            let mut h = vec![0.0; k];
-            matmul(
-                MatMut::from_column_major_slice_mut(&mut h, k, 1),
-                Accum::Replace,
-                self.view().transpose(),
-                MatRef::from_column_major_slice(w, self.n, 1),
-                1.0,
-                p,
-            );
-            matmul(
-                MatMut::from_column_major_slice_mut(w, self.n, 1),
-                Accum::Add,
-                self.view(),
-                MatRef::from_column_major_slice(&h, k, 1),
-                -1.0,
-                p,
-            );
-            for (t, x) in total.iter_mut().zip(&h) {
-                *t += x;
+            self.gram_schmidt_pass(0, w, &mut total);
+            let after = crate::plant::norm(w);
+            if after >= std::f64::consts::FRAC_1_SQRT_2 * before {
+                break;
             }
+            before = after;
         }
         total
+    }
+
+    /// One classical Gram–Schmidt pass against columns `first..`: `w -= V h` with `h = V^T w`,
+    /// `h` added to `total`.
+    fn gram_schmidt_pass(&self, first: usize, w: &mut [f64], total: &mut [f64]) {
+        let k = self.len() - first;
+        if k == 0 {
+            return;
+        }
+        let p = par(self.n);
+        let v = self.view().subcols(first, k);
+        let mut h = vec![0.0; k];
+        matmul(
+            MatMut::from_column_major_slice_mut(&mut h, k, 1),
+            Accum::Replace,
+            v.transpose(),
+            MatRef::from_column_major_slice(w, self.n, 1),
+            1.0,
+            p,
+        );
+        matmul(
+            MatMut::from_column_major_slice_mut(w, self.n, 1),
+            Accum::Add,
+            v,
+            MatRef::from_column_major_slice(&h, k, 1),
+            -1.0,
+            p,
+        );
+        for (t, x) in total[first..].iter_mut().zip(&h) {
+            *t += x;
+        }
     }
 
     /// `V_k S` for `S` (k x cols, column-major, `k = s.len() / cols <= len`): the new basis of

@@ -58,14 +58,16 @@ pub(crate) struct Deflation<'a> {
 }
 
 impl<'a> Deflation<'a> {
-    /// Prepare the deflation for eigenvalue `values[p]` with eigenvectors `vectors` (n x k):
-    /// the modes up to `p + 2` are split off (those below `lambda_p` must be, for definiteness;
-    /// conjugate gradients resolve the remaining isolated low modes in a few steps each, for less
-    /// than the cost of projecting them out in every step).
+    /// Prepare the deflation for eigenvalue `values[p]` with accurate eigenvectors `vectors`
+    /// (n x k): the modes up to `p + 2` are split off (those below `lambda_p` must be, for
+    /// definiteness; conjugate gradients resolve the remaining isolated low modes in a few steps
+    /// each, for less than the cost of projecting them out in every step). Vectors only
+    /// converged to a window tolerance must not be passed: the block Gauss–Seidel coupling is
+    /// their eigen-residual.
     pub(crate) fn new(
         plant: &'a SparsePlant,
         values: &[f64],
-        vectors: &DMatrix<f64>,
+        vectors: nalgebra::DMatrixView<'_, f64>,
         p: usize,
     ) -> Result<Self, SparseError> {
         let n = plant.node_count();

@@ -59,11 +59,10 @@ pub enum SolverPath {
 pub struct SparseParams {
     /// Which mode to block.
     pub mode: SparseModeChoice,
-    /// Modes computed beyond those needed (for the gap above `lambda_p` and the deflation of
-    /// the solves, which uses `lambda_p` and the two modes above it). Default 2: every extra
-    /// mode must converge to the same tolerance, and in a crowded low spectrum the last one is
-    /// the slowest (a million-node Watts–Strogatz design needs 2280 products with 6 extra
-    /// modes, 1256 with 2).
+    /// Modes computed beyond those needed, to show that `lambda_p` is simple. Without sensors
+    /// they are a window computed only to [`crate::LanczosParams::window_tolerance`] (they
+    /// enter no gain); with sensors they are candidates for `Lambda_D` and computed to full
+    /// accuracy. Default 2.
     pub extra_modes: usize,
     /// At least this many modes (e.g. the `k` slowest for partial observer placement).
     pub min_modes: usize,
@@ -75,7 +74,8 @@ pub struct SparseParams {
     pub cg: CgParams,
     /// Null-space tolerances.
     pub null_space: SparseNullSpaceParams,
-    /// `lambda_p` must be at least `gap_tolerance * scale` from every other computed mode.
+    /// `lambda_p` must be at least `gap_tolerance * scale` from every other computed mode,
+    /// after subtracting both residual bounds ([`SparseModes::separation`]).
     pub gap_tolerance: f64,
     /// Largest network for the LU path.
     pub lu_node_limit: usize,
@@ -186,8 +186,11 @@ impl SparseDesign {
                         modes: n,
                     });
                 }
-                let k = (i + 1).max(h).max(params.min_modes) + params.extra_modes;
-                (ModeWindow::Slowest(k.min(n)), None)
+                let needed = (i + 1).max(h).max(params.min_modes);
+                let k = (needed + params.extra_modes).min(n);
+                // Without sensors no mode above the needed ones enters a gain (see `extra_modes`).
+                eigen.lanczos.accurate = Some(if h == 0 { needed } else { k });
+                (ModeWindow::Slowest(k), None)
             }
             SparseModeChoice::Nearest(z) => {
                 let k = 1 + h.max(params.min_modes) + params.extra_modes;
@@ -215,7 +218,7 @@ impl SparseDesign {
         let lambda = modes.values[p];
         let gap = modes.gap(p);
         let tolerance = params.gap_tolerance * plant.scale();
-        if gap < tolerance {
+        if modes.separation(p, plant.scale()) < tolerance {
             return Err(SparseError::ModeNotSimple {
                 lambda,
                 gap,
@@ -265,15 +268,15 @@ impl SparseDesign {
         })
     }
 
-    /// Indices of the computed modes other than `lambda_p` (and its conjugate).
+    /// Indices of the accurately computed modes other than `lambda_p` (and its conjugate).
     fn kept_indices(&self) -> Vec<usize> {
         let pair = self.modes.conjugate_of(self.index);
-        (0..self.modes.len())
+        (0..self.modes.accurate)
             .filter(|&i| i != self.index && Some(i) != pair)
             .collect()
     }
 
-    /// The low-rank state-feedback gain `F2` and its certificates (kept = every other computed mode).
+    /// The low-rank state-feedback gain `F2` and its certificates (kept = every other accurately computed mode).
     pub fn state_feedback(&self) -> Result<SparseStateFeedback, SparseError> {
         let w = self.modes.left_vector(self.index);
         let gain = LowRankGain::new(&w, &self.step, self.modes.is_real(self.index))?;
@@ -326,7 +329,7 @@ fn deflated_solves(
             reason: "deflated solves need real symmetric modes".into(),
         })?;
     let values: Vec<f64> = modes.values.iter().map(|z| z.re).collect();
-    let deflation = Deflation::new(plant, &values, vectors, p)?;
+    let deflation = Deflation::new(plant, &values, vectors.columns(0, modes.accurate), p)?;
     let solutions: Vec<_> = (0..inputs.ncols())
         .into_par_iter()
         .map(|j| {

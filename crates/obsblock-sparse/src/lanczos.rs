@@ -17,6 +17,13 @@
 //! the same eigenvectors, `d` products per step and `d` times fewer orthogonalisations.
 //! Eigenvalues are then the Rayleigh quotients `v^T L v` and convergence is judged on the true
 //! residual `||L v - lambda v||`.
+//!
+//! Not every wanted mode needs full accuracy: a design uses `lambda_p` and the modes below it,
+//! while the modes above serve only to show that `lambda_p` is simple. With
+//! [`LanczosParams::accurate`] the iteration stops once the smallest `accurate` modes reach
+//! `tolerance` and the rest `window_tolerance`. In a crowded low spectrum the last wanted mode is
+//! the slowest to converge (a million-node Watts–Strogatz network: 1256 products for four modes
+//! to `1e-13`, about 820 for two to `1e-13` and two more to `1e-6`).
 
 use nalgebra::{DMatrix, SymmetricEigen};
 use obsblock_graph::Rng;
@@ -30,6 +37,10 @@ use crate::{SparseError, SparsePlant};
 pub struct LanczosParams {
     /// A Ritz pair is converged when `||L v - lambda v||` is below `tolerance * scale`.
     pub tolerance: f64,
+    /// How many of the wanted modes (the smallest) must reach `tolerance` (`None`: all).
+    pub accurate: Option<usize>,
+    /// The tolerance of the other wanted modes (a window above the accurate ones).
+    pub window_tolerance: f64,
     /// Basis size `m` (`None`: `max(2k + 16, k + 32)`, at most `n`).
     pub basis: Option<usize>,
     /// Give up after this many products with `L`.
@@ -46,6 +57,8 @@ impl Default for LanczosParams {
     fn default() -> Self {
         Self {
             tolerance: 1e-13,
+            accurate: None,
+            window_tolerance: 1e-6,
             basis: None,
             max_matvecs: 200_000,
             seed: 0x0b5b_10c4,
@@ -64,8 +77,21 @@ pub struct SymmetricModes {
     pub vectors: DMatrix<f64>,
     /// `||L v - lambda v|| / scale` for each pair, recomputed from `L`.
     pub residuals: Vec<f64>,
+    /// The first `accurate` pairs reached `tolerance`, the others `window_tolerance`.
+    pub accurate: usize,
     /// Products with `L` spent.
     pub matvecs: usize,
+}
+
+impl LanczosParams {
+    /// The residual goal (relative to `scale`) of the `c`-th smallest of `k` wanted modes.
+    fn goal(&self, c: usize, k: usize) -> f64 {
+        if c < self.accurate.unwrap_or(k).min(k) {
+            self.tolerance
+        } else {
+            self.window_tolerance.max(self.tolerance)
+        }
+    }
 }
 
 /// The operator the iteration runs on: `L`, or the Chebyshev filter `T_d((c I - L) / e)`.
@@ -193,16 +219,17 @@ fn finish(
 ) -> Result<SymmetricModes, SparseError> {
     let n = plant.node_count();
     let (mut values, vectors, residuals) = rayleigh(plant, &run.vectors, k, scale);
-    let worst = residuals.iter().copied().fold(0.0, f64::max);
-    if worst > params.tolerance * 10.0 {
-        return Err(SparseError::NotConverged {
-            what: "thick-restart Lanczos",
-            iterations: matvecs,
-            residual: worst,
-        });
-    }
     let mut order: Vec<usize> = (0..k).collect();
     order.sort_by(|&a, &b| values[a].total_cmp(&values[b]));
+    for (rank, &i) in order.iter().enumerate() {
+        if residuals[i] > params.goal(rank, k) * 10.0 {
+            return Err(SparseError::NotConverged {
+                what: "thick-restart Lanczos",
+                iterations: matvecs,
+                residual: residuals[i],
+            });
+        }
+    }
     let sorted = DMatrix::from_fn(n, k, |r, c| vectors[(r, order[c])]);
     let res = order.iter().map(|&i| residuals[i]).collect();
     values = order.iter().map(|&i| values[i]).collect();
@@ -210,6 +237,7 @@ fn finish(
         values,
         vectors: sorted,
         residuals: res,
+        accurate: params.accurate.unwrap_or(k).min(k),
         matvecs: matvecs + k,
     })
 }
@@ -339,7 +367,7 @@ fn thick_restart(
                     .map(|(a, b)| (a - theta * b).powi(2))
                     .sum::<f64>()
                     .sqrt();
-                if r > params.tolerance * plant_scale {
+                if r > params.goal(c, k) * plant_scale {
                     ok = false;
                     break;
                 }
@@ -347,8 +375,8 @@ fn thick_restart(
             matvecs += k;
             ok
         } else {
-            order[..k].iter().all(|&c| {
-                (beta * eig.eigenvectors[(size - 1, c)]).abs() <= params.tolerance * scale
+            order[..k].iter().enumerate().all(|(rank, &c)| {
+                (beta * eig.eigenvectors[(size - 1, c)]).abs() <= params.goal(rank, k) * scale
             })
         };
         if done {

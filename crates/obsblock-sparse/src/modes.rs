@@ -60,6 +60,10 @@ pub struct SparseModes {
     pub symmetric: bool,
     /// `||L v - lambda v|| / scale` per mode.
     pub residuals: Vec<f64>,
+    /// The first `accurate` modes reached the eigensolver's full tolerance; the others are a
+    /// window above them to a looser one ([`LanczosParams::window_tolerance`]), good for gap
+    /// checks but not for gains or certificates.
+    pub accurate: usize,
     /// `||w^T L - lambda w^T|| / scale` per mode.
     pub left_residuals: Vec<f64>,
     /// Products with `L` (Lanczos) or solves with the LU (Arnoldi) spent.
@@ -98,6 +102,7 @@ impl SparseModes {
                 symmetric: true,
                 left_residuals: modes.residuals.clone(),
                 residuals: modes.residuals,
+                accurate: modes.accurate,
                 work: modes.matvecs,
                 method: EigenMethod::Lanczos,
                 real_vectors: Some(modes.vectors),
@@ -148,6 +153,18 @@ impl SparseModes {
                 .norm()
                 .total_cmp(&(self.values[b] - target).norm())
         })
+    }
+
+    /// Distance from mode `i` to the nearest other computed mode, less both residual bounds
+    /// (`|theta - lambda| <= ||L v - theta v||` for a symmetric `L`): a lower bound on the
+    /// distance to any other eigenvalue in the window. `scale` is the plant's
+    /// [`SparsePlant::scale`], the unit of the residuals.
+    pub fn separation(&self, i: usize, scale: f64) -> f64 {
+        let z = self.values[i];
+        (0..self.len())
+            .filter(|&j| j != i)
+            .map(|j| (self.values[j] - z).norm() - (self.residuals[i] + self.residuals[j]) * scale)
+            .fold(f64::INFINITY, f64::min)
     }
 
     /// Distance from mode `i` to the nearest other computed mode.

@@ -42,6 +42,31 @@ fn lanczos_plain_and_filtered_match_the_dense_spectrum() {
 }
 
 #[test]
+fn lanczos_window_modes_meet_their_looser_tolerance_only() {
+    let plant = ws_plant(6000, 3);
+    let params = LanczosParams {
+        accurate: Some(2),
+        ..Default::default()
+    };
+    let modes = smallest_symmetric(&plant, 5, &params).unwrap();
+    assert_eq!(modes.accurate, 2);
+    for (i, &r) in modes.residuals.iter().enumerate() {
+        let goal = if i < 2 { 1e-12 } else { 1e-5 };
+        assert!(r < goal, "mode {i}: residual {r:e}");
+    }
+    // Each Ritz value is within its residual bound of an eigenvalue, so the window still
+    // brackets lambda_2 from above.
+    assert!(modes.values[2] - modes.residuals[2] * plant.scale() > modes.values[1]);
+    let all = smallest_symmetric(&plant, 5, &LanczosParams::default()).unwrap();
+    assert_eq!(all.accurate, 5);
+    assert!(all.matvecs >= modes.matvecs);
+    for i in 0..5 {
+        let bound = (modes.residuals[i] + all.residuals[i]) * plant.scale();
+        assert!((modes.values[i] - all.values[i]).abs() <= bound + 1e-12);
+    }
+}
+
+#[test]
 fn shift_invert_finds_left_and_right_vectors_of_a_directed_laplacian() {
     let net = erdos_renyi(&mut Rng::seed_from_u64(5), 150, 450, true, true).unwrap();
     let plant = SparsePlant::from_network(&net, &[0, 1], &[], &[2]).unwrap();
