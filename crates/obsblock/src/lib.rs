@@ -42,8 +42,22 @@ use obsblock_assign::{
 };
 use obsblock_graph::{Blocking, DesignSpec, Scenario};
 
-/// The plant of a scenario: its Laplacian and node roles.
+/// The plant of a scenario: its dense Laplacian and node roles. Refused above
+/// [`obsblock_sparse::DENSE_LIMIT`] nodes (the `n x n` matrix alone would take gigabytes, and its
+/// eigendecomposition hours): large networks take the sparse design, [`obsblock_sparse`].
 pub fn plant_of(scenario: &Scenario) -> Result<Plant, DesignError> {
+    let n = scenario.network().node_count();
+    let limit = obsblock_sparse::DENSE_LIMIT;
+    if n > limit {
+        return Err(DesignError::InvalidPlant {
+            reason: format!(
+                "{n} nodes is above the dense path's limit of {limit} (a dense {n} x {n} Laplacian \
+                 takes {:.1} GiB); use the sparse design (`obsblock design --path sparse`, or \
+                 `obsblock_sparse::SparseDesign`)",
+                (n as f64).powi(2) * 8.0 / f64::from(1u32 << 30)
+            ),
+        });
+    }
     let roles = scenario.roles();
     Plant::new(
         scenario.network().laplacian(),

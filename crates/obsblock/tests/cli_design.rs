@@ -198,3 +198,71 @@ fn bad_input_gives_one_clear_message() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// A generated network above the sparse threshold: `design` takes the sparse path by default and
+/// certifies its gain; the dense-only commands refuse a network above the dense limit with one
+/// message (they used to abort on a 300 GB allocation).
+#[test]
+fn large_networks_default_to_the_sparse_path_and_dense_commands_refuse_them() {
+    let dir = std::env::temp_dir().join(format!("obsblock-cli-large-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let generate = |nodes: &str, file: &str| {
+        let path = dir.join(file).to_string_lossy().into_owned();
+        let out = obsblock(&[
+            "generate",
+            "--family",
+            "ws",
+            "--nodes",
+            nodes,
+            "--degree",
+            "6",
+            "--actuators",
+            "3",
+            "--sensors",
+            "0",
+            "--compromised",
+            "2",
+            "--disjoint",
+            "--seed",
+            "7",
+            "--out",
+            &path,
+        ]);
+        assert!(out.status.success(), "{}", stderr(&out));
+        path
+    };
+    let medium = generate("5000", "ws5000.edges");
+    let out = obsblock(&["design", &medium, "--approach", "state", "--json"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let json: Value = serde_json::from_str(&stdout(&out)).unwrap();
+    assert_eq!(json["path"], "sparse");
+    assert_eq!(json["mode_index"], 2);
+    assert_eq!(json["accurate_modes"], 2);
+    let residuals = json["mode_residuals"].as_array().unwrap();
+    assert_eq!(
+        residuals.len(),
+        json["computed_modes"].as_array().unwrap().len()
+    );
+    assert!(residuals[..2].iter().all(|r| r.as_f64().unwrap() < 1e-12));
+    let certificate = &json["state_feedback"]["certificate"];
+    for key in [
+        "blocked_residual",
+        "adversary_residual",
+        "pbh_certificate",
+        "max_kept_residual",
+    ] {
+        let value = certificate[key].as_f64().unwrap();
+        assert!(value < 1e-10, "{key} = {value:e}");
+    }
+    assert!(
+        json["state_feedback"].get("f2").is_none(),
+        "a 5000-column F2 is not printed"
+    );
+
+    let large = generate("9000", "ws9000.edges");
+    for command in ["check", "simulate"] {
+        assert_clean_failure(&[command, &large], "above the dense path's limit");
+    }
+    assert_clean_failure(&["design", &large, "--path", "dense"], "--path sparse");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -101,7 +101,7 @@ pub struct Args {
     /// Print every column of wide gain matrices.
     #[arg(long)]
     pub full: bool,
-    /// Design path: dense, sparse (large networks; state and output feedback), auto (sparse from 3000 nodes).
+    /// Design path: dense, sparse (large networks; state and output feedback), auto (the default: sparse from 3000 nodes).
     #[arg(long, value_enum, default_value_t)]
     pub path: design_sparse::PathChoice,
 }

@@ -27,11 +27,11 @@ const PRINT_LIMIT: usize = 100;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, ValueEnum)]
 pub enum PathChoice {
     /// Full eigendecomposition (obsblock-assign): every approach, every verification extra.
-    #[default]
     Dense,
     /// Krylov eigenpairs, bordered sparse solves, low-rank gains, residual certificates.
     Sparse,
     /// Sparse from 3000 nodes on, dense below.
+    #[default]
     Auto,
 }
 
@@ -117,6 +117,8 @@ fn run(scenario: &Scenario, args: &Args) -> CliResult {
             "blocking_set": nodes_json(&design.step.blocking_set),
             "vhat_residual": design.step.residual,
             "computed_modes": design.modes.values.iter().map(|&z| c_json(z)).collect::<Vec<_>>(),
+            "mode_residuals": design.modes.residuals,
+            "accurate_modes": design.modes.accurate,
             "work": { "eigen": design.modes.work, "cg_iterations": design.step.solve_iterations },
         });
         if let Some(sf) = &state {
@@ -157,6 +159,17 @@ fn run(scenario: &Scenario, args: &Args) -> CliResult {
             design.gap,
             fmt_nodes(&design.step.blocking_set)
         );
+        let window = design.modes.len() - design.modes.accurate;
+        if window > 0 {
+            let worst = design.modes.residuals[design.modes.accurate..]
+                .iter()
+                .copied()
+                .fold(0.0, f64::max);
+            println!(
+                "modes: {} to full accuracy, {window} more above them for the gap (residual <= {worst:.1e})",
+                design.modes.accurate
+            );
+        }
         if let Some(sf) = &state {
             match sf {
                 Ok(sf) => {
