@@ -11,7 +11,6 @@
 
 use nalgebra::{DMatrix, DVector};
 use obsblock_linalg::C64;
-use rayon::prelude::*;
 
 use crate::certificate::ClosedLoopOperator;
 use crate::deflated::{CgParams, Deflation};
@@ -313,7 +312,7 @@ impl SparseDesign {
 
 type Solves = (DMatrix<C64>, f64, usize);
 
-/// The `q - 1` bordered solves by deflated CG (symmetric `L`), in parallel.
+/// The `q - 1` bordered solves by deflated CG (symmetric `L`), in lockstep.
 fn deflated_solves(
     plant: &SparsePlant,
     modes: &SparseModes,
@@ -330,16 +329,16 @@ fn deflated_solves(
         })?;
     let values: Vec<f64> = modes.values.iter().map(|z| z.re).collect();
     let deflation = Deflation::new(plant, &values, vectors.columns(0, modes.accurate), p)?;
-    let solutions: Vec<_> = (0..inputs.ncols())
-        .into_par_iter()
+    let rhs: Vec<Vec<f64>> = (0..inputs.ncols())
         .map(|j| {
             let mut b = vec![0.0; n];
             for (a, &r) in plant.actuators().iter().enumerate() {
                 b[r] = -inputs[(a, j)].re;
             }
-            deflation.solve(&b, cg)
+            b
         })
-        .collect::<Result<_, _>>()?;
+        .collect();
+    let solutions = deflation.solve_all(&rhs, cg)?;
     let mut xs = DMatrix::<C64>::zeros(n, inputs.ncols());
     let mut residual: f64 = 0.0;
     let mut iterations = 0;

@@ -164,7 +164,12 @@ impl SparsePlant {
     }
 
     /// `y_r = f((L x)_r, x_r, y_r)` in one pass (a product fused with an elementwise update).
-    pub(crate) fn update(&self, x: &[f64], y: &mut [f64], f: impl Fn(f64, f64, f64) -> f64 + Sync) {
+    pub(crate) fn update<T: obsblock_graph::KernelScalar>(
+        &self,
+        x: &[T],
+        y: &mut [T],
+        f: impl Fn(T, T, T) -> T + Sync,
+    ) {
         self.kernel.update(x, y, f);
     }
 }

@@ -101,3 +101,59 @@ fn input_basis_is_orthonormal_and_annihilated_by_the_left_vector() {
     assert!((u.transpose() * c).norm() < 1e-14);
     assert!((u.adjoint() * &u - nalgebra::DMatrix::identity(2, 2)).norm() < 1e-14);
 }
+
+#[test]
+fn lockstep_bordered_solves_match_one_at_a_time_and_solve_the_system() {
+    use crate::deflated::{CgParams, Deflation};
+    let plant = ws_plant(3000, 4);
+    let modes = smallest_symmetric(&plant, 4, &LanczosParams::default()).unwrap();
+    let p = 1;
+    let deflation = Deflation::new(&plant, &modes.values, modes.vectors.columns(0, 4), p).unwrap();
+    let n = plant.node_count();
+    let vp: Vec<f64> = modes.vectors.column(p).iter().copied().collect();
+    let mut rng = Rng::seed_from_u64(9);
+    // Five right-hand sides (a block of four and one alone), each orthogonal to v_p.
+    let rhs: Vec<Vec<f64>> = (0..5)
+        .map(|_| {
+            let mut b: Vec<f64> = (0..n).map(|_| rng.uniform(-1.0, 1.0)).collect();
+            let c: f64 = b.iter().zip(&vp).map(|(x, y)| x * y).sum();
+            b.iter_mut().zip(&vp).for_each(|(x, y)| *x -= c * y);
+            b
+        })
+        .collect();
+    let together = deflation.solve_all(&rhs, &CgParams::default()).unwrap();
+    let lambda = modes.values[p];
+    let mut lx = vec![0.0; n];
+    for (j, (b, s)) in rhs.iter().zip(&together).enumerate() {
+        let alone = deflation
+            .solve_all(std::slice::from_ref(b), &CgParams::default())
+            .unwrap();
+        let diff = alone[0]
+            .x
+            .iter()
+            .zip(&s.x)
+            .map(|(a, c)| (a - c).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        let xn = s.x.iter().map(|a| a * a).sum::<f64>().sqrt();
+        assert!(
+            diff <= 1e-11 * xn,
+            "rhs {j}: lockstep and single solves differ by {diff:e}"
+        );
+        // (L - lambda I) x - b is along v_p, and v_p^T x = 0.
+        plant.apply(&s.x, &mut lx);
+        let mut r: Vec<f64> = lx
+            .iter()
+            .zip(&s.x)
+            .zip(b)
+            .map(|((a, x), c)| a - lambda * x - c)
+            .collect();
+        let mu: f64 = r.iter().zip(&vp).map(|(a, v)| a * v).sum();
+        r.iter_mut().zip(&vp).for_each(|(a, v)| *a -= mu * v);
+        let rn = r.iter().map(|a| a * a).sum::<f64>().sqrt();
+        assert!(rn <= 1e-11 * plant.scale() * xn, "rhs {j}: residual {rn:e}");
+        let orth: f64 = s.x.iter().zip(&vp).map(|(a, v)| a * v).sum();
+        assert!(orth.abs() <= 1e-12 * xn);
+        assert!(s.iterations > 10);
+    }
+}

@@ -1,0 +1,131 @@
+//! Conjugate gradients on `P (L - lambda_p I) P` for `N` right-hand sides in lockstep (each lane
+//! keeps its own step lengths and stops on its own). A step is the sparse product and three
+//! passes over the vectors: the dots `V_k^T A p`, `V_k^T p` and `p^T A p`; the projection of
+//! `A p` fused with the updates of `y` and `r` and the new `r^T r`; and `p = r + beta p`.
+
+use super::Deflation;
+use super::lanes::{Lanes, for_rows, lane_dots, map_rows, reduce_rows};
+use crate::{CgParams, SparseError};
+
+impl Deflation<'_> {
+    /// CG from the warm start `y` for the right-hand sides `g` (in the complement of `V_k`);
+    /// returns each lane's iterations.
+    pub(super) fn cg<const N: usize>(
+        &self,
+        g: &[Lanes<N>],
+        y: &mut [Lanes<N>],
+        params: &CgParams,
+    ) -> Result<[usize; N], SparseError> {
+        let n = g.len();
+        let mut ap = vec![Lanes::<N>::default(); n];
+        self.shifted(y, &mut ap);
+        self.project_out(&mut ap, 2);
+        let mut r = g.to_vec();
+        map_rows(&mut r, &ap, |a, b| a - b);
+        let goal = lane_dots(g, g).map(|x| params.tolerance.powi(2) * x.max(f64::MIN_POSITIVE));
+        let mut p = r.clone();
+        let mut rr = lane_dots(&r, &r);
+        let mut iterations = [0; N];
+        let active = |rr: &[f64; N]| -> [bool; N] { std::array::from_fn(|l| rr[l] > goal[l]) };
+        let mut live = active(&rr);
+        let mut steps = 0;
+        while live.iter().any(|&a| a) && steps < params.max_iterations {
+            self.shifted(&p, &mut ap);
+            let (h, pap) = self.step_dots(&p, &ap);
+            let mut alpha = [0.0; N];
+            for l in 0..N {
+                if !live[l] {
+                    continue;
+                }
+                if pap[l] <= 0.0 {
+                    return Err(SparseError::Unsupported {
+                        reason: format!(
+                            "P (L - lambda_p I) P is not positive definite (p^T A p = {:.2e}): an eigenvalue \
+                             below lambda_p was not among the computed modes; compute more modes",
+                            pap[l]
+                        ),
+                    });
+                }
+                alpha[l] = rr[l] / pap[l];
+            }
+            let rr_new = self.step_update(&h, alpha, &p, &ap, y, &mut r);
+            let beta: [f64; N] =
+                std::array::from_fn(|l| if live[l] { rr_new[l] / rr[l] } else { 0.0 });
+            map_rows(&mut p, &r, |pi, ri| ri + pi.scale(beta));
+            for l in 0..N {
+                if live[l] {
+                    iterations[l] += 1;
+                    rr[l] = rr_new[l];
+                }
+            }
+            live = active(&rr);
+            steps += 1;
+        }
+        self.project_out(y, 2);
+        Ok(iterations)
+    }
+
+    /// `h = V_k^T A p` and `p^T P A p = p^T A p - (V_k^T p) . h` (the projected product's
+    /// curvature, exact even when `p` carries rounding along `V_k`), in one pass.
+    fn step_dots<const N: usize>(
+        &self,
+        p: &[Lanes<N>],
+        ap: &[Lanes<N>],
+    ) -> (Vec<[f64; N]>, [f64; N]) {
+        let k = self.vectors.ncols();
+        let n = p.len();
+        let v = self.vectors.as_slice();
+        // Layout: V^T ap (k x N), V^T p (k x N), p^T ap (N).
+        let sums = reduce_rows(n, |rows| {
+            let mut s = vec![0.0; (2 * k + 1) * N];
+            for c in 0..k {
+                let col = &v[c * n + rows.start..c * n + rows.end];
+                let (mut ha, mut hp) = (Lanes::<N>::default(), Lanes::<N>::default());
+                for ((&vr, &a), &q) in col.iter().zip(&ap[rows.clone()]).zip(&p[rows.clone()]) {
+                    ha = ha + a * vr;
+                    hp = hp + q * vr;
+                }
+                s[c * N..(c + 1) * N].copy_from_slice(&ha.0);
+                s[(k + c) * N..(k + c + 1) * N].copy_from_slice(&hp.0);
+            }
+            let mut d = Lanes::<N>::default();
+            for (&a, q) in ap[rows.clone()].iter().zip(&p[rows]) {
+                d = d + a.scale(q.0);
+            }
+            s[2 * k * N..].copy_from_slice(&d.0);
+            s
+        });
+        let h: Vec<[f64; N]> = (0..k)
+            .map(|c| std::array::from_fn(|l| sums[c * N + l]))
+            .collect();
+        let pap = std::array::from_fn(|l| {
+            let along: f64 = (0..k).map(|c| sums[(k + c) * N + l] * h[c][l]).sum();
+            sums[2 * k * N + l] - along
+        });
+        (h, pap)
+    }
+
+    /// `y += alpha p`, `r -= alpha (A p - V_k h)`; returns the new `r^T r`, all in one pass.
+    fn step_update<const N: usize>(
+        &self,
+        h: &[[f64; N]],
+        alpha: [f64; N],
+        p: &[Lanes<N>],
+        ap: &[Lanes<N>],
+        y: &mut [Lanes<N>],
+        r: &mut [Lanes<N>],
+    ) -> [f64; N] {
+        let n = p.len();
+        let v = self.vectors.as_slice();
+        for_rows(y, |row, yr| *yr = *yr + p[row].scale(alpha));
+        let projected = |row: usize| {
+            let mut t = ap[row];
+            for (c, hc) in h.iter().enumerate() {
+                t = t - Lanes(*hc) * v[c * n + row];
+            }
+            t
+        };
+        for_rows(r, |row, rr| *rr = *rr - projected(row).scale(alpha));
+        lane_dots(r, r)
+    }
+}

@@ -1,0 +1,141 @@
+//! `N` long vectors stored interleaved, row by row (`Lanes<N>` per row), and the row-chunked
+//! parallel passes the deflated solver runs over them. The sparse product gathers a neighbour's
+//! `N` entries from one cache line and reads the matrix's indices once for all `N` vectors, so
+//! `N` right-hand sides in lockstep cost little more than one.
+
+use std::ops::{Add, Mul, Range, Sub};
+
+use rayon::prelude::*;
+
+use crate::kernel::PAR_CHUNK;
+
+/// One row of `N` interleaved vectors.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Lanes<const N: usize>(pub [f64; N]);
+
+impl<const N: usize> Default for Lanes<N> {
+    fn default() -> Self {
+        Self([0.0; N])
+    }
+}
+
+impl<const N: usize> Add for Lanes<N> {
+    type Output = Self;
+    #[inline(always)]
+    fn add(self, other: Self) -> Self {
+        Self(std::array::from_fn(|l| self.0[l] + other.0[l]))
+    }
+}
+
+impl<const N: usize> Sub for Lanes<N> {
+    type Output = Self;
+    #[inline(always)]
+    fn sub(self, other: Self) -> Self {
+        Self(std::array::from_fn(|l| self.0[l] - other.0[l]))
+    }
+}
+
+impl<const N: usize> Mul<f64> for Lanes<N> {
+    type Output = Self;
+    #[inline(always)]
+    fn mul(self, s: f64) -> Self {
+        Self(self.0.map(|x| x * s))
+    }
+}
+
+impl<const N: usize> Lanes<N> {
+    /// Lane-wise product.
+    #[inline(always)]
+    pub(crate) fn scale(self, s: [f64; N]) -> Self {
+        Self(std::array::from_fn(|l| self.0[l] * s[l]))
+    }
+}
+
+/// `sum over row chunks of f(chunk)` (element-wise over the returned vectors of equal length),
+/// parallel over chunks of [`PAR_CHUNK`] rows for long vectors.
+pub(crate) fn reduce_rows(n: usize, f: impl Fn(Range<usize>) -> Vec<f64> + Sync) -> Vec<f64> {
+    if n < PAR_CHUNK {
+        return f(0..n);
+    }
+    (0..n.div_ceil(PAR_CHUNK))
+        .into_par_iter()
+        .map(|b| f(b * PAR_CHUNK..((b + 1) * PAR_CHUNK).min(n)))
+        .reduce_with(|mut a, b| {
+            a.iter_mut().zip(&b).for_each(|(x, y)| *x += y);
+            a
+        })
+        .unwrap_or_default()
+}
+
+/// Lane-wise dot products `a_l . b_l`.
+pub(crate) fn lane_dots<const N: usize>(a: &[Lanes<N>], b: &[Lanes<N>]) -> [f64; N] {
+    let sums = reduce_rows(a.len(), |rows| {
+        let mut s = Lanes::<N>::default();
+        for (&x, y) in a[rows.clone()].iter().zip(&b[rows]) {
+            s = s + x.scale(y.0);
+        }
+        s.0.to_vec()
+    });
+    std::array::from_fn(|l| sums[l])
+}
+
+/// Interleave `N` vectors of equal length.
+pub(crate) fn interleave<const N: usize>(vectors: &[&[f64]]) -> Vec<Lanes<N>> {
+    let n = vectors.first().map_or(0, |v| v.len());
+    (0..n)
+        .map(|r| Lanes(std::array::from_fn(|l| vectors[l][r])))
+        .collect()
+}
+
+/// Lane `l` as a plain vector.
+pub(crate) fn lane<const N: usize>(block: &[Lanes<N>], l: usize) -> Vec<f64> {
+    block.iter().map(|x| x.0[l]).collect()
+}
+
+/// `y = f(y, x)` row by row, parallel for long vectors.
+pub(crate) fn map_rows<const N: usize>(
+    y: &mut [Lanes<N>],
+    x: &[Lanes<N>],
+    f: impl Fn(Lanes<N>, Lanes<N>) -> Lanes<N> + Sync,
+) {
+    if y.len() < PAR_CHUNK {
+        y.iter_mut().zip(x).for_each(|(a, &b)| *a = f(*a, b));
+    } else {
+        y.par_chunks_mut(PAR_CHUNK)
+            .zip(x.par_chunks(PAR_CHUNK))
+            .for_each(|(ys, xs)| ys.iter_mut().zip(xs).for_each(|(a, &b)| *a = f(*a, b)));
+    }
+}
+
+/// `f(r, &mut y_r)` for every row `r`, parallel for long vectors.
+pub(crate) fn for_rows<const N: usize>(
+    y: &mut [Lanes<N>],
+    f: impl Fn(usize, &mut Lanes<N>) + Sync,
+) {
+    if y.len() < PAR_CHUNK {
+        y.iter_mut().enumerate().for_each(|(r, a)| f(r, a));
+    } else {
+        y.par_chunks_mut(PAR_CHUNK).enumerate().for_each(|(b, ys)| {
+            let first = b * PAR_CHUNK;
+            ys.iter_mut().enumerate().for_each(|(i, a)| f(first + i, a));
+        });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lane_dots_match_plain_dots_across_chunk_boundaries() {
+        let n = PAR_CHUNK * 2 + 17;
+        let a: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).sin()).collect();
+        let b: Vec<f64> = (0..n).map(|i| (i as f64 * 0.11).cos()).collect();
+        let block = interleave::<2>(&[&a, &b]);
+        let d = lane_dots(&block, &block);
+        let plain = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>();
+        assert!((d[0] - plain(&a)).abs() <= 1e-10 * plain(&a));
+        assert!((d[1] - plain(&b)).abs() <= 1e-10 * plain(&b));
+        assert_eq!(lane(&block, 1), b);
+    }
+}
