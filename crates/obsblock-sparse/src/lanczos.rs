@@ -12,9 +12,11 @@
 //! On large networks the reorthogonalisation, not the product with `L`, dominates (a basis of
 //! 40 vectors is 8x the memory traffic of one sparse product). There the iteration runs on a
 //! Chebyshev filter `A = T_d((c I - L) / e)` of `L` instead, which maps the unwanted interval
-//! `[a, b]` (`a` above the wanted modes, from one plain cycle: Ritz values bound eigenvalues from
-//! above, so `a` is safe; `b = scale >= lambda_max`) into `[-1, 1]` and stretches the low end:
-//! the same eigenvectors, `d` products per step and `d` times fewer orthogonalisations.
+//! `[a, b]` into `[-1, 1]` and stretches the low end: the same eigenvectors, `d` products per
+//! step and `d` times fewer orthogonalisations. One plain cycle (the probe) gives both ends: `a`
+//! above the wanted modes (Ritz values bound eigenvalues from above, so `a` is safe) and `b` just
+//! above `lambda_max` (the top Ritz value plus its residual; the degree is odd, so an eigenvalue
+//! that escaped above `b` lands at the bottom of the filtered spectrum, never among the wanted).
 //! Eigenvalues are then the Rayleigh quotients `v^T L v` and convergence is judged on the true
 //! residual `||L v - lambda v||`.
 //!
@@ -47,7 +49,8 @@ pub struct LanczosParams {
     pub max_matvecs: usize,
     /// Seed of the random start vector.
     pub seed: u64,
-    /// Degree of the Chebyshev filter (1 or less: plain Lanczos).
+    /// Degree of the Chebyshev filter (1 or less: plain Lanczos). Keep it odd (see the module
+    /// documentation); 7 took the fewest products at 10^4-10^6 nodes (644 at 10^6, 728 for 8).
     pub filter_degree: usize,
     /// Use the filter from this many nodes on.
     pub filter_min_nodes: usize,
@@ -62,7 +65,7 @@ impl Default for LanczosParams {
             basis: None,
             max_matvecs: 200_000,
             seed: 0x0b5b_10c4,
-            filter_degree: 8,
+            filter_degree: 7,
             filter_min_nodes: 5000,
         }
     }
@@ -149,6 +152,9 @@ struct Run {
     matvecs: usize,
     /// The `k` wanted Ritz values of the operator (`A`), in wanted order.
     ritz: Vec<f64>,
+    /// `max theta_i + |beta s_{m,i}|` over the Ritz pairs: the Ritz value plus its residual,
+    /// an estimate of the top of the spectrum from above (Zhou and Saad's bound estimator).
+    upper: f64,
 }
 
 /// The `k` smallest eigenpairs of the symmetric plant matrix `L`.
@@ -183,7 +189,10 @@ pub fn smallest_symmetric(
         matvecs += probe.matvecs;
         let a_index = (k + 2).min(probe.ritz.len() - 1);
         let a = probe.ritz[a_index].max(probe.ritz[k - 1] + 1e-3 * scale);
-        let b = scale * 1.01;
+        // b must cover lambda_max: the probe's top Ritz value plus its residual does in practice
+        // (see the module documentation for why an odd degree makes a miss harmless) and is far
+        // tighter than the Gershgorin `scale` (10^6-node WS: 13.0 vs 22.2, 15% fewer products).
+        let b = probe.upper.min(scale) * 1.01;
         if a >= b {
             let run = thick_restart(&plain, &start, k, m, params, scale, None, &mut rng)?;
             let total = matvecs + run.matvecs;
@@ -381,10 +390,14 @@ fn thick_restart(
         };
         if done {
             let count = k.min(size);
+            let upper = (0..size)
+                .map(|c| eig.eigenvalues[c] + (beta * eig.eigenvectors[(size - 1, c)]).abs())
+                .fold(f64::NEG_INFINITY, f64::max);
             return Ok(Run {
                 vectors: basis.combine(&coefficients(count), count, k),
                 matvecs,
                 ritz,
+                upper,
             });
         }
         if matvecs >= params.max_matvecs {
