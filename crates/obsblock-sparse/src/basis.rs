@@ -1,6 +1,7 @@
 //! A block of long orthonormal vectors stored column-major (`n x len`), with the two dense
-//! operations Krylov methods spend their non-matvec time on: classical Gram–Schmidt against the
-//! block (a second pass only when the first cancelled much of the norm), and recombination `V S`. Both run through faer's parallel matrix products.
+//! operations Krylov methods spend their non-matvec time on: classical Gram–Schmidt against
+//! the block (a second pass only when the first cancelled much of the norm), and
+//! recombination `V S`. Both run through faer's parallel matrix products.
 
 use faer::linalg::matmul::matmul;
 use faer::{Accum, MatMut, MatRef, Par};
@@ -50,8 +51,8 @@ impl Basis {
 
     /// Orthogonalise `w` against the basis; returns the accumulated coefficients `V^T w`.
     ///
-    /// A Lanczos product is mostly along the newest two columns (the three-term recurrence), so
-    /// they are removed first; one classical Gram–Schmidt pass against the whole basis then
+    /// A Lanczos product is mostly along the newest two columns (the three-term recurrence; all
+    /// kept columns only on the first step after a restart), so they are removed first; one classical Gram–Schmidt pass against the whole basis then
     /// works on the small remainder, and a second runs only when that pass cancelled more than
     /// `1 - 1/sqrt(2)` of the norm (the Daniel–Gragg–Kaufman–Stewart criterion: otherwise one
     /// pass is orthogonal to working precision). Each full pass reads the basis twice, so this

@@ -67,14 +67,15 @@ pub struct SparseParams {
     pub min_modes: usize,
     /// Which solver.
     pub path: SolverPath,
-    /// Eigensolver settings.
+    /// Eigensolver settings (the design sets [`crate::LanczosParams::accurate`] itself).
     pub eigen: EigenParams,
     /// Deflated CG settings.
     pub cg: CgParams,
     /// Null-space tolerances.
     pub null_space: SparseNullSpaceParams,
     /// `lambda_p` must be at least `gap_tolerance * scale` from every other computed mode,
-    /// after subtracting both residual bounds ([`SparseModes::separation`]).
+    /// after subtracting both residual bounds ([`SparseModes::separation`]; when a window mode's
+    /// looser bound is what fails, the window is recomputed to full accuracy first).
     pub gap_tolerance: f64,
     /// Largest network for the LU path.
     pub lu_node_limit: usize,
@@ -202,7 +203,7 @@ impl SparseDesign {
                 )
             }
         };
-        let modes = SparseModes::compute(&plant, window, &eigen)?;
+        let mut modes = SparseModes::compute(&plant, window, &eigen)?;
         let p = match (params.mode, wanted) {
             (SparseModeChoice::Index(i), _) if i < modes.len() => i,
             (SparseModeChoice::Index(i), _) => {
@@ -214,13 +215,29 @@ impl SparseDesign {
             (_, Some(z)) => modes.nearest(z),
             (_, None) => 0,
         };
+        let tolerance = params.gap_tolerance * plant.scale();
+        let certified = |modes: &SparseModes| {
+            if modes.symmetric {
+                modes.separation(p, plant.scale())
+            } else {
+                modes.gap(p)
+            }
+        };
+        if certified(&modes) < tolerance
+            && modes.gap(p) >= tolerance
+            && modes.accurate < modes.len()
+        {
+            // A close neighbour within the window's residual bound: compute it accurately.
+            eigen.lanczos.accurate = None;
+            modes = SparseModes::compute(&plant, window, &eigen)?;
+        }
         let lambda = modes.values[p];
         let gap = modes.gap(p);
-        let tolerance = params.gap_tolerance * plant.scale();
-        if modes.separation(p, plant.scale()) < tolerance {
+        let separation = certified(&modes);
+        if separation < tolerance {
             return Err(SparseError::ModeNotSimple {
                 lambda,
-                gap,
+                gap: separation,
                 tolerance,
             });
         }

@@ -51,7 +51,8 @@ pub enum SparseError {
     ModeNotSimple {
         /// The eigenvalue.
         lambda: C64,
-        /// Distance to the nearest other computed eigenvalue.
+        /// Distance to the nearest other computed eigenvalue, less the residual bounds on a
+        /// symmetric `L` ([`crate::SparseModes::separation`]).
         gap: f64,
         /// Required distance.
         tolerance: f64,

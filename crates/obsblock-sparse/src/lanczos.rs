@@ -16,7 +16,8 @@
 //! step and `d` times fewer orthogonalisations. One plain cycle (the probe) gives both ends: `a`
 //! above the wanted modes (Ritz values bound eigenvalues from above, so `a` is safe) and `b` just
 //! above `lambda_max` (the top Ritz value plus its residual; the degree is odd, so an eigenvalue
-//! that escaped above `b` lands at the bottom of the filtered spectrum, never among the wanted).
+//! that escaped above `b` lands at the bottom of the filtered spectrum, never among the wanted:
+//! a miss only slows convergence).
 //! Eigenvalues are then the Rayleigh quotients `v^T L v` and convergence is judged on the true
 //! residual `||L v - lambda v||`.
 //!
@@ -24,8 +25,8 @@
 //! while the modes above serve only to show that `lambda_p` is simple. With
 //! [`LanczosParams::accurate`] the iteration stops once the smallest `accurate` modes reach
 //! `tolerance` and the rest `window_tolerance`. In a crowded low spectrum the last wanted mode is
-//! the slowest to converge (a million-node Watts–Strogatz network: 1256 products for four modes
-//! to `1e-13`, about 820 for two to `1e-13` and two more to `1e-6`).
+//! the slowest to converge (a million-node Watts–Strogatz network, filter degree 8: 1256 products
+//! for four modes to `1e-13`, 860 for two to `1e-13` and two more to `1e-6`).
 
 use nalgebra::{DMatrix, SymmetricEigen};
 use obsblock_graph::Rng;
@@ -49,8 +50,8 @@ pub struct LanczosParams {
     pub max_matvecs: usize,
     /// Seed of the random start vector.
     pub seed: u64,
-    /// Degree of the Chebyshev filter (1 or less: plain Lanczos). Keep it odd (see the module
-    /// documentation); 7 took the fewest products at 10^4-10^6 nodes (644 at 10^6, 728 for 8).
+    /// Degree of the Chebyshev filter (1 or less: plain Lanczos); an even degree is raised by
+    /// one (see the module documentation). 7 took the fewest products at 10^4-10^6 nodes.
     pub filter_degree: usize,
     /// Use the filter from this many nodes on.
     pub filter_min_nodes: usize,
@@ -204,7 +205,8 @@ pub fn smallest_symmetric(
         }
         let op = Operator::new(
             l,
-            Some((params.filter_degree, 0.5 * (a + b), 0.5 * (b - a))),
+            // An even degree is raised by one (see the module documentation).
+            Some((params.filter_degree | 1, 0.5 * (a + b), 0.5 * (b - a))),
         );
         let run = thick_restart(&op, &start, k, m, params, scale, None, &mut rng)?;
         matvecs += run.matvecs;

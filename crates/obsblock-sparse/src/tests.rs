@@ -105,15 +105,16 @@ fn input_basis_is_orthonormal_and_annihilated_by_the_left_vector() {
 #[test]
 fn lockstep_bordered_solves_match_one_at_a_time_and_solve_the_system() {
     use crate::deflated::{CgParams, Deflation};
-    let plant = ws_plant(3000, 4);
+    // Above the parallel chunk, where the right-hand sides run in lockstep lanes.
+    let plant = ws_plant(crate::kernel::PAR_CHUNK + 3000, 4);
     let modes = smallest_symmetric(&plant, 4, &LanczosParams::default()).unwrap();
     let p = 1;
     let deflation = Deflation::new(&plant, &modes.values, modes.vectors.columns(0, 4), p).unwrap();
     let n = plant.node_count();
     let vp: Vec<f64> = modes.vectors.column(p).iter().copied().collect();
     let mut rng = Rng::seed_from_u64(9);
-    // Five right-hand sides (a block of four and one alone), each orthogonal to v_p.
-    let rhs: Vec<Vec<f64>> = (0..5)
+    // Seven right-hand sides (blocks of four and three), each orthogonal to v_p.
+    let rhs: Vec<Vec<f64>> = (0..7)
         .map(|_| {
             let mut b: Vec<f64> = (0..n).map(|_| rng.uniform(-1.0, 1.0)).collect();
             let c: f64 = b.iter().zip(&vp).map(|(x, y)| x * y).sum();

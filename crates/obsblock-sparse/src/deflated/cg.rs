@@ -4,7 +4,7 @@
 //! `A p` fused with the updates of `y` and `r` and the new `r^T r`; and `p = r + beta p`.
 
 use super::Deflation;
-use super::lanes::{Lanes, for_rows, lane_dots, map_rows, reduce_rows};
+use super::lanes::{Lanes, lane_dots, map_rows, reduce_rows, update_pair_rows};
 use crate::{CgParams, SparseError};
 
 impl Deflation<'_> {
@@ -117,15 +117,14 @@ impl Deflation<'_> {
     ) -> [f64; N] {
         let n = p.len();
         let v = self.vectors.as_slice();
-        for_rows(y, |row, yr| *yr = *yr + p[row].scale(alpha));
-        let projected = |row: usize| {
-            let mut t = ap[row];
+        update_pair_rows(y, r, |row, yr, rr| {
+            *yr = *yr + p[row].scale(alpha);
+            let mut projected = ap[row];
             for (c, hc) in h.iter().enumerate() {
-                t = t - Lanes(*hc) * v[c * n + row];
+                projected = projected - Lanes(*hc) * v[c * n + row];
             }
-            t
-        };
-        for_rows(r, |row, rr| *rr = *rr - projected(row).scale(alpha));
-        lane_dots(r, r)
+            *rr = *rr - projected.scale(alpha);
+            rr.scale(rr.0)
+        })
     }
 }

@@ -79,8 +79,21 @@ pub(crate) fn lane_dots<const N: usize>(a: &[Lanes<N>], b: &[Lanes<N>]) -> [f64;
     std::array::from_fn(|l| sums[l])
 }
 
+/// `v . a_l` for one plain vector `v` and every lane of `a`.
+pub(crate) fn column_dots<const N: usize>(v: &[f64], a: &[Lanes<N>]) -> [f64; N] {
+    let sums = reduce_rows(a.len(), |rows| {
+        let mut s = Lanes::<N>::default();
+        for (&x, &y) in v[rows.clone()].iter().zip(&a[rows]) {
+            s = s + y * x;
+        }
+        s.0.to_vec()
+    });
+    std::array::from_fn(|l| sums[l])
+}
+
 /// Interleave `N` vectors of equal length.
 pub(crate) fn interleave<const N: usize>(vectors: &[&[f64]]) -> Vec<Lanes<N>> {
+    debug_assert_eq!(vectors.len(), N);
     let n = vectors.first().map_or(0, |v| v.len());
     (0..n)
         .map(|r| Lanes(std::array::from_fn(|l| vectors[l][r])))
@@ -120,6 +133,31 @@ pub(crate) fn for_rows<const N: usize>(
             ys.iter_mut().enumerate().for_each(|(i, a)| f(first + i, a));
         });
     }
+}
+
+/// `f(r, &mut a_r, &mut b_r)` for every row `r` in one pass (parallel for long vectors); returns
+/// the sum over the rows of what `f` returns.
+pub(crate) fn update_pair_rows<const N: usize>(
+    a: &mut [Lanes<N>],
+    b: &mut [Lanes<N>],
+    f: impl Fn(usize, &mut Lanes<N>, &mut Lanes<N>) -> Lanes<N> + Sync,
+) -> [f64; N] {
+    let chunk = |first: usize, a: &mut [Lanes<N>], b: &mut [Lanes<N>]| {
+        let mut sum = Lanes::<N>::default();
+        for (i, (x, y)) in a.iter_mut().zip(b.iter_mut()).enumerate() {
+            sum = sum + f(first + i, x, y);
+        }
+        sum
+    };
+    if a.len() < PAR_CHUNK {
+        return chunk(0, a, b).0;
+    }
+    a.par_chunks_mut(PAR_CHUNK)
+        .zip(b.par_chunks_mut(PAR_CHUNK))
+        .enumerate()
+        .map(|(k, (x, y))| chunk(k * PAR_CHUNK, x, y))
+        .reduce(Lanes::default, |p, q| p + q)
+        .0
 }
 
 #[cfg(test)]

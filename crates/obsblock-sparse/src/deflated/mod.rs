@@ -22,8 +22,11 @@ mod lanes;
 
 use nalgebra::{DMatrix, DVector};
 
+use rayon::prelude::*;
+
+use crate::kernel::PAR_CHUNK;
 use crate::{SparseError, SparsePlant};
-use lanes::{Lanes, for_rows, interleave, lane, lane_dots, map_rows, reduce_rows};
+use lanes::{Lanes, column_dots, for_rows, interleave, lane, lane_dots, map_rows, reduce_rows};
 
 /// Settings of the deflated conjugate-gradient solves.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -66,11 +69,11 @@ pub(crate) struct Deflation<'a> {
 
 impl<'a> Deflation<'a> {
     /// Prepare the deflation for eigenvalue `values[p]` with accurate eigenvectors `vectors`
-    /// (n x k): the modes up to `p + 2` are split off (those below `lambda_p` must be, for
+    /// (n x k): the given modes up to `p + 2` are split off (those below `lambda_p` must be, for
     /// definiteness; conjugate gradients resolve the remaining isolated low modes in a few steps
-    /// each, for less than the cost of projecting them out in every step). Vectors only
-    /// converged to a window tolerance must not be passed: the block Gauss–Seidel coupling is
-    /// their eigen-residual.
+    /// each, for less than the cost of projecting them out in every step). A design without
+    /// sensors passes only the modes up to `p`. Vectors only converged to a window tolerance
+    /// must not be passed: the block Gauss–Seidel coupling is their eigen-residual.
     pub(crate) fn new(
         plant: &'a SparsePlant,
         values: &[f64],
@@ -112,18 +115,27 @@ impl<'a> Deflation<'a> {
     }
 
     /// Solve the bordered system for every `b` (each should satisfy `v_p^T b ~ 0`), up to four
-    /// at a time in lockstep.
+    /// at a time in lockstep. Below [`PAR_CHUNK`] rows the passes run serially, so there the
+    /// systems are solved one per rayon task instead.
     pub(crate) fn solve_all(
         &self,
         bs: &[Vec<f64>],
         params: &CgParams,
     ) -> Result<Vec<BorderedSolution>, SparseError> {
+        if self.vectors.nrows() < PAR_CHUNK {
+            let solved: Vec<Vec<BorderedSolution>> = bs
+                .par_iter()
+                .map(|b| self.solve_block::<1>(std::slice::from_ref(b), params))
+                .collect::<Result<_, _>>()?;
+            return Ok(solved.into_iter().flatten().collect());
+        }
         let mut out = Vec::with_capacity(bs.len());
         let mut rest = bs;
         while !rest.is_empty() {
             let taken = match rest.len() {
                 1 => self.solve_block::<1>(&rest[..1], params)?,
-                2 | 3 => self.solve_block::<2>(&rest[..2], params)?,
+                2 => self.solve_block::<2>(&rest[..2], params)?,
+                3 => self.solve_block::<3>(&rest[..3], params)?,
                 _ => self.solve_block::<4>(&rest[..4], params)?,
             };
             rest = &rest[taken.len()..];
@@ -246,7 +258,7 @@ impl<'a> Deflation<'a> {
             map_rows(&mut tmp, &b, |t, br| t - br);
             let r2 = lane_dots(&tmp, &tmp);
             let x2 = lane_dots(&x, &x);
-            let orth = self.coefficients(&x)[self.p];
+            let orth = column_dots(vp, &x);
             for l in 0..N {
                 let xn = x2[l].sqrt();
                 residual[l] = (r2[l].sqrt() / (scale * xn.max(bnorm[l] / scale)))
@@ -256,11 +268,12 @@ impl<'a> Deflation<'a> {
                 break;
             }
         }
-        if let Some(&worst) = residual.iter().find(|&&r| r > 1e-10) {
+        let worst = residual.iter().copied().fold(0.0, f64::max);
+        if !residual.iter().all(|&r| r <= 1e-10) {
             return Err(SparseError::NotConverged {
                 what: "deflated conjugate gradients (bordered solve)",
                 iterations: iterations.iter().sum(),
-                residual: worst,
+                residual: if worst.is_nan() { f64::INFINITY } else { worst },
             });
         }
         Ok((0..N)
