@@ -49,6 +49,15 @@ fn dense_design(case: &Case, mode: ModeChoice) -> (BlockingDesign, DesignParams)
 }
 
 fn sparse_design(case: &Case, mode: SparseModeChoice, path: SolverPath) -> SparseDesign {
+    sparse_design_with(case, mode, path, SparseParams::default().extra_modes)
+}
+
+fn sparse_design_with(
+    case: &Case,
+    mode: SparseModeChoice,
+    path: SolverPath,
+    extra_modes: usize,
+) -> SparseDesign {
     let plant = SparsePlant::from_network(
         &case.network,
         &case.actuators,
@@ -59,6 +68,7 @@ fn sparse_design(case: &Case, mode: SparseModeChoice, path: SolverPath) -> Spars
     let params = SparseParams {
         mode,
         path,
+        extra_modes,
         ..Default::default()
     };
     SparseDesign::new(plant, &params).unwrap()
@@ -206,7 +216,8 @@ fn directed_slowest_index_matches_dense_order() {
 #[test]
 fn output_feedback_with_given_lambda_d_agrees() {
     let case = ws_case(300, 17);
-    let sparse = sparse_design(&case, SparseModeChoice::Index(1), SolverPath::Auto);
+    // Two modes above the four sensors' so that Lambda_D can skip one.
+    let sparse = sparse_design_with(&case, SparseModeChoice::Index(1), SolverPath::Auto, 2);
     let lambda_d: Vec<C64> = [1usize, 2, 3, 5]
         .iter()
         .map(|&i| sparse.modes.values[i])

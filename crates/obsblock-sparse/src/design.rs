@@ -60,8 +60,9 @@ pub struct SparseParams {
     pub mode: SparseModeChoice,
     /// Modes computed beyond those needed, to show that `lambda_p` is simple. Without sensors
     /// they are a window computed only to [`crate::LanczosParams::window_tolerance`] (they
-    /// enter no gain); with sensors they are candidates for `Lambda_D` and computed to full
-    /// accuracy. Default 2.
+    /// enter no gain); with sensors they widen the choice of `Lambda_D` and are computed to full
+    /// accuracy. Default 1, the nearest mode above: in a crowded low spectrum every further one
+    /// is slower to converge (10^6-node WS networks: 10-25% of the design time per extra mode).
     pub extra_modes: usize,
     /// At least this many modes (e.g. the `k` slowest for partial observer placement).
     pub min_modes: usize,
@@ -85,7 +86,7 @@ impl Default for SparseParams {
     fn default() -> Self {
         Self {
             mode: SparseModeChoice::default(),
-            extra_modes: 2,
+            extra_modes: 1,
             min_modes: 0,
             path: SolverPath::Auto,
             eigen: EigenParams::default(),
