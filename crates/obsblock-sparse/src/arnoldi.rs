@@ -219,11 +219,10 @@ fn run(
                     ),
                 });
             }
-            let coeffs = basis.orthogonalize(&mut w);
+            let (coeffs, beta) = basis.orthogonalize(&mut w);
             for (i, c) in coeffs.iter().enumerate() {
                 h[(i, j)] = *c;
             }
-            let beta = norm(&w);
             h[(j + 1, j)] = beta;
             if beta <= 1e-14 * coeffs.iter().map(|c| c.abs()).fold(0.0, f64::max) || j + 1 == n {
                 size = j + 1;

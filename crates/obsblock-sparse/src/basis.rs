@@ -49,30 +49,33 @@ impl Basis {
         MatRef::from_column_major_slice(&self.data, self.n, self.len())
     }
 
-    /// Orthogonalise `w` against the basis; returns the accumulated coefficients `V^T w`.
+    /// Orthogonalise `w` against the basis; returns the accumulated coefficients `V^T w` and
+    /// the norm of what is left.
     ///
     /// A Lanczos product is mostly along the newest two columns (the three-term recurrence; all
-    /// kept columns only on the first step after a restart), so they are removed first; one classical Gram–Schmidt pass against the whole basis then
-    /// works on the small remainder, and a second runs only when that pass cancelled more than
-    /// `1 - 1/sqrt(2)` of the norm (the Daniel–Gragg–Kaufman–Stewart criterion: otherwise one
-    /// pass is orthogonal to working precision). Each full pass reads the basis twice, so this
-    /// halves the traffic of unconditional CGS2 on most steps.
-    pub(crate) fn orthogonalize(&self, w: &mut [f64]) -> Vec<f64> {
+    /// kept columns only on the first step after a restart), so they are removed first; one
+    /// classical Gram–Schmidt pass against the whole basis then works on the small remainder,
+    /// and a second runs only when that pass cancelled more than `1 - 1/sqrt(2)` of the norm
+    /// (the Daniel–Gragg–Kaufman–Stewart criterion: otherwise one pass is orthogonal to working
+    /// precision). Each full pass reads the basis twice, so this halves the traffic of
+    /// unconditional CGS2 on most steps.
+    pub(crate) fn orthogonalize(&self, w: &mut [f64]) -> (Vec<f64>, f64) {
         let k = self.len();
         let mut total = vec![0.0; k];
         if k > 2 {
             self.gram_schmidt_pass(k - 2, w, &mut total);
         }
         let mut before = crate::plant::norm(w);
+        let mut after = before;
         for _pass in 0..2 {
             self.gram_schmidt_pass(0, w, &mut total);
-            let after = crate::plant::norm(w);
+            after = crate::plant::norm(w);
             if after >= std::f64::consts::FRAC_1_SQRT_2 * before {
                 break;
             }
             before = after;
         }
-        total
+        (total, after)
     }
 
     /// One classical Gram–Schmidt pass against columns `first..`: `w -= V h` with `h = V^T w`,

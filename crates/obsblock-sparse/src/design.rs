@@ -217,14 +217,7 @@ impl SparseDesign {
             (_, None) => 0,
         };
         let tolerance = params.gap_tolerance * plant.scale();
-        let certified = |modes: &SparseModes| {
-            if modes.symmetric {
-                modes.separation(p, plant.scale())
-            } else {
-                modes.gap(p)
-            }
-        };
-        if certified(&modes) < tolerance
+        if modes.separation(p, plant.scale()) < tolerance
             && modes.gap(p) >= tolerance
             && modes.accurate < modes.len()
         {
@@ -234,7 +227,7 @@ impl SparseDesign {
         }
         let lambda = modes.values[p];
         let gap = modes.gap(p);
-        let separation = certified(&modes);
+        let separation = modes.separation(p, plant.scale());
         if separation < tolerance {
             return Err(SparseError::ModeNotSimple {
                 lambda,

@@ -322,19 +322,17 @@ fn thick_restart(
         let mut j = basis.len() - 1;
         let beta = loop {
             matvecs += op.apply(basis.column(j), &mut w);
-            let h = basis.orthogonalize(&mut w);
+            let (h, mut beta) = basis.orthogonalize(&mut w);
             for (i, &x) in h.iter().enumerate() {
                 t[(i, j)] = x;
                 t[(j, i)] = x;
             }
-            let mut beta = norm(&w);
             if beta <= 1e-14 * h.iter().map(|x| x.abs()).fold(scale, f64::max) {
                 // Invariant subspace: continue with a fresh random direction.
                 for x in w.iter_mut() {
                     *x = rng.uniform(-1.0, 1.0);
                 }
-                basis.orthogonalize(&mut w);
-                let s = norm(&w);
+                let (_, s) = basis.orthogonalize(&mut w);
                 w.iter_mut().for_each(|x| *x /= s);
                 beta = 0.0;
             } else {

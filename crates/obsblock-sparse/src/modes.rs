@@ -158,8 +158,13 @@ impl SparseModes {
     /// Distance from mode `i` to the nearest other computed mode, less both residual bounds
     /// (`|theta - lambda| <= ||L v - theta v||` for a symmetric `L`): a lower bound on the
     /// distance to any other eigenvalue in the window. `scale` is the plant's
-    /// [`SparsePlant::scale`], the unit of the residuals.
+    /// [`SparsePlant::scale`], the unit of the residuals. For a non-symmetric `L` the bound does
+    /// not hold (eigenvalues of non-normal matrices move by more than the residual), and the
+    /// plain [`SparseModes::gap`] is returned.
     pub fn separation(&self, i: usize, scale: f64) -> f64 {
+        if !self.symmetric {
+            return self.gap(i);
+        }
         let z = self.values[i];
         (0..self.len())
             .filter(|&j| j != i)

@@ -4,7 +4,7 @@
 //! `A p` fused with the updates of `y` and `r` and the new `r^T r`; and `p = r + beta p`.
 
 use super::Deflation;
-use super::lanes::{Lanes, lane_dots, map_rows, reduce_rows, update_pair_rows};
+use super::lanes::{Lanes, for_rows, lane_dots, reduce_rows, update_pair_rows};
 use crate::{CgParams, SparseError};
 
 impl Deflation<'_> {
@@ -21,7 +21,7 @@ impl Deflation<'_> {
         self.shifted(y, &mut ap);
         self.project_out(&mut ap, 2);
         let mut r = g.to_vec();
-        map_rows(&mut r, &ap, |a, b| a - b);
+        for_rows(&mut r, |row, a| *a = *a - ap[row]);
         let goal = lane_dots(g, g).map(|x| params.tolerance.powi(2) * x.max(f64::MIN_POSITIVE));
         let mut p = r.clone();
         let mut rr = lane_dots(&r, &r);
@@ -51,7 +51,7 @@ impl Deflation<'_> {
             let rr_new = self.step_update(&h, alpha, &p, &ap, y, &mut r);
             let beta: [f64; N] =
                 std::array::from_fn(|l| if live[l] { rr_new[l] / rr[l] } else { 0.0 });
-            map_rows(&mut p, &r, |pi, ri| ri + pi.scale(beta));
+            for_rows(&mut p, |row, pi| *pi = r[row] + pi.scale(beta));
             for l in 0..N {
                 if live[l] {
                     iterations[l] += 1;

@@ -105,21 +105,6 @@ pub(crate) fn lane<const N: usize>(block: &[Lanes<N>], l: usize) -> Vec<f64> {
     block.iter().map(|x| x.0[l]).collect()
 }
 
-/// `y = f(y, x)` row by row, parallel for long vectors.
-pub(crate) fn map_rows<const N: usize>(
-    y: &mut [Lanes<N>],
-    x: &[Lanes<N>],
-    f: impl Fn(Lanes<N>, Lanes<N>) -> Lanes<N> + Sync,
-) {
-    if y.len() < PAR_CHUNK {
-        y.iter_mut().zip(x).for_each(|(a, &b)| *a = f(*a, b));
-    } else {
-        y.par_chunks_mut(PAR_CHUNK)
-            .zip(x.par_chunks(PAR_CHUNK))
-            .for_each(|(ys, xs)| ys.iter_mut().zip(xs).for_each(|(a, &b)| *a = f(*a, b)));
-    }
-}
-
 /// `f(r, &mut y_r)` for every row `r`, parallel for long vectors.
 pub(crate) fn for_rows<const N: usize>(
     y: &mut [Lanes<N>],

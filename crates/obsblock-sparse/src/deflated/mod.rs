@@ -26,7 +26,7 @@ use rayon::prelude::*;
 
 use crate::kernel::PAR_CHUNK;
 use crate::{SparseError, SparsePlant};
-use lanes::{Lanes, column_dots, for_rows, interleave, lane, lane_dots, map_rows, reduce_rows};
+use lanes::{Lanes, column_dots, for_rows, interleave, lane, lane_dots, reduce_rows};
 
 /// Settings of the deflated conjugate-gradient solves.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -223,7 +223,7 @@ impl<'a> Deflation<'a> {
         for _sweep in 0..params.max_sweeps {
             // Small part: V_k^T (L - lambda I) V_k c + e_p mu = V_k^T (b - (L - lambda I) y), c_p = 0.
             self.shifted(&y, &mut tmp);
-            map_rows(&mut tmp, &b, |t, br| br - t);
+            for_rows(&mut tmp, |r, t| *t = b[r] - *t);
             let rhs = self.coefficients(&tmp);
             let mut c = vec![[0.0; N]; k];
             let mut mu = [0.0; N];
@@ -250,12 +250,10 @@ impl<'a> Deflation<'a> {
             let done = self.cg(&g, &mut y, params)?;
             iterations.iter_mut().zip(done).for_each(|(a, d)| *a += d);
             // True bordered residual.
-            x.copy_from_slice(&vc);
-            map_rows(&mut x, &y, |a, c| a + c);
+            for_rows(&mut x, |r, a| *a = vc[r] + y[r]);
             self.shifted(&x, &mut tmp);
             let vp = self.column(self.p);
-            for_rows(&mut tmp, |r, t| *t = *t + Lanes(mu) * vp[r]);
-            map_rows(&mut tmp, &b, |t, br| t - br);
+            for_rows(&mut tmp, |r, t| *t = *t + Lanes(mu) * vp[r] - b[r]);
             let r2 = lane_dots(&tmp, &tmp);
             let x2 = lane_dots(&x, &x);
             let orth = column_dots(vp, &x);
