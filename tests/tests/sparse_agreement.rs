@@ -10,7 +10,7 @@ use obsblock_assign::{
     BlockingDesign, BlockingRule, DesignParams, ModeChoice, OutputFeedbackOutcome,
     OutputFeedbackParams, Plant,
 };
-use obsblock_graph::generate::{erdos_renyi, watts_strogatz};
+use obsblock_graph::generate::{Family, RoleOverlap, erdos_renyi, random_roles, watts_strogatz};
 use obsblock_graph::{Network, Rng};
 use obsblock_linalg::{C64, Faer};
 use obsblock_sparse::{SolverPath, SparseDesign, SparseModeChoice, SparseParams, SparsePlant};
@@ -239,4 +239,37 @@ fn output_feedback_with_given_lambda_d_agrees() {
     assert!(s.certificate.max_kept_residual < 1e-10);
     let ce = (s.condition - d.condition).abs() / d.condition;
     assert!(ce < 1e-6, "condition numbers differ by {ce:e}");
+}
+
+/// The largest size on a directed network, the scenario of `obsblock generate --family er
+/// --nodes 2000 --degree 6 --directed --connected --actuators 4 --sensors 0 --compromised 2
+/// --disjoint --seed 7`: a complex `lambda_2` with `||F2||` about 250. Shift-invert Arnoldi alone
+/// stops at a residual of 1e-13, which that gain amplified to 9e-9 in `F2`; the LU path's Newton
+/// refinement of `lambda_p` brings the sparse design to the dense path's accuracy.
+#[test]
+fn directed_two_thousand_nodes_agree() {
+    let mut rng = Rng::seed_from_u64(7);
+    let family = Family::ErdosRenyi {
+        nodes: 2000,
+        edges: 12_000,
+        directed: true,
+        connected: true,
+    };
+    let network = family.generate(&mut rng).unwrap();
+    let roles = random_roles(&mut rng, &network, 4, 0, 2, RoleOverlap::Disjoint).unwrap();
+    let case = Case {
+        actuators: roles.actuators().to_vec(),
+        sensors: Vec::new(),
+        compromised: roles.compromised().to_vec(),
+        network,
+    };
+    let sparse = sparse_design(&case, SparseModeChoice::Index(2), SolverPath::Auto);
+    assert_eq!(sparse.path, SolverPath::Lu);
+    assert!(
+        !sparse.modes.is_real(sparse.index),
+        "the scenario's lambda_2 is complex"
+    );
+    let r = sparse.modes.residuals[sparse.index];
+    assert!(r < 1e-15, "lambda_p's refined residual {r:e}");
+    assert_state_feedback_agrees(&case, ModeChoice::Index(2), &sparse);
 }

@@ -9,12 +9,12 @@
 //! * otherwise (directed `L`, or a target value): shift-invert Arnoldi on a sparse LU of
 //!   `L - sigma I` and a sparse LU of the bordered matrix, up to [`LU_NODE_LIMIT`] nodes.
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DMatrix;
 use obsblock_linalg::C64;
 
+use crate::bordered::BorderedLu;
 use crate::certificate::ClosedLoopOperator;
 use crate::deflated::{CgParams, Deflation};
-use crate::lu::{SparseLu, bordered_entries_complex, bordered_entries_real};
 use crate::modes::{EigenMethod, EigenParams, ModeWindow};
 use crate::null_space::{controllability_margin, input_basis};
 use crate::{
@@ -240,6 +240,20 @@ impl SparseDesign {
         if q < need {
             return Err(SparseError::TooFewActuators { have: q, need });
         }
+        // The LU path refines lambda_p's eigenpair with the bordered factors it solves with.
+        let bordered = if krylov {
+            None
+        } else {
+            let lu = BorderedLu::new(
+                &plant,
+                lambda,
+                &modes.right_vector(p),
+                &modes.left_vector(p),
+            )?;
+            lu.refine_mode(&plant, &mut modes, p)?;
+            Some(lu)
+        };
+        let lambda = modes.values[p];
         let v = modes.right_vector(p);
         let w = modes.left_vector(p);
         let margin = controllability_margin(&plant, &w);
@@ -247,10 +261,9 @@ impl SparseDesign {
             return Err(SparseError::Uncontrollable { lambda, margin });
         }
         let inputs = input_basis(&plant, &w);
-        let (xs, solve_residual, solve_iterations) = if krylov {
-            deflated_solves(&plant, &modes, p, &inputs, &params.cg)?
-        } else {
-            lu_solves(&plant, lambda, real, &v, &w, &inputs)?
+        let (xs, solve_residual, solve_iterations) = match &bordered {
+            None => deflated_solves(&plant, &modes, p, &inputs, &params.cg)?,
+            Some(lu) => lu.null_solves(&plant, lambda, &v, &w, &inputs)?,
         };
         let step = SparseNullSpace::assemble(
             &plant,
@@ -361,78 +374,4 @@ fn deflated_solves(
         iterations += s.iterations;
     }
     Ok((xs, residual, iterations))
-}
-
-/// The `q - 1` bordered solves by one sparse LU of the bordered matrix.
-fn lu_solves(
-    plant: &SparsePlant,
-    lambda: C64,
-    real: bool,
-    v: &DVector<C64>,
-    w: &DVector<C64>,
-    inputs: &DMatrix<C64>,
-) -> Result<Solves, SparseError> {
-    let n = plant.node_count();
-    let cols = inputs.ncols();
-    let xs = if real {
-        let vr: Vec<f64> = v.iter().map(|z| z.re).collect();
-        let wr: Vec<f64> = w.iter().map(|z| z.re).collect();
-        let lu = SparseLu::<f64>::new(n + 1, &bordered_entries_real(plant, lambda.re, &vr, &wr))?;
-        let mut rhs = vec![0.0; (n + 1) * cols];
-        for j in 0..cols {
-            for (a, &r) in plant.actuators().iter().enumerate() {
-                rhs[j * (n + 1) + r] = -inputs[(a, j)].re;
-            }
-        }
-        lu.solve_in_place(&mut rhs, cols, false)?;
-        DMatrix::from_fn(n, cols, |i, j| C64::new(rhs[j * (n + 1) + i], 0.0))
-    } else {
-        let lu = SparseLu::<C64>::new(
-            n + 1,
-            &bordered_entries_complex(plant, lambda, v.as_slice(), w.as_slice()),
-        )?;
-        let mut rhs = vec![C64::new(0.0, 0.0); (n + 1) * cols];
-        for j in 0..cols {
-            for (a, &r) in plant.actuators().iter().enumerate() {
-                rhs[j * (n + 1) + r] = -inputs[(a, j)];
-            }
-        }
-        lu.solve_in_place(&mut rhs, cols, false)?;
-        DMatrix::from_fn(n, cols, |i, j| rhs[j * (n + 1) + i])
-    };
-    if xs.iter().any(|z| !z.re.is_finite() || !z.im.is_finite()) {
-        return Err(SparseError::Factorization {
-            reason: "the bordered matrix is singular: lambda_p is not simple".into(),
-        });
-    }
-    // Residual of (L - lambda I) x + conj(w) mu = -B u with mu = 0 to first order: report
-    // ||(L - lambda I) x + B u - conj(w) (w^T (...))|| relative to scale ||x||.
-    let scale = plant.scale().max(f64::MIN_POSITIVE);
-    let mut worst: f64 = 0.0;
-    let mut lx = vec![C64::new(0.0, 0.0); n];
-    for j in 0..cols {
-        let x: Vec<C64> = xs.column(j).iter().copied().collect();
-        plant.apply_complex(&x, &mut lx);
-        let mut r: Vec<C64> = lx.iter().zip(&x).map(|(a, b)| a - b * lambda).collect();
-        for (a, &node) in plant.actuators().iter().enumerate() {
-            r[node] += inputs[(a, j)];
-        }
-        // Remove the border component (mu conj(w)).
-        let ww: f64 = w.iter().map(|z| z.norm_sqr()).sum();
-        let mu: C64 = w.iter().zip(&r).map(|(a, b)| a * b).sum::<C64>() / ww;
-        let rn = r
-            .iter()
-            .zip(w.iter())
-            .map(|(a, b)| (a - b.conj() * mu).norm_sqr())
-            .sum::<f64>()
-            .sqrt();
-        let xn = x
-            .iter()
-            .map(|z| z.norm_sqr())
-            .sum::<f64>()
-            .sqrt()
-            .max(1.0 / scale);
-        worst = worst.max(rn / (scale * xn));
-    }
-    Ok((xs, worst, 0))
 }

@@ -36,6 +36,7 @@
 
 mod arnoldi;
 mod basis;
+mod bordered;
 mod certificate;
 mod deflated;
 mod dense;

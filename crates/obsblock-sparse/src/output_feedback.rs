@@ -102,7 +102,7 @@ pub(crate) fn design(
             while set.len() < h {
                 let mut best: Option<(usize, f64)> = None;
                 for (u, unit) in units.iter().enumerate() {
-                    if used[u] || set.len() + unit.len() > h {
+                    if used[u] || !can_complete(&units, &used, u, h - set.len()) {
                         continue;
                     }
                     let mut trial = set.clone();
@@ -115,7 +115,8 @@ pub(crate) fn design(
                 let Some((u, _)) = best else {
                     return Err(SparseError::InvalidPlant {
                         reason: format!(
-                            "only {} computed modes for {h} sensors; compute more modes (min_modes)",
+                            "the {} computed modes hold no self-conjugate Lambda_D of {h} values (one per sensor) \
+                             around lambda_p; compute more modes (min_modes)",
                             modes.len()
                         ),
                     });
@@ -184,4 +185,43 @@ pub(crate) fn design(
         imaginary_residual,
         certificate,
     })
+}
+
+/// Whether taking `units[u]` still leaves a way to fill the remaining `need` slots of
+/// `Lambda_D` from the unused units (real modes count one, conjugate pairs two, never split):
+/// a greedy choice must not take a real mode when only pairs are left for an odd remainder.
+fn can_complete(units: &[Vec<usize>], used: &[bool], u: usize, need: usize) -> bool {
+    let Some(rest) = need.checked_sub(units[u].len()) else {
+        return false;
+    };
+    let free = |size: usize| {
+        units
+            .iter()
+            .zip(used)
+            .enumerate()
+            .filter(|&(i, (unit, &taken))| i != u && !taken && unit.len() == size)
+            .count()
+    };
+    let (reals, pairs) = (free(1), free(2));
+    (0..=reals.min(rest)).any(|a| (rest - a) % 2 == 0 && (rest - a) / 2 <= pairs)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::can_complete;
+
+    #[test]
+    fn a_greedy_pick_keeps_lambda_d_fillable() {
+        // A real mode and one pair; two slots left: only the pair completes them.
+        let units = vec![vec![0], vec![1, 2]];
+        assert!(!can_complete(&units, &[false, false], 0, 2));
+        assert!(can_complete(&units, &[false, false], 1, 2));
+        // Three slots, a real mode and two pairs: either first pick leaves a way.
+        let units = vec![vec![0], vec![1, 2], vec![3, 4]];
+        assert!(can_complete(&units, &[false; 3], 0, 3));
+        assert!(can_complete(&units, &[false; 3], 1, 3));
+        // A pair cannot fill one slot, and a used unit does not count.
+        assert!(!can_complete(&units, &[false; 3], 1, 1));
+        assert!(!can_complete(&units, &[true, false, false], 1, 3));
+    }
 }

@@ -92,6 +92,58 @@ fn shift_invert_finds_left_and_right_vectors_of_a_directed_laplacian() {
 }
 
 #[test]
+fn bordered_newton_refines_a_perturbed_eigenpair_to_rounding_level() {
+    use crate::bordered::BorderedLu;
+    let net = erdos_renyi(&mut Rng::seed_from_u64(5), 300, 900, true, true).unwrap();
+    let plant = SparsePlant::from_network(&net, &[0, 1], &[], &[2]).unwrap();
+    let exact =
+        SparseModes::compute(&plant, ModeWindow::Slowest(8), &EigenParams::default()).unwrap();
+    let complex = (1..exact.len()).find(|&i| !exact.is_real(i)).unwrap();
+    let real = (1..exact.len()).find(|&i| exact.is_real(i)).unwrap();
+    let mut rng = Rng::seed_from_u64(3);
+    for p in [complex, real] {
+        // Spoil lambda_p and its vectors by 1e-7 (relative), keeping real modes real.
+        let mut modes = exact.clone();
+        let noise = |rng: &mut Rng, real: bool| {
+            C64::new(
+                rng.uniform(-1e-7, 1e-7),
+                if real { 0.0 } else { rng.uniform(-1e-7, 1e-7) },
+            )
+        };
+        let is_real = modes.is_real(p);
+        let size = modes.values[p].norm();
+        modes.values[p] += noise(&mut rng, is_real) * size;
+        for i in 0..plant.node_count() {
+            modes.right[(i, p)] += noise(&mut rng, is_real) * 0.1;
+            modes.left[(i, p)] += noise(&mut rng, is_real) * 0.1;
+        }
+        modes.residuals[p] = 1.0;
+        modes.left_residuals[p] = 1.0;
+        let lu = BorderedLu::new(
+            &plant,
+            modes.values[p],
+            &modes.right_vector(p),
+            &modes.left_vector(p),
+        )
+        .unwrap();
+        lu.refine_mode(&plant, &mut modes, p).unwrap();
+        let e = (modes.values[p] - exact.values[p]).norm() / exact.values[p].norm();
+        assert!(e < 1e-13, "mode {p}: refined lambda off by {e:e}");
+        assert!(modes.residuals[p] < 1e-14 && modes.left_residuals[p] < 1e-14);
+        assert_eq!(modes.values[p].im == 0.0, is_real);
+        // The stored residuals are the true ones, and the conjugate follows.
+        let l = plant.laplacian().to_dense().map(|x| C64::new(x, 0.0));
+        let v = modes.right_vector(p);
+        let r = (&l * &v - &v * modes.values[p]).norm() / plant.scale();
+        assert!((r - modes.residuals[p]).abs() < 1e-15);
+        if let Some(c) = modes.conjugate_of(p) {
+            assert_eq!(modes.values[c], modes.values[p].conj());
+            assert_eq!(modes.right_vector(c), v.map(|z| z.conj()));
+        }
+    }
+}
+
+#[test]
 fn input_basis_is_orthonormal_and_annihilated_by_the_left_vector() {
     let plant = ws_plant(50, 1);
     let w = DVector::from_fn(50, |i, _| C64::new((i as f64).sin(), (i as f64).cos()));

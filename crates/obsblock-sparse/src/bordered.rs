@@ -1,0 +1,316 @@
+//! The LU path's bordered matrix `K = [[L - lambda I, conj(w)], [v^H, 0]]` at `lambda_p`: one
+//! sparse factorization serves the refinement of the eigenpair and the `q - 1` null-space solves.
+//!
+//! Why refine: shift-invert Arnoldi stops at a residual of about `1e-13 * scale`, and on a
+//! non-normal `L` the gain amplifies that (a directed 2000-node network with `||F2|| = 249`
+//! turned a `2.6e-13` error in `lambda_p` into `9e-9` in `F2`; the dense path, backward stable,
+//! was at `1e-11`). One Newton step on the eigenpair, with `K` kept fixed (the chord method: the
+//! factorization's `lambda` is off by the Arnoldi error, which slows the step by a factor of that
+//! error over the gap, nothing more), brings both residuals to rounding level; the solves are then
+//! made against the refined eigenpair by iterative refinement with the same factors.
+//!
+//! `K` is nonsingular exactly when `lambda` is simple (`w^T v != 0`). Real `lambda` (and real
+//! `v`, `w`) factors in real arithmetic, so real designs stay exactly real.
+
+use nalgebra::{DMatrix, DVector};
+use obsblock_linalg::C64;
+
+use crate::kernel::Kernel;
+use crate::lu::{SparseLu, bordered_entries_complex, bordered_entries_real};
+use crate::{SparseError, SparseModes, SparsePlant};
+
+/// Newton steps at most, and the relative residual (in units of `scale`) that ends them early.
+const NEWTON_STEPS: usize = 3;
+const NEWTON_TARGET: f64 = 4.0 * f64::EPSILON;
+/// Iterative-refinement steps of each null-space solve.
+const REFINEMENT_STEPS: usize = 2;
+
+enum Factors {
+    Real(SparseLu<f64>),
+    Complex(SparseLu<C64>),
+}
+
+/// The factored bordered matrix.
+pub(crate) struct BorderedLu {
+    n: usize,
+    factors: Factors,
+}
+
+/// An eigenpair with its residuals `||L v - lambda v|| / scale`, `||w^T L - lambda w^T|| / scale`.
+struct Eigenpair {
+    lambda: C64,
+    right: DVector<C64>,
+    left: DVector<C64>,
+    residual: f64,
+    left_residual: f64,
+}
+
+impl BorderedLu {
+    /// Factor `K` at `lambda` with borders `v` (row) and `w` (column).
+    pub(crate) fn new(
+        plant: &SparsePlant,
+        lambda: C64,
+        v: &DVector<C64>,
+        w: &DVector<C64>,
+    ) -> Result<Self, SparseError> {
+        let n = plant.node_count();
+        let factors = if lambda.im == 0.0 {
+            let vr: Vec<f64> = v.iter().map(|z| z.re).collect();
+            let wr: Vec<f64> = w.iter().map(|z| z.re).collect();
+            Factors::Real(SparseLu::new(
+                n + 1,
+                &bordered_entries_real(plant, lambda.re, &vr, &wr),
+            )?)
+        } else {
+            Factors::Complex(SparseLu::new(
+                n + 1,
+                &bordered_entries_complex(plant, lambda, v.as_slice(), w.as_slice()),
+            )?)
+        };
+        Ok(Self { n: n + 1, factors })
+    }
+
+    /// Solve `K X = B` (`transpose`: `K^T X = B`) in place, `b` column-major with `n + 1` rows.
+    fn solve(&self, b: &mut [C64], transpose: bool) -> Result<(), SparseError> {
+        let cols = b.len() / self.n;
+        match &self.factors {
+            Factors::Complex(lu) => lu.solve_in_place(b, cols, transpose)?,
+            Factors::Real(lu) => {
+                // Real and imaginary parts as 2 * cols real columns.
+                let mut parts: Vec<f64> = b.iter().map(|z| z.re).collect();
+                parts.extend(b.iter().map(|z| z.im));
+                lu.solve_in_place(&mut parts, 2 * cols, transpose)?;
+                let (re, im) = parts.split_at(b.len());
+                for ((z, &a), &c) in b.iter_mut().zip(re).zip(im) {
+                    *z = C64::new(a, c);
+                }
+            }
+        }
+        if b.iter().any(|z| !z.re.is_finite() || !z.im.is_finite()) {
+            return Err(SparseError::Factorization {
+                reason: "the bordered matrix is singular: lambda_p is not simple".into(),
+            });
+        }
+        Ok(())
+    }
+
+    /// Refine mode `p` of `modes` (and its conjugate) in place by Newton steps with these factors.
+    /// The factors must be those at the mode's current value and vectors.
+    pub(crate) fn refine_mode(
+        &self,
+        plant: &SparsePlant,
+        modes: &mut SparseModes,
+        p: usize,
+    ) -> Result<(), SparseError> {
+        let transpose = Kernel::new(&plant.laplacian().transpose())?;
+        let mut pair = Eigenpair {
+            lambda: modes.values[p],
+            right: modes.right_vector(p),
+            left: modes.left_vector(p),
+            residual: modes.residuals[p],
+            left_residual: modes.left_residuals[p],
+        };
+        for _step in 0..NEWTON_STEPS {
+            let next = self.newton_step(plant, &transpose, &pair, modes.symmetric)?;
+            let before = pair.residual.max(pair.left_residual);
+            let after = next.residual.max(next.left_residual);
+            if after >= before {
+                break;
+            }
+            pair = next;
+            if after <= NEWTON_TARGET {
+                break;
+            }
+        }
+        let conjugate = modes.conjugate_of(p);
+        let mut store = |i: usize, conj: bool| {
+            let c = |z: &C64| if conj { z.conj() } else { *z };
+            modes.values[i] = c(&pair.lambda);
+            modes
+                .right
+                .column_mut(i)
+                .copy_from(&pair.right.map(|z| c(&z)));
+            modes
+                .left
+                .column_mut(i)
+                .copy_from(&pair.left.map(|z| c(&z)));
+            modes.residuals[i] = pair.residual;
+            modes.left_residuals[i] = pair.left_residual;
+            if let Some(real) = modes.real_vectors.as_mut() {
+                real.column_mut(i).copy_from(&pair.right.map(|z| z.re));
+            }
+        };
+        store(p, false);
+        if let Some(c) = conjugate {
+            store(c, true);
+        }
+        Ok(())
+    }
+
+    /// One Newton step: the two-sided Rayleigh quotient, then `v += z` with
+    /// `K [z; mu] = [-(L - theta I) v; 0]` and `w += z'` with `K^T [z'; mu'] = [-(L^T - theta I) w; 0]`.
+    fn newton_step(
+        &self,
+        plant: &SparsePlant,
+        transpose: &Kernel,
+        pair: &Eigenpair,
+        symmetric: bool,
+    ) -> Result<Eigenpair, SparseError> {
+        let n = plant.node_count();
+        let scale = plant.scale().max(f64::MIN_POSITIVE);
+        let (v, w) = (pair.right.as_slice(), pair.left.as_slice());
+        let mut lv = vec![C64::new(0.0, 0.0); n];
+        plant.apply_complex(v, &mut lv);
+        let theta = bilinear(w, &lv) / bilinear(w, v);
+        let theta = if pair.lambda.im == 0.0 {
+            C64::new(theta.re, 0.0)
+        } else {
+            theta
+        };
+        let mut rhs: Vec<C64> = lv.iter().zip(v).map(|(a, b)| -(a - b * theta)).collect();
+        rhs.push(C64::new(0.0, 0.0));
+        self.solve(&mut rhs, false)?;
+        let right = unit(v.iter().zip(&rhs).map(|(a, b)| a + b));
+        let left = if symmetric {
+            right.clone()
+        } else {
+            let mut lw = vec![C64::new(0.0, 0.0); n];
+            transpose.apply(w, &mut lw);
+            let mut rhs: Vec<C64> = lw.iter().zip(w).map(|(a, b)| -(a - b * theta)).collect();
+            rhs.push(C64::new(0.0, 0.0));
+            self.solve(&mut rhs, true)?;
+            unit(w.iter().zip(&rhs).map(|(a, b)| a + b))
+        };
+        // The new pair's quotient and residuals.
+        plant.apply_complex(right.as_slice(), &mut lv);
+        let lambda = bilinear(left.as_slice(), &lv) / bilinear(left.as_slice(), right.as_slice());
+        let lambda = if pair.lambda.im == 0.0 {
+            C64::new(lambda.re, 0.0)
+        } else {
+            lambda
+        };
+        let residual = distance(&lv, right.as_slice(), lambda) / scale;
+        let left_residual = if symmetric {
+            residual
+        } else {
+            let mut lw = vec![C64::new(0.0, 0.0); n];
+            transpose.apply(left.as_slice(), &mut lw);
+            distance(&lw, left.as_slice(), lambda) / scale
+        };
+        Ok(Eigenpair {
+            lambda,
+            right,
+            left,
+            residual,
+            left_residual,
+        })
+    }
+
+    /// The `q - 1` particular solutions `(L - lambda I) x_j = -B u_j`, `v^H x_j = 0`, against the
+    /// (refined) eigenpair `lambda`, `v`, `w` by iterative refinement with these factors.
+    /// Returns `(xs, worst relative residual, 0)`.
+    pub(crate) fn null_solves(
+        &self,
+        plant: &SparsePlant,
+        lambda: C64,
+        v: &DVector<C64>,
+        w: &DVector<C64>,
+        inputs: &DMatrix<C64>,
+    ) -> Result<(DMatrix<C64>, f64, usize), SparseError> {
+        let n = plant.node_count();
+        let cols = inputs.ncols();
+        let bordered = Bordered {
+            plant,
+            lambda,
+            v: v.as_slice(),
+            w: w.as_slice(),
+        };
+        let mut rhs = vec![C64::new(0.0, 0.0); (n + 1) * cols];
+        for j in 0..cols {
+            for (a, &r) in plant.actuators().iter().enumerate() {
+                rhs[j * (n + 1) + r] = -inputs[(a, j)];
+            }
+        }
+        let mut x = rhs.clone();
+        self.solve(&mut x, false)?;
+        let mut worst = 0.0;
+        for _step in 0..=REFINEMENT_STEPS {
+            let mut correction = rhs.clone();
+            worst = 0.0_f64;
+            for (c, b) in x.chunks(n + 1).zip(correction.chunks_mut(n + 1)) {
+                worst = worst.max(bordered.subtract_product(c, b));
+            }
+            if worst <= NEWTON_TARGET {
+                break;
+            }
+            self.solve(&mut correction, false)?;
+            for (a, b) in x.iter_mut().zip(&correction) {
+                *a += b;
+            }
+        }
+        let xs = DMatrix::from_fn(n, cols, |i, j| x[j * (n + 1) + i]);
+        Ok((xs, worst, 0))
+    }
+}
+
+/// `K` at an eigenpair, applied by products with `L`.
+struct Bordered<'a> {
+    plant: &'a SparsePlant,
+    lambda: C64,
+    v: &'a [C64],
+    w: &'a [C64],
+}
+
+impl Bordered<'_> {
+    /// `b -= K [x; mu]`; returns the residual of the first `n` rows without its `conj(w)`
+    /// component (which a consistent right side makes zero), relative to `scale ||x||`.
+    fn subtract_product(&self, xm: &[C64], b: &mut [C64]) -> f64 {
+        let n = self.v.len();
+        let (x, mu) = (&xm[..n], xm[n]);
+        let mut lx = vec![C64::new(0.0, 0.0); n];
+        self.plant.apply_complex(x, &mut lx);
+        for i in 0..n {
+            b[i] -= lx[i] - x[i] * self.lambda + self.w[i].conj() * mu;
+        }
+        b[n] -= self.v.iter().zip(x).map(|(a, c)| a.conj() * c).sum::<C64>();
+        let ww: f64 = self.w.iter().map(|z| z.norm_sqr()).sum();
+        let along = bilinear(self.w, &b[..n]) / ww;
+        let rn = b[..n]
+            .iter()
+            .zip(self.w)
+            .map(|(r, z)| (r - z.conj() * along).norm_sqr())
+            .sum::<f64>()
+            .sqrt();
+        let scale = self.plant.scale().max(f64::MIN_POSITIVE);
+        let xn = x
+            .iter()
+            .map(|z| z.norm_sqr())
+            .sum::<f64>()
+            .sqrt()
+            .max(1.0 / scale);
+        rn / (scale * xn)
+    }
+}
+
+/// `a^T b` (no conjugation).
+fn bilinear(a: &[C64], b: &[C64]) -> C64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// `||a - lambda b||`.
+fn distance(a: &[C64], b: &[C64], lambda: C64) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y * lambda).norm_sqr())
+        .sum::<f64>()
+        .sqrt()
+}
+
+/// The unit vector along the given entries.
+fn unit(entries: impl Iterator<Item = C64>) -> DVector<C64> {
+    let v: Vec<C64> = entries.collect();
+    let mut v = DVector::from_vec(v);
+    let nrm = v.norm();
+    v.unscale_mut(nrm);
+    v
+}
