@@ -67,6 +67,40 @@ fn lanczos_window_modes_meet_their_looser_tolerance_only() {
 }
 
 #[test]
+fn a_window_mode_too_loose_for_the_gap_check_is_recomputed_not_refused() {
+    use crate::{EigenMethod, SparseDesign, SparseModeChoice, SparseParams};
+    let plant = ws_plant(6000, 3);
+    let scale = plant.scale();
+    // The design's first pass for lambda_2 (index 1): modes 0 and 1 to full accuracy, mode 2
+    // only to a loose window tolerance.
+    let mut params = SparseParams {
+        mode: SparseModeChoice::Index(1),
+        ..Default::default()
+    };
+    params.eigen.lanczos.window_tolerance = 1e-2;
+    let mut first = params.eigen;
+    first.method = EigenMethod::Lanczos;
+    first.lanczos.accurate = Some(2);
+    let modes = SparseModes::compute(&plant, ModeWindow::Slowest(3), &first).unwrap();
+    assert_eq!(
+        modes.accurate, 2,
+        "precondition: the window mode stayed loose"
+    );
+    let (gap, separation) = (modes.gap(1), modes.separation(1, scale));
+    assert!(
+        separation < gap,
+        "precondition: the loose bound shrinks the separation"
+    );
+    // A gap tolerance between the two: the loose bound alone fails the check.
+    params.gap_tolerance = 0.5 * (gap + separation) / scale;
+    let design = SparseDesign::new(plant, &params).unwrap();
+    assert_eq!(design.modes.accurate, design.modes.len());
+    assert!(design.modes.separation(1, scale) >= params.gap_tolerance * scale);
+    let e = (design.lambda.re - modes.values[1].re).abs();
+    assert!(e <= (modes.residuals[1] + design.modes.residuals[1]) * scale + 1e-14);
+}
+
+#[test]
 fn shift_invert_finds_left_and_right_vectors_of_a_directed_laplacian() {
     let net = erdos_renyi(&mut Rng::seed_from_u64(5), 150, 450, true, true).unwrap();
     let plant = SparsePlant::from_network(&net, &[0, 1], &[], &[2]).unwrap();
