@@ -7,7 +7,7 @@
 use obsblock_graph::generate::{erdos_renyi, watts_strogatz};
 use obsblock_graph::{CsrMatrix, Rng};
 use obsblock_sparse::{
-    SolverPath, SparseDesign, SparseError, SparseModeChoice, SparseParams, SparsePlant,
+    LuCost, SolverPath, SparseDesign, SparseError, SparseModeChoice, SparseParams, SparsePlant,
     closed_loop_spectrum, dense_laplacian,
 };
 
@@ -131,6 +131,15 @@ fn directed_networks_above_the_lu_limit_are_refused() {
         err.to_string().contains("above the LU path's limit of 300"),
         "{err}"
     );
+    // A network whose factors would cost more than the flop limit fails before factoring.
+    let cost = LuCost::estimate(&plant).unwrap();
+    let params = SparseParams {
+        lu_flop_limit: 0.5 * cost.flops,
+        ..Default::default()
+    };
+    let err = SparseDesign::new(plant.clone(), &params).unwrap_err();
+    assert!(matches!(err, SparseError::Unsupported { .. }), "{err}");
+    assert!(err.to_string().contains("lu_flop_limit"), "{err}");
     // The Krylov path needs a symmetric L.
     let params = SparseParams {
         path: SolverPath::Krylov,
@@ -140,4 +149,21 @@ fn directed_networks_above_the_lu_limit_are_refused() {
         SparseDesign::new(plant, &params),
         Err(SparseError::Unsupported { .. })
     ));
+}
+
+#[test]
+fn lu_cost_estimate_is_exact_on_a_path_and_grows_with_fill() {
+    // A path's Laplacian is tridiagonal: no fill, 2n - 1 Cholesky entries, doubled for L and U.
+    let n = 1000;
+    let path = obsblock_graph::generate::path(n, false).unwrap();
+    let plant = SparsePlant::from_network(&path, &[0], &[], &[n - 1]).unwrap();
+    let cost = LuCost::estimate(&plant).unwrap();
+    assert_eq!(cost.entries, 2.0 * (2 * n - 1) as f64);
+    assert!(cost.flops < 10.0 * n as f64, "{cost:?}");
+    // Random long-range links fill in: far more entries than the network has edges.
+    let net = erdos_renyi(&mut Rng::seed_from_u64(4), n, 6 * n, true, true).unwrap();
+    let plant = SparsePlant::from_network(&net, &[0], &[], &[n - 1]).unwrap();
+    let random = LuCost::estimate(&plant).unwrap();
+    assert!(random.entries > 20.0 * (6 * n) as f64, "{random:?}");
+    assert!(random.flops > 1e3 * cost.flops);
 }

@@ -7,7 +7,8 @@
 //!   conjugate gradients for the bordered solves. Only products with `L`: `O(nnz)` memory, so it
 //!   reaches a million nodes on small-world networks, whose LU factors would fill in.
 //! * otherwise (directed `L`, or a target value): shift-invert Arnoldi on a sparse LU of
-//!   `L - sigma I` and a sparse LU of the bordered matrix, up to [`LU_NODE_LIMIT`] nodes.
+//!   `L - sigma I` and a sparse LU of the bordered matrix, up to [`LU_NODE_LIMIT`] nodes and
+//!   [`LU_FLOP_LIMIT`] estimated operations per factorization.
 
 use nalgebra::DMatrix;
 use obsblock_linalg::C64;
@@ -15,6 +16,7 @@ use obsblock_linalg::C64;
 use crate::bordered::BorderedLu;
 use crate::certificate::ClosedLoopOperator;
 use crate::deflated::{CgParams, Deflation};
+use crate::lu::LuCost;
 use crate::modes::{EigenMethod, EigenParams, ModeWindow};
 use crate::null_space::{controllability_margin, input_basis};
 use crate::{
@@ -24,6 +26,12 @@ use crate::{
 
 /// Networks above this many nodes are refused by the LU path (fill-in; see the `lu` module).
 pub const LU_NODE_LIMIT: usize = 50_000;
+
+/// The default [`SparseParams::lu_flop_limit`]. Measured on this project's 2-core machine
+/// (shift LU plus Arnoldi): a directed Erdős–Rényi network of mean degree 6 estimates 1.6e10 at
+/// 5000 nodes (3.4 s) and 1.2e11 at 10^4 (19 s), both taken; 9.8e11 at 2 * 10^4, refused, would
+/// factor for many minutes in 6 GB. A 2-D grid of 10^6 nodes estimates only 1.2e10.
+pub const LU_FLOP_LIMIT: f64 = 1.5e11;
 
 /// How to choose `lambda_p`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -80,6 +88,10 @@ pub struct SparseParams {
     pub gap_tolerance: f64,
     /// Largest network for the LU path.
     pub lu_node_limit: usize,
+    /// Largest estimated cost of one real LU factorization ([`LuCost::flops`]) the LU path
+    /// takes on; above it the design fails at once instead of factoring for minutes (networks
+    /// without small vertex separators, such as random directed ones, fill in almost densely).
+    pub lu_flop_limit: f64,
 }
 
 impl Default for SparseParams {
@@ -94,6 +106,7 @@ impl Default for SparseParams {
             null_space: SparseNullSpaceParams::default(),
             gap_tolerance: 1e-8,
             lu_node_limit: LU_NODE_LIMIT,
+            lu_flop_limit: LU_FLOP_LIMIT,
         }
     }
 }
@@ -172,6 +185,23 @@ impl SparseDesign {
                     params.lu_node_limit
                 ),
             });
+        }
+        if !krylov {
+            let cost = LuCost::estimate(&plant)?;
+            if cost.flops > params.lu_flop_limit {
+                return Err(SparseError::Unsupported {
+                    reason: format!(
+                        "the LU path would spend about {:.1e} operations per factorization ({:.1e} factor entries) \
+                         on this network, above its limit of {:.1e}: without small vertex separators the factors \
+                         fill in; for a symmetric L choose the mode by index (the Krylov path factors nothing), \
+                         otherwise use the dense path (up to {} nodes) or raise SparseParams::lu_flop_limit",
+                        cost.flops,
+                        cost.entries,
+                        params.lu_flop_limit,
+                        crate::DENSE_LIMIT
+                    ),
+                });
+            }
         }
         let mut eigen = params.eigen;
         eigen.method = if krylov {

@@ -56,12 +56,13 @@ pub use certificate::Certificate;
 pub use deflated::CgParams;
 pub use dense::{DENSE_LIMIT, closed_loop_spectrum, dense_laplacian};
 pub use design::{
-    LU_NODE_LIMIT, SolverPath, SparseDesign, SparseModeChoice, SparseOutputFeedback, SparseParams,
-    SparseStateFeedback,
+    LU_FLOP_LIMIT, LU_NODE_LIMIT, SolverPath, SparseDesign, SparseModeChoice, SparseOutputFeedback,
+    SparseParams, SparseStateFeedback,
 };
 pub use error::SparseError;
 pub use gain::LowRankGain;
 pub use lanczos::{LanczosParams, SymmetricModes, smallest_symmetric};
+pub use lu::LuCost;
 pub use modes::{EigenMethod, EigenParams, ModeWindow, SparseModes};
 pub use null_space::{SparseNullSpace, SparseNullSpaceParams};
 pub use plant::SparsePlant;

@@ -11,9 +11,16 @@
 //! Fill-in is the limit: a network without small vertex separators (random long-range links, as
 //! in a Watts–Strogatz network) fills the factors almost densely (a 10^4-node Watts–Strogatz
 //! Laplacian of mean degree 6 gives about 1.1e7 factor entries from 7e4). The design therefore
-//! takes this path only up to [`crate::LU_NODE_LIMIT`] nodes and fails with a typed error above.
+//! takes this path only up to [`crate::LU_NODE_LIMIT`] nodes, and only when [`LuCost`], a
+//! symbolic estimate costing milliseconds, stays within [`crate::SparseParams::lu_flop_limit`]:
+//! a directed random network of 2 * 10^4 nodes would otherwise factor for many minutes in 6 GB
+//! where a 10^6-node grid factors in seconds.
 
+use faer::Side;
 use faer::linalg::solvers::Solve;
+use faer::sparse::linalg::cholesky::{
+    SymbolicCholeskyRaw, SymmetricOrdering, factorize_symbolic_cholesky,
+};
 use faer::sparse::{SparseColMat, Triplet};
 use faer::traits::ComplexField;
 use faer::{MatMut, c64};
@@ -52,6 +59,73 @@ impl<T: ComplexField + Copy> SparseLu<T> {
             self.lu.solve_in_place(view);
         }
         Ok(())
+    }
+}
+
+/// What the LU factorizations of `L - sigma I` (and of the bordered matrix) would cost,
+/// estimated before any numeric work.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LuCost {
+    /// Entries of the `L` and `U` factors together.
+    pub entries: f64,
+    /// Floating-point operations of one real factorization.
+    pub flops: f64,
+}
+
+impl LuCost {
+    /// The estimate: from the Cholesky factor of the symmetrised pattern `|L| + |L^T|` under an
+    /// approximate minimum degree ordering (faer's symbolic analysis, `O(nnz)` time and memory),
+    /// doubled for `L` and `U`. Exact in structure for an undirected network; for a directed one,
+    /// column ordering and pivoting move the true cost by small factors either way.
+    ///
+    /// # Errors
+    /// [`SparseError::Factorization`] when the symbolic analysis fails.
+    pub fn estimate(plant: &SparsePlant) -> Result<Self, SparseError> {
+        let l = plant.laplacian();
+        let n = plant.node_count();
+        let mut pattern = Vec::with_capacity(l.nnz() + n);
+        for r in 0..n {
+            pattern.push(Triplet::new(r, r, 1.0));
+            for &c in l.row(r).0 {
+                if c != r {
+                    pattern.push(Triplet::new(r.max(c), r.min(c), 1.0));
+                }
+            }
+        }
+        let fail = |what: String| SparseError::Factorization { reason: what };
+        let a = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &pattern)
+            .map_err(|e| fail(format!("cannot assemble the pattern: {e:?}")))?;
+        let symbolic = factorize_symbolic_cholesky(
+            a.symbolic(),
+            Side::Lower,
+            SymmetricOrdering::Amd,
+            Default::default(),
+        )
+        .map_err(|e| {
+            fail(format!(
+                "symbolic analysis of an order-{n} matrix failed: {e:?}"
+            ))
+        })?;
+        // Cholesky flops: a column with c entries below the diagonal costs about c^2; a
+        // supernode of w columns and h rows below its diagonal block w^3/3 + w^2 h + w h^2.
+        let cholesky_flops: f64 = match symbolic.raw() {
+            SymbolicCholeskyRaw::Simplicial(s) => s
+                .col_ptr()
+                .windows(2)
+                .map(|w| ((w[1] - w[0]) as f64).powi(2))
+                .sum(),
+            SymbolicCholeskyRaw::Supernodal(s) => (0..s.n_supernodes())
+                .map(|k| {
+                    let w = (s.supernode_end()[k] - s.supernode_begin()[k]) as f64;
+                    let h = s.supernode(k).pattern().len() as f64;
+                    w * w * w / 3.0 + w * w * h + w * h * h
+                })
+                .sum(),
+        };
+        Ok(Self {
+            entries: 2.0 * symbolic.len_val() as f64,
+            flops: 2.0 * cholesky_flops,
+        })
     }
 }
 
