@@ -138,7 +138,10 @@ fn directed_networks_above_the_lu_limit_are_refused() {
         ..Default::default()
     };
     let err = SparseDesign::new(plant.clone(), &params).unwrap_err();
-    assert!(matches!(err, SparseError::Unsupported { .. }), "{err}");
+    assert!(
+        matches!(err, SparseError::FactorsTooCostly { flops, .. } if flops == cost.flops),
+        "{err}"
+    );
     assert!(err.to_string().contains("lu_flop_limit"), "{err}");
     // The Krylov path needs a symmetric L.
     let params = SparseParams {

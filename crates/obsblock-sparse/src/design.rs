@@ -189,17 +189,10 @@ impl SparseDesign {
         if !krylov {
             let cost = LuCost::estimate(&plant)?;
             if cost.flops > params.lu_flop_limit {
-                return Err(SparseError::Unsupported {
-                    reason: format!(
-                        "the LU path would spend about {:.1e} operations per factorization ({:.1e} factor entries) \
-                         on this network, above its limit of {:.1e}: without small vertex separators the factors \
-                         fill in; for a symmetric L choose the mode by index (the Krylov path factors nothing), \
-                         otherwise use the dense path (up to {} nodes) or raise SparseParams::lu_flop_limit",
-                        cost.flops,
-                        cost.entries,
-                        params.lu_flop_limit,
-                        crate::DENSE_LIMIT
-                    ),
+                return Err(SparseError::FactorsTooCostly {
+                    flops: cost.flops,
+                    entries: cost.entries,
+                    limit: params.lu_flop_limit,
                 });
             }
         }

@@ -33,6 +33,16 @@ pub enum SparseError {
         /// What and what to do instead.
         reason: String,
     },
+    /// The LU path's factors would fill in past [`crate::SparseParams::lu_flop_limit`]
+    /// (estimated by [`crate::LuCost`] before factoring).
+    FactorsTooCostly {
+        /// Estimated operations of one real factorization.
+        flops: f64,
+        /// Estimated entries of the factors.
+        entries: f64,
+        /// The limit.
+        limit: f64,
+    },
     /// A Krylov iteration did not reach its tolerance.
     NotConverged {
         /// Which iteration.
@@ -111,6 +121,20 @@ impl fmt::Display for SparseError {
                 )
             }
             Self::Unsupported { reason } => write!(f, "not supported on the sparse path: {reason}"),
+            Self::FactorsTooCostly {
+                flops,
+                entries,
+                limit,
+            } => write!(
+                f,
+                "the LU path would spend about {flops:.1e} operations per factorization ({entries:.1e} factor \
+                 entries, {:.1} GiB) on this network, above the limit of {limit:.1e}: without small vertex \
+                 separators the factors fill in; for a symmetric L choose the mode by index (the Krylov path \
+                 factors nothing), otherwise use the dense path (up to {} nodes) or raise the limit \
+                 (SparseParams::lu_flop_limit)",
+                entries * 16.0 / (1u64 << 30) as f64,
+                crate::DENSE_LIMIT
+            ),
             Self::NotConverged {
                 what,
                 iterations,

@@ -266,3 +266,58 @@ fn large_networks_default_to_the_sparse_path_and_dense_commands_refuse_them() {
     assert_clean_failure(&["design", &large, "--path", "dense"], "--path sparse");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// The sparse LU path refuses a directed network whose factors would cost more than
+/// `--lu-flop-limit`, before factoring, and the hint names the flag; within the limit it designs.
+#[test]
+fn lu_flop_limit_refuses_before_factoring_and_names_the_flag() {
+    let dir = std::env::temp_dir().join(format!("obsblock-cli-lu-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("er300.json").to_string_lossy().into_owned();
+    let out = obsblock(&[
+        "generate",
+        "--family",
+        "er",
+        "--nodes",
+        "300",
+        "--degree",
+        "6",
+        "--directed",
+        "--connected",
+        "--actuators",
+        "4",
+        "--sensors",
+        "0",
+        "--compromised",
+        "2",
+        "--disjoint",
+        "--seed",
+        "7",
+        "--out",
+        &path,
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let refuse = [
+        "design",
+        &path,
+        "--approach",
+        "state",
+        "--path",
+        "sparse",
+        "--lu-flop-limit",
+        "1",
+    ];
+    assert_clean_failure(&refuse, "operations per factorization");
+    assert!(stderr(&obsblock(&refuse)).contains("hint: --lu-flop-limit"));
+    let out = obsblock(&[
+        "design",
+        &path,
+        "--approach",
+        "state",
+        "--path",
+        "sparse",
+        "--json",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -104,6 +104,10 @@ pub struct Args {
     /// Design path: dense, sparse (large networks; state and output feedback), auto (the default: sparse from 3000 nodes).
     #[arg(long, value_enum, default_value_t)]
     pub path: design_sparse::PathChoice,
+    /// Sparse path, directed networks: refuse when one LU factorization would cost more than
+    /// this many operations (estimated before factoring; 1.5e11 is about a minute here).
+    #[arg(long, value_name = "OPS", default_value_t = obsblock_sparse::LU_FLOP_LIMIT)]
+    pub lu_flop_limit: f64,
 }
 
 #[path = "design_sparse.rs"]

@@ -89,9 +89,18 @@ fn run(scenario: &Scenario, args: &Args) -> CliResult {
     .map_err(fail)?;
     let params = SparseParams {
         mode: mode_of(scenario, args)?,
+        lu_flop_limit: args.lu_flop_limit,
         ..Default::default()
     };
-    let design = SparseDesign::new(plant, &params).map_err(fail)?;
+    let design = SparseDesign::new(plant, &params).map_err(|e| match e {
+        obsblock_sparse::SparseError::FactorsTooCostly { flops, .. } => CliError::new(e.to_string())
+            .with_hint(format!(
+                "--lu-flop-limit {:.0e} takes it on anyway; for scale, a directed random network of 10^4 nodes \
+                 (1.2e11) designs in about 90 s on 2 cores",
+                flops * 1.01
+            )),
+        e => fail(e),
+    })?;
     let want_state = !matches!(args.approach, Approach::Output);
     let want_output =
         matches!(args.approach, Approach::Output | Approach::All) && !sensors.is_empty();
