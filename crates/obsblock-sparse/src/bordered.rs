@@ -17,6 +17,7 @@ use obsblock_linalg::C64;
 
 use crate::kernel::Kernel;
 use crate::lu::{SparseLu, bordered_entries_complex, bordered_entries_real};
+use crate::plant::{norm_complex, residual_norm};
 use crate::{SparseError, SparseModes, SparsePlant};
 
 /// Newton steps at most, and the relative residual (in units of `scale`) that ends them early.
@@ -189,13 +190,13 @@ impl BorderedLu {
         } else {
             lambda
         };
-        let residual = distance(&lv, right.as_slice(), lambda) / scale;
+        let residual = residual_norm(&lv, right.as_slice(), lambda) / scale;
         let left_residual = if symmetric {
             residual
         } else {
             let mut lw = vec![C64::new(0.0, 0.0); n];
             transpose.apply(left.as_slice(), &mut lw);
-            distance(&lw, left.as_slice(), lambda) / scale
+            residual_norm(&lw, left.as_slice(), lambda) / scale
         };
         Ok(Eigenpair {
             lambda,
@@ -224,6 +225,7 @@ impl BorderedLu {
             lambda,
             v: v.as_slice(),
             w: w.as_slice(),
+            ww: w.norm_squared(),
         };
         let mut rhs = vec![C64::new(0.0, 0.0); (n + 1) * cols];
         for j in 0..cols {
@@ -259,6 +261,8 @@ struct Bordered<'a> {
     lambda: C64,
     v: &'a [C64],
     w: &'a [C64],
+    /// `||w||^2`.
+    ww: f64,
 }
 
 impl Bordered<'_> {
@@ -273,8 +277,7 @@ impl Bordered<'_> {
             b[i] -= lx[i] - x[i] * self.lambda + self.w[i].conj() * mu;
         }
         b[n] -= self.v.iter().zip(x).map(|(a, c)| a.conj() * c).sum::<C64>();
-        let ww: f64 = self.w.iter().map(|z| z.norm_sqr()).sum();
-        let along = bilinear(self.w, &b[..n]) / ww;
+        let along = bilinear(self.w, &b[..n]) / self.ww;
         let rn = b[..n]
             .iter()
             .zip(self.w)
@@ -282,12 +285,7 @@ impl Bordered<'_> {
             .sum::<f64>()
             .sqrt();
         let scale = self.plant.scale().max(f64::MIN_POSITIVE);
-        let xn = x
-            .iter()
-            .map(|z| z.norm_sqr())
-            .sum::<f64>()
-            .sqrt()
-            .max(1.0 / scale);
+        let xn = norm_complex(x).max(1.0 / scale);
         rn / (scale * xn)
     }
 }
@@ -295,15 +293,6 @@ impl Bordered<'_> {
 /// `a^T b` (no conjugation).
 fn bilinear(a: &[C64], b: &[C64]) -> C64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
-}
-
-/// `||a - lambda b||`.
-fn distance(a: &[C64], b: &[C64], lambda: C64) -> f64 {
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| (x - y * lambda).norm_sqr())
-        .sum::<f64>()
-        .sqrt()
 }
 
 /// The unit vector along the given entries.

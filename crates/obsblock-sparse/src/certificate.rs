@@ -13,6 +13,7 @@ use nalgebra::{DMatrix, DVector};
 use obsblock_linalg::C64;
 
 use crate::SparsePlant;
+use crate::plant::{norm_complex, residual_norm};
 
 /// The certificates of one design (same definitions as `obsblock_assign::Verification`).
 #[derive(Debug, Clone, PartialEq)]
@@ -63,15 +64,8 @@ impl ClosedLoopOperator<'_> {
     /// `||L_cl v - lambda v|| / (scale ||v||)`.
     fn residual(&self, v: &[C64], lambda: C64) -> (f64, f64) {
         let scale = self.plant.scale().max(f64::MIN_POSITIVE);
-        let y = self.apply(v);
-        let r = y
-            .iter()
-            .zip(v)
-            .map(|(a, b)| (a - b * lambda).norm_sqr())
-            .sum::<f64>()
-            .sqrt();
-        let vn = v.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
-        (r / (scale * vn), r)
+        let r = residual_norm(&self.apply(v), v, lambda);
+        (r / (scale * norm_complex(v)), r)
     }
 
     /// Compute every certificate.

@@ -10,6 +10,7 @@
 use nalgebra::{DMatrix, DVector};
 use obsblock_linalg::{Backend, C64, Faer, RankTolerance};
 
+use crate::plant::norm_complex;
 use crate::{SparseError, SparsePlant};
 
 /// Tolerances of the null-space step (the dense path's defaults).
@@ -165,7 +166,7 @@ impl SparseNullSpace {
         for (j, &a) in plant.actuators().iter().enumerate() {
             r[a] += g[j];
         }
-        let rn = r.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
+        let rn = norm_complex(&r);
         let residual = rn / (plant.scale().max(f64::MIN_POSITIVE) * vhat.norm());
         let blocking_residual = blocking_set
             .iter()

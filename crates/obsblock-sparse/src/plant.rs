@@ -201,3 +201,17 @@ pub(crate) fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {
 pub(crate) fn norm(a: &[f64]) -> f64 {
     dot(a, a).sqrt()
 }
+
+/// Euclidean norm of a complex vector.
+pub(crate) fn norm_complex(a: &[C64]) -> f64 {
+    a.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt()
+}
+
+/// `||lv - lambda v||`: the eigen-residual of `v` given `lv = L v` (or `L_cl v`).
+pub(crate) fn residual_norm(lv: &[C64], v: &[C64], lambda: C64) -> f64 {
+    lv.iter()
+        .zip(v)
+        .map(|(a, b)| (a - b * lambda).norm_sqr())
+        .sum::<f64>()
+        .sqrt()
+}

@@ -163,6 +163,18 @@ fn assert_clean_failure(args: &[&str], needle: &str) {
     );
 }
 
+/// `obsblock generate ARGS --out DIR/FILE` (ARGS separated by spaces), which must succeed; the
+/// file's path.
+fn generate_into(dir: &std::path::Path, file: &str, args: &str) -> String {
+    let path = dir.join(file).to_string_lossy().into_owned();
+    let mut words = vec!["generate"];
+    words.extend(args.split_whitespace());
+    words.extend_from_slice(&["--out", &path]);
+    let out = obsblock(&words);
+    assert!(out.status.success(), "{}", stderr(&out));
+    path
+}
+
 #[test]
 fn bad_input_gives_one_clear_message() {
     let dir = std::env::temp_dir().join(format!("obsblock-cli-test-{}", std::process::id()));
@@ -207,29 +219,10 @@ fn large_networks_default_to_the_sparse_path_and_dense_commands_refuse_them() {
     let dir = std::env::temp_dir().join(format!("obsblock-cli-large-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let generate = |nodes: &str, file: &str| {
-        let path = dir.join(file).to_string_lossy().into_owned();
-        let out = obsblock(&[
-            "generate",
-            "--family",
-            "ws",
-            "--nodes",
-            nodes,
-            "--degree",
-            "6",
-            "--actuators",
-            "3",
-            "--sensors",
-            "0",
-            "--compromised",
-            "2",
-            "--disjoint",
-            "--seed",
-            "7",
-            "--out",
-            &path,
-        ]);
-        assert!(out.status.success(), "{}", stderr(&out));
-        path
+        let args = format!(
+            "--family ws --nodes {nodes} --degree 6 --actuators 3 --sensors 0 --compromised 2 --disjoint --seed 7"
+        );
+        generate_into(&dir, file, &args)
     };
     let medium = generate("5000", "ws5000.edges");
     let out = obsblock(&["design", &medium, "--approach", "state", "--json"]);
@@ -273,30 +266,12 @@ fn large_networks_default_to_the_sparse_path_and_dense_commands_refuse_them() {
 fn lu_flop_limit_refuses_before_factoring_and_names_the_flag() {
     let dir = std::env::temp_dir().join(format!("obsblock-cli-lu-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("er300.json").to_string_lossy().into_owned();
-    let out = obsblock(&[
-        "generate",
-        "--family",
-        "er",
-        "--nodes",
-        "300",
-        "--degree",
-        "6",
-        "--directed",
-        "--connected",
-        "--actuators",
-        "4",
-        "--sensors",
-        "0",
-        "--compromised",
-        "2",
-        "--disjoint",
-        "--seed",
-        "7",
-        "--out",
-        &path,
-    ]);
-    assert!(out.status.success(), "{}", stderr(&out));
+    let path = generate_into(
+        &dir,
+        "er300.json",
+        "--family er --nodes 300 --degree 6 --directed --connected --actuators 4 --sensors 0 \
+         --compromised 2 --disjoint --seed 7",
+    );
     let refuse = [
         "design",
         &path,
