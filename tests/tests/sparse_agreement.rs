@@ -6,6 +6,7 @@
 #![allow(clippy::unwrap_used)]
 
 use nalgebra::{DMatrix, DVector};
+use obsblock_assign::Modes;
 use obsblock_assign::{
     BlockingDesign, BlockingRule, DesignParams, ModeChoice, OutputFeedbackOutcome,
     OutputFeedbackParams, Plant,

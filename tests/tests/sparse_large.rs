@@ -4,6 +4,7 @@
 
 #![allow(clippy::unwrap_used)]
 
+use obsblock_assign::Modes;
 use obsblock_graph::generate::{erdos_renyi, watts_strogatz};
 use obsblock_graph::{CsrMatrix, Rng};
 use obsblock_sparse::{

@@ -5,7 +5,7 @@ use obsblock_graph::{Cutset, CutsetError, Edge, Network, minimum_vertex_cutset};
 use obsblock_linalg::{Backend, C64};
 
 use crate::error::fmt_nodes;
-use crate::{DesignError, Plant, Spectrum};
+use crate::{DesignError, Modes, Plant, Spectrum};
 
 /// Which set the modified eigenvector must vanish on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]

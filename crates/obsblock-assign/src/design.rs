@@ -5,7 +5,7 @@ use obsblock_linalg::{Backend, C64};
 
 use crate::verify::{ClosedLoop, Verification, VerifyParams};
 use crate::{
-    BlockingRule, BlockingSet, DesignError, GainFormula, ModeChoice, NullSpaceParams,
+    BlockingRule, BlockingSet, DesignError, GainFormula, ModeChoice, Modes, NullSpaceParams,
     NullSpaceStep, OutputFeedbackOutcome, OutputFeedbackParams, Plant, Spectrum, StateFeedback,
 };
 
@@ -179,6 +179,17 @@ fn choose_mode<B: Backend>(
     };
     match params.mode {
         ModeChoice::Nearest(z) => finish(spectrum.nearest(z), Vec::new()),
+        ModeChoice::SlowestNontrivial => {
+            let tolerance = params.gap() * plant.scale();
+            match crate::slowest_nontrivial(spectrum, spectrum.len(), tolerance, plant.scale()) {
+                Some(p) => finish(p, Vec::new()),
+                None => Err(DesignError::InvalidPlant {
+                    reason: "no eigenvalue of L other than the consensus mode 0 is simple, so none can be \
+                             blocked by default; give a mode by value (lambda_p)"
+                        .into(),
+                }),
+            }
+        }
         ModeChoice::Index(i) if i < spectrum.len() => finish(i, Vec::new()),
         ModeChoice::Index(i) => Err(DesignError::NoSuchMode {
             index: i + 1,

@@ -38,6 +38,7 @@
 mod blocking;
 mod design;
 mod error;
+mod modes;
 mod null_space;
 mod output_feedback;
 mod plant;
@@ -49,7 +50,13 @@ mod verify;
 pub use blocking::{BlockingKind, BlockingRule, BlockingSet, actuators_needed};
 pub use design::{BlockedMode, BlockingDesign, DesignParams, StateFeedbackDesign};
 pub use error::DesignError;
-pub use null_space::{NullSpaceMethod, NullSpaceParams, NullSpaceStep};
+pub use modes::{
+    LAMBDA_D_EXTRA, LambdaDSearch, Modes, Unit, candidate_units, lambda_d_window, search_lambda_d,
+    slowest_nontrivial,
+};
+pub use null_space::{
+    NullSpaceMethod, NullSpaceParams, NullSpaceStep, blocking_direction, normalized_direction,
+};
 pub use output_feedback::{
     Infeasibility, InfeasibilityKind, LambdaDChoice, OutputFeedback, OutputFeedbackOutcome,
     OutputFeedbackParams,
@@ -57,4 +64,7 @@ pub use output_feedback::{
 pub use plant::Plant;
 pub use spectrum::{ModeChoice, Spectrum};
 pub use state_feedback::{GainFormula, StateFeedback};
-pub use verify::{Extra, KeptEigenvalue, Stability, Verification, VerifyParams};
+pub use verify::{
+    Extra, KeptEigenvalue, MULTIPLICITY_TOLERANCE, Stability, Verification, VerifyParams,
+    certificate_tolerance,
+};

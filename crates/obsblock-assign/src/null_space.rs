@@ -6,7 +6,7 @@ use nalgebra::{DMatrix, DVector};
 use obsblock_linalg::{Backend, C64, RankTolerance};
 
 use crate::scalar::{Field, to_c64_matrix};
-use crate::{DesignError, Plant, Spectrum};
+use crate::{DesignError, Modes, Plant, Spectrum};
 
 /// How to compute the basis of `null([L - lambda_p I, B])`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -143,7 +143,7 @@ impl NullSpaceStep {
             });
         }
         let blocking_basis = svd.v.columns(rank, q - rank).into_owned();
-        let y = closest_direction(&(&n1 * &blocking_basis), &v);
+        let (h, vhat) = blocking_direction(&n1, &blocking_basis, &v);
         let mut step = Self {
             lambda,
             n1,
@@ -151,14 +151,14 @@ impl NullSpaceStep {
             blocking_set: blocking_set.to_vec(),
             n4,
             blocking_basis,
-            h: DVector::zeros(q),
-            vhat: DVector::zeros(plant.node_count()),
+            h,
+            vhat,
             g: DVector::zeros(q),
             residual: 0.0,
             blocking_residual: 0.0,
             method: params.method,
         };
-        step.set_direction(plant, &y);
+        step.certify(plant);
         Ok(step)
     }
 
@@ -167,20 +167,8 @@ impl NullSpaceStep {
         self.blocking_basis.ncols()
     }
 
-    /// Use `h = K y` for the basis `K` of `null(N4)`; normalise and recompute the certificates.
-    pub(crate) fn set_direction(&mut self, plant: &Plant, y: &DVector<C64>) {
-        let h = &self.blocking_basis * y;
-        let vhat = &self.n1 * &h;
-        let norm = vhat.norm();
-        let big = vhat.iter().map(|z| z.norm()).fold(0.0, f64::max);
-        let pivot = vhat
-            .iter()
-            .find(|z| z.norm() > 1e-8 * big)
-            .copied()
-            .unwrap_or(C64::new(1.0, 0.0));
-        let alpha = pivot / pivot.norm() * norm;
-        self.h = h.map(|z| z / alpha);
-        self.vhat = vhat.map(|z| z / alpha);
+    /// `g = N2 h` and the residuals of the chosen direction.
+    fn certify(&mut self, plant: &Plant) {
         self.g = &self.n2 * &self.h;
         let l = plant.laplacian().map(|x| C64::new(x, 0.0));
         let mut r = &l * &self.vhat - self.vhat.map(|z| z * self.lambda);
@@ -194,6 +182,34 @@ impl NullSpaceStep {
             .map(|&k| self.vhat[k].norm())
             .fold(0.0, f64::max);
     }
+}
+
+/// The rule for `h` when `dim null(N4) > 1`, shared by both engines: with `K` an orthonormal
+/// basis of `null(N4)`, `h = K y` for `y = argmin ||N1 K y - v_p||` (`vhat` closest to the
+/// open-loop eigenvector, so the closed loop moves the mode's shape least), normalised by
+/// [`normalized_direction`]. Returns `(h, vhat)`.
+pub fn blocking_direction(
+    n1: &DMatrix<C64>,
+    blocking_basis: &DMatrix<C64>,
+    v_p: &DVector<C64>,
+) -> (DVector<C64>, DVector<C64>) {
+    let y = closest_direction(&(n1 * blocking_basis), v_p);
+    normalized_direction(n1, &(blocking_basis * y))
+}
+
+/// `(h, vhat = N1 h)` scaled so that `vhat` has unit norm and its first significant entry
+/// (above `1e-8` of the largest) is real and positive: the one normalisation of both engines.
+pub fn normalized_direction(n1: &DMatrix<C64>, h: &DVector<C64>) -> (DVector<C64>, DVector<C64>) {
+    let vhat = n1 * h;
+    let norm = vhat.norm();
+    let big = vhat.iter().map(|z| z.norm()).fold(0.0, f64::max);
+    let pivot = vhat
+        .iter()
+        .find(|z| z.norm() > 1e-8 * big)
+        .copied()
+        .unwrap_or(C64::new(1.0, 0.0));
+    let alpha = pivot / pivot.norm() * norm;
+    (h.map(|z| z / alpha), vhat.map(|z| z / alpha))
 }
 
 /// `argmin_y ||M y - v||` by modified Gram-Schmidt (twice) on the few columns of `M`; `e_1` when

@@ -13,7 +13,7 @@ use obsblock_linalg::{Backend, C64};
 use crate::error::{fmt_c, fmt_nodes};
 use crate::spectrum::Spectrum;
 use crate::verify::{ClosedLoop, Verification, VerifyParams};
-use crate::{BlockingSet, DesignError, NullSpaceStep, Plant};
+use crate::{BlockingSet, DesignError, Modes, NullSpaceStep, Plant};
 
 /// How `Lambda_D` was chosen.
 #[derive(Debug, Clone, PartialEq)]
@@ -130,6 +130,12 @@ pub struct OutputFeedbackParams {
     pub exhaustive_limit: usize,
     /// Relative gap tolerance for members of `Lambda_D` (they must be simple eigenvalues).
     pub gap_tolerance: f64,
+    /// The automatic `Lambda_D` chooses among this many of the slowest modes; `None`:
+    /// [`crate::lambda_d_window`] (the rule both engines share).
+    pub window: Option<usize>,
+    /// Automatic `Lambda_D`: at most this many of the best-conditioned sets are tried in turn
+    /// when a set's closed loop repeats `lambda_p` (a moved eigenvalue landing on it).
+    pub retries: usize,
 }
 
 impl Default for OutputFeedbackParams {
@@ -139,12 +145,11 @@ impl Default for OutputFeedbackParams {
             singular_tolerance: 1e-10,
             exhaustive_limit: 20_000,
             gap_tolerance: 1e-8,
+            window: None,
+            retries: 20,
         }
     }
 }
-
-/// A unit of `Lambda_D`: a real eigenvalue or a conjugate pair (indices into the spectrum).
-type Unit = Vec<usize>;
 
 impl OutputFeedbackOutcome {
     /// Run Algorithm 1 for eigenvalue `p` with the null-space step already done.
@@ -169,7 +174,7 @@ impl OutputFeedbackOutcome {
                 "no sensors are given; output feedback needs at least one".into(),
             );
         }
-        let core: Unit = match pair {
+        let core: Vec<usize> = match pair {
             Some(pc) => vec![p, pc],
             None => vec![p],
         };
@@ -208,7 +213,8 @@ impl OutputFeedbackOutcome {
             }
             v
         };
-        let (set, choice, rcond) = match &params.lambda_d {
+        let given = params.lambda_d.is_some();
+        let (ranked, choice): (Vec<(Vec<usize>, f64)>, LambdaDChoice) = match &params.lambda_d {
             Some(given) => {
                 let set = match_lambda_d(
                     spectrum,
@@ -231,45 +237,91 @@ impl OutputFeedbackOutcome {
                         ),
                     );
                 }
-                (set, LambdaDChoice::Given, rcond)
+                (vec![(set, rcond)], LambdaDChoice::Given)
             }
             None => {
-                let units = candidate_units(spectrum, &core, params.gap_tolerance, plant.scale());
-                let (best, exhaustive, evaluated) = search_lambda_d(
-                    backend,
-                    plant,
+                let window = params
+                    .window
+                    .unwrap_or_else(|| crate::lambda_d_window(p, h));
+                let tolerance = params.gap_tolerance * plant.scale();
+                let units =
+                    crate::candidate_units(spectrum, &core, window, tolerance, plant.scale());
+                let search = crate::search_lambda_d(
                     &core,
                     &units,
                     h,
                     params.exhaustive_limit,
-                    &cols_for,
+                    &mut |set: &[usize]| {
+                        reciprocal_condition(backend, &cols_for(set), plant.sensors())
+                    },
                 )?;
-                match best {
-                    Some((set, rcond)) if rcond >= params.singular_tolerance => (
-                        set,
-                        LambdaDChoice::Automatic {
-                            exhaustive,
-                            evaluated,
+                let best = search.ranked.first().map_or(0.0, |(_, r)| *r);
+                if best < params.singular_tolerance {
+                    let evaluated = search.evaluated;
+                    return infeasible(
+                        InfeasibilityKind::SingularForEveryChoice {
+                            best_reciprocal_condition: best,
                         },
-                        rcond,
-                    ),
-                    other => {
-                        let best_reciprocal_condition = other.map_or(0.0, |(_, r)| r);
-                        return infeasible(
-                            InfeasibilityKind::SingularForEveryChoice {
-                                best_reciprocal_condition,
-                            },
-                            format!(
-                                "C_O V_h is singular for every admissible Lambda_D ({evaluated} evaluated, best \
-                                 reciprocal condition {best_reciprocal_condition:.2e}): condition 3 of Theorem 1 fails; \
-                                 move or add sensors, or use the observer-based design"
-                            ),
-                        );
-                    }
+                        format!(
+                            "C_O V_h is singular for every admissible Lambda_D among the {window} slowest modes \
+                             ({evaluated} evaluated, best reciprocal condition {best:.2e}): condition 3 of Theorem 1 \
+                             fails; move or add sensors, give Lambda_D, or use the observer-based design"
+                        ),
+                    );
                 }
+                let ranked: Vec<_> = search
+                    .ranked
+                    .into_iter()
+                    .filter(|(_, r)| *r >= params.singular_tolerance)
+                    .take(params.retries.max(1))
+                    .collect();
+                let choice = LambdaDChoice::Automatic {
+                    exhaustive: search.exhaustive,
+                    evaluated: search.evaluated,
+                };
+                (ranked, choice)
             }
         };
-        let v_h = cols_for(&set);
+        // The best-conditioned set whose closed loop does not repeat lambda_p; the first when
+        // none avoids it (its verification then reports the failure) or the set was given.
+        let mut first = None;
+        for (set, rcond) in ranked {
+            let designed = Self::gain_for(
+                backend, plant, spectrum, p, pair, step, &set, &cols_for, verify,
+            )?;
+            let repeats = designed.1.blocked_multiplicity.is_some_and(|k| k > 1);
+            let outcome = (designed, set, rcond);
+            if !repeats || given {
+                first = Some(outcome);
+                break;
+            }
+            first.get_or_insert(outcome);
+        }
+        let Some(((mut of, verification), set, rcond)) = first else {
+            return Err(DesignError::InvalidPlant {
+                reason: "no admissible Lambda_D".into(),
+            });
+        };
+        of.lambda_d_indices = set;
+        of.condition = 1.0 / rcond;
+        of.choice = choice;
+        Ok(Self::Designed(Box::new(of), Box::new(verification)))
+    }
+
+    /// `F1` for one `Lambda_D` (indices `set`) and its verification.
+    #[allow(clippy::too_many_arguments)]
+    fn gain_for<B: Backend>(
+        backend: &B,
+        plant: &Plant,
+        spectrum: &Spectrum,
+        p: usize,
+        pair: Option<usize>,
+        step: &NullSpaceStep,
+        set: &[usize],
+        cols_for: &dyn Fn(&[usize]) -> DMatrix<C64>,
+        verify: &VerifyParams,
+    ) -> Result<(OutputFeedback, Verification), DesignError> {
+        let v_h = cols_for(set);
         let lambda_d: Vec<C64> = set.iter().map(|&i| spectrum.values[i]).collect();
         let f1c = gain(backend, plant, &v_h, &lambda_d)?;
         let f1 = f1c.map(|z| z.re);
@@ -293,18 +345,16 @@ impl OutputFeedbackOutcome {
             kept_vectors: v_h.select_columns(kept_cols.iter()),
         };
         let verification = Verification::compute(backend, plant, &closed_loop, verify)?;
-        Ok(Self::Designed(
-            Box::new(OutputFeedback {
-                lambda_d,
-                lambda_d_indices: set,
-                v_h,
-                f1,
-                condition: 1.0 / rcond,
-                imaginary_residual,
-                choice,
-            }),
-            Box::new(verification),
-        ))
+        let of = OutputFeedback {
+            lambda_d,
+            lambda_d_indices: set.to_vec(),
+            v_h,
+            f1,
+            condition: 0.0,
+            imaginary_residual,
+            choice: LambdaDChoice::Given,
+        };
+        Ok((of, verification))
     }
 }
 
@@ -351,108 +401,6 @@ fn reciprocal_condition<B: Backend>(
     // Tall (fewer columns than sensors) during greedy growth: the smallest of min(rows, cols).
     let lo = s.iter().copied().fold(f64::INFINITY, f64::min);
     Ok(if hi > 0.0 { lo / hi } else { 0.0 })
-}
-
-/// Simple eigenvalues other than the core, grouped as real singletons and conjugate pairs.
-fn candidate_units(spectrum: &Spectrum, core: &[usize], gap_tol: f64, scale: f64) -> Vec<Unit> {
-    let mut units = Vec::new();
-    for i in 0..spectrum.len() {
-        if core.contains(&i) || spectrum.gap(i) < gap_tol * scale {
-            continue;
-        }
-        match spectrum.conjugate_of(i) {
-            None => units.push(vec![i]),
-            Some(j) if j > i && !core.contains(&j) => units.push(vec![i, j]),
-            Some(_) => {}
-        }
-    }
-    units
-}
-
-type Search = (Option<(Vec<usize>, f64)>, bool, usize);
-
-/// Best-conditioned admissible `Lambda_D`: exhaustive over unit combinations filling `h` when
-/// there are few, otherwise greedy (add the unit that keeps `C_O V_h` best conditioned).
-fn search_lambda_d<B: Backend>(
-    backend: &B,
-    plant: &Plant,
-    core: &[usize],
-    units: &[Unit],
-    h: usize,
-    limit: usize,
-    cols_for: &dyn Fn(&[usize]) -> DMatrix<C64>,
-) -> Result<Search, DesignError> {
-    let need = h - core.len();
-    let mut combos = Vec::new();
-    let exhaustive = enumerate_fills(units, need, limit, &mut combos);
-    if exhaustive {
-        let mut best: Option<(Vec<usize>, f64)> = None;
-        for combo in &combos {
-            let mut set = core.to_vec();
-            set.extend(combo.iter().flat_map(|&u| units[u].iter().copied()));
-            set.sort_unstable();
-            let r = reciprocal_condition(backend, &cols_for(&set), plant.sensors())?;
-            if best.as_ref().is_none_or(|(_, b)| r > *b) {
-                best = Some((set, r));
-            }
-        }
-        return Ok((best, true, combos.len()));
-    }
-    let mut set = core.to_vec();
-    let mut used = vec![false; units.len()];
-    let mut evaluated = 0;
-    while set.len() < h {
-        let mut best: Option<(usize, f64)> = None;
-        for (u, unit) in units.iter().enumerate() {
-            if used[u] || set.len() + unit.len() > h {
-                continue;
-            }
-            let mut trial = set.clone();
-            trial.extend(unit.iter().copied());
-            let r = reciprocal_condition(backend, &cols_for(&trial), plant.sensors())?;
-            evaluated += 1;
-            if best.is_none_or(|(_, b)| r > b) {
-                best = Some((u, r));
-            }
-        }
-        let Some((u, _)) = best else {
-            return Ok((None, false, evaluated));
-        };
-        used[u] = true;
-        set.extend(units[u].iter().copied());
-    }
-    set.sort_unstable();
-    let r = reciprocal_condition(backend, &cols_for(&set), plant.sensors())?;
-    Ok((Some((set, r)), false, evaluated))
-}
-
-/// All combinations of units (by index) whose sizes add up to `need`; false when more than `limit`.
-fn enumerate_fills(units: &[Unit], need: usize, limit: usize, out: &mut Vec<Vec<usize>>) -> bool {
-    fn go(
-        units: &[Unit],
-        start: usize,
-        need: usize,
-        cur: &mut Vec<usize>,
-        out: &mut Vec<Vec<usize>>,
-        limit: usize,
-    ) -> bool {
-        if need == 0 {
-            out.push(cur.clone());
-            return out.len() <= limit;
-        }
-        for u in start..units.len() {
-            if units[u].len() <= need {
-                cur.push(u);
-                let ok = go(units, u + 1, need - units[u].len(), cur, out, limit);
-                cur.pop();
-                if !ok {
-                    return false;
-                }
-            }
-        }
-        true
-    }
-    go(units, 0, need, &mut Vec::new(), out, limit)
 }
 
 /// Match user-given `Lambda_D` values to distinct simple eigenvalues; it must contain `lambda_p`

@@ -4,7 +4,7 @@
 use nalgebra::{DMatrix, DVector};
 use obsblock_linalg::{Backend, C64, EigenVectors};
 
-use crate::{DesignError, Plant};
+use crate::{DesignError, Modes, Plant};
 
 /// Eigenvalues of `L` ascending by real part (then imaginary part descending, so a conjugate pair
 /// is adjacent with the positive imaginary part first), with unit right and left eigenvectors in
@@ -28,9 +28,12 @@ pub enum ModeChoice {
     Nearest(C64),
     /// The i-th eigenvalue (0-based) in the sorted spectrum.
     Index(usize),
+    /// The slowest simple mode other than the consensus mode ([`crate::slowest_nontrivial`]):
+    /// the default on both engines.
+    #[default]
+    SlowestNontrivial,
     /// The candidate mode whose state-feedback gain `F2` has the smallest Frobenius norm. The
     /// candidates are all simple modes for `n <= 60`, otherwise the 10 slowest simple modes.
-    #[default]
     SmallestGain,
 }
 
@@ -72,67 +75,6 @@ impl Spectrum {
         })
     }
 
-    /// Number of modes.
-    pub fn len(&self) -> usize {
-        self.values.len()
-    }
-
-    /// Whether there are no modes (never, for a valid plant).
-    pub fn is_empty(&self) -> bool {
-        self.values.is_empty()
-    }
-
-    /// Distance from eigenvalue `i` to the nearest other eigenvalue.
-    pub fn gap(&self, i: usize) -> f64 {
-        let z = self.values[i];
-        self.values
-            .iter()
-            .enumerate()
-            .filter(|&(j, _)| j != i)
-            .map(|(_, &y)| (y - z).norm())
-            .fold(f64::INFINITY, f64::min)
-    }
-
-    /// Index of the eigenvalue nearest to `target`.
-    pub fn nearest(&self, target: C64) -> usize {
-        let mut best = 0;
-        for (i, z) in self.values.iter().enumerate() {
-            if (z - target).norm() < (self.values[best] - target).norm() {
-                best = i;
-            }
-        }
-        best
-    }
-
-    /// Index of the complex conjugate of eigenvalue `i` (`None` when `i` is real).
-    pub fn conjugate_of(&self, i: usize) -> Option<usize> {
-        if self.is_real(i) {
-            return None;
-        }
-        let target = self.values[i].conj();
-        let j = (0..self.len()).filter(|&j| j != i).min_by(|&a, &b| {
-            (self.values[a] - target)
-                .norm()
-                .total_cmp(&(self.values[b] - target).norm())
-        })?;
-        Some(j)
-    }
-
-    /// Whether eigenvalue `i` is real (exactly, as symmetric and real-Schur based solvers give).
-    pub fn is_real(&self, i: usize) -> bool {
-        self.symmetric || self.values[i].im == 0.0
-    }
-
-    /// Right eigenvector `v_i`.
-    pub fn right_vector(&self, i: usize) -> DVector<C64> {
-        self.right.column(i).into_owned()
-    }
-
-    /// Left eigenvector `w_i`.
-    pub fn left_vector(&self, i: usize) -> DVector<C64> {
-        self.left.column(i).into_owned()
-    }
-
     /// Check that eigenvalue `i` is simple: gap at least `rel_tol * scale`.
     pub fn require_simple(
         &self,
@@ -152,5 +94,23 @@ impl Spectrum {
             });
         }
         Ok(())
+    }
+}
+
+impl Modes for Spectrum {
+    fn len(&self) -> usize {
+        self.values.len()
+    }
+    fn value(&self, i: usize) -> C64 {
+        self.values[i]
+    }
+    fn right_vector(&self, i: usize) -> DVector<C64> {
+        self.right.column(i).into_owned()
+    }
+    fn left_vector(&self, i: usize) -> DVector<C64> {
+        self.left.column(i).into_owned()
+    }
+    fn is_real(&self, i: usize) -> bool {
+        self.symmetric || self.values[i].im == 0.0
     }
 }

@@ -14,7 +14,7 @@
 use nalgebra::{DMatrix, DVector};
 use obsblock_linalg::{Backend, C64};
 
-use crate::{DesignError, NullSpaceStep, Plant, Spectrum};
+use crate::{DesignError, Modes, NullSpaceStep, Plant, Spectrum};
 
 /// Which formula produced a state-feedback gain.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]

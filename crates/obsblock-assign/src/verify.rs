@@ -83,7 +83,35 @@ pub struct Stability {
     pub max_mode_real_part: f64,
     /// No mode has a positive real part beyond the tolerance (the consensus mode at 0 is allowed).
     pub stable: bool,
+    /// Stable, but a mode sits on the imaginary axis within the tolerance (the consensus mode
+    /// at 0 of a Laplacian): bounded, not decaying.
+    pub marginal: bool,
 }
+
+impl Stability {
+    /// `stable`, `marginal` or `unstable`.
+    pub fn verdict(&self) -> &'static str {
+        match (self.stable, self.marginal) {
+            (false, _) => "unstable",
+            (true, true) => "marginal",
+            (true, false) => "stable",
+        }
+    }
+}
+
+/// The one threshold a design's certificates are judged by: relative residuals and PBH
+/// margins at most `1e3 * eps * max(n, 10) * (1 + gain_norm / scale)` count as zero. Rounding
+/// in an `n`-term product of the closed loop `L + B F` is about `eps * n * (||L|| + ||F||)`;
+/// the factor `1e3` leaves room for the conditioning of the eigenvectors.
+pub fn certificate_tolerance(n: usize, scale: f64, gain_norm: f64) -> f64 {
+    let scale = scale.max(f64::MIN_POSITIVE);
+    1e3 * f64::EPSILON * n.max(10) as f64 * (1.0 + gain_norm / scale)
+}
+
+/// Closed-loop eigenvalues within this relative distance (times `scale`) of `lambda_p` count
+/// as copies of it ([`Verification::blocked_multiplicity`]): a defective double eigenvalue
+/// splits by about `sqrt(eps)` under rounding.
+pub const MULTIPLICITY_TOLERANCE: f64 = 1e-6;
 
 /// Everything checked about one design.
 #[derive(Debug, Clone, PartialEq)]
@@ -112,6 +140,12 @@ pub struct Verification {
     pub stability: Option<Stability>,
     /// Frobenius norm of the gain.
     pub gain_norm: f64,
+    /// How many closed-loop eigenvalues lie within [`MULTIPLICITY_TOLERANCE`] of `lambda_p`
+    /// (with the closed-loop spectrum). A proper design has one; more means another
+    /// eigenvector of `lambda_p` may still be seen by the adversary.
+    pub blocked_multiplicity: Option<usize>,
+    /// [`certificate_tolerance`] of this design.
+    pub tolerance: f64,
 }
 
 /// The closed-loop facts a verification needs.
@@ -131,6 +165,39 @@ pub(crate) struct ClosedLoop<'a> {
 }
 
 impl Verification {
+    /// The first certificate that fails [`Verification::tolerance`], with its value: `None`
+    /// when the design is proven. A design with a failure is an error, never a result.
+    pub fn failure(&self) -> Option<(&'static str, f64)> {
+        let tol = self.tolerance;
+        let checks = [
+            ("eigen-residual of a kept pair", self.max_kept_residual),
+            (
+                "residual of the blocked pair (L_cl vhat = lambda_p vhat)",
+                self.blocked_residual,
+            ),
+            (
+                "||C_A vhat|| (what the adversary sees)",
+                self.adversary_residual,
+            ),
+            ("PBH certificate at lambda_p", self.pbh_certificate),
+        ];
+        if let Some(&(name, value)) = checks.iter().find(|(_, v)| !(*v <= tol)) {
+            return Some((name, value));
+        }
+        if let Some(m) = self.pbh_blocked
+            && !(m <= tol)
+        {
+            return Some(("PBH margin at lambda_p (sigma_min, relative)", m));
+        }
+        match self.blocked_multiplicity {
+            Some(k) if k > 1 => Some((
+                "multiplicity of lambda_p in the closed loop (another eigenvector may be seen)",
+                k as f64,
+            )),
+            _ => None,
+        }
+    }
+
     pub(crate) fn compute<B: Backend>(
         backend: &B,
         plant: &Plant,
@@ -178,11 +245,13 @@ impl Verification {
                 .map(|z| -z.re)
                 .fold(f64::NEG_INFINITY, f64::max);
             let stable = max_mode_real_part <= params.unstable_tolerance * scale;
+            let marginal = stable && max_mode_real_part >= -params.unstable_tolerance * scale;
             (
                 Some(values),
                 Some(Stability {
                     max_mode_real_part,
                     stable,
+                    marginal,
                 }),
             )
         } else {
@@ -235,7 +304,15 @@ impl Verification {
             }
             _ => None,
         };
+        let blocked_multiplicity = closed.as_ref().map(|values| {
+            values
+                .iter()
+                .filter(|&&mu| (mu - cl.lambda_p).norm() <= MULTIPLICITY_TOLERANCE * scale)
+                .count()
+        });
         Ok(Self {
+            blocked_multiplicity,
+            tolerance: certificate_tolerance(n, scale, cl.gain_norm),
             kept,
             max_kept_residual,
             max_eigenvalue_error,

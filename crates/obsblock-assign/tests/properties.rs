@@ -4,6 +4,7 @@
 
 #![allow(clippy::unwrap_used)]
 
+use obsblock_assign::Modes;
 use obsblock_assign::{
     BlockingDesign, BlockingKind, DesignError, DesignParams, GainFormula, InfeasibilityKind,
     ModeChoice, NullSpaceMethod, OutputFeedbackOutcome, Plant,

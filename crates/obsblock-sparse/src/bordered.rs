@@ -13,6 +13,7 @@
 //! `v`, `w`) factors in real arithmetic, so real designs stay exactly real.
 
 use nalgebra::{DMatrix, DVector};
+use obsblock_assign::Modes;
 use obsblock_linalg::C64;
 
 use crate::kernel::Kernel;

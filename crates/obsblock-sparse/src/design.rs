@@ -11,6 +11,7 @@
 //!   [`LU_FLOP_LIMIT`] estimated operations per factorization.
 
 use nalgebra::DMatrix;
+use obsblock_assign::Modes;
 use obsblock_linalg::C64;
 
 use crate::bordered::BorderedLu;
@@ -34,19 +35,17 @@ pub const LU_NODE_LIMIT: usize = 50_000;
 pub const LU_FLOP_LIMIT: f64 = 1.5e11;
 
 /// How to choose `lambda_p`.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum SparseModeChoice {
+    /// The slowest simple mode other than the consensus mode, by the rule the dense engine
+    /// uses ([`obsblock_assign::slowest_nontrivial`]); the window grows until it holds one.
+    #[default]
+    SlowestNontrivial,
     /// The i-th (0-based) eigenvalue from the low end, ascending by real part (index 0 is the
     /// consensus mode of a Laplacian, index 1 the slowest nontrivial one).
     Index(usize),
     /// The eigenvalue nearest this value.
     Nearest(C64),
-}
-
-impl Default for SparseModeChoice {
-    fn default() -> Self {
-        Self::Index(1)
-    }
 }
 
 /// Which solver the design used or should use.
@@ -162,10 +161,9 @@ impl SparseDesign {
         let n = plant.node_count();
         let q = plant.actuators().len();
         let m = plant.compromised().len();
-        let h = plant.sensors().len();
         let krylov = match params.path {
             SolverPath::Krylov => {
-                if !plant.is_symmetric() || !matches!(params.mode, SparseModeChoice::Index(_)) {
+                if !plant.is_symmetric() || matches!(params.mode, SparseModeChoice::Nearest(_)) {
                     return Err(SparseError::Unsupported {
                         reason: "the Krylov path needs a symmetric L and a mode by index; use the LU path".into(),
                     });
@@ -174,7 +172,7 @@ impl SparseDesign {
             }
             SolverPath::Lu => false,
             SolverPath::Auto => {
-                plant.is_symmetric() && matches!(params.mode, SparseModeChoice::Index(_))
+                plant.is_symmetric() && !matches!(params.mode, SparseModeChoice::Nearest(_))
             }
         };
         if !krylov && n > params.lu_node_limit {
@@ -202,43 +200,7 @@ impl SparseDesign {
         } else {
             EigenMethod::ShiftInvert
         };
-        let (window, wanted) = match params.mode {
-            SparseModeChoice::Index(i) => {
-                if i >= n {
-                    return Err(SparseError::NoSuchMode {
-                        index: i + 1,
-                        modes: n,
-                    });
-                }
-                let needed = (i + 1).max(h).max(params.min_modes);
-                let k = (needed + params.extra_modes).min(n);
-                // Without sensors no mode above the needed ones enters a gain (see `extra_modes`).
-                eigen.lanczos.accurate = Some(if h == 0 { needed } else { k });
-                (ModeWindow::Slowest(k), None)
-            }
-            SparseModeChoice::Nearest(z) => {
-                let k = 1 + h.max(params.min_modes) + params.extra_modes;
-                (
-                    ModeWindow::Nearest {
-                        target: z,
-                        count: k.min(n),
-                    },
-                    Some(z),
-                )
-            }
-        };
-        let mut modes = SparseModes::compute(&plant, window, &eigen)?;
-        let p = match (params.mode, wanted) {
-            (SparseModeChoice::Index(i), _) if i < modes.len() => i,
-            (SparseModeChoice::Index(i), _) => {
-                return Err(SparseError::NoSuchMode {
-                    index: i + 1,
-                    modes: modes.len(),
-                });
-            }
-            (_, Some(z)) => modes.nearest(z),
-            (_, None) => 0,
-        };
+        let (mut modes, p, window) = choose_mode(&plant, params, eigen)?;
         let tolerance = params.gap_tolerance * plant.scale();
         if modes.separation(p, plant.scale()) < tolerance
             && modes.gap(p) >= tolerance
@@ -356,6 +318,91 @@ impl SparseDesign {
         crate::output_feedback::design(self, lambda_d, singular_tolerance)
     }
 }
+
+/// Modes enough for `lambda_p` (and, with sensors, for the automatic `Lambda_D` window
+/// [`obsblock_assign::lambda_d_window`]), and the index of `lambda_p` among them.
+fn choose_mode(
+    plant: &SparsePlant,
+    params: &SparseParams,
+    mut eigen: EigenParams,
+) -> Result<(SparseModes, usize, ModeWindow), SparseError> {
+    let n = plant.node_count();
+    let h = plant.sensors().len();
+    // Modes the blocked mode at index p needs computed accurately.
+    let needed_for = |p: usize| {
+        let lambda_d = if h == 0 {
+            0
+        } else {
+            obsblock_assign::lambda_d_window(p, h)
+        };
+        (p + 1).max(h).max(params.min_modes).max(lambda_d).min(n)
+    };
+    let slowest = |needed: usize, eigen: &mut EigenParams| {
+        let k = (needed + params.extra_modes).min(n);
+        // Without sensors no mode above the needed ones enters a gain (see `extra_modes`).
+        eigen.lanczos.accurate = Some(if h == 0 { needed } else { k });
+        ModeWindow::Slowest(k)
+    };
+    match params.mode {
+        SparseModeChoice::Index(i) => {
+            if i >= n {
+                return Err(SparseError::NoSuchMode {
+                    index: i + 1,
+                    modes: n,
+                });
+            }
+            let window = slowest(needed_for(i), &mut eigen);
+            let modes = SparseModes::compute(plant, window, &eigen)?;
+            if i >= modes.len() {
+                return Err(SparseError::NoSuchMode {
+                    index: i + 1,
+                    modes: modes.len(),
+                });
+            }
+            Ok((modes, i, window))
+        }
+        SparseModeChoice::Nearest(z) => {
+            let k = 1 + h.max(params.min_modes) + params.extra_modes;
+            let window = ModeWindow::Nearest {
+                target: z,
+                count: k.min(n),
+            };
+            let modes = SparseModes::compute(plant, window, &eigen)?;
+            let p = modes.nearest(z);
+            Ok((modes, p, window))
+        }
+        SparseModeChoice::SlowestNontrivial => {
+            let tolerance = params.gap_tolerance * plant.scale();
+            let mut guess = 1.min(n - 1);
+            loop {
+                let window = slowest(needed_for(guess), &mut eigen);
+                let modes = SparseModes::compute(plant, window, &eigen)?;
+                // The last computed mode's upper neighbour is unknown, unless it is mode n.
+                let usable = if modes.len() == n { n } else { modes.len() - 1 };
+                let found =
+                    obsblock_assign::slowest_nontrivial(&modes, usable, tolerance, plant.scale());
+                match found {
+                    Some(p) if needed_for(p) <= needed_for(guess) => {
+                        return Ok((modes, p, window));
+                    }
+                    Some(p) => guess = p,
+                    None if usable >= n || guess >= MAX_DEFAULT_SEARCH => {
+                        return Err(SparseError::InvalidPlant {
+                            reason: format!(
+                                "none of the {usable} slowest eigenvalues of L other than the consensus mode 0 is \
+                                 simple, so none can be blocked by default; give a mode by index or value"
+                            ),
+                        });
+                    }
+                    None => guess = (2 * guess + 1).min(n - 1).min(MAX_DEFAULT_SEARCH),
+                }
+            }
+        }
+    }
+}
+
+/// The default-mode search of [`SparseModeChoice::SlowestNontrivial`] gives up beyond this index.
+const MAX_DEFAULT_SEARCH: usize = 64;
 
 type Solves = (DMatrix<C64>, f64, usize);
 

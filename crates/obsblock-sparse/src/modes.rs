@@ -9,6 +9,7 @@ use obsblock_linalg::C64;
 use crate::arnoldi::{ArnoldiParams, shift_invert_modes};
 use crate::lanczos::{LanczosParams, smallest_symmetric};
 use crate::{SparseError, SparsePlant};
+use obsblock_assign::Modes;
 
 /// Which modes to compute.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -117,83 +118,6 @@ impl SparseModes {
         Ok(modes)
     }
 
-    /// Number of computed modes.
-    pub fn len(&self) -> usize {
-        self.values.len()
-    }
-
-    /// Whether no mode was computed.
-    pub fn is_empty(&self) -> bool {
-        self.values.is_empty()
-    }
-
-    /// Right eigenvector `i`.
-    pub fn right_vector(&self, i: usize) -> DVector<C64> {
-        self.right.column(i).into_owned()
-    }
-
-    /// Left eigenvector `i`.
-    pub fn left_vector(&self, i: usize) -> DVector<C64> {
-        self.left.column(i).into_owned()
-    }
-
-    /// Whether mode `i` is real.
-    pub fn is_real(&self, i: usize) -> bool {
-        self.symmetric || self.values[i].im == 0.0
-    }
-
-    /// Index of the conjugate of mode `i` among the computed ones.
-    pub fn conjugate_of(&self, i: usize) -> Option<usize> {
-        if self.is_real(i) {
-            return None;
-        }
-        let target = self.values[i].conj();
-        (0..self.len()).filter(|&j| j != i).min_by(|&a, &b| {
-            (self.values[a] - target)
-                .norm()
-                .total_cmp(&(self.values[b] - target).norm())
-        })
-    }
-
-    /// Distance from mode `i` to the nearest other computed mode, less both residual bounds
-    /// (`|theta - lambda| <= ||L v - theta v||` for a symmetric `L`): a lower bound on the
-    /// distance to any other eigenvalue in the window. `scale` is the plant's
-    /// [`SparsePlant::scale`], the unit of the residuals. For a non-symmetric `L` the bound does
-    /// not hold (eigenvalues of non-normal matrices move by more than the residual), and the
-    /// plain [`SparseModes::gap`] is returned.
-    pub fn separation(&self, i: usize, scale: f64) -> f64 {
-        if !self.symmetric {
-            return self.gap(i);
-        }
-        let z = self.values[i];
-        (0..self.len())
-            .filter(|&j| j != i)
-            .map(|j| (self.values[j] - z).norm() - (self.residuals[i] + self.residuals[j]) * scale)
-            .fold(f64::INFINITY, f64::min)
-    }
-
-    /// Distance from mode `i` to the nearest other computed mode.
-    pub fn gap(&self, i: usize) -> f64 {
-        let z = self.values[i];
-        self.values
-            .iter()
-            .enumerate()
-            .filter(|&(j, _)| j != i)
-            .map(|(_, &y)| (y - z).norm())
-            .fold(f64::INFINITY, f64::min)
-    }
-
-    /// Index of the computed mode nearest to `target`.
-    pub fn nearest(&self, target: C64) -> usize {
-        let mut best = 0;
-        for (i, z) in self.values.iter().enumerate() {
-            if (z - target).norm() < (self.values[best] - target).norm() {
-                best = i;
-            }
-        }
-        best
-    }
-
     /// Sort ascending by real part, then descending imaginary part (as the dense spectrum).
     pub(crate) fn sort_like_dense(&mut self) {
         let n = self.right.nrows();
@@ -208,5 +132,39 @@ impl SparseModes {
         self.left_residuals = order.iter().map(|&i| self.left_residuals[i]).collect();
         self.right = DMatrix::from_fn(n, k, |r, c| self.right[(r, order[c])]);
         self.left = DMatrix::from_fn(n, k, |r, c| self.left[(r, order[c])]);
+    }
+}
+
+impl Modes for SparseModes {
+    fn len(&self) -> usize {
+        self.values.len()
+    }
+    fn value(&self, i: usize) -> C64 {
+        self.values[i]
+    }
+    fn right_vector(&self, i: usize) -> DVector<C64> {
+        self.right.column(i).into_owned()
+    }
+    fn left_vector(&self, i: usize) -> DVector<C64> {
+        self.left.column(i).into_owned()
+    }
+    fn is_real(&self, i: usize) -> bool {
+        self.symmetric || self.values[i].im == 0.0
+    }
+
+    /// Distance from mode `i` to the nearest other computed mode, less both residual bounds
+    /// (`|theta - lambda| <= ||L v - theta v||` for a symmetric `L`): a lower bound on the
+    /// distance to any other eigenvalue in the window. For a non-symmetric `L` the bound does
+    /// not hold (eigenvalues of non-normal matrices move by more than the residual), and the
+    /// plain gap is returned.
+    fn separation(&self, i: usize, scale: f64) -> f64 {
+        if !self.symmetric {
+            return self.gap(i);
+        }
+        let z = self.values[i];
+        (0..self.len())
+            .filter(|&j| j != i)
+            .map(|j| (self.values[j] - z).norm() - (self.residuals[i] + self.residuals[j]) * scale)
+            .fold(f64::INFINITY, f64::min)
     }
 }

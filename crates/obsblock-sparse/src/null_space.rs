@@ -4,8 +4,8 @@
 //! `N2 = [0, u_1..u_{q-1}]`, where the `u_j` span `{u : w_p^T B u = 0}` and `x_j` solves the
 //! bordered system `(L - lambda I) x_j + conj(w_p) mu = -B u_j`, `v_p^H x_j = 0` (by deflated
 //! conjugate gradients for symmetric `L`, by a sparse LU of the bordered matrix otherwise).
-//! Then `N4` = rows of `N1` at the blocking set, `h` in `null(N4)` with the same rule (`vhat`
-//! closest to `v_p`) and the same normalisation (unit norm, first significant entry real positive).
+//! Then `N4` = rows of `N1` at the blocking set, and `h` in `null(N4)` by the rule both engines
+//! share, [`obsblock_assign::blocking_direction`].
 
 use nalgebra::{DMatrix, DVector};
 use obsblock_linalg::{Backend, C64, Faer, RankTolerance};
@@ -144,19 +144,7 @@ impl SparseNullSpace {
             });
         }
         let blocking_basis = svd.v.columns(rank, q - rank).into_owned();
-        let y = closest_direction(&(&n1 * &blocking_basis), v);
-        let h = &blocking_basis * y;
-        let vhat = &n1 * &h;
-        let norm = vhat.norm();
-        let big = vhat.iter().map(|z| z.norm()).fold(0.0, f64::max);
-        let pivot = vhat
-            .iter()
-            .find(|z| z.norm() > 1e-8 * big)
-            .copied()
-            .unwrap_or(C64::new(1.0, 0.0));
-        let alpha = pivot / pivot.norm() * norm;
-        let h = h.map(|z| z / alpha);
-        let vhat = vhat.map(|z| z / alpha);
+        let (h, vhat) = obsblock_assign::blocking_direction(&n1, &blocking_basis, v);
         let g = &n2 * &h;
         let mut r = vec![C64::new(0.0, 0.0); n];
         plant.apply_complex(vhat.as_slice(), &mut r);
@@ -193,35 +181,4 @@ impl SparseNullSpace {
     pub fn freedom(&self) -> usize {
         self.blocking_basis.ncols()
     }
-}
-
-/// `argmin_y ||M y - v||` for the few columns of a tall `M`, by Cholesky QR twice
-/// (`M = Q R` from the Gram matrix, repeated on `Q` for orthogonality); `e_1` when `v` has no
-/// component in `span(M)`, when `M` has one column, or when its columns are dependent.
-fn closest_direction(m: &DMatrix<C64>, v: &DVector<C64>) -> DVector<C64> {
-    let k = m.ncols();
-    let mut first = DVector::zeros(k);
-    first[0] = C64::new(1.0, 0.0);
-    if k == 1 {
-        return first;
-    }
-    let mut q = m.clone();
-    let mut r_total = DMatrix::<C64>::identity(k, k);
-    for _pass in 0..2 {
-        let Some(chol) = (q.adjoint() * &q).cholesky() else {
-            return first;
-        };
-        let r = chol.l().adjoint();
-        // Q <- Q R^{-1}: solve R^H Q^H = Q^H.
-        let Some(qt) = r.adjoint().solve_lower_triangular(&q.adjoint()) else {
-            return first;
-        };
-        q = qt.adjoint();
-        r_total = &r * r_total;
-    }
-    let c = q.adjoint() * v;
-    if c.norm() <= 1e-12 * v.norm() {
-        return first;
-    }
-    r_total.solve_upper_triangular(&c).unwrap_or(first)
 }

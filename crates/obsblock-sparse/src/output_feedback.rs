@@ -2,9 +2,11 @@
 //! `F1 = (Z - L1 V_h) (C_O V_h)^{-1}` needs only the rows of `V_h` at the sensors and at the
 //! actuators' in-neighbourhoods, and `L1 V_h` (the actuator rows of `L` times `V_h`): `O(q d h)`
 //! work for mean degree `d` once the `h` eigenpairs of `Lambda_D` are known. `Lambda_D` is given
-//! (each value matched to the nearest computed mode) or chosen greedily among the computed modes.
+//! (each value matched to the nearest computed mode) or chosen by the rule both engines share (`obsblock_assign::search_lambda_d` over
+//! the `obsblock_assign::lambda_d_window` slowest modes).
 
 use nalgebra::DMatrix;
+use obsblock_assign::Modes;
 use obsblock_linalg::{Backend, C64, Faer};
 
 use crate::certificate::ClosedLoopOperator;
@@ -86,45 +88,31 @@ pub(crate) fn design(
             set
         }
         None => {
-            let mut set = core.clone();
-            let mut units: Vec<Vec<usize>> = Vec::new();
-            for i in 0..modes.len() {
-                if core.contains(&i) {
-                    continue;
-                }
-                match modes.conjugate_of(i) {
-                    None => units.push(vec![i]),
-                    Some(j) if j > i && !core.contains(&j) => units.push(vec![i, j]),
-                    Some(_) => {}
-                }
-            }
-            let mut used = vec![false; units.len()];
-            while set.len() < h {
-                let mut best: Option<(usize, f64)> = None;
-                for (u, unit) in units.iter().enumerate() {
-                    if used[u] || !can_complete(&units, &used, u, h - set.len()) {
-                        continue;
-                    }
-                    let mut trial = set.clone();
-                    trial.extend(unit.iter().copied());
-                    let r = rcond(&trial)?;
-                    if best.is_none_or(|(_, b)| r > b) {
-                        best = Some((u, r));
-                    }
-                }
-                let Some((u, _)) = best else {
+            let window = obsblock_assign::lambda_d_window(p, h);
+            // The dense engine's tolerances, so both engines admit the same candidates.
+            let defaults = obsblock_assign::OutputFeedbackParams::default();
+            let tolerance = defaults.gap_tolerance * plant.scale();
+            let units =
+                obsblock_assign::candidate_units(modes, &core, window, tolerance, plant.scale());
+            let search = obsblock_assign::search_lambda_d(
+                &core,
+                &units,
+                h,
+                defaults.exhaustive_limit,
+                &mut |set: &[usize]| rcond(set),
+            )?;
+            match search.ranked.into_iter().next() {
+                Some((set, _)) => set,
+                None => {
                     return Err(SparseError::InvalidPlant {
                         reason: format!(
-                            "the {} computed modes hold no self-conjugate Lambda_D of {h} values (one per sensor) \
-                             around lambda_p; compute more modes (min_modes)",
-                            modes.len()
+                            "the {} slowest modes hold no self-conjugate Lambda_D of {h} values (one per sensor) \
+                             around lambda_p; give Lambda_D",
+                            window.min(modes.len())
                         ),
                     });
-                };
-                used[u] = true;
-                set.extend(units[u].iter().copied());
+                }
             }
-            set
         }
     };
     let rc = rcond(&set)?;
@@ -185,43 +173,4 @@ pub(crate) fn design(
         imaginary_residual,
         certificate,
     })
-}
-
-/// Whether taking `units[u]` still leaves a way to fill the remaining `need` slots of
-/// `Lambda_D` from the unused units (real modes count one, conjugate pairs two, never split):
-/// a greedy choice must not take a real mode when only pairs are left for an odd remainder.
-fn can_complete(units: &[Vec<usize>], used: &[bool], u: usize, need: usize) -> bool {
-    let Some(rest) = need.checked_sub(units[u].len()) else {
-        return false;
-    };
-    let free = |size: usize| {
-        units
-            .iter()
-            .zip(used)
-            .enumerate()
-            .filter(|&(i, (unit, &taken))| i != u && !taken && unit.len() == size)
-            .count()
-    };
-    let (reals, pairs) = (free(1), free(2));
-    (0..=reals.min(rest)).any(|a| (rest - a) % 2 == 0 && (rest - a) / 2 <= pairs)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::can_complete;
-
-    #[test]
-    fn a_greedy_pick_keeps_lambda_d_fillable() {
-        // A real mode and one pair; two slots left: only the pair completes them.
-        let units = vec![vec![0], vec![1, 2]];
-        assert!(!can_complete(&units, &[false, false], 0, 2));
-        assert!(can_complete(&units, &[false, false], 1, 2));
-        // Three slots, a real mode and two pairs: either first pick leaves a way.
-        let units = vec![vec![0], vec![1, 2], vec![3, 4]];
-        assert!(can_complete(&units, &[false; 3], 0, 3));
-        assert!(can_complete(&units, &[false; 3], 1, 3));
-        // A pair cannot fill one slot, and a used unit does not count.
-        assert!(!can_complete(&units, &[false; 3], 1, 1));
-        assert!(!can_complete(&units, &[true, false, false], 1, 3));
-    }
 }

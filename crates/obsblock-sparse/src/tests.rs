@@ -3,6 +3,7 @@
 #![allow(clippy::unwrap_used)]
 
 use nalgebra::DVector;
+use obsblock_assign::Modes;
 use obsblock_graph::Rng;
 use obsblock_graph::generate::{erdos_renyi, watts_strogatz};
 use obsblock_linalg::{Backend, C64, EigenVectors, Faer};

@@ -3,6 +3,7 @@
 //! with margins (not Kalman rank tests, which are numerically meaningless here), and the minimum
 //! vertex cutset between the actuators and the compromised nodes.
 
+use obsblock_assign::Modes;
 use std::fmt::Write as _;
 
 use nalgebra::DMatrix;

@@ -6,6 +6,7 @@
 //! norms and the certificates.
 
 use clap::ValueEnum;
+use obsblock_assign::Modes;
 use obsblock_graph::{ModeChoice as SpecMode, Scenario};
 use obsblock_linalg::C64;
 use obsblock_sparse::{SolverPath, SparseDesign, SparseModeChoice, SparseParams, SparsePlant};
