@@ -65,6 +65,6 @@ pub use plant::Plant;
 pub use spectrum::{ModeChoice, Spectrum};
 pub use state_feedback::{GainFormula, StateFeedback};
 pub use verify::{
-    Extra, KeptEigenvalue, MULTIPLICITY_TOLERANCE, Stability, Verification, VerifyParams,
-    certificate_tolerance,
+    ClosedLoop, Extra, KeptEigenvalue, MULTIPLICITY_TOLERANCE, Stability, Verification,
+    VerifyParams, certificate_tolerance,
 };

@@ -149,56 +149,28 @@ pub struct Verification {
 }
 
 /// The closed-loop facts a verification needs.
-pub(crate) struct ClosedLoop<'a> {
+#[derive(Debug)]
+pub struct ClosedLoop<'a> {
     /// State-space gain `F` (q x n) with `L_cl = L + B F`.
     pub gain: &'a DMatrix<f64>,
     /// Norm reported for the designed gain (F1 or F2, not F1 C_O).
     pub gain_norm: f64,
-    /// Blocked eigenvalue and its modified eigenvector.
+    /// The blocked eigenvalue.
     pub lambda_p: C64,
+    /// Its closed-loop eigenvector `vhat`.
     pub vhat: &'a DVector<C64>,
     /// Open-loop eigenvector of the blocked mode.
     pub v_p: &'a DVector<C64>,
-    /// Promised eigenpairs other than the blocked one(s).
+    /// Promised eigenvalues other than the blocked one(s).
     pub kept_values: Vec<C64>,
+    /// Their eigenvectors, as columns.
     pub kept_vectors: DMatrix<C64>,
 }
 
 impl Verification {
-    /// The first certificate that fails [`Verification::tolerance`], with its value: `None`
-    /// when the design is proven. A design with a failure is an error, never a result.
-    pub fn failure(&self) -> Option<(&'static str, f64)> {
-        let tol = self.tolerance;
-        let checks = [
-            ("eigen-residual of a kept pair", self.max_kept_residual),
-            (
-                "residual of the blocked pair (L_cl vhat = lambda_p vhat)",
-                self.blocked_residual,
-            ),
-            (
-                "||C_A vhat|| (what the adversary sees)",
-                self.adversary_residual,
-            ),
-            ("PBH certificate at lambda_p", self.pbh_certificate),
-        ];
-        if let Some(&(name, value)) = checks.iter().find(|(_, v)| !(*v <= tol)) {
-            return Some((name, value));
-        }
-        if let Some(m) = self.pbh_blocked
-            && !(m <= tol)
-        {
-            return Some(("PBH margin at lambda_p (sigma_min, relative)", m));
-        }
-        match self.blocked_multiplicity {
-            Some(k) if k > 1 => Some((
-                "multiplicity of lambda_p in the closed loop (another eigenvector may be seen)",
-                k as f64,
-            )),
-            _ => None,
-        }
-    }
-
-    pub(crate) fn compute<B: Backend>(
+    /// Check the closed loop `L + B F` of `cl` on `plant`: both engines verify small designs
+    /// with this one routine (the sparse engine below [`VerifyParams::dense_limit`] nodes).
+    pub fn compute<B: Backend>(
         backend: &B,
         plant: &Plant,
         cl: &ClosedLoop<'_>,

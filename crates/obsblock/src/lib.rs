@@ -13,22 +13,24 @@
 //! | [`linalg`] | `obsblock-linalg` | the `Backend` trait with nalgebra and faer implementations |
 //! | [`assign`] | `obsblock-assign` | null-space step, output feedback, state feedback, verification |
 //! | [`observer`] | `obsblock-observer` | pole placement, Luenberger and distributed observers |
+//! | [`sparse`] | `obsblock-sparse` | the large-network engine: Krylov eigenpairs, bordered sparse solves |
 //! | [`sim`] | `obsblock-sim` | closed-loop simulation, the adversary's view, traces and plots |
 //!
-//! plus the glue from a [`Scenario`](graph::Scenario) to a design ([`plant_of`], [`design_params_of`]).
+//! and [`pipeline`]: the one entry point from a [`Scenario`](graph::Scenario) and options to a
+//! verified [`DesignReport`](pipeline::DesignReport), on either engine.
 //!
 //! # Example
 //! ```
-//! use obsblock::assign::BlockingDesign;
 //! use obsblock::graph::Scenario;
-//! use obsblock::linalg::Nalgebra;
+//! use obsblock::pipeline::{DesignOptions, Engine, design};
 //!
 //! let scenario = Scenario::builtin("paper-observer").unwrap();
-//! let plant = obsblock::plant_of(&scenario).unwrap();
-//! let params = obsblock::design_params_of(scenario.design());
-//! let design = BlockingDesign::new(&Nalgebra, plant, &params).unwrap();
-//! let sf = design.state_feedback(&Nalgebra, &params).unwrap();
-//! assert!(sf.verification.adversary_residual < 1e-12); // the adversary no longer sees the mode
+//! for engine in [Engine::Dense, Engine::Sparse] {
+//!     let options = DesignOptions { engine, approach: obsblock::pipeline::Approach::State, ..Default::default() };
+//!     let report = design(&scenario, &options).unwrap();
+//!     let check = report.verification.state_feedback.unwrap();
+//!     assert!(check.passed && check.adversary_residual < 1e-12); // the adversary no longer sees the mode
+//! }
 //! ```
 
 pub use obsblock_assign as assign;
@@ -36,11 +38,12 @@ pub use obsblock_graph as graph;
 pub use obsblock_linalg as linalg;
 pub use obsblock_observer as observer;
 pub use obsblock_sim as sim;
+pub use obsblock_sparse as sparse;
 
-use obsblock_assign::{
-    BlockingRule, DesignError, DesignParams, ModeChoice, OutputFeedbackParams, Plant,
-};
-use obsblock_graph::{Blocking, DesignSpec, Scenario};
+pub mod pipeline;
+
+use obsblock_assign::{DesignError, Plant};
+use obsblock_graph::Scenario;
 
 /// The plant of a scenario: its dense Laplacian and node roles. Refused above
 /// [`obsblock_sparse::DENSE_LIMIT`] nodes (the `n x n` matrix alone would take gigabytes, and its
@@ -65,26 +68,4 @@ pub fn plant_of(scenario: &Scenario) -> Result<Plant, DesignError> {
         roles.sensors().to_vec(),
         roles.compromised().to_vec(),
     )
-}
-
-/// Design settings from a scenario's `design` section; unspecified parts take the library defaults
-/// (mode: smallest state-feedback gain; blocking: automatic; `Lambda_D`: best conditioned).
-pub fn design_params_of(spec: &DesignSpec) -> DesignParams {
-    DesignParams {
-        mode: match spec.mode {
-            Some(obsblock_graph::ModeChoice::Eigenvalue(z)) => ModeChoice::Nearest(z),
-            Some(obsblock_graph::ModeChoice::Index(i)) => ModeChoice::Index(i),
-            None => ModeChoice::SmallestGain,
-        },
-        blocking: match spec.blocking {
-            Blocking::Auto => BlockingRule::Auto,
-            Blocking::Compromised => BlockingRule::Compromised,
-            Blocking::Cutset => BlockingRule::Cutset,
-        },
-        output_feedback: OutputFeedbackParams {
-            lambda_d: spec.lambda_d.clone(),
-            ..Default::default()
-        },
-        ..Default::default()
-    }
 }

@@ -1,7 +1,7 @@
 //! Helpers shared by the subcommands: loading scenarios, formatting numbers, node sets and
 //! matrices for people, and converting them to JSON for machines.
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DMatrix;
 use obsblock_graph::Scenario;
 use obsblock_linalg::C64;
 use serde_json::{Value, json};
@@ -62,15 +62,6 @@ pub fn cs_json<'a>(zs: impl IntoIterator<Item = &'a C64>) -> Value {
     Value::Array(zs.into_iter().map(|&z| c_json(z)).collect())
 }
 
-/// A complex vector as JSON: plain numbers when it is real, `[re, im]` pairs otherwise.
-pub fn cvec_json(v: &DVector<C64>) -> Value {
-    if v.iter().all(|z| z.im == 0.0) {
-        json!(v.iter().map(|z| z.re).collect::<Vec<_>>())
-    } else {
-        cs_json(v.iter())
-    }
-}
-
 /// A real matrix as JSON rows.
 pub fn mat_json(m: &DMatrix<f64>) -> Value {
     Value::Array(
@@ -83,14 +74,6 @@ pub fn mat_json(m: &DMatrix<f64>) -> Value {
 /// 0-based nodes as 1-based JSON ids.
 pub fn nodes_json(nodes: &[usize]) -> Value {
     json!(nodes.iter().map(|k| k + 1).collect::<Vec<_>>())
-}
-
-/// An optional float as JSON (`null` when absent or not finite).
-pub fn opt_json(x: Option<f64>) -> Value {
-    match x {
-        Some(v) if v.is_finite() => json!(v),
-        _ => Value::Null,
-    }
 }
 
 /// A gain matrix as a text table with row and column labels; at most `max_cols` columns.
@@ -119,13 +102,8 @@ pub fn gain_table(m: &DMatrix<f64>, rows: &[String], cols: &[String], max_cols: 
     out
 }
 
-/// Labels `node 1`, `node 4`, ... for 0-based nodes.
-pub fn node_labels(nodes: &[usize]) -> Vec<String> {
-    nodes.iter().map(|k| format!("node {}", k + 1)).collect()
-}
-
 /// Write a JSON value to stdout, pretty-printed.
-pub fn print_json(value: &Value) -> Result<(), CliError> {
+pub fn print_json(value: &impl serde::Serialize) -> Result<(), CliError> {
     let text = serde_json::to_string_pretty(value)
         .map_err(|e| CliError::new(format!("cannot write JSON: {e}")))?;
     println!("{text}");

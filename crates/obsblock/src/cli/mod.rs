@@ -6,7 +6,7 @@
 use std::fmt;
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand, ValueEnum};
+use clap::{Parser, Subcommand};
 
 mod check;
 mod common;
@@ -41,25 +41,17 @@ enum Command {
     Generate(generate::Args),
 }
 
-/// Which linear-algebra backend to run on.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Default)]
-pub enum BackendChoice {
-    /// nalgebra's decompositions (plus obsblock's own Schur-based eigenvectors).
-    Nalgebra,
-    /// faer's blocked, multithreaded decompositions.
-    #[default]
-    Faer,
-}
+pub use obsblock::pipeline::BackendChoice;
 
 /// Run `$body` with the type alias `$B` bound to the chosen backend type.
 macro_rules! with_backend {
     ($choice:expr, $B:ident => $body:expr) => {
         match $choice {
-            $crate::cli::BackendChoice::Nalgebra => {
+            obsblock::pipeline::BackendChoice::Nalgebra => {
                 type $B = obsblock_linalg::Nalgebra;
                 $body
             }
-            $crate::cli::BackendChoice::Faer => {
+            obsblock::pipeline::BackendChoice::Faer => {
                 type $B = obsblock_linalg::Faer;
                 $body
             }
@@ -68,11 +60,13 @@ macro_rules! with_backend {
 }
 pub(crate) use with_backend;
 
-/// A failure to report to the user: a message and an optional hint on what to do.
+/// A failure to report to the user: a message, an optional hint on what to do, and a kind
+/// for `--json` (`bad_input` unless said otherwise).
 #[derive(Debug)]
 pub struct CliError {
     message: String,
     hint: Option<String>,
+    kind: &'static str,
 }
 
 impl CliError {
@@ -81,13 +75,39 @@ impl CliError {
         Self {
             message: message.into(),
             hint: None,
+            kind: "bad_input",
         }
+    }
+
+    /// Under `--json`, print the error as `{"error": {"kind", "message", "hint"}}` on stdout
+    /// (it still goes to stderr as one line when returned).
+    pub fn print_json_if(self, json: bool) -> Self {
+        if json {
+            let value = serde_json::json!({"error": {
+                "kind": self.kind, "message": self.message, "hint": self.hint,
+            }});
+            if let Ok(text) = serde_json::to_string_pretty(&value) {
+                println!("{text}");
+            }
+        }
+        self
     }
 
     /// Attach a hint (what the user can do about it).
     pub fn with_hint(mut self, hint: impl Into<String>) -> Self {
         self.hint = Some(hint.into());
         self
+    }
+}
+
+impl CliError {
+    /// A pipeline error with its kind and hint.
+    pub fn pipeline(e: &obsblock::pipeline::PipelineError) -> Self {
+        Self {
+            message: e.to_string(),
+            hint: e.hint(),
+            kind: e.kind(),
+        }
     }
 }
 

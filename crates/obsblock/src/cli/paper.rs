@@ -4,14 +4,12 @@
 
 use std::fmt::Write as _;
 
-use obsblock_assign::{InfeasibilityKind, OutputFeedbackOutcome};
+use obsblock::pipeline::{Approach, DesignOptions, DesignReport, Rows, Status, design};
 use obsblock_graph::Scenario;
-use obsblock_linalg::Backend;
 use serde_json::{Value, json};
 
-use super::common::{fmt_nodes, print_json};
-use super::design::{Approach, DesignRun, compute};
-use super::{BackendChoice, CliError, CliResult, simulate, with_backend};
+use super::common::print_json;
+use super::{BackendChoice, CliError, CliResult, simulate};
 
 /// The published example: network, node sets, printed numbers and errata.
 const PUBLISHED: &str = include_str!("../../data/example-11.json");
@@ -43,6 +41,15 @@ struct Row {
 }
 
 impl Row {
+    /// `computed - published`, entry by entry.
+    fn differences(&self) -> Vec<f64> {
+        self.published
+            .iter()
+            .zip(&self.computed)
+            .map(|(p, c)| c - p)
+            .collect()
+    }
+
     fn max_diff(&self) -> f64 {
         self.published
             .iter()
@@ -74,15 +81,18 @@ fn numbers(v: &Value) -> Vec<f64> {
 pub fn run(args: Args) -> CliResult {
     let published: Value = serde_json::from_str(PUBLISHED)
         .map_err(|e| CliError::new(format!("embedded example-11.json: {e}")))?;
-    let backend_name = with_backend!(args.backend, B => B::NAME);
-    let report = with_backend!(args.backend, B => reproduce::<B>(&published)?);
+    let backend_name = args.backend.name();
+    let report = reproduce(&published, args.backend)?;
     let all_ok = report.rows.iter().all(matches) && report.corollary2;
     if args.json {
         let rows: Vec<Value> = report
             .rows
             .iter()
-            .map(|r| json!({"name": r.name, "published": r.published, "computed": r.computed,
-                            "max_abs_difference": r.max_diff(), "match": matches(r), "note": r.note}))
+            .map(|r| {
+                json!({"name": r.name, "published": r.published, "computed": r.computed,
+                            "difference": r.differences(), "max_abs_difference": r.max_diff(),
+                            "match": matches(r), "note": r.note})
+            })
             .collect();
         print_json(&json!({"backend": backend_name, "comparisons": rows,
                            "corollary2_reproduced": report.corollary2, "all_reproduced": all_ok,
@@ -135,7 +145,13 @@ fn simulations(args: &Args) -> CliResult {
             x0: Some("ramp".into()),
             out: Some(args.out.join(folder)),
             json: false,
-            backend: args.backend,
+            choice: super::design::ChoiceArgs {
+                lambda_p: None,
+                mode_index: None,
+                blocking: None,
+                sensors: None,
+                backend: args.backend,
+            },
         })?;
     }
     let folder = std::fs::canonicalize(&args.out).unwrap_or_else(|_| args.out.clone());
@@ -150,68 +166,62 @@ struct Report {
     rows: Vec<Row>,
     corollary2: bool,
     diagnosis: String,
-    output_case: DesignRun,
-    observer_case: DesignRun,
-    distributed_case: DesignRun,
+    output_case: DesignReport,
+    observer_case: DesignReport,
+    distributed_case: DesignReport,
 }
 
-fn scenario(name: &str) -> Result<Scenario, CliError> {
-    Scenario::builtin(name)
-        .ok_or_else(|| CliError::new(format!("built-in scenario `{name}` is missing")))
+/// The pipeline's report of a built-in scenario, as `obsblock design NAME --approach A` gives it.
+fn case(name: &str, approach: Approach, backend: BackendChoice) -> Result<DesignReport, CliError> {
+    let scenario = Scenario::builtin(name)
+        .ok_or_else(|| CliError::new(format!("built-in scenario `{name}` is missing")))?;
+    let options = DesignOptions {
+        approach,
+        backend,
+        ..Default::default()
+    };
+    design(&scenario, &options).map_err(|e| CliError::pipeline(&e))
 }
 
-fn reproduce<B: Backend>(published: &Value) -> Result<Report, CliError> {
+fn flat(m: &Rows) -> Vec<f64> {
+    m.iter().flatten().copied().collect()
+}
+
+fn reproduce(published: &Value, backend: BackendChoice) -> Result<Report, CliError> {
     let p = &published["published"];
-    let output_scenario = scenario("paper")?;
-    let params = obsblock::design_params_of(output_scenario.design());
-    let output_case = compute::<B>(&output_scenario, None, params, Approach::All)?;
-    let observer_scenario = scenario("paper-observer")?;
-    let params = obsblock::design_params_of(observer_scenario.design());
-    let observer_case = compute::<B>(&observer_scenario, None, params, Approach::All)?;
-    let distributed_scenario = scenario("paper-distributed")?;
-    let params = obsblock::design_params_of(distributed_scenario.design());
-    let distributed_case =
-        compute::<B>(&distributed_scenario, None, params, Approach::Distributed)?;
+    let output_case = case("paper", Approach::All, backend)?;
+    let observer_case = case("paper-observer", Approach::All, backend)?;
+    let distributed_case = case("paper-distributed", Approach::Distributed, backend)?;
 
-    let mut rows = Vec::new();
-    let lambda_p = output_case.design.mode.lambda.re;
-    rows.push(Row {
+    let mut rows = vec![Row {
         name: "lambda_p".into(),
         published: numbers(&p["lambda_p"]),
-        computed: vec![lambda_p],
+        computed: vec![output_case.blocked_mode.lambda_p.0],
         note: None,
-    });
-    let vhat: Vec<f64> = output_case
-        .design
-        .mode
-        .step
-        .vhat
-        .iter()
-        .map(|z| z.re)
-        .collect();
+    }];
+    let vhat = output_case
+        .state_feedback
+        .as_ref()
+        .and_then(|s| s.v_hat.as_ref())
+        .map_or_else(Vec::new, |v| v.iter().map(|z| z.0).collect());
     rows.push(Row {
         name: "v_hat".into(),
         published: numbers(&p["v_hat"]),
         computed: vhat,
         note: None,
     });
-    match &output_case.output {
-        Some(Ok(OutputFeedbackOutcome::Designed(of, _))) => {
+    match &output_case.output_feedback {
+        Some(of) if of.status == Status::Ok => {
             rows.push(Row {
                 name: "Lambda_D".into(),
                 published: numbers(&p["Lambda_D"]),
-                computed: of.lambda_d.iter().map(|z| z.re).collect(),
+                computed: of.lambda_d.iter().flatten().map(|z| z.0).collect(),
                 note: None,
             });
-            let f1: Vec<f64> = of
-                .f1
-                .row_iter()
-                .flat_map(|r| r.iter().copied().collect::<Vec<_>>())
-                .collect();
             rows.push(Row {
                 name: "F1 (rows nodes 1, 2; columns sensors 4..8)".into(),
                 published: numbers(&p["F1_rows_for_nodes_1_2_columns_for_sensors_4_5_6_7_8"]),
-                computed: f1,
+                computed: of.f1.as_ref().map_or_else(Vec::new, flat),
                 note: None,
             });
         }
@@ -222,14 +232,9 @@ fn reproduce<B: Backend>(published: &Value) -> Result<Report, CliError> {
             note: Some("not designed".into()),
         }),
     }
-    match &observer_case.state {
-        Some(Ok(sf)) => {
-            let computed: Vec<f64> = sf
-                .gain
-                .f2
-                .row_iter()
-                .flat_map(|r| r.iter().copied().collect::<Vec<_>>())
-                .collect();
+    let state = observer_case.state_feedback.as_ref();
+    match state.and_then(|s| s.f2.as_ref()) {
+        Some(f2) => {
             let mut printed = numbers(&p["F2_rows_for_nodes_1_2"]);
             let as_printed = printed[0];
             // Erratum: F2(1,1) is printed 0.8873; the consistent value is 0.8773.
@@ -237,27 +242,24 @@ fn reproduce<B: Backend>(published: &Value) -> Result<Report, CliError> {
             rows.push(Row {
                 name: "F2 (rows nodes 1, 2)".into(),
                 published: printed,
-                computed,
+                computed: flat(f2),
                 note: Some(format!(
                     "F2(1,1) printed {as_printed} in the paper; erratum: F2 has rank one (row 2 / row 1 = -0.8345 in every \
                      column) and F2(1,1) = -F2(2,2) here, so the consistent value 0.8773 is compared"
                 )),
             });
         }
-        Some(Err(e)) => {
+        None => {
             return Err(CliError::new(format!(
-                "state feedback failed on the paper's example: {e}"
+                "state feedback failed on the paper's example: {}",
+                state.and_then(|s| s.reason.clone()).unwrap_or_default()
             )));
         }
-        None => {}
     }
-    let (corollary2, diagnosis) = match &observer_case.output {
-        Some(Ok(OutputFeedbackOutcome::Infeasible(why))) => (
-            matches!(
-                why.kind,
-                InfeasibilityKind::SensorsMissBlockedEigenvector { .. }
-            ),
-            why.explanation.clone(),
+    let (corollary2, diagnosis) = match &observer_case.output_feedback {
+        Some(of) if of.status == Status::Infeasible => (
+            of.kind.as_deref() == Some("sensors_miss_blocked_eigenvector"),
+            of.reason.clone().unwrap_or_default(),
         ),
         _ => (
             false,
@@ -274,10 +276,24 @@ fn reproduce<B: Backend>(published: &Value) -> Result<Report, CliError> {
     })
 }
 
+fn ids(nodes: &[usize]) -> String {
+    let items: Vec<String> = nodes.iter().map(usize::to_string).collect();
+    format!("{{{}}}", items.join(", "))
+}
+
+fn values(xs: &[f64]) -> String {
+    // Rounding noise such as -1e-16 prints as 0.0000, not -0.0000.
+    let items: Vec<String> = xs
+        .iter()
+        .map(|&x| format!("{:.4}", if x.abs() < 5e-5 { 0.0 } else { x }))
+        .collect();
+    items.join(" ")
+}
+
 impl Report {
     fn text(&self, backend: &str, published: &Value) -> String {
         let mut out = String::new();
-        let d = &self.output_case.design;
+        let d = &self.output_case;
         let _ = writeln!(
             out,
             "obsblock paper: Section IV of the paper, reproduced (backend {backend})\n"
@@ -285,12 +301,12 @@ impl Report {
         let _ = writeln!(
             out,
             "Network: {} nodes, {} undirected unit-weight edges; actuators {}, compromised {}.",
-            d.plant.node_count(),
+            d.nodes,
             published["edges"].as_array().map_or(0, Vec::len),
-            fmt_nodes(d.plant.actuators()),
-            fmt_nodes(d.plant.compromised())
+            ids(&d.actuators),
+            ids(&d.compromised)
         );
-        let _ = writeln!(out, "{}\n", d.mode.blocking.reason);
+        let _ = writeln!(out, "{}\n", d.blocked_mode.reason);
         let _ = writeln!(
             out,
             "{:<44} {:>14}  reproduced to printed precision?",
@@ -304,6 +320,14 @@ impl Report {
                 row.max_diff(),
                 if matches(row) { "yes" } else { "NO" }
             );
+            let _ = writeln!(out, "    published   {}", values(&row.published));
+            let _ = writeln!(out, "    computed    {}", values(&row.computed));
+            let diffs: Vec<String> = row
+                .differences()
+                .iter()
+                .map(|x| format!("{x:.1e}"))
+                .collect();
+            let _ = writeln!(out, "    difference  {}", diffs.join(" "));
             if let Some(note) = &row.note {
                 let _ = writeln!(out, "    note: {note}");
             }
@@ -312,17 +336,14 @@ impl Report {
             out,
             "\nCase 1, sensors {{4, 5, 6, 7, 8}}: Algorithm 1 succeeds."
         );
-        if let Some(Ok(OutputFeedbackOutcome::Designed(_, v))) = &self.output_case.output {
+        if let Some(v) = &self.output_case.verification.output_feedback {
             let _ = writeln!(
                 out,
-                "  Lambda_D kept to {:.1e}; ||C_A vhat|| = {:.1e}; the other six eigenvalues moved; closed loop {}.",
-                v.max_eigenvalue_error.unwrap_or(f64::NAN),
+                "  Lambda_D kept to {}; ||C_A vhat|| = {:.1e}; the other six eigenvalues moved; closed loop {}.",
+                v.max_eigenvalue_error
+                    .map_or("(not checked)".into(), |e| format!("{e:.1e}")),
                 v.adversary_residual,
-                v.stability.map_or("not checked", |s| if s.stable {
-                    "stable"
-                } else {
-                    "UNSTABLE"
-                })
+                v.stability.as_deref().unwrap_or("not checked")
             );
         }
         let _ = writeln!(
@@ -341,32 +362,36 @@ impl Report {
              (node 6 is not compromised); the conclusion holds because any closed-loop eigenvector vanishing at \
              {{7, 9, 10, 11}} also vanishes at 8 and 6, so C_O V_h is singular for every admissible Lambda_D."
         );
-        if let Some(Ok(sf)) = &self.observer_case.state {
-            let v = &sf.verification;
+        if let Some(v) = &self.observer_case.verification.state_feedback {
             let _ = writeln!(
                 out,
-                "  State feedback F2 keeps all {} eigenvalues (max error {:.1e}) and every eigenvector but v_p \
+                "  State feedback F2 keeps all {} eigenvalues (max error {}) and every eigenvector but v_p \
                  (max residual {:.1e}); ||C_A vhat|| = {:.1e}.",
-                self.observer_case.design.plant.node_count(),
-                v.max_eigenvalue_error.unwrap_or(f64::NAN),
+                self.observer_case.nodes,
+                v.max_eigenvalue_error
+                    .map_or("(not checked)".into(), |e| format!("{e:.1e}")),
                 v.max_kept_residual,
                 v.adversary_residual
             );
         }
         match &self.observer_case.observer {
-            Some(Ok(part)) => {
+            Some(o) if o.status == Status::Ok => {
                 let _ = writeln!(
                     out,
-                    "  Observer K ({}): poles -1, ..., -11 placed with largest relative error {:.1e}, ||K|| = {:.3e}; \
+                    "  Observer K ({}): poles -1, ..., -11 placed with largest relative error {:.1e}, ||K||_F = {:.3e}; \
                      the augmented [x; e] spectrum is the union of the two (mismatch {:.1e}).",
-                    part.design.method_name(),
-                    part.design.max_rel_error,
-                    part.design.gain_norm,
-                    part.separation.max_rel_error
+                    o.method.as_deref().unwrap_or(""),
+                    o.max_rel_error.unwrap_or(0.0),
+                    o.gain_norm.unwrap_or(0.0),
+                    o.separation_max_rel_error.unwrap_or(0.0)
                 );
             }
-            Some(Err(e)) => {
-                let _ = writeln!(out, "  Observer: FAILED: {e}");
+            Some(o) => {
+                let _ = writeln!(
+                    out,
+                    "  Observer: FAILED: {}",
+                    o.reason.as_deref().unwrap_or("")
+                );
             }
             None => {}
         }
@@ -375,23 +400,34 @@ impl Report {
             "\nCase 3, distributed observers (Theorem 3), C_O1 = [e_1 e_4]^T, C_O2 = [e_2 e_3]^T:"
         );
         match &self.distributed_case.distributed {
-            Some(Ok(d)) => {
+            Some(d) if d.status == Status::Ok => {
                 for o in &d.observers {
                     let _ = writeln!(
                         out,
-                        "  node {}: sensors {} observable (PBH margin {:.3e}); K_{} placed to {:.1e}, ||K_{}|| = {:.3e}",
-                        o.node + 1,
-                        fmt_nodes(&o.sensors),
-                        o.observability.worst.margin,
-                        o.node + 1,
-                        o.design.max_rel_error,
-                        o.node + 1,
-                        o.design.gain_norm
+                        "  node {}: sensors {} observable (PBH margin {:.3e}); K_{} placed to {:.1e}, ||K_{}||_F = {:.3e}",
+                        o.node,
+                        ids(&o.sensors),
+                        o.observability_margin,
+                        o.node,
+                        o.max_rel_error,
+                        o.node,
+                        o.gain_norm
                     );
                 }
-                let same = match (&self.distributed_case.state, &self.observer_case.state) {
-                    (Some(Ok(a)), Some(Ok(b))) => (&a.gain.f2 - &b.gain.f2).norm(),
-                    _ => f64::NAN,
+                let f2 = |r: &DesignReport| {
+                    r.state_feedback
+                        .as_ref()
+                        .and_then(|s| s.f2.as_ref())
+                        .map(flat)
+                };
+                let same = match (f2(&self.distributed_case), f2(&self.observer_case)) {
+                    (Some(a), Some(b)) if a.len() == b.len() => a
+                        .iter()
+                        .zip(&b)
+                        .map(|(x, y)| (x - y) * (x - y))
+                        .sum::<f64>()
+                        .sqrt(),
+                    _ => f64::INFINITY,
                 };
                 let _ = writeln!(
                     out,
@@ -399,8 +435,8 @@ impl Report {
                      gains of order 1e6 are the price of two sensors per node and poles -1..-11 (the paper gives none)."
                 );
             }
-            Some(Err(e)) => {
-                let _ = writeln!(out, "  FAILED: {e}");
+            Some(d) => {
+                let _ = writeln!(out, "  FAILED: {}", d.reason.as_deref().unwrap_or(""));
             }
             None => {}
         }

@@ -9,7 +9,10 @@
 use std::path::{Path, PathBuf};
 
 use nalgebra::{DMatrix, DVector};
-use obsblock_assign::OutputFeedbackOutcome;
+use obsblock::pipeline::{
+    Approach as DesignApproach, Complex, DesignOptions, DesignReport, Engine, PipelineError,
+    Status, design, matrix,
+};
 use obsblock_graph::{Rng, Scenario};
 use obsblock_linalg::{Backend, C64};
 use obsblock_sim::{
@@ -19,8 +22,8 @@ use obsblock_sim::{
 use serde_json::{Value, json};
 
 use super::common::{load_scenario, print_json, scenario_label};
-use super::design::{Approach as DesignApproach, DesignRun, compute, failure_reasons};
-use super::{BackendChoice, CliError, CliResult, with_backend};
+use super::design::ChoiceArgs;
+use super::{CliError, CliResult, with_backend};
 
 /// Which closed loop to simulate.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, Default)]
@@ -63,9 +66,9 @@ pub struct Args {
     /// Print JSON instead of the summary.
     #[arg(long)]
     pub json: bool,
-    /// Linear-algebra backend.
-    #[arg(long, value_enum, default_value_t)]
-    pub backend: BackendChoice,
+    /// The design's choices, as for `obsblock design`.
+    #[command(flatten)]
+    pub choice: ChoiceArgs,
 }
 
 /// Largest block system propagated exactly (the matrix exponential is dense).
@@ -132,101 +135,154 @@ fn resolve(approach: Approach, scenario: &Scenario) -> (Approach, DesignApproach
 }
 
 /// The rank-one (or two) factors of `F2` as the simulator's gain.
-fn f2_gain(run: &DesignRun) -> Result<Gain, CliError> {
-    match &run.state {
-        Some(Ok(sf)) => Ok(Gain::LowRank {
-            g: sf.gain.left.clone(),
-            w: sf.gain.right.transpose(),
-        }),
-        Some(Err(e)) => Err(CliError::new(format!(
-            "state feedback could not be designed: {e}"
-        ))),
+fn f2_gain(report: &DesignReport) -> Result<Gain, CliError> {
+    match &report.state_feedback {
+        Some(s) => match (&s.factors, s.status) {
+            (Some(f), Status::Ok) => Ok(Gain::LowRank {
+                g: matrix(&f.left),
+                w: matrix(&f.right).transpose(),
+            }),
+            _ => Err(CliError::new(format!(
+                "state feedback could not be designed: {}",
+                s.reason.as_deref().unwrap_or("")
+            ))),
+        },
         None => Err(CliError::new("state feedback was not designed")),
     }
+}
+
+/// The report's reason for a section that is not `ok`.
+fn why(status: Option<(Status, Option<&String>)>) -> String {
+    match status {
+        Some((_, Some(r))) => r.clone(),
+        _ => "it was not designed".into(),
+    }
+}
+
+/// 1-based ids to 0-based indices.
+fn zero_based(ids: &[usize]) -> Vec<usize> {
+    ids.iter().map(|k| k - 1).collect()
 }
 
 /// Close the loop the approach asks for with the designed gains.
 fn controller(
     approach: Approach,
-    run: &DesignRun,
+    report: &DesignReport,
 ) -> Result<(&'static str, Controller, Vec<usize>), CliError> {
-    let plant = &run.design.plant;
-    let output = match &run.output {
-        Some(Ok(OutputFeedbackOutcome::Designed(of, _))) => Some(of.f1.clone()),
-        _ => None,
-    };
+    let sensors = zero_based(&report.sensors);
+    let output = report
+        .output_feedback
+        .as_ref()
+        .filter(|o| o.status == Status::Ok)
+        .and_then(|o| o.f1.as_ref());
     match approach {
-        Approach::Open => Ok(("open", Controller::Open, plant.sensors().to_vec())),
+        Approach::Open => Ok(("open", Controller::Open, sensors)),
         Approach::Output | Approach::Auto if output.is_some() => {
-            let f1 = output.unwrap_or_else(|| DMatrix::zeros(0, 0));
-            Ok((
-                "output",
-                Controller::OutputFeedback { f1 },
-                plant.sensors().to_vec(),
-            ))
+            let f1 = output.map_or_else(|| DMatrix::zeros(0, 0), matrix);
+            Ok(("output", Controller::OutputFeedback { f1 }, sensors))
         }
         Approach::Output => Err(CliError::new(format!(
             "output feedback is not available: {}",
-            failure_reasons(run)
+            why(report
+                .output_feedback
+                .as_ref()
+                .map(|o| (o.status, o.reason.as_ref())))
         ))
         .with_hint("simulate the observer-based loop instead: --approach observer")),
         Approach::Observer | Approach::Auto => {
-            match &run.observer {
-                Some(Ok(part)) => {
+            match &report.observer {
+                Some(o) if o.status == Status::Ok => {
+                    let k = o.k.as_ref().map_or_else(|| DMatrix::zeros(0, 0), matrix);
                     let ctrl = Controller::ObserverBased {
-                        f2: f2_gain(run)?,
-                        k: part.design.k.clone(),
+                        f2: f2_gain(report)?,
+                        k,
                     };
-                    Ok(("observer", ctrl, plant.sensors().to_vec()))
+                    Ok(("observer", ctrl, sensors))
                 }
-                Some(Err(e)) => Err(CliError::new(format!(
-                    "the observer could not be designed: {e}"
+                Some(o) => Err(CliError::new(format!(
+                    "the observer could not be designed: {}",
+                    why(Some((o.status, o.reason.as_ref())))
                 ))),
                 None => Err(CliError::new("no observer was designed")
                     .with_hint("give sensors in the scenario")),
             }
         }
-        Approach::Distributed => match &run.distributed {
-            Some(Ok(d)) => {
+        Approach::Distributed => match &report.distributed {
+            Some(d) if d.status == Status::Ok => {
+                let n = report.nodes;
                 let observers: Vec<LocalObserver> = d
                     .observers
                     .iter()
                     .map(|o| LocalObserver {
-                        c_o: o.c_o.clone(),
-                        k: o.design.k.clone(),
+                        c_o: obsblock_observer::output_matrix(n, &zero_based(&o.sensors)),
+                        k: matrix(&o.k),
                     })
                     .collect();
                 let mut sensors: Vec<usize> = d
                     .observers
                     .iter()
-                    .flat_map(|o| o.sensors.iter().copied())
+                    .flat_map(|o| zero_based(&o.sensors))
                     .collect();
                 sensors.sort_unstable();
                 sensors.dedup();
                 Ok((
                     "distributed",
                     Controller::Distributed {
-                        f2: f2_gain(run)?,
+                        f2: f2_gain(report)?,
                         observers,
                     },
                     sensors,
                 ))
             }
-            Some(Err(e)) => Err(CliError::new(format!(
-                "the distributed observers could not be designed: {e}"
+            Some(d) => Err(CliError::new(format!(
+                "the distributed observers could not be designed: {}",
+                why(Some((d.status, d.reason.as_ref())))
             ))),
             None => Err(CliError::new("no distributed observers were designed")),
         },
     }
 }
 
+/// The pipeline's report for the loop to simulate. The open loop needs no feasible design:
+/// a report whose approaches all failed still names the mode and its open-loop eigenvector.
+fn report_for(
+    scenario: &Scenario,
+    args: &Args,
+    design_approach: DesignApproach,
+) -> Result<DesignReport, CliError> {
+    let options = DesignOptions {
+        approach: design_approach,
+        engine: Engine::Dense,
+        full: true,
+        ..args.choice.options(&args.scenario)
+    };
+    match design(scenario, &options) {
+        Ok(report) => Ok(report),
+        Err(PipelineError::NothingDesigned { report, .. }) if args.approach == Approach::Open => {
+            Ok(*report)
+        }
+        Err(e) => Err(CliError::pipeline(&e)),
+    }
+}
+
+/// A real direction of a complex vector: its real part, or its imaginary part when the real
+/// part vanishes.
+fn real_direction(v: &[Complex]) -> DVector<f64> {
+    let re = DVector::from_iterator(v.len(), v.iter().map(|z| z.0));
+    let im = DVector::from_iterator(v.len(), v.iter().map(|z| z.1));
+    if re.norm() > 1e-8 * (re.norm_squared() + im.norm_squared()).sqrt() {
+        re
+    } else {
+        im
+    }
+}
+
 fn simulate<B: Backend>(scenario: &Scenario, args: &Args) -> Result<Outcome, CliError> {
     let backend = B::default();
     let (approach, design_approach) = resolve(args.approach, scenario);
-    let params = obsblock::design_params_of(scenario.design());
-    let run = compute::<B>(scenario, None, params, design_approach)?;
-    let (name, ctrl, sensors) = controller(approach, &run)?;
-    let plant = &run.design.plant;
+    let report = report_for(scenario, args, design_approach)?;
+    let (name, ctrl, sensors) = controller(approach, &report)?;
+    let plant = obsblock::plant_of(scenario)?;
     let n = plant.node_count();
     let network = Network::with_nodes(
         plant.laplacian().clone(),
@@ -248,21 +304,22 @@ fn simulate<B: Backend>(scenario: &Scenario, args: &Args) -> Result<Outcome, Cli
     let grid = TimeGrid::uniform(0.0, t_end, dt)?;
     let init = InitialState::new(initial_state(args.x0.as_deref(), scenario, n)?);
     let trace = simulate_exact(&backend, &cl, &init, &grid)?;
-    let step = &run.design.mode.step;
-    let re = step.vhat.map(|z| z.re);
-    let vhat = if re.norm() > 1e-8 * step.vhat.norm() {
-        re
-    } else {
-        step.vhat.map(|z| z.im)
+    // The direction the adversary must not see: vhat in closed loop, v_p in the open loop.
+    let blocked = &report.blocked_mode;
+    let direction = match (&report.state_feedback, approach) {
+        (Some(s), a) if a != Approach::Open && s.status == Status::Ok => s.v_hat.as_ref(),
+        _ => blocked.v_p.as_ref(),
     };
-    let check = adversary_check(&backend, &cl, &init, &vhat, &grid)?;
+    let direction = direction
+        .ok_or_else(|| CliError::new("the report holds no eigenvector of the blocked mode"))?;
+    let check = adversary_check(&backend, &cl, &init, &real_direction(direction), &grid)?;
     let eigenvalues = figures::loop_eigenvalues(&backend, &cl)?;
     Ok(Outcome {
         approach: name,
         trace,
         check,
         eigenvalues,
-        lambda_p: step.lambda,
+        lambda_p: C64::from(blocked.lambda_p),
     })
 }
 
@@ -387,8 +444,8 @@ fn summary_text(
 pub fn run(args: Args) -> CliResult {
     let scenario = load_scenario(&args.scenario)?;
     let label = scenario_label(&scenario, &args.scenario);
-    let outcome = with_backend!(args.backend, B => simulate::<B>(&scenario, &args)?);
-    let backend_name = with_backend!(args.backend, B => B::NAME);
+    let outcome = with_backend!(args.choice.backend, B => simulate::<B>(&scenario, &args)?);
+    let backend_name = args.choice.backend.name();
     let files = match &args.out {
         Some(dir) => write_outputs(dir, &outcome)?,
         None => Vec::new(),
@@ -426,7 +483,13 @@ mod tests {
             x0: None,
             out: None,
             json: true,
-            backend: BackendChoice::Nalgebra,
+            choice: ChoiceArgs {
+                lambda_p: None,
+                mode_index: None,
+                blocking: None,
+                sensors: None,
+                backend: obsblock::pipeline::BackendChoice::Nalgebra,
+            },
         }
     }
 

@@ -1,0 +1,324 @@
+//! The dense engine: a full eigendecomposition of `L` (obsblock-assign), then each approach
+//! asked for (state and output feedback, the observer with its separation check, distributed
+//! observers with default local sensors), each as a [`DesignReport`] section.
+
+use nalgebra::DMatrix;
+use obsblock_assign::{
+    BlockingDesign, BlockingKind, BlockingRule, DesignParams, GainFormula, ModeChoice,
+    OutputFeedbackOutcome, OutputFeedbackParams, Plant,
+};
+use obsblock_graph::{Blocking, Scenario};
+use obsblock_linalg::{Backend, C64};
+use obsblock_observer::{
+    DistributedDesign, PlaceParams, distributed_observers, local_sensors, observer_gain,
+    separation_check,
+};
+
+use super::convert::{complex, complex_vec, nodes, rows, verification_report};
+use super::options::{Formula, ModeRequest, Request};
+use super::report::*;
+use super::{PipelineError, rules};
+
+/// Run the dense engine on backend `B`.
+pub(crate) fn run<B: Backend>(
+    scenario: &Scenario,
+    request: &Request,
+) -> Result<DesignReport, PipelineError> {
+    let backend = B::default();
+    let plant = crate::plant_of(scenario)?.with_sensors(request.sensors.clone())?;
+    let params = params_of(scenario, request);
+    let design = BlockingDesign::new(&backend, plant, &params)?;
+    let plant = &design.plant;
+    let mode = &design.mode;
+    let n = plant.node_count();
+    let show = request.full || n <= super::FULL_MATRIX_LIMIT;
+    let vhat = show.then(|| complex_vec(mode.step.vhat.iter()));
+    let mut warnings = Vec::new();
+    if let Some(ModeRequest::Value(z)) = request.mode {
+        warnings.extend(rules::snap_warning(z, mode.lambda, plant.scale()));
+    }
+    let approach = request.approach;
+    let mut verification = Verifications {
+        state_feedback: None,
+        output_feedback: None,
+    };
+    let state = approach
+        .state()
+        .then(|| design.state_feedback(&backend, &params));
+    let f2 = match &state {
+        Some(Ok(sf)) => Some(sf.gain.f2.clone()),
+        _ => None,
+    };
+    let state_report = state.map(|sf| match sf {
+        Ok(sf) => {
+            let v = verification_report(&sf.verification);
+            let report = StateFeedbackReport {
+                status: Status::Ok,
+                reason: None,
+                f2: show.then(|| rows(&sf.gain.f2)),
+                v_hat: vhat.clone(),
+                closed_loop_eigenvalues: sf
+                    .verification
+                    .closed_loop_eigenvalues
+                    .as_ref()
+                    .map(|e| complex_vec(e.iter())),
+                formula: Some(formula_name(sf.gain.formula).into()),
+                rank: Some(sf.gain.rank()),
+                factors: Some(Factors {
+                    left: rows(&sf.gain.left),
+                    right: rows(&sf.gain.right),
+                }),
+                gain_norm: Some(sf.gain.gain_norm()),
+            };
+            let report = rules::certified_state(report, &v);
+            verification.state_feedback = Some(v);
+            report
+        }
+        Err(e) => StateFeedbackReport::failed(Status::Error, e.to_string()),
+    });
+    let output_report = approach
+        .output()
+        .then(|| design.output_feedback(&backend, &params))
+        .map(|outcome| match outcome {
+            Ok(OutputFeedbackOutcome::Designed(of, checked)) => {
+                let v = verification_report(&checked);
+                let report = OutputFeedbackReport {
+                    status: Status::Ok,
+                    reason: None,
+                    kind: None,
+                    lambda_d: Some(complex_vec(of.lambda_d.iter())),
+                    f1: Some(rows(&of.f1)),
+                    v_hat: vhat.clone(),
+                    closed_loop_eigenvalues: checked
+                        .closed_loop_eigenvalues
+                        .as_ref()
+                        .map(|e| complex_vec(e.iter())),
+                    condition_co_vh: Some(of.condition),
+                    lambda_d_choice: Some(of.choice.to_string()),
+                    stable: v.stable,
+                };
+                let report = rules::certified_output(report, &v);
+                verification.output_feedback = Some(v);
+                report
+            }
+            Ok(OutputFeedbackOutcome::Infeasible(why)) => OutputFeedbackReport {
+                kind: Some(rules::infeasibility_kind(&why.kind).into()),
+                ..OutputFeedbackReport::failed(Status::Infeasible, why.explanation)
+            },
+            Err(e) => OutputFeedbackReport::failed(Status::Error, e.to_string()),
+        });
+    let poles = scenario.design().observer_poles.as_deref();
+    let place = PlaceParams::default();
+    let wants_observer = approach == super::Approach::Observer
+        || (approach == super::Approach::All && !plant.sensors().is_empty());
+    let observer = wants_observer.then(|| match &f2 {
+        None => ObserverReport::failed(Status::Error, MISSING_F2.into()),
+        Some(f2) => observer_report(&backend, plant, f2, poles, &place),
+    });
+    let local = &scenario.design().local_sensors;
+    let wants_distributed = approach == super::Approach::Distributed
+        || (approach == super::Approach::All && local.is_some());
+    let distributed = wants_distributed.then(|| match &f2 {
+        None => DistributedReport::failed(Status::Error, MISSING_F2.into()),
+        Some(f2) => {
+            // Local sensors from the scenario, the default (itself and its in-neighbours) elsewhere.
+            let l = plant.laplacian();
+            let sets: Vec<Vec<usize>> = plant
+                .actuators()
+                .iter()
+                .map(|a| {
+                    local
+                        .as_ref()
+                        .and_then(|given| given.get(a).cloned())
+                        .unwrap_or_else(|| local_sensors(l, *a))
+                })
+                .collect();
+            match distributed_observers(
+                &backend,
+                l,
+                plant.actuators(),
+                f2,
+                Some(&sets),
+                poles,
+                &place,
+            ) {
+                Ok(d) => distributed_report(&d),
+                Err(e) => DistributedReport::failed(Status::Error, e.to_string()),
+            }
+        }
+    });
+    let net = scenario.network();
+    Ok(DesignReport {
+        scenario: request.label.clone(),
+        backend: request.backend.name().into(),
+        approach,
+        nodes: n,
+        directed: net.is_directed(),
+        actuators: nodes(plant.actuators()),
+        sensors: nodes(plant.sensors()),
+        compromised: nodes(plant.compromised()),
+        eigenvalues: complex_vec(design.spectrum.values.iter()),
+        blocked_mode: blocked_mode_report(&design, show),
+        output_feedback: output_report,
+        state_feedback: state_report,
+        observer,
+        distributed,
+        verification,
+        warnings,
+        engine: EngineReport {
+            name: "dense".into(),
+            chosen_because: String::new(),
+            solver: format!(
+                "full eigendecomposition ({})",
+                if plant.is_symmetric() {
+                    "symmetric"
+                } else {
+                    "general, left and right vectors"
+                }
+            ),
+            computed_modes: design.spectrum.values.len(),
+            mode_residuals: None,
+            accurate_modes: None,
+            work: None,
+        },
+        error: None,
+    })
+}
+
+/// Why an observer-based approach has no result when state feedback failed.
+const MISSING_F2: &str = "needs the state-feedback gain F2, which could not be designed";
+
+/// The dense engine's settings for a request.
+fn params_of(scenario: &Scenario, request: &Request) -> DesignParams {
+    DesignParams {
+        mode: match request.mode {
+            None => ModeChoice::SlowestNontrivial,
+            Some(ModeRequest::Index(k)) => ModeChoice::Index(k - 1),
+            Some(ModeRequest::Value(z)) => ModeChoice::Nearest(z),
+        },
+        blocking: match request.blocking {
+            Blocking::Auto => BlockingRule::Auto,
+            Blocking::Compromised => BlockingRule::Compromised,
+            Blocking::Cutset => BlockingRule::Cutset,
+        },
+        output_feedback: OutputFeedbackParams {
+            lambda_d: scenario.design().lambda_d.clone(),
+            ..Default::default()
+        },
+        formula: match request.formula {
+            Formula::LowRank => GainFormula::LowRank,
+            Formula::Full => GainFormula::Full,
+        },
+        ..Default::default()
+    }
+}
+
+fn formula_name(f: GainFormula) -> &'static str {
+    match f {
+        GainFormula::LowRank => "low_rank",
+        GainFormula::Full => "full",
+    }
+}
+
+fn blocked_mode_report(design: &BlockingDesign, show: bool) -> BlockedModeReport {
+    let mode = &design.mode;
+    let step = &mode.step;
+    let cutset = match &mode.blocking.kind {
+        BlockingKind::Compromised => None,
+        BlockingKind::Cutset {
+            cut,
+            actuator_side,
+            compromised_side,
+            spectral_distance,
+        } => Some(CutsetReport {
+            cut: nodes(cut),
+            v1: nodes(actuator_side),
+            v2: nodes(compromised_side),
+            distance_to_spectrum_of_l_v2: *spectral_distance,
+        }),
+    };
+    BlockedModeReport {
+        lambda_p: complex(mode.lambda),
+        index: mode.index + 1,
+        gap: mode.gap,
+        blocking_set: nodes(&mode.blocking.nodes),
+        blocking: if cutset.is_some() {
+            "cutset"
+        } else {
+            "compromised"
+        }
+        .into(),
+        reason: mode.blocking.reason.clone(),
+        freedom: step.freedom(),
+        null_space_method: format!("{:?}", step.method).to_lowercase(),
+        null_space_residual: step.residual,
+        blocking_residual: step.blocking_residual,
+        g: complex_vec(step.g.iter()),
+        v_p: show.then(|| complex_vec(design.spectrum.right.column(mode.index).iter())),
+        cutset,
+    }
+}
+
+fn observer_report<B: Backend>(
+    backend: &B,
+    plant: &Plant,
+    f2: &DMatrix<f64>,
+    poles: Option<&[C64]>,
+    place: &PlaceParams,
+) -> ObserverReport {
+    if plant.sensors().is_empty() {
+        return ObserverReport::failed(
+            Status::Infeasible,
+            "no sensors are given; an observer needs at least one".into(),
+        );
+    }
+    let c_o = plant.sensor_matrix();
+    let l = plant.laplacian();
+    let designed = observer_gain(backend, l, &c_o, poles, place).map_err(|e| e.to_string());
+    let separated = designed.and_then(|d| {
+        separation_check(backend, l, &plant.input_matrix(), f2, &d.k, &c_o)
+            .map(|s| (d, s))
+            .map_err(|e| e.to_string())
+    });
+    match separated {
+        Err(e) => ObserverReport::failed(Status::Error, e),
+        Ok((d, separation)) => ObserverReport {
+            status: Status::Ok,
+            reason: None,
+            k: Some(rows(&d.k)),
+            poles: Some(complex_vec(d.poles.iter())),
+            achieved_poles: Some(complex_vec(d.achieved_poles.iter())),
+            method: Some(d.method_name()),
+            max_rel_error: Some(d.max_rel_error),
+            eigenvector_condition: Some(d.eigenvector_condition),
+            gain_norm: Some(d.gain_norm),
+            warnings: d.warnings.iter().map(|w| w.to_string()).collect(),
+            separation_max_rel_error: Some(separation.max_rel_error),
+        },
+    }
+}
+
+fn distributed_report(d: &DistributedDesign) -> DistributedReport {
+    DistributedReport {
+        status: Status::Ok,
+        reason: None,
+        observers: d
+            .observers
+            .iter()
+            .map(|o| LocalObserverReport {
+                node: o.node + 1,
+                sensors: nodes(&o.sensors),
+                k: rows(&o.design.k),
+                poles: complex_vec(o.design.poles.iter()),
+                achieved_poles: complex_vec(o.design.achieved_poles.iter()),
+                max_rel_error: o.design.max_rel_error,
+                gain_norm: o.design.gain_norm,
+                observability_margin: o.observability.worst.margin,
+                feedback: o.feedback.iter().copied().collect(),
+                warnings: o.design.warnings.iter().map(|w| w.to_string()).collect(),
+            })
+            .collect(),
+        max_gain_norm: Some(d.max_gain_norm),
+        separation_max_rel_error: Some(d.separation.max_rel_error),
+    }
+}

@@ -1,0 +1,86 @@
+//! [`PipelineError`]: why a design produced no report, in the user's terms, with a machine kind
+//! (`--json` prints `{"error": {"kind", "message", "hint"}}`).
+
+use std::fmt;
+
+use obsblock_assign::DesignError;
+use obsblock_sparse::SparseError;
+
+/// Why the pipeline could not produce a design.
+#[derive(Debug, Clone)]
+pub enum PipelineError {
+    /// The scenario or an option is invalid (nothing was computed).
+    BadInput {
+        /// What is wrong and what to do.
+        message: String,
+    },
+    /// The dense engine refused or failed.
+    Dense(DesignError),
+    /// The sparse engine refused or failed.
+    Sparse(SparseError),
+    /// Every approach asked for failed; the report says why for each.
+    NothingDesigned {
+        /// The reasons, one per approach.
+        reasons: String,
+        /// The report with every failure.
+        report: Box<super::DesignReport>,
+    },
+}
+
+impl PipelineError {
+    /// A stable machine-readable kind: `bad_input`, `infeasible`, `too_costly`, `failed`.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Self::BadInput { .. } => "bad_input",
+            Self::Dense(DesignError::InvalidPlant { .. }) => "bad_input",
+            Self::Sparse(
+                SparseError::FactorsTooCostly { .. } | SparseError::DenseTooLarge { .. },
+            ) => "too_costly",
+            Self::Sparse(SparseError::InvalidPlant { .. }) => "bad_input",
+            Self::NothingDesigned { .. } => "infeasible",
+            Self::Dense(_) | Self::Sparse(_) => "infeasible",
+        }
+    }
+
+    /// What the user can do about it, when there is something to say.
+    pub fn hint(&self) -> Option<String> {
+        match self {
+            Self::Sparse(SparseError::FactorsTooCostly { flops, .. }) => Some(format!(
+                "--lu-flop-limit {:.0e} takes it on anyway; for scale, a directed random network of 10^4 nodes \
+                 (1.2e11) designs in about 90 s on 2 cores",
+                flops * 1.01
+            )),
+            Self::NothingDesigned { .. } => Some(
+                "see `obsblock check` for controllability, observability and the cutset".into(),
+            ),
+            _ => None,
+        }
+    }
+}
+
+impl fmt::Display for PipelineError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::BadInput { message } => write!(f, "{message}"),
+            Self::Dense(e) => write!(f, "{e}"),
+            Self::Sparse(e) => write!(f, "{e}"),
+            Self::NothingDesigned { reasons, .. } => {
+                write!(f, "no approach could be designed: {reasons}")
+            }
+        }
+    }
+}
+
+impl std::error::Error for PipelineError {}
+
+impl From<DesignError> for PipelineError {
+    fn from(e: DesignError) -> Self {
+        Self::Dense(e)
+    }
+}
+
+impl From<SparseError> for PipelineError {
+    fn from(e: SparseError) -> Self {
+        Self::Sparse(e)
+    }
+}

@@ -1,0 +1,94 @@
+//! The one design pipeline: a [`Scenario`] and [`DesignOptions`] in, a [`DesignReport`] out.
+//! `obsblock design`, `obsblock paper`, `obsblock simulate` and the Python bindings all call
+//! [`design`]; the report's serialization is the `--json` output (schema:
+//! `docs/design-report.md`).
+//!
+//! Two engines serve it, and they give the same answer to the same question: the dense engine
+//! (a full eigendecomposition, obsblock-assign and obsblock-observer) and the sparse engine
+//! (Krylov eigenpairs and bordered sparse solves, obsblock-sparse). Every automatic choice is
+//! one rule that both evaluate on the modes they computed:
+//!
+//! | choice | rule | where |
+//! |---|---|---|
+//! | blocked mode | the slowest simple eigenvalue other than the consensus mode 0 (for a conjugate pair, the member with positive imaginary part) | [`obsblock_assign::slowest_nontrivial`] |
+//! | `lambda_p` by value | the nearest eigenvalue; a warning names both when farther than [`SNAP_TOLERANCE`]` * scale` | [`rules`] |
+//! | `h` when `dim null(N4) > 1` | `vhat` closest to the open-loop `v_p` in least squares | [`obsblock_assign::blocking_direction`] |
+//! | `Lambda_D` | the best-conditioned admissible set among the [`obsblock_assign::lambda_d_window`] slowest modes, skipping sets whose closed loop repeats `lambda_p` | [`obsblock_assign::search_lambda_d`] |
+//! | blocking set | the compromised nodes when there are enough actuators (Theorem 1), else a minimum vertex cutset (dense engine) | [`obsblock_assign::BlockingSet`] |
+//! | engine | sparse from [`AUTO_SPARSE_FROM`] nodes when it serves the request | [`rules`] |
+//!
+//! # Example: the paper's design from the library alone
+//! ```
+//! use obsblock::graph::Scenario;
+//! use obsblock::pipeline::{DesignOptions, Status, design};
+//!
+//! let scenario = Scenario::builtin("paper").unwrap();
+//! let report = design(&scenario, &DesignOptions::default()).unwrap();
+//! assert_eq!(report.blocked_mode.blocking_set, vec![6]); // the cutset {6}, 1-based
+//! let state = report.state_feedback.as_ref().unwrap();
+//! assert_eq!(state.status, Status::Ok);
+//! assert!(report.verification.state_feedback.as_ref().unwrap().adversary_residual < 1e-12);
+//! let json = serde_json::to_value(&report).unwrap(); // what `obsblock design paper --json` prints
+//! assert!(json["blocked_mode"]["lambda_p"].is_array());
+//! ```
+
+mod convert;
+mod dense;
+mod error;
+mod options;
+mod report;
+pub mod rules;
+mod sparse;
+
+pub use convert::matrix;
+pub use error::PipelineError;
+pub use options::{Approach, BackendChoice, DesignOptions, Engine, Formula, ModeRequest};
+pub use report::*;
+pub use rules::{AUTO_SPARSE_FROM, SNAP_TOLERANCE};
+
+use obsblock_graph::Scenario;
+
+/// Gains and vectors with one entry per node are given in full up to this many nodes (all
+/// sizes with [`DesignOptions::full`]); the low-rank factors always.
+pub const FULL_MATRIX_LIMIT: usize = 10_000;
+
+/// Design the controllers `options` ask for on `scenario`, verified. `Err` when the request is
+/// invalid, an engine refuses it, or every approach asked for failed
+/// ([`PipelineError::NothingDesigned`] still carries the report).
+pub fn design(scenario: &Scenario, options: &DesignOptions) -> Result<DesignReport, PipelineError> {
+    let request = options.validate(scenario)?;
+    let n = scenario.network().node_count();
+    let (engine, because) = rules::engine_for(options.engine, n, &request)?;
+    let mut report = match (engine, request.backend) {
+        (Engine::Sparse, _) => sparse::run(scenario, &request)?,
+        (_, BackendChoice::Nalgebra) => {
+            dense::run::<obsblock_linalg::Nalgebra>(scenario, &request)?
+        }
+        (_, BackendChoice::Faer) => dense::run::<obsblock_linalg::Faer>(scenario, &request)?,
+    };
+    report.engine.chosen_because = because;
+    if report.any_designed() {
+        return Ok(report);
+    }
+    let reasons = report.failure_reasons();
+    let mut error = PipelineError::NothingDesigned {
+        reasons,
+        report: Box::new(report),
+    };
+    let summary = error.to_report();
+    if let PipelineError::NothingDesigned { report, .. } = &mut error {
+        report.error = Some(summary);
+    }
+    Err(error)
+}
+
+impl PipelineError {
+    /// The error as the report's `error` object.
+    pub fn to_report(&self) -> ErrorReport {
+        ErrorReport {
+            kind: self.kind().into(),
+            message: self.to_string(),
+            hint: self.hint(),
+        }
+    }
+}

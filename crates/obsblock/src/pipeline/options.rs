@@ -1,0 +1,298 @@
+//! [`DesignOptions`]: what a user can ask of a design (the `obsblock design` flags, the Python
+//! keyword arguments), and their validation against the scenario before any engine runs.
+//! Node ids and mode indices here are 1-based, as in scenario files.
+
+use obsblock_graph::{Blocking, Scenario};
+use obsblock_linalg::C64;
+
+use super::PipelineError;
+
+/// Which designs to compute.
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    Default,
+    clap::ValueEnum,
+    serde::Serialize,
+    serde::Deserialize,
+)]
+#[serde(rename_all = "lowercase")]
+pub enum Approach {
+    /// Output feedback `u = -F1 y_O` (Algorithm 1).
+    Output,
+    /// State feedback `u = -F2 x` alone.
+    State,
+    /// State feedback with a Luenberger observer, `u = -F2 xhat` (Theorem 2).
+    Observer,
+    /// State feedback with one local observer per actuation node (Theorem 3).
+    Distributed,
+    /// Output and state feedback, the observer (when there are sensors) and the distributed
+    /// observers (when the scenario gives local sensors).
+    #[default]
+    All,
+}
+
+impl Approach {
+    /// Whether output feedback is asked for.
+    pub fn output(self) -> bool {
+        matches!(self, Self::Output | Self::All)
+    }
+    /// Whether state feedback is asked for (every approach but output feedback needs `F2`).
+    pub fn state(self) -> bool {
+        !matches!(self, Self::Output)
+    }
+    /// Whether the request needs full pole placement, which only the dense engine has.
+    pub fn needs_placement(self) -> bool {
+        matches!(self, Self::Observer | Self::Distributed)
+    }
+}
+
+/// Which engine computes the design. Both give the same answer to the same question; the
+/// choice is one of speed and memory.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum Engine {
+    /// Full eigendecomposition (`O(n^3)`, up to `obsblock_sparse::DENSE_LIMIT` nodes): every
+    /// approach and every verification extra.
+    Dense,
+    /// Krylov eigenpairs, bordered sparse solves, low-rank gains, `O(nnz)` certificates: state
+    /// and output feedback at any size.
+    Sparse,
+    /// Sparse from [`super::AUTO_SPARSE_FROM`] nodes when the request is one the sparse engine
+    /// serves (state or output feedback, low-rank formula, blocking at the compromised nodes),
+    /// dense otherwise.
+    #[default]
+    Auto,
+}
+
+/// Which linear-algebra backend runs the dense steps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum BackendChoice {
+    /// nalgebra's decompositions (plus obsblock's own Schur-based eigenvectors).
+    Nalgebra,
+    /// faer's blocked, multithreaded decompositions.
+    #[default]
+    Faer,
+}
+
+impl BackendChoice {
+    /// The backend's name as reports print it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Nalgebra => "nalgebra",
+            Self::Faer => "faer",
+        }
+    }
+}
+
+/// Which state-feedback formula.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum Formula {
+    /// `F2 = g w_p^T / (w_p^T vhat)` (rank one; rank two for a complex pair).
+    #[default]
+    LowRank,
+    /// `B F2 = V' Lambda V'^{-1} - L` (needs every eigenvector: dense engine; for cross-checks).
+    Full,
+}
+
+/// Which mode to block, overriding the scenario.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ModeRequest {
+    /// The k-th eigenvalue of `L`, 1-based, ascending by real part.
+    Index(usize),
+    /// The eigenvalue nearest this value (snapped to it, with a warning when it is not close).
+    Value(C64),
+}
+
+/// Everything a design can be asked; `Default` is what `obsblock design SCENARIO` does.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DesignOptions {
+    /// Which designs.
+    pub approach: Approach,
+    /// Which engine.
+    pub engine: Engine,
+    /// Which backend for the dense steps.
+    pub backend: BackendChoice,
+    /// The mode to block; `None`: the scenario's, else the default rule (the slowest simple
+    /// mode other than the consensus mode).
+    pub mode: Option<ModeRequest>,
+    /// Where to block; `None`: the scenario's (default automatic).
+    pub blocking: Option<Blocking>,
+    /// Sensor nodes (1-based) instead of the scenario's.
+    pub sensors: Option<Vec<usize>>,
+    /// State-feedback formula.
+    pub formula: Formula,
+    /// Give full gain matrices and vectors at every size (else up to
+    /// [`super::FULL_MATRIX_LIMIT`] nodes).
+    pub full: bool,
+    /// Sparse engine, directed networks: refuse when one LU factorization would cost more than
+    /// this many operations (estimated before factoring).
+    pub lu_flop_limit: f64,
+    /// The name the report gives the scenario when it has none.
+    pub label: Option<String>,
+}
+
+impl Default for DesignOptions {
+    fn default() -> Self {
+        Self {
+            approach: Approach::All,
+            engine: Engine::Auto,
+            backend: BackendChoice::Faer,
+            mode: None,
+            blocking: None,
+            sensors: None,
+            formula: Formula::LowRank,
+            full: false,
+            lu_flop_limit: obsblock_sparse::LU_FLOP_LIMIT,
+            label: None,
+        }
+    }
+}
+
+/// A validated request: the options resolved against the scenario (0-based inside).
+#[derive(Debug, Clone)]
+pub(crate) struct Request {
+    pub approach: Approach,
+    pub backend: BackendChoice,
+    /// `None`: the default rule.
+    pub mode: Option<ModeRequest>,
+    pub blocking: Blocking,
+    /// 0-based.
+    pub sensors: Vec<usize>,
+    pub formula: Formula,
+    pub full: bool,
+    pub lu_flop_limit: f64,
+    pub label: String,
+}
+
+impl DesignOptions {
+    /// Check every option against the scenario, before anything is computed.
+    pub(crate) fn validate(&self, scenario: &Scenario) -> Result<Request, PipelineError> {
+        let n = scenario.network().node_count();
+        let bad = |message: String| PipelineError::BadInput { message };
+        let sensors = match &self.sensors {
+            None => scenario.roles().sensors().to_vec(),
+            Some(list) => {
+                let mut seen = std::collections::BTreeSet::new();
+                for &k in list {
+                    if k == 0 || k > n {
+                        return Err(bad(format!(
+                            "sensor node {k} is out of range: node ids are 1-based, 1..={n}"
+                        )));
+                    }
+                    if !seen.insert(k) {
+                        return Err(bad(format!("sensor node {k} is listed twice")));
+                    }
+                }
+                list.iter().map(|k| k - 1).collect()
+            }
+        };
+        let spec = scenario.design();
+        let mode = match self.mode {
+            Some(ModeRequest::Index(0)) => {
+                return Err(bad(
+                    "the mode index is 1-based: 1 is the smallest eigenvalue (the consensus mode 0)"
+                        .into(),
+                ));
+            }
+            Some(ModeRequest::Index(k)) if k > n => {
+                return Err(bad(format!(
+                    "mode index {k} is out of range: L has {n} eigenvalues"
+                )));
+            }
+            Some(ModeRequest::Value(z)) if !(z.re.is_finite() && z.im.is_finite()) => {
+                return Err(bad(format!(
+                    "lambda_p must be a finite number, not {}",
+                    fmt_value(z)
+                )));
+            }
+            Some(m) => Some(m),
+            None => match spec.mode {
+                Some(obsblock_graph::ModeChoice::Eigenvalue(z)) => Some(ModeRequest::Value(z)),
+                Some(obsblock_graph::ModeChoice::Index(i)) => Some(ModeRequest::Index(i + 1)),
+                None => None,
+            },
+        };
+        if let Some(poles) = &spec.observer_poles {
+            check_self_conjugate(poles).map_err(|m| bad(format!("design.observer_poles: {m}")))?;
+        }
+        if !(self.lu_flop_limit.is_finite() && self.lu_flop_limit > 0.0) {
+            return Err(bad(format!(
+                "the LU operation limit must be a positive number, not {}",
+                self.lu_flop_limit
+            )));
+        }
+        let label = scenario
+            .name()
+            .map(str::to_string)
+            .or_else(|| self.label.clone())
+            .unwrap_or_else(|| "scenario".into());
+        Ok(Request {
+            approach: self.approach,
+            backend: self.backend,
+            mode,
+            blocking: self.blocking.unwrap_or(spec.blocking),
+            sensors,
+            formula: self.formula,
+            full: self.full,
+            lu_flop_limit: self.lu_flop_limit,
+            label,
+        })
+    }
+}
+
+/// Poles must be finite, and every complex pole's conjugate must be among them as often.
+fn check_self_conjugate(poles: &[C64]) -> Result<(), String> {
+    if let Some(z) = poles
+        .iter()
+        .find(|z| !(z.re.is_finite() && z.im.is_finite()))
+    {
+        return Err(format!("{} is not a finite number", fmt_value(*z)));
+    }
+    let scale = poles.iter().map(|z| z.norm()).fold(1.0, f64::max);
+    let close = |a: C64, b: C64| (a - b).norm() <= 1e-10 * scale;
+    for z in poles.iter().filter(|z| z.im != 0.0) {
+        let count = |w: C64| poles.iter().filter(|&&p| close(p, w)).count();
+        if count(*z) != count(z.conj()) {
+            return Err(format!(
+                "{} has no matching conjugate {}: a real gain can only place a self-conjugate set",
+                fmt_value(*z),
+                fmt_value(z.conj())
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// A complex value for messages.
+pub(crate) fn fmt_value(z: C64) -> String {
+    if z.im == 0.0 {
+        format!("{}", z.re)
+    } else {
+        format!("{}{:+}i", z.re, z.im)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn observer_poles_must_be_self_conjugate() {
+        let ok = [
+            C64::new(-1.0, 2.0),
+            C64::new(-1.0, -2.0),
+            C64::new(-3.0, 0.0),
+        ];
+        assert!(check_self_conjugate(&ok).is_ok());
+        let lone = [C64::new(-1.0, 2.0), C64::new(-3.0, 0.0)];
+        assert!(
+            check_self_conjugate(&lone)
+                .unwrap_err()
+                .contains("conjugate")
+        );
+        assert!(check_self_conjugate(&[C64::new(f64::NAN, 0.0)]).is_err());
+    }
+}

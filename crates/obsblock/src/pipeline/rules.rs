@@ -1,0 +1,141 @@
+//! Every automatic choice of the pipeline, each defined once. The choices inside a design
+//! (default mode, `h`, `Lambda_D`) are rules of obsblock-assign that both engines evaluate on
+//! their modes; the ones here are about the request:
+//!
+//! * **engine** ([`engine_for`]): `auto` is sparse from [`AUTO_SPARSE_FROM`] nodes when the
+//!   sparse engine serves the request, dense otherwise;
+//! * **snapping** ([`snap_warning`]): a `lambda_p` that is not an eigenvalue blocks the nearest
+//!   one, with a warning naming both when they differ by more than [`SNAP_TOLERANCE`];
+//! * **certificates** ([`certified_state`], [`certified_output`]): a design whose verification
+//!   fails its tolerance is an error, never a result.
+
+use obsblock_assign::InfeasibilityKind;
+use obsblock_graph::Blocking;
+use obsblock_linalg::C64;
+
+use super::PipelineError;
+use super::options::{Approach, Engine, Formula, Request, fmt_value};
+use super::report::{OutputFeedbackReport, StateFeedbackReport, Status, VerificationReport};
+
+/// `--path auto` takes the sparse engine from this many nodes on. Measured on this project's
+/// 2-core machine (state feedback on Watts–Strogatz networks of mean degree 6, process start
+/// to JSON): see BENCHMARKS.md, "engine crossover".
+pub const AUTO_SPARSE_FROM: usize = 3000;
+
+/// A requested `lambda_p` within `SNAP_TOLERANCE * scale` of the eigenvalue it snaps to names
+/// it (values typed to a few digits); farther, the report warns.
+pub const SNAP_TOLERANCE: f64 = 1e-4;
+
+/// Which engine serves `request` on a network of `n` nodes, and why.
+pub(crate) fn engine_for(
+    asked: Engine,
+    n: usize,
+    request: &Request,
+) -> Result<(Engine, String), PipelineError> {
+    let limit = obsblock_sparse::DENSE_LIMIT;
+    let dense_only = dense_only_reason(request);
+    match asked {
+        Engine::Dense => Ok((Engine::Dense, "asked for (--path dense)".into())),
+        Engine::Sparse => match dense_only {
+            Some(why) => Err(PipelineError::BadInput {
+                message: format!("the sparse engine cannot serve this request: {why}"),
+            }),
+            None => Ok((Engine::Sparse, "asked for (--path sparse)".into())),
+        },
+        Engine::Auto => match dense_only {
+            Some(why) if n > limit => Err(PipelineError::BadInput {
+                message: format!(
+                    "{why}, and {n} nodes is above the dense engine's limit of {limit}; ask for \
+                     state or output feedback (--approach state|output), which the sparse engine serves"
+                ),
+            }),
+            Some(why) => Ok((Engine::Dense, format!("auto: {why}"))),
+            None if n >= AUTO_SPARSE_FROM => Ok((
+                Engine::Sparse,
+                format!("auto: {n} nodes >= {AUTO_SPARSE_FROM}"),
+            )),
+            None => Ok((
+                Engine::Dense,
+                format!("auto: {n} nodes < {AUTO_SPARSE_FROM}"),
+            )),
+        },
+    }
+}
+
+/// Why only the dense engine can serve the request, if so.
+fn dense_only_reason(request: &Request) -> Option<String> {
+    if request.approach.needs_placement() {
+        return Some("observer-based designs need full pole placement (dense engine)".into());
+    }
+    if request.formula == Formula::Full {
+        return Some("the full F2 formula needs every eigenvector (dense engine)".into());
+    }
+    if request.blocking == Blocking::Cutset {
+        return Some("blocking at a minimum cutset runs on the dense engine".into());
+    }
+    None
+}
+
+/// Whether the sparse engine leaves out parts of an `all` request (the observers), and why.
+pub(crate) fn sparse_skips(request: &Request) -> Option<&'static str> {
+    (request.approach == Approach::All).then_some(
+        "not computed on the sparse engine: full pole placement needs the dense engine (--path dense)",
+    )
+}
+
+/// The warning for a requested `lambda_p` that snapped to a different eigenvalue.
+pub(crate) fn snap_warning(target: C64, lambda: C64, scale: f64) -> Option<String> {
+    let distance = (lambda - target).norm();
+    (distance > SNAP_TOLERANCE * scale.max(f64::MIN_POSITIVE)).then(|| {
+        format!(
+            "lambda_p = {} is not an eigenvalue of L; blocking the nearest one, {} (distance {distance:.3e})",
+            fmt_value(target),
+            fmt_value(lambda)
+        )
+    })
+}
+
+/// A certificate failure as a reason.
+fn failed_certificate(v: &VerificationReport) -> Option<String> {
+    v.failure().map(|(what, value)| {
+        format!(
+            "the design failed its own certificate: {what} is {value:.3e}, above the tolerance {:.3e}",
+            v.tolerance
+        )
+    })
+}
+
+/// `report` unless its verification fails, else an error saying which certificate failed.
+pub(crate) fn certified_state(
+    report: StateFeedbackReport,
+    v: &VerificationReport,
+) -> StateFeedbackReport {
+    match failed_certificate(v) {
+        None => report,
+        Some(why) => StateFeedbackReport::failed(Status::Error, why),
+    }
+}
+
+/// `report` unless its verification fails, else an error saying which certificate failed.
+pub(crate) fn certified_output(
+    report: OutputFeedbackReport,
+    v: &VerificationReport,
+) -> OutputFeedbackReport {
+    match failed_certificate(v) {
+        None => report,
+        Some(why) => OutputFeedbackReport::failed(Status::Error, why),
+    }
+}
+
+/// The report's name of an infeasibility.
+pub(crate) fn infeasibility_kind(kind: &InfeasibilityKind) -> &'static str {
+    match kind {
+        InfeasibilityKind::NoSensors => "no_sensors",
+        InfeasibilityKind::TooFewSensors { .. } => "too_few_sensors",
+        InfeasibilityKind::SensorsMissBlockedEigenvector { .. } => {
+            "sensors_miss_blocked_eigenvector"
+        }
+        InfeasibilityKind::SingularForEveryChoice { .. } => "singular_for_every_choice",
+        InfeasibilityKind::SingularForGivenLambdaD { .. } => "singular_for_given_lambda_d",
+    }
+}

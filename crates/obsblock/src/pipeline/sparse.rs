@@ -1,0 +1,250 @@
+//! The sparse engine: Krylov eigenpairs, bordered sparse solves and low-rank gains
+//! (obsblock-sparse), reported in the same [`DesignReport`] as the dense engine. Up to
+//! [`obsblock_assign::VerifyParams::dense_limit`] nodes its gains are verified by the dense
+//! engine's own verification (closed-loop spectrum, PBH margins, stability); above, by the
+//! `O(nnz)` certificates, judged by the same tolerance.
+
+use nalgebra::{DMatrix, DVector};
+use obsblock_assign::{ClosedLoop, Modes, Verification, VerifyParams};
+use obsblock_graph::{Blocking, Scenario};
+use obsblock_linalg::{C64, Faer};
+use obsblock_sparse::{
+    Certificate, SolverPath, SparseDesign, SparseModeChoice, SparseParams, SparsePlant,
+};
+
+use super::convert::{certificate_report, complex, complex_vec, nodes, rows, verification_report};
+use super::options::{ModeRequest, Request};
+use super::report::*;
+use super::{PipelineError, rules};
+
+/// Run the sparse engine.
+pub(crate) fn run(scenario: &Scenario, request: &Request) -> Result<DesignReport, PipelineError> {
+    let roles = scenario.roles();
+    let plant = SparsePlant::from_network(
+        scenario.network(),
+        roles.actuators(),
+        &request.sensors,
+        roles.compromised(),
+    )?;
+    if request.blocking == Blocking::Auto && plant.actuators().len() <= plant.compromised().len() {
+        return Err(PipelineError::BadInput {
+            message: format!(
+                "{} actuators cannot block at {} compromised nodes (Theorem 1 needs at least one more), and \
+                 blocking at a minimum cutset runs on the dense engine",
+                plant.actuators().len(),
+                plant.compromised().len()
+            ),
+        });
+    }
+    let params = SparseParams {
+        mode: match request.mode {
+            None => SparseModeChoice::SlowestNontrivial,
+            Some(ModeRequest::Index(k)) => SparseModeChoice::Index(k - 1),
+            Some(ModeRequest::Value(z)) => SparseModeChoice::Nearest(z),
+        },
+        lu_flop_limit: request.lu_flop_limit,
+        ..Default::default()
+    };
+    let design = SparseDesign::new(plant, &params)?;
+    let plant = &design.plant;
+    let n = plant.node_count();
+    let show = request.full || n <= super::FULL_MATRIX_LIMIT;
+    let step = &design.step;
+    let vhat = show.then(|| complex_vec(step.vhat.iter()));
+    let small = (n <= VerifyParams::default().dense_limit)
+        .then(|| crate::plant_of(scenario).and_then(|p| p.with_sensors(request.sensors.clone())))
+        .transpose()?;
+    let mut warnings = Vec::new();
+    if let Some(ModeRequest::Value(z)) = request.mode {
+        warnings.extend(rules::snap_warning(z, design.lambda, plant.scale()));
+    }
+    let mut verification = Verifications {
+        state_feedback: None,
+        output_feedback: None,
+    };
+    let approach = request.approach;
+    let state = approach.state().then(|| match design.state_feedback() {
+        Ok(sf) => {
+            let f2 = (show || small.is_some()).then(|| sf.gain.to_dense());
+            let checked = verify(small.as_ref(), &design, f2.as_ref(), &sf.certificate)?;
+            let v = checked.0;
+            let report = StateFeedbackReport {
+                status: Status::Ok,
+                reason: None,
+                f2: f2.as_ref().filter(|_| show).map(rows),
+                v_hat: vhat.clone(),
+                closed_loop_eigenvalues: checked.1,
+                formula: Some("low_rank".into()),
+                rank: Some(sf.gain.rank()),
+                factors: Some(Factors {
+                    left: rows(&sf.gain.left),
+                    right: rows(&sf.gain.right),
+                }),
+                gain_norm: Some(sf.gain.frobenius_norm()),
+            };
+            let report = rules::certified_state(report, &v);
+            verification.state_feedback = Some(v);
+            Ok(report)
+        }
+        Err(e) => Ok::<_, PipelineError>(StateFeedbackReport::failed(Status::Error, e.to_string())),
+    });
+    let state: Option<StateFeedbackReport> = state.transpose()?;
+    let output = approach.output().then(|| {
+        if plant.sensors().is_empty() {
+            return Ok::<_, PipelineError>(OutputFeedbackReport {
+                kind: Some("no_sensors".into()),
+                ..OutputFeedbackReport::failed(
+                    Status::Infeasible,
+                    "no sensors are given; output feedback needs at least one".into(),
+                )
+            });
+        }
+        let lambda_d = scenario.design().lambda_d.clone();
+        match design.output_feedback(lambda_d.as_deref(), 1e-10) {
+            Ok(of) => {
+                let gain = small.as_ref().map(|p| &of.f1 * p.sensor_matrix());
+                let (v, closed) = verify(small.as_ref(), &design, gain.as_ref(), &of.certificate)?;
+                let v = VerificationReport {
+                    gain_norm: of.f1.norm(),
+                    ..v
+                };
+                let report = OutputFeedbackReport {
+                    status: Status::Ok,
+                    reason: None,
+                    kind: None,
+                    lambda_d: Some(complex_vec(of.lambda_d.iter())),
+                    f1: Some(rows(&of.f1)),
+                    v_hat: vhat.clone(),
+                    closed_loop_eigenvalues: closed,
+                    condition_co_vh: Some(of.condition),
+                    lambda_d_choice: Some(
+                        if lambda_d.is_some() {
+                            "given"
+                        } else {
+                            "best conditioned among the slowest modes"
+                        }
+                        .into(),
+                    ),
+                    stable: v.stable,
+                };
+                let report = rules::certified_output(report, &v);
+                verification.output_feedback = Some(v);
+                Ok(report)
+            }
+            Err(e) => Ok(OutputFeedbackReport::failed(
+                Status::Infeasible,
+                e.to_string(),
+            )),
+        }
+    });
+    let output = output.transpose()?;
+    let skipped = rules::sparse_skips(request);
+    let observer = skipped
+        .filter(|_| !plant.sensors().is_empty())
+        .map(|why| ObserverReport::failed(Status::Skipped, why.into()));
+    let distributed = skipped
+        .filter(|_| scenario.design().local_sensors.is_some())
+        .map(|why| DistributedReport::failed(Status::Skipped, why.into()));
+    let modes = &design.modes;
+    Ok(DesignReport {
+        scenario: request.label.clone(),
+        backend: request.backend.name().into(),
+        approach,
+        nodes: n,
+        directed: scenario.network().is_directed(),
+        actuators: nodes(plant.actuators()),
+        sensors: nodes(plant.sensors()),
+        compromised: nodes(plant.compromised()),
+        eigenvalues: complex_vec(modes.values.iter()),
+        blocked_mode: BlockedModeReport {
+            lambda_p: complex(design.lambda),
+            index: design.index + 1,
+            gap: design.gap,
+            blocking_set: nodes(&step.blocking_set),
+            blocking: "compromised".into(),
+            reason: format!(
+                "blocking at the compromised nodes {:?}: {} actuators suffice (Theorem 1)",
+                nodes(plant.compromised()),
+                plant.actuators().len()
+            ),
+            freedom: step.freedom(),
+            null_space_method: "bordered".into(),
+            null_space_residual: step.residual,
+            blocking_residual: step.blocking_residual,
+            g: complex_vec(step.g.iter()),
+            v_p: show.then(|| complex_vec(modes.right.column(design.index).iter())),
+            cutset: None,
+        },
+        output_feedback: output,
+        state_feedback: state,
+        observer,
+        distributed,
+        verification,
+        warnings,
+        engine: EngineReport {
+            name: "sparse".into(),
+            chosen_because: String::new(),
+            solver: match design.path {
+                SolverPath::Lu => "shift-invert Arnoldi + bordered sparse LU",
+                _ => "thick-restart Lanczos + deflated CG",
+            }
+            .into(),
+            computed_modes: modes.len(),
+            mode_residuals: Some(modes.residuals.clone()),
+            accurate_modes: Some(modes.accurate),
+            work: Some(Work {
+                eigen: modes.work,
+                cg_iterations: step.solve_iterations,
+            }),
+        },
+        error: None,
+    })
+}
+
+/// The verification of a sparse gain (`F` as a dense q x n matrix): the dense engine's on a
+/// small plant, the `O(nnz)` certificate otherwise. Also the closed-loop eigenvalues, where
+/// computed.
+fn verify(
+    small: Option<&obsblock_assign::Plant>,
+    design: &SparseDesign,
+    gain: Option<&DMatrix<f64>>,
+    certificate: &Certificate,
+) -> Result<(VerificationReport, Option<Vec<Complex>>), PipelineError> {
+    let plant = &design.plant;
+    let (Some(dense), Some(gain)) = (small, gain) else {
+        return Ok((
+            certificate_report(certificate, plant.node_count(), plant.scale()),
+            None,
+        ));
+    };
+    let kept: Vec<C64> = certificate.kept.iter().map(|&(z, _)| z).collect();
+    let kept_vectors = kept_vectors(design, &kept);
+    let cl = ClosedLoop {
+        gain,
+        gain_norm: certificate.gain_norm,
+        lambda_p: design.lambda,
+        vhat: &design.step.vhat,
+        v_p: &design.modes.right_vector(design.index),
+        kept_values: kept,
+        kept_vectors,
+    };
+    let v = Verification::compute(&Faer, dense, &cl, &VerifyParams::default())?;
+    let closed = v
+        .closed_loop_eigenvalues
+        .as_ref()
+        .map(|e| complex_vec(e.iter()));
+    Ok((verification_report(&v), closed))
+}
+
+/// Eigenvectors of the kept values among the computed modes (`vhat` and its conjugate stand in
+/// for `lambda_p`'s pair in `Lambda_D`; they are never kept values).
+fn kept_vectors(design: &SparseDesign, kept: &[C64]) -> DMatrix<C64> {
+    let modes = &design.modes;
+    let n = design.plant.node_count();
+    let mut v = DMatrix::zeros(n, kept.len());
+    for (c, &z) in kept.iter().enumerate() {
+        let col: DVector<C64> = modes.right_vector(modes.nearest(z));
+        v.set_column(c, &col);
+    }
+    v
+}
