@@ -13,7 +13,8 @@
 //! `OBSBLOCK_BENCH_NALGEBRA_MAX=<n>` moves that cap (`0` = no cap).
 //!
 //! The matrices are built here from a seeded Erdős–Rényi graph (edge probability `2 ln(n) / n`,
-//! weights in [0.5, 1.5)), so the bench depends only on obsblock-linalg.
+//! weights in [0.5, 1.5)) drawn from the workspace's one PRNG (`obsblock_graph::Rng`), so the
+//! bench depends on no other obsblock crate than obsblock-linalg and that generator.
 
 use std::hint::black_box;
 
@@ -23,6 +24,7 @@ use nalgebra::DMatrix;
 use obsblock_benches::{
     Backend as BenchBackend, Family, backends, bench_id, configure, group_settings, sizes,
 };
+use obsblock_graph::Rng;
 use obsblock_linalg::{Backend, C64, EigenVectors, Faer, Nalgebra, RankTolerance};
 
 const SEED: u64 = 0x0B5B_10C5;
@@ -51,30 +53,17 @@ fn nalgebra_measured(operation: &str, n: usize) -> bool {
 /// Actuators of the null-space benchmark.
 const ACTUATORS: usize = 4;
 
-/// splitmix64, as in the linalg tests: seeded and platform independent.
-struct Rng(u64);
-
-impl Rng {
-    fn uniform(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
-
 /// The Laplacian (`L[k][i] = -w` for an edge i -> k, row sums zero) of a seeded ER graph.
 fn laplacian(n: usize, directed: bool) -> DMatrix<f64> {
-    let mut rng = Rng(SEED ^ n as u64 ^ if directed { 1 << 40 } else { 0 });
+    let mut rng = Rng::seed_from_u64(SEED ^ n as u64 ^ if directed { 1 << 40 } else { 0 });
     let p = (2.0 * (n as f64).ln() / n as f64).min(1.0);
     let mut l = DMatrix::zeros(n, n);
     for i in 0..n {
         for k in 0..n {
-            if i == k || (!directed && k < i) || rng.uniform() >= p {
+            if i == k || (!directed && k < i) || !rng.chance(p) {
                 continue;
             }
-            let w = 0.5 + rng.uniform();
+            let w = rng.uniform(0.5, 1.5);
             l[(k, i)] -= w;
             l[(k, k)] += w;
             if !directed {

@@ -70,22 +70,17 @@ pub fn published_f2() -> DMatrix<f64> {
     )
 }
 
-/// A small deterministic generator for random test systems.
-pub struct TestRng(u64);
+/// Random test systems' draws, on the graph crate's seeded generator (the workspace's one PRNG).
+pub struct TestRng(obsblock_graph::Rng);
 
 impl TestRng {
     /// Seeded.
     pub fn new(seed: u64) -> Self {
-        Self(seed ^ 0xA076_1D64_78BD_642F)
+        Self(obsblock_graph::Rng::seed_from_u64(seed))
     }
     /// Uniform in [0, 1).
     pub fn uniform(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        (z >> 11) as f64 / (1u64 << 53) as f64
+        self.0.next_f64()
     }
     /// Standard normal (Box–Muller).
     pub fn normal(&mut self) -> f64 {
@@ -95,7 +90,7 @@ impl TestRng {
     }
     /// Integer in `lo..=hi`.
     pub fn int(&mut self, lo: usize, hi: usize) -> usize {
-        lo + (self.uniform() * (hi - lo + 1) as f64) as usize
+        lo + self.0.index(hi - lo + 1)
     }
 }
 

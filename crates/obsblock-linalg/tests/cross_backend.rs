@@ -13,7 +13,7 @@ const SIZES: [usize; 5] = [1, 2, 7, 30, 120];
 
 #[test]
 fn symmetric_spectra_agree() {
-    let mut rng = Rng::new(21);
+    let mut rng = Rng::seed_from_u64(21);
     for n in SIZES {
         for a in [rng.symmetric(n), rng.laplacian(n, 0.2, false)] {
             let x = Nalgebra.symmetric_eigen(&a, true).expect("nalgebra");
@@ -26,7 +26,7 @@ fn symmetric_spectra_agree() {
 
 #[test]
 fn singular_values_agree() {
-    let mut rng = Rng::new(22);
+    let mut rng = Rng::seed_from_u64(22);
     for (m, n) in [(1, 1), (3, 7), (7, 3), (40, 40), (25, 60)] {
         let c = rng.complex(m, n);
         let x = Nalgebra.singular_values(&c).expect("nalgebra");
@@ -53,7 +53,7 @@ fn singular_values_agree() {
 /// agree up to a unit factor: `|v_nalgebra^H v_faer| = 1`.
 #[test]
 fn general_eigenpairs_agree() {
-    let mut rng = Rng::new(23);
+    let mut rng = Rng::seed_from_u64(23);
     for n in SIZES {
         for a in [rng.real(n, n), rng.laplacian(n, 0.2, true)] {
             let x = eigen_checked(Nalgebra, &a);
@@ -102,7 +102,7 @@ fn general_eigenpairs_agree() {
 /// Null spaces of `[L - lambda I, B]`: same dimension and the same subspace (projectors agree).
 #[test]
 fn null_spaces_agree() {
-    let mut rng = Rng::new(24);
+    let mut rng = Rng::seed_from_u64(24);
     for (n, q) in [(6, 2), (25, 3), (60, 5)] {
         // A connected graph (random edges plus a path) and its largest eigenvalue, which is
         // simple for these seeds, so the null space has dimension exactly q.

@@ -200,7 +200,7 @@ fn singular_solves_rejected<B: Backend>(b: B) {
 
 /// A symmetric matrix with a tight cluster and exact repeats keeps orthonormal vectors.
 fn symmetric_clusters<B: Backend>(b: B) {
-    let mut rng = Rng::new(11);
+    let mut rng = Rng::seed_from_u64(11);
     let n = 20;
     let (q, _) = {
         let qr = b.qr(&rng.real(n, n)).expect("qr");

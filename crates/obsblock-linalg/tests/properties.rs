@@ -10,7 +10,7 @@ use obsblock_linalg::{Backend, C64, EigenVectors, RankTolerance};
 const SIZES: [usize; 7] = [1, 2, 3, 5, 10, 31, 80];
 
 fn eigen_random<B: Backend>(b: B) {
-    let mut rng = Rng::new(1);
+    let mut rng = Rng::seed_from_u64(1);
     for n in SIZES {
         let a = rng.real(n, n);
         eigen_checked(b, &a);
@@ -25,7 +25,7 @@ fn eigen_random<B: Backend>(b: B) {
 }
 
 fn eigen_laplacians<B: Backend>(b: B) {
-    let mut rng = Rng::new(2);
+    let mut rng = Rng::seed_from_u64(2);
     for (n, p) in [(4, 0.5), (12, 0.3), (40, 0.1), (60, 0.05)] {
         eigen_checked(b, &rng.laplacian(n, p, true));
         eigen_checked(b, &rng.laplacian(n, p, false));
@@ -33,7 +33,7 @@ fn eigen_laplacians<B: Backend>(b: B) {
 }
 
 fn symmetric_random<B: Backend>(b: B) {
-    let mut rng = Rng::new(3);
+    let mut rng = Rng::seed_from_u64(3);
     for n in SIZES {
         let a = rng.symmetric(n);
         check_symmetric(b, &a);
@@ -89,7 +89,7 @@ fn check_symmetric<B: Backend>(b: B, a: &DMatrix<f64>) -> Vec<f64> {
 }
 
 fn svd_shapes<B: Backend>(b: B) {
-    let mut rng = Rng::new(4);
+    let mut rng = Rng::seed_from_u64(4);
     for (m, n) in [
         (1, 1),
         (1, 4),
@@ -114,7 +114,7 @@ fn svd_shapes<B: Backend>(b: B) {
 
 /// Rank-deficient products `X Y` (rank r) and the zero matrix.
 fn svd_rank_deficient<B: Backend>(b: B) {
-    let mut rng = Rng::new(5);
+    let mut rng = Rng::seed_from_u64(5);
     for (m, n, r) in [(6, 6, 3), (10, 4, 2), (4, 10, 1), (12, 12, 11)] {
         let a = rng.complex(m, r) * rng.complex(r, n);
         let svd = b.svd_complex(&a).expect("svd");
@@ -139,7 +139,7 @@ fn svd_rank_deficient<B: Backend>(b: B) {
 /// vectors for about a fifth of the 4 x 4 rank-one cases: full SVDs, null spaces and singular
 /// values must all hold.
 fn svd_rank_deficient_stress<B: Backend>(b: B) {
-    let mut rng = Rng::new(12);
+    let mut rng = Rng::seed_from_u64(12);
     for (m, n, r) in [
         (2, 4, 1),
         (4, 2, 1),
@@ -161,7 +161,7 @@ fn svd_rank_deficient_stress<B: Backend>(b: B) {
 
 /// The null space of `[L - lambda I, B]` (n x (n+q)) at an eigenvalue of a Laplacian: q columns.
 fn null_space_of_pencil<B: Backend>(b: B) {
-    let mut rng = Rng::new(6);
+    let mut rng = Rng::seed_from_u64(6);
     for (n, q) in [(5, 1), (11, 3), (30, 4)] {
         let l = rng.laplacian(n, 0.4, false);
         let lambda = b.symmetric_eigen(&l, false).expect("eig").values[n / 2];
@@ -204,7 +204,7 @@ fn null_space_of_pencil<B: Backend>(b: B) {
 }
 
 fn lu_solves<B: Backend>(b: B) {
-    let mut rng = Rng::new(7);
+    let mut rng = Rng::seed_from_u64(7);
     for n in SIZES {
         let a = rng.real(n, n);
         let rhs = rng.real(n, 3);
@@ -232,7 +232,7 @@ fn lu_solves<B: Backend>(b: B) {
 }
 
 fn qr_shapes<B: Backend>(b: B) {
-    let mut rng = Rng::new(8);
+    let mut rng = Rng::seed_from_u64(8);
     for (m, n) in [(1, 1), (3, 1), (1, 3), (6, 4), (4, 6), (30, 30), (40, 12)] {
         let a = rng.real(m, n);
         let qr = b.qr(&a).expect("qr");
@@ -260,7 +260,7 @@ fn qr_shapes<B: Backend>(b: B) {
 }
 
 fn schur_structure<B: Backend>(b: B) {
-    let mut rng = Rng::new(9);
+    let mut rng = Rng::seed_from_u64(9);
     for n in SIZES {
         let a = rng.real(n, n);
         let s = b.schur(&a).expect("schur");

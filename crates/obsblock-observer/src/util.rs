@@ -98,16 +98,6 @@ pub(crate) fn check_pair(
     check_finite(b_name, b)
 }
 
-/// A deterministic pseudo-random number in [-1, 1) (splitmix64), for reproducible starting points.
-pub(crate) fn unit_random(state: &mut u64) -> f64 {
-    *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    let mut z = *state;
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^= z >> 31;
-    (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-}
-
 /// `x > tol`, or `x` is NaN: the test every acceptance check needs (a NaN error never passes).
 pub(crate) fn exceeds(x: f64, tol: f64) -> bool {
     !matches!(

@@ -310,14 +310,8 @@ mod tests {
 
     /// A deterministic symmetric test matrix with 1-norm exactly `norm`.
     fn symmetric_with_norm(n: usize, norm: f64) -> DMatrix<f64> {
-        let mut s = 0x9e37_79b9_7f4a_7c15_u64;
-        let mut next = || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
-        let r = DMatrix::from_fn(n, n, |_, _| next());
+        let mut rng = obsblock_graph::Rng::seed_from_u64(1);
+        let r = DMatrix::from_fn(n, n, |_, _| rng.uniform(-0.5, 0.5));
         let a = &r + r.transpose();
         &a * (norm / norm1(&a))
     }

@@ -4,16 +4,14 @@
 use std::collections::HashSet;
 use std::hash::{BuildHasherDefault, Hasher};
 
-/// Hashes one `u64` key with the SplitMix64 finalizer (fast, and mixes into high and low bits).
+/// Hashes one `u64` key with the SplitMix64 finalizer (`rng::mix64`: fast, and mixes into high
+/// and low bits).
 #[derive(Default)]
 pub(crate) struct PairHasher(u64);
 
 impl Hasher for PairHasher {
     fn finish(&self) -> u64 {
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
+        crate::rng::mix64(self.0)
     }
 
     fn write(&mut self, bytes: &[u8]) {

@@ -1,9 +1,10 @@
-//! Shared test helpers: a tiny seeded PRNG, matrix generators (random dense, Laplacians, hard
-//! cases) and property checks scaled by norm, size and machine epsilon.
+//! Shared test helpers: seeded matrix generators (random dense, Laplacians, hard cases) on the
+//! graph crate's PRNG, and property checks scaled by norm, size and machine epsilon.
 
 #![allow(dead_code)]
 
 use nalgebra::{DMatrix, DVector};
+pub use obsblock_graph::Rng;
 use obsblock_linalg::{Backend, C64, Eigen, EigenVectors, NullSpace, Qr, RankTolerance, Svd};
 
 pub const EPS: f64 = f64::EPSILON;
@@ -11,55 +12,43 @@ pub const EPS: f64 = f64::EPSILON;
 /// Residual bound factor: a backward-stable algorithm stays well below `SLACK * n * eps * ||A||`.
 pub const SLACK: f64 = 50.0;
 
-/// splitmix64: tiny, seeded, identical on every platform.
-pub struct Rng(u64);
-
-impl Rng {
-    pub fn new(seed: u64) -> Self {
-        Self(seed)
-    }
-
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in [0, 1).
-    pub fn uniform(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-
+/// Seeded random matrices, drawn from the graph crate's [`Rng`] (xoshiro256**, the workspace's
+/// one PRNG: identical on every platform).
+pub trait RandomMatrices {
     /// Uniform in [-1, 1).
-    pub fn signed(&mut self) -> f64 {
-        2.0 * self.uniform() - 1.0
-    }
+    fn signed(&mut self) -> f64;
 
-    pub fn real(&mut self, m: usize, n: usize) -> DMatrix<f64> {
+    fn real(&mut self, m: usize, n: usize) -> DMatrix<f64> {
         DMatrix::from_fn(m, n, |_, _| self.signed())
     }
 
-    pub fn complex(&mut self, m: usize, n: usize) -> DMatrix<C64> {
+    fn complex(&mut self, m: usize, n: usize) -> DMatrix<C64> {
         DMatrix::from_fn(m, n, |_, _| C64::new(self.signed(), self.signed()))
     }
 
-    pub fn symmetric(&mut self, n: usize) -> DMatrix<f64> {
+    fn symmetric(&mut self, n: usize) -> DMatrix<f64> {
         let a = self.real(n, n);
         (&a + a.transpose()) * 0.5
     }
 
     /// Laplacian of a seeded random graph, edge probability `p`, weights in [0.5, 1.5).
-    pub fn laplacian(&mut self, n: usize, p: f64, directed: bool) -> DMatrix<f64> {
+    fn laplacian(&mut self, n: usize, p: f64, directed: bool) -> DMatrix<f64>;
+}
+
+impl RandomMatrices for Rng {
+    fn signed(&mut self) -> f64 {
+        self.uniform(-1.0, 1.0)
+    }
+
+    fn laplacian(&mut self, n: usize, p: f64, directed: bool) -> DMatrix<f64> {
         let mut l = DMatrix::zeros(n, n);
         for i in 0..n {
             for k in 0..n {
                 if i == k || (!directed && k < i) {
                     continue;
                 }
-                if self.uniform() < p {
-                    let w = 0.5 + self.uniform();
+                if self.chance(p) {
+                    let w = self.uniform(0.5, 1.5);
                     l[(k, i)] -= w;
                     l[(k, k)] += w;
                     if !directed {

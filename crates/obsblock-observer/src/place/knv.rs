@@ -15,10 +15,10 @@
 //! * The best `X` seen (largest `|det X|`) is returned.
 
 use nalgebra::{DMatrix, DVector};
+use obsblock_graph::Rng;
 use obsblock_linalg::{Backend, C64, LinalgError};
 
 use crate::PlaceError;
-use crate::util::unit_random;
 
 /// Below this modulus of a Sherman–Morrison denominator the inverse is refactored instead.
 const SM_GUARD: f64 = 1e-6;
@@ -35,18 +35,19 @@ pub(crate) struct Eigenvectors {
 }
 
 /// Pseudo-random starting eigenvectors `x_j = S_j c_j / |S_j c_j|` (real for real poles,
-/// conjugates for pairs), deterministic.
+/// conjugates for pairs), deterministic: the entries of `c_j` are uniform in `[-1, 1)` from the
+/// graph crate's seeded [`Rng`].
 pub(crate) fn initial(subspaces: &[&DMatrix<C64>], poles: &[C64]) -> DMatrix<C64> {
     let n = poles.len();
-    let mut seed = 0x5EED_0B5B_u64;
+    let mut rng = Rng::seed_from_u64(0x5EED_0B5B);
     let mut x = DMatrix::<C64>::zeros(n, n);
     let mut j = 0;
     while j < n {
         let s = subspaces[j];
         let real = poles[j].im == 0.0;
         let c = DVector::from_fn(s.ncols(), |_, _| {
-            let re = unit_random(&mut seed);
-            let im = if real { 0.0 } else { unit_random(&mut seed) };
+            let re = rng.uniform(-1.0, 1.0);
+            let im = if real { 0.0 } else { rng.uniform(-1.0, 1.0) };
             C64::new(re, im)
         });
         let mut v = s * c;
