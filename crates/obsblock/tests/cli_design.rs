@@ -201,7 +201,7 @@ fn bad_input_gives_one_clear_message() {
     );
     assert_clean_failure(&["check", &out_of_range], "4");
     assert_clean_failure(&["design", "paper", "--mode-index", "0"], "1-based");
-    assert_clean_failure(&["design", "paper", "--mode-index", "12"], "does not exist");
+    assert_clean_failure(&["design", "paper", "--mode-index", "12"], "out of range");
     assert_clean_failure(&["design", "paper", "--sensors", "4,99"], "out of range");
     // Too few actuators to block at the compromised nodes, and no cutset asked for.
     assert_clean_failure(
@@ -228,16 +228,18 @@ fn large_networks_default_to_the_sparse_path_and_dense_commands_refuse_them() {
     let out = obsblock(&["design", &medium, "--approach", "state", "--json"]);
     assert!(out.status.success(), "{}", stderr(&out));
     let json: Value = serde_json::from_str(&stdout(&out)).unwrap();
-    assert_eq!(json["path"], "sparse");
-    assert_eq!(json["mode_index"], 2);
-    assert_eq!(json["accurate_modes"], 2);
-    let residuals = json["mode_residuals"].as_array().unwrap();
+    assert_eq!(json["engine"]["name"], "sparse");
+    assert_eq!(json["blocked_mode"]["index"], 2);
+    let engine = &json["engine"];
+    assert_eq!(engine["accurate_modes"], 2);
+    let residuals = engine["mode_residuals"].as_array().unwrap();
     assert_eq!(
         residuals.len(),
-        json["computed_modes"].as_array().unwrap().len()
+        json["eigenvalues"].as_array().unwrap().len()
     );
     assert!(residuals[..2].iter().all(|r| r.as_f64().unwrap() < 1e-12));
-    let certificate = &json["state_feedback"]["certificate"];
+    let certificate = &json["verification"]["state_feedback"];
+    assert_eq!(certificate["passed"], true);
     for key in [
         "blocked_residual",
         "adversary_residual",
@@ -247,10 +249,13 @@ fn large_networks_default_to_the_sparse_path_and_dense_commands_refuse_them() {
         let value = certificate[key].as_f64().unwrap();
         assert!(value < 1e-10, "{key} = {value:e}");
     }
-    assert!(
-        json["state_feedback"].get("f2").is_none(),
-        "a 5000-column F2 is not printed"
+    let state = &json["state_feedback"];
+    assert_eq!(
+        state["F2"].as_array().unwrap().len(),
+        3,
+        "F2 up to 10^4 nodes"
     );
+    assert_eq!(state["factors"]["right"][0].as_array().unwrap().len(), 5000);
 
     let large = generate("9000", "ws9000.edges");
     for command in ["check", "simulate"] {

@@ -17,6 +17,11 @@ impl Deflation<'_> {
         params: &CgParams,
     ) -> Result<[usize; N], SparseError> {
         let n = g.len();
+        if self.vectors.ncols() >= n {
+            // Every mode is deflated (a network this small has them all): the complement is {0}.
+            y.iter_mut().for_each(|yi| *yi = Lanes::default());
+            return Ok([0; N]);
+        }
         let mut ap = vec![Lanes::<N>::default(); n];
         self.shifted(y, &mut ap);
         self.project_out(&mut ap, 2);

@@ -43,6 +43,7 @@ pub enum Status {
 
 /// The whole report of `obsblock design`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct DesignReport {
     /// The scenario's name, or the argument it was loaded from.
     pub scenario: String,
@@ -85,6 +86,7 @@ pub struct DesignReport {
 
 /// A failure, as `--json` prints it (`{"error": {...}}` alone when there is no report).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ErrorReport {
     /// `bad_input`, `infeasible`, `too_costly` or `failed`.
     pub kind: String,
@@ -240,6 +242,7 @@ impl VerificationReport {
 
 /// The blocked mode.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct BlockedModeReport {
     /// `lambda_p`, an eigenvalue of `L` (the mode is `-lambda_p`).
     pub lambda_p: Complex,
@@ -272,6 +275,7 @@ pub struct BlockedModeReport {
 
 /// A minimum vertex cutset and the two sides it separates.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct CutsetReport {
     /// The cut nodes.
     pub cut: Vec<usize>,
@@ -285,6 +289,7 @@ pub struct CutsetReport {
 
 /// State feedback.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct StateFeedbackReport {
     /// How it ended.
     pub status: Status,
@@ -310,6 +315,7 @@ pub struct StateFeedbackReport {
 
 /// A low-rank factorization `F = left * right`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Factors {
     /// Actuators x rank.
     pub left: Rows,
@@ -319,6 +325,7 @@ pub struct Factors {
 
 /// Output feedback.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct OutputFeedbackReport {
     /// How it ended.
     pub status: Status,
@@ -347,6 +354,7 @@ pub struct OutputFeedbackReport {
 
 /// The Luenberger observer.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ObserverReport {
     /// How it ended.
     pub status: Status,
@@ -375,6 +383,7 @@ pub struct ObserverReport {
 
 /// Distributed observers.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct DistributedReport {
     /// How it ended.
     pub status: Status,
@@ -390,6 +399,7 @@ pub struct DistributedReport {
 
 /// One local observer.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct LocalObserverReport {
     /// The actuation node it serves (1-based).
     pub node: usize,
@@ -416,6 +426,7 @@ pub struct LocalObserverReport {
 
 /// The verifications of the designed gains.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Verifications {
     /// Of `F2`.
     pub state_feedback: Option<VerificationReport>,
@@ -425,6 +436,7 @@ pub struct Verifications {
 
 /// Independent checks of one closed loop, recomputed from the gain.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct VerificationReport {
     /// Whether every certificate is within `tolerance` (a design whose certificate fails is
     /// never reported as `ok`).
@@ -464,6 +476,7 @@ pub struct VerificationReport {
 
 /// A kept eigenpair's residual.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct KeptReport {
     /// The eigenvalue.
     pub lambda: Complex,
@@ -475,6 +488,7 @@ pub struct KeptReport {
 
 /// A PBH margin at a mode.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ModeMargin {
     /// The relative margin.
     pub margin: f64,
@@ -484,6 +498,7 @@ pub struct ModeMargin {
 
 /// What the engine did.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct EngineReport {
     /// `dense` or `sparse`.
     pub name: String,
@@ -503,6 +518,7 @@ pub struct EngineReport {
 
 /// Iterations spent by the sparse engine.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Work {
     /// Operator applications of the eigensolver.
     pub eigen: usize,
