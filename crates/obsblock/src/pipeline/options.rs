@@ -266,12 +266,22 @@ fn check_self_conjugate(poles: &[C64]) -> Result<(), String> {
     Ok(())
 }
 
-/// A complex value for messages.
+/// A complex value for messages, to 10 significant digits (rounding noise such as
+/// 3.9999999999999996 prints as 4).
 pub(crate) fn fmt_value(z: C64) -> String {
-    if z.im == 0.0 {
-        format!("{}", z.re)
+    let short = |x: f64| {
+        if x == 0.0 || !x.is_finite() {
+            return x;
+        }
+        let digits = 10 - 1 - x.abs().log10().floor() as i32;
+        let factor = 10f64.powi(digits.clamp(-300, 300));
+        (x * factor).round() / factor
+    };
+    let (re, im) = (short(z.re), short(z.im));
+    if im == 0.0 {
+        format!("{re}")
     } else {
-        format!("{}{:+}i", z.re, z.im)
+        format!("{re}{im:+}i")
     }
 }
 
