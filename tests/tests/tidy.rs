@@ -59,25 +59,6 @@ struct Allowed {
 
 const ALLOWED: &[Allowed] = &[
     Allowed {
-        check: Check::DenseDecomposition,
-        path: "crates/obsblock-sparse/src/deflated/mod.rs",
-        line_contains: "LU",
-        why: "nalgebra's dense LU of the small projected bordered matrix: to use Backend::lu",
-    },
-    Allowed {
-        check: Check::DenseDecomposition,
-        path: "crates/obsblock-sparse/src/deflated/mod.rs",
-        line_contains: "m.lu()",
-        why: "nalgebra's dense LU of the small projected bordered matrix: to use Backend::lu",
-    },
-    Allowed {
-        check: Check::DenseDecomposition,
-        path: "crates/obsblock-sparse/src/lanczos.rs",
-        line_contains: "SymmetricEigen",
-        why: "nalgebra's symmetric eigen of the Lanczos tridiagonal: to go through \
-              Backend::symmetric_eigen",
-    },
-    Allowed {
         check: Check::ProductKernel,
         path: "crates/obsblock-graph/src/laplacian.rs",
         line_contains: "v * x[c]",

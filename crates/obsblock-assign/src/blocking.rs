@@ -1,7 +1,7 @@
 //! Where to block: at the compromised nodes themselves, or at a minimum vertex cutset that
 //! separates them from the actuators (Corollaries 1 and 3), which needs fewer actuators.
 
-use obsblock_graph::{Cutset, CutsetError, Edge, Network, minimum_vertex_cutset};
+use obsblock_graph::{Edge, Network, minimum_vertex_cutset};
 use obsblock_linalg::{Backend, C64};
 
 use crate::error::fmt_nodes;
@@ -65,15 +65,49 @@ impl BlockingSet {
         rule: BlockingRule,
         spectral_tolerance: f64,
     ) -> Result<Self, DesignError> {
-        let q = plant.actuators().len();
-        let m = plant.compromised().len();
-        let complex = !spectrum.is_real(p);
+        let structure = structure_network(plant)?;
+        let request = BlockingRequest {
+            structure: &structure,
+            actuators: plant.actuators(),
+            compromised: plant.compromised(),
+            lambda: spectrum.values[p],
+            complex: !spectrum.is_real(p),
+            rule,
+            tolerance: spectral_tolerance * plant.scale(),
+        };
+        Self::decide(&request, &mut |v2| {
+            let block = plant
+                .laplacian()
+                .select_rows(v2.iter())
+                .select_columns(v2.iter());
+            distance_to_spectrum(backend, &block, plant.is_symmetric(), spectrum.values[p])
+        })
+    }
+
+    /// The rule both engines share: the compromised nodes when there are enough actuators
+    /// (or when asked), else a minimum vertex cutset of `structure` whose compromised side
+    /// `V_2` does not have `lambda_p` as an eigenvalue of `L[V_2, V_2]`.
+    /// `block_distance(V_2)` is `min |mu - lambda_p|` over that block's eigenvalues.
+    pub fn decide(
+        request: &BlockingRequest<'_>,
+        block_distance: &mut dyn FnMut(&[usize]) -> Result<f64, DesignError>,
+    ) -> Result<Self, DesignError> {
+        let BlockingRequest {
+            structure,
+            actuators,
+            compromised,
+            lambda,
+            complex,
+            rule,
+            tolerance,
+        } = *request;
+        let q = actuators.len();
+        let m = compromised.len();
         let need = actuators_needed(m, complex);
+        let cutset = || minimum_vertex_cutset(structure, actuators, compromised);
         if rule == BlockingRule::Compromised || (rule == BlockingRule::Auto && q >= need) {
             if q < need {
-                let cutset_would_need = structure_cutset(plant)?
-                    .ok()
-                    .map(|c| actuators_needed(c.size(), complex));
+                let cutset_would_need = cutset().ok().map(|c| actuators_needed(c.size(), complex));
                 return Err(DesignError::TooFewActuators {
                     have: q,
                     need,
@@ -83,16 +117,16 @@ impl BlockingSet {
                 });
             }
             return Ok(Self {
-                nodes: plant.compromised().to_vec(),
+                nodes: compromised.to_vec(),
                 kind: BlockingKind::Compromised,
                 reason: format!(
                     "blocking at the {m} compromised node(s) {}: {q} actuator(s) >= m + {} = {need}",
-                    fmt_nodes(plant.compromised()),
+                    fmt_nodes(compromised),
                     need - m
                 ),
             });
         }
-        let cutset = match structure_cutset(plant)? {
+        let cutset = match cutset() {
             Ok(c) => c,
             Err(_) if rule == BlockingRule::Auto => {
                 return Err(DesignError::TooFewActuators {
@@ -119,10 +153,11 @@ impl BlockingSet {
                 cutset_would_need: Some(need_cut),
             });
         }
-        let lambda = spectrum.values[p];
-        let spectral_distance =
-            distance_to_block_spectrum(backend, plant, &cutset.compromised_side, lambda)?;
-        let tolerance = spectral_tolerance * plant.scale();
+        let spectral_distance = if cutset.compromised_side.is_empty() {
+            f64::INFINITY
+        } else {
+            block_distance(&cutset.compromised_side)?
+        };
         if spectral_distance <= tolerance {
             return Err(DesignError::ModeInSubnetwork {
                 lambda,
@@ -152,8 +187,27 @@ impl BlockingSet {
     }
 }
 
-/// The network structure behind `L` and its minimum vertex cutset.
-pub(crate) fn structure_cutset(plant: &Plant) -> Result<Result<Cutset, CutsetError>, DesignError> {
+/// What [`BlockingSet::decide`] needs to know, on either engine.
+#[derive(Debug, Clone, Copy)]
+pub struct BlockingRequest<'a> {
+    /// The network's arcs (`i -> k` for every nonzero `L[k][i]`, `i != k`).
+    pub structure: &'a Network,
+    /// Actuation nodes.
+    pub actuators: &'a [usize],
+    /// Compromised nodes.
+    pub compromised: &'a [usize],
+    /// `lambda_p`.
+    pub lambda: C64,
+    /// Whether `lambda_p` is complex (a pair needs one more actuator).
+    pub complex: bool,
+    /// The rule.
+    pub rule: BlockingRule,
+    /// Absolute distance below which `lambda_p` counts as an eigenvalue of `L[V_2, V_2]`.
+    pub tolerance: f64,
+}
+
+/// The network structure behind `L`: an arc `i -> k` for every nonzero `L[k][i]`, `i != k`.
+fn structure_network(plant: &Plant) -> Result<Network, DesignError> {
     let n = plant.node_count();
     let l = plant.laplacian();
     let arcs = (0..n).flat_map(|i| {
@@ -161,40 +215,29 @@ pub(crate) fn structure_cutset(plant: &Plant) -> Result<Result<Cutset, CutsetErr
             .filter(move |&k| k != i && l[(k, i)] != 0.0)
             .map(move |k| Edge::unit(i, k))
     });
-    let network = Network::from_edges(n, true, arcs).map_err(|e| DesignError::InvalidPlant {
+    Network::from_edges(n, true, arcs).map_err(|e| DesignError::InvalidPlant {
         reason: e.to_string(),
-    })?;
-    Ok(minimum_vertex_cutset(
-        &network,
-        plant.actuators(),
-        plant.compromised(),
-    ))
+    })
 }
 
-/// `min |mu - lambda|` over the eigenvalues `mu` of `L[V_2, V_2]`.
-fn distance_to_block_spectrum<B: Backend>(
+/// `min |mu - lambda|` over the eigenvalues `mu` of a block `L[V_2, V_2]` (both engines' cutset
+/// condition).
+pub fn distance_to_spectrum<B: Backend>(
     backend: &B,
-    plant: &Plant,
-    v2: &[usize],
+    block: &nalgebra::DMatrix<f64>,
+    symmetric: bool,
     lambda: C64,
 ) -> Result<f64, DesignError> {
-    if v2.is_empty() {
-        return Ok(f64::INFINITY);
-    }
-    let block = plant
-        .laplacian()
-        .select_rows(v2.iter())
-        .select_columns(v2.iter());
-    let values: Vec<C64> = if plant.is_symmetric() {
+    let values: Vec<C64> = if symmetric {
         backend
-            .symmetric_eigen(&block, false)?
+            .symmetric_eigen(block, false)?
             .values
             .iter()
             .map(|&x| C64::new(x, 0.0))
             .collect()
     } else {
         backend
-            .eigen(&block, obsblock_linalg::EigenVectors::None)?
+            .eigen(block, obsblock_linalg::EigenVectors::None)?
             .values
             .iter()
             .copied()

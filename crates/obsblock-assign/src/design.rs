@@ -29,7 +29,8 @@ pub struct DesignParams {
 }
 
 impl DesignParams {
-    fn gap(&self) -> f64 {
+    /// The relative gap tolerance in force (`1e-8` unless set).
+    pub fn gap_tolerance(&self) -> f64 {
         self.gap_tolerance.unwrap_or(1e-8)
     }
 }
@@ -147,8 +148,15 @@ fn plan<B: Backend>(
     p: usize,
     params: &DesignParams,
 ) -> Result<(BlockingSet, NullSpaceStep), DesignError> {
-    spectrum.require_simple(p, params.gap(), plant.scale(), "lambda_p")?;
-    let blocking = BlockingSet::choose(backend, plant, spectrum, p, params.blocking, params.gap())?;
+    spectrum.require_simple(p, params.gap_tolerance(), plant.scale(), "lambda_p")?;
+    let blocking = BlockingSet::choose(
+        backend,
+        plant,
+        spectrum,
+        p,
+        params.blocking,
+        params.gap_tolerance(),
+    )?;
     let step = NullSpaceStep::compute(
         backend,
         plant,
@@ -180,7 +188,7 @@ fn choose_mode<B: Backend>(
     match params.mode {
         ModeChoice::Nearest(z) => finish(spectrum.nearest(z), Vec::new()),
         ModeChoice::SlowestNontrivial => {
-            let tolerance = params.gap() * plant.scale();
+            let tolerance = params.gap_tolerance() * plant.scale();
             match crate::slowest_nontrivial(spectrum, spectrum.len(), tolerance, plant.scale()) {
                 Some(p) => finish(p, Vec::new()),
                 None => Err(DesignError::InvalidPlant {
@@ -198,7 +206,7 @@ fn choose_mode<B: Backend>(
         ModeChoice::SmallestGain => {
             let n = spectrum.len();
             let simple: Vec<usize> = (0..n)
-                .filter(|&i| spectrum.gap(i) >= params.gap() * plant.scale())
+                .filter(|&i| spectrum.gap(i) >= params.gap_tolerance() * plant.scale())
                 .collect();
             // One representative per conjugate pair (the one with positive imaginary part).
             let mut candidates: Vec<usize> = simple

@@ -47,7 +47,10 @@ mod spectrum;
 mod state_feedback;
 mod verify;
 
-pub use blocking::{BlockingKind, BlockingRule, BlockingSet, actuators_needed};
+pub use blocking::{
+    BlockingKind, BlockingRequest, BlockingRule, BlockingSet, actuators_needed,
+    distance_to_spectrum,
+};
 pub use design::{BlockedMode, BlockingDesign, DesignParams, StateFeedbackDesign};
 pub use error::DesignError;
 pub use modes::{

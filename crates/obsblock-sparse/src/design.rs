@@ -158,9 +158,21 @@ pub struct SparseOutputFeedback {
 impl SparseDesign {
     /// Compute the modes, choose `lambda_p`, and run the null-space step at the compromised nodes.
     pub fn new(plant: SparsePlant, params: &SparseParams) -> Result<Self, SparseError> {
+        Self::with_blocking(plant, params, &mut |plant, _, _| {
+            Ok(plant.compromised().to_vec())
+        })
+    }
+
+    /// As [`SparseDesign::new`], blocking at the set `choose(plant, lambda_p, complex)` returns
+    /// (the pipeline passes `obsblock_assign::BlockingSet::decide`: the compromised nodes or a
+    /// minimum cutset, by the rule both engines share).
+    pub fn with_blocking(
+        plant: SparsePlant,
+        params: &SparseParams,
+        choose: &mut dyn FnMut(&SparsePlant, C64, bool) -> Result<Vec<usize>, SparseError>,
+    ) -> Result<Self, SparseError> {
         let n = plant.node_count();
         let q = plant.actuators().len();
-        let m = plant.compromised().len();
         let krylov = match params.path {
             SolverPath::Krylov => {
                 if !plant.is_symmetric() || matches!(params.mode, SparseModeChoice::Nearest(_)) {
@@ -221,7 +233,8 @@ impl SparseDesign {
             });
         }
         let real = modes.is_real(p);
-        let need = m + if real { 1 } else { 2 };
+        let blocking_set = choose(&plant, lambda, !real)?;
+        let need = obsblock_assign::actuators_needed(blocking_set.len(), !real);
         if q < need {
             return Err(SparseError::TooFewActuators { have: q, need });
         }
@@ -256,7 +269,7 @@ impl SparseDesign {
             &v,
             &inputs,
             xs,
-            plant.compromised(),
+            &blocking_set,
             &params.null_space,
             solve_residual,
             solve_iterations,

@@ -102,6 +102,8 @@ pub enum SparseError {
     },
     /// A dense kernel failed.
     Linalg(LinalgError),
+    /// A step shared with the dense engine refused (e.g. the blocking-set rule).
+    Design(obsblock_assign::DesignError),
 }
 
 impl fmt::Display for SparseError {
@@ -183,11 +185,18 @@ impl fmt::Display for SparseError {
                  move or add sensors, or use state feedback with an observer"
             ),
             Self::Linalg(e) => write!(f, "dense kernel failed: {e}"),
+            Self::Design(e) => write!(f, "{e}"),
         }
     }
 }
 
 impl std::error::Error for SparseError {}
+
+impl From<obsblock_assign::DesignError> for SparseError {
+    fn from(e: obsblock_assign::DesignError) -> Self {
+        Self::Design(e)
+    }
+}
 
 impl From<LinalgError> for SparseError {
     fn from(e: LinalgError) -> Self {

@@ -28,8 +28,9 @@
 //! the slowest to converge (a million-node Watts–Strogatz network, filter degree 8: 1256 products
 //! for four modes to `1e-13`, 860 for two to `1e-13` and two more to `1e-6`).
 
-use nalgebra::{DMatrix, SymmetricEigen};
+use nalgebra::DMatrix;
 use obsblock_graph::Rng;
+use obsblock_linalg::{Backend, Nalgebra};
 
 use crate::basis::Basis;
 use crate::plant::norm;
@@ -345,26 +346,27 @@ fn thick_restart(
             j += 1;
         };
         let size = basis.len();
-        let eig = SymmetricEigen::new(t.view((0, 0), (size, size)).into_owned());
+        // The small tridiagonal's eigenpairs (nalgebra's implicit QL, as before the Backend).
+        let eig = Nalgebra.symmetric_eigen(&t.view((0, 0), (size, size)).into_owned(), true)?;
+        let vectors = eig
+            .vectors
+            .as_ref()
+            .ok_or_else(|| SparseError::Unsupported {
+                reason: "the Lanczos tridiagonal's eigenvectors were not returned".into(),
+            })?;
         let mut order: Vec<usize> = (0..size).collect();
         if op.wants_largest() {
-            order.sort_by(|&a, &b| eig.eigenvalues[b].total_cmp(&eig.eigenvalues[a]));
+            order.sort_by(|&a, &b| eig.values[b].total_cmp(&eig.values[a]));
         } else {
-            order.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));
+            order.sort_by(|&a, &b| eig.values[a].total_cmp(&eig.values[b]));
         }
         let coefficients = |count: usize| -> Vec<f64> {
             order[..count]
                 .iter()
-                .flat_map(|&c| {
-                    eig.eigenvectors
-                        .column(c)
-                        .iter()
-                        .copied()
-                        .collect::<Vec<_>>()
-                })
+                .flat_map(|&c| vectors.column(c).iter().copied().collect::<Vec<_>>())
                 .collect()
         };
-        let ritz: Vec<f64> = order.iter().map(|&c| eig.eigenvalues[c]).collect();
+        let ritz: Vec<f64> = order.iter().map(|&c| eig.values[c]).collect();
         let done = if cycle_limit.is_some() || size == n {
             true
         } else if op.wants_largest() {
@@ -391,13 +393,13 @@ fn thick_restart(
             ok
         } else {
             order[..k].iter().enumerate().all(|(rank, &c)| {
-                (beta * eig.eigenvectors[(size - 1, c)]).abs() <= params.goal(rank, k) * scale
+                (beta * vectors[(size - 1, c)]).abs() <= params.goal(rank, k) * scale
             })
         };
         if done {
             let count = k.min(size);
             let upper = (0..size)
-                .map(|c| eig.eigenvalues[c] + (beta * eig.eigenvectors[(size - 1, c)]).abs())
+                .map(|c| eig.values[c] + (beta * vectors[(size - 1, c)]).abs())
                 .fold(f64::NEG_INFINITY, f64::max);
             return Ok(Run {
                 vectors: basis.combine(&coefficients(count), count, k),
@@ -412,7 +414,7 @@ fn thick_restart(
                 iterations: matvecs,
                 residual: order[..k]
                     .iter()
-                    .map(|&c| (beta * eig.eigenvectors[(size - 1, c)]).abs() / scale)
+                    .map(|&c| (beta * vectors[(size - 1, c)]).abs() / scale)
                     .fold(0.0, f64::max),
             });
         }
@@ -421,7 +423,7 @@ fn thick_restart(
         basis.push(&w);
         t.fill(0.0);
         for (i, &c) in order[..keep].iter().enumerate() {
-            t[(i, i)] = eig.eigenvalues[c];
+            t[(i, i)] = eig.values[c];
         }
     }
 }

@@ -231,17 +231,55 @@ fn options_are_validated_before_any_engine_runs() {
         stdout(&out).is_empty(),
         "no approach runs on a bad scenario"
     );
-    // The sparse engine does not silently ignore --blocking.
+}
+
+/// The sparse engine no longer ignores `--blocking`: it blocks the paper's example at the
+/// cutset {6}, as the dense engine does, and refuses the compromised nodes for lack of actuators.
+#[test]
+fn both_engines_block_the_paper_at_its_cutset() {
+    let run = |path: &str| {
+        json(&obsblock(&[
+            "design",
+            "paper",
+            "--json",
+            "--approach",
+            "state",
+            "--path",
+            path,
+        ]))
+    };
+    let (dense, sparse) = (run("dense"), run("sparse"));
+    assert_eq!(sparse["engine"]["name"], "sparse");
+    let (d, p) = (&dense["blocked_mode"], &sparse["blocked_mode"]);
+    for key in ["blocking_set", "blocking", "index"] {
+        assert_eq!(d[key], p[key], "{key}");
+    }
+    for key in ["cut", "v1", "v2"] {
+        assert_eq!(d["cutset"][key], p["cutset"][key], "{key}");
+    }
+    let f2 = |v: &Value| -> Vec<f64> {
+        let rows = v["state_feedback"]["F2"].as_array().unwrap();
+        rows.iter()
+            .flat_map(|r| r.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()))
+            .collect()
+    };
+    let (a, b) = (f2(&dense), f2(&sparse));
+    let diff = a
+        .iter()
+        .zip(&b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max);
+    assert!(diff < 1e-10, "F2 differs by {diff:e}");
     let out = obsblock(&[
         "design",
         "paper",
         "--path",
         "sparse",
         "--blocking",
-        "cutset",
+        "compromised",
     ]);
     assert_eq!(out.status.code(), Some(2));
-    assert!(stderr(&out).contains("cutset"), "{}", stderr(&out));
+    assert!(stderr(&out).contains("actuator"), "{}", stderr(&out));
 }
 
 #[test]

@@ -27,6 +27,7 @@ use rayon::prelude::*;
 use crate::kernel::PAR_CHUNK;
 use crate::{SparseError, SparsePlant};
 use lanes::{Lanes, column_dots, for_rows, interleave, lane, lane_dots, reduce_rows};
+use obsblock_linalg::{Backend, Nalgebra};
 
 /// Settings of the deflated conjugate-gradient solves.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -64,7 +65,7 @@ pub(crate) struct Deflation<'a> {
     p: usize,
     vectors: DMatrix<f64>,
     /// `V_k^T L V_k - lambda I`, bordered by `e_p`: (k+1) x (k+1) LU.
-    small: nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>,
+    small: obsblock_linalg::Lu<f64>,
 }
 
 impl<'a> Deflation<'a> {
@@ -110,7 +111,7 @@ impl<'a> Deflation<'a> {
             lambda,
             p,
             vectors,
-            small: m.lu(),
+            small: Nalgebra.lu(&m)?,
         })
     }
 
@@ -232,9 +233,12 @@ impl<'a> Deflation<'a> {
                 for (i, row) in rhs.iter().enumerate() {
                     small[i] = row[l];
                 }
-                let sol = self.small.solve(&small).ok_or_else(|| SparseError::Factorization {
-                    reason: "the deflated bordered system is singular (lambda_p not simple among the computed modes)".into(),
-                })?;
+                let sol = self
+                    .small
+                    .solve(&DMatrix::from_column_slice(k + 1, 1, small.as_slice()))
+                    .map_err(|_| SparseError::Factorization {
+                        reason: "the deflated bordered system is singular (lambda_p not simple among the computed modes)".into(),
+                    })?;
                 for (i, ci) in c.iter_mut().enumerate() {
                     ci[l] = sol[i];
                 }

@@ -2,11 +2,11 @@
 //! complex numbers, matrices as rows, and the two engines' verifications in one form.
 
 use nalgebra::DMatrix;
-use obsblock_assign::Verification;
+use obsblock_assign::{BlockingKind, BlockingSet, Verification};
 use obsblock_linalg::C64;
 use obsblock_sparse::Certificate;
 
-use super::report::{Complex, KeptReport, ModeMargin, Rows, VerificationReport};
+use super::report::{Complex, CutsetReport, KeptReport, ModeMargin, Rows, VerificationReport};
 
 /// A complex number.
 pub(crate) fn complex(z: C64) -> Complex {
@@ -100,4 +100,30 @@ pub(crate) fn certificate_report(c: &Certificate, n: usize, scale: f64) -> Verif
     };
     report.passed = report.failure().is_none();
     report
+}
+
+/// `compromised` or `cutset`.
+pub(crate) fn blocking_name(set: &BlockingSet) -> &'static str {
+    match set.kind {
+        BlockingKind::Compromised => "compromised",
+        BlockingKind::Cutset { .. } => "cutset",
+    }
+}
+
+/// The cutset and its sides, when blocking there.
+pub(crate) fn cutset_report(set: &BlockingSet) -> Option<CutsetReport> {
+    match &set.kind {
+        BlockingKind::Compromised => None,
+        BlockingKind::Cutset {
+            cut,
+            actuator_side,
+            compromised_side,
+            spectral_distance,
+        } => Some(CutsetReport {
+            cut: nodes(cut),
+            v1: nodes(actuator_side),
+            v2: nodes(compromised_side),
+            distance_to_spectrum_of_l_v2: *spectral_distance,
+        }),
+    }
 }

@@ -4,8 +4,8 @@
 
 use nalgebra::DMatrix;
 use obsblock_assign::{
-    BlockingDesign, BlockingKind, BlockingRule, DesignParams, GainFormula, ModeChoice,
-    OutputFeedbackOutcome, OutputFeedbackParams, Plant,
+    BlockingDesign, BlockingRule, DesignParams, GainFormula, ModeChoice, OutputFeedbackOutcome,
+    OutputFeedbackParams, Plant,
 };
 use obsblock_graph::{Blocking, Scenario};
 use obsblock_linalg::{Backend, C64};
@@ -14,7 +14,9 @@ use obsblock_observer::{
     separation_check,
 };
 
-use super::convert::{complex, complex_vec, nodes, rows, verification_report};
+use super::convert::{
+    blocking_name, complex, complex_vec, cutset_report, nodes, rows, verification_report,
+};
 use super::options::{Formula, ModeRequest, Request};
 use super::report::*;
 use super::{PipelineError, rules};
@@ -223,31 +225,12 @@ fn formula_name(f: GainFormula) -> &'static str {
 fn blocked_mode_report(design: &BlockingDesign, show: bool) -> BlockedModeReport {
     let mode = &design.mode;
     let step = &mode.step;
-    let cutset = match &mode.blocking.kind {
-        BlockingKind::Compromised => None,
-        BlockingKind::Cutset {
-            cut,
-            actuator_side,
-            compromised_side,
-            spectral_distance,
-        } => Some(CutsetReport {
-            cut: nodes(cut),
-            v1: nodes(actuator_side),
-            v2: nodes(compromised_side),
-            distance_to_spectrum_of_l_v2: *spectral_distance,
-        }),
-    };
     BlockedModeReport {
         lambda_p: complex(mode.lambda),
         index: mode.index + 1,
         gap: mode.gap,
         blocking_set: nodes(&mode.blocking.nodes),
-        blocking: if cutset.is_some() {
-            "cutset"
-        } else {
-            "compromised"
-        }
-        .into(),
+        blocking: blocking_name(&mode.blocking).into(),
         reason: mode.blocking.reason.clone(),
         freedom: step.freedom(),
         null_space_method: format!("{:?}", step.method).to_lowercase(),
@@ -255,7 +238,7 @@ fn blocked_mode_report(design: &BlockingDesign, show: bool) -> BlockedModeReport
         blocking_residual: step.blocking_residual,
         g: complex_vec(step.g.iter()),
         v_p: show.then(|| complex_vec(design.spectrum.right.column(mode.index).iter())),
-        cutset,
+        cutset: cutset_report(&mode.blocking),
     }
 }
 

@@ -10,7 +10,6 @@
 //!   fails its tolerance is an error, never a result.
 
 use obsblock_assign::InfeasibilityKind;
-use obsblock_graph::Blocking;
 use obsblock_linalg::C64;
 
 use super::PipelineError;
@@ -69,9 +68,6 @@ fn dense_only_reason(request: &Request) -> Option<String> {
     }
     if request.formula == Formula::Full {
         return Some("the full F2 formula needs every eigenvector (dense engine)".into());
-    }
-    if request.blocking == Blocking::Cutset {
-        return Some("blocking at a minimum cutset runs on the dense engine".into());
     }
     None
 }

@@ -5,14 +5,20 @@
 //! `O(nnz)` certificates, judged by the same tolerance.
 
 use nalgebra::{DMatrix, DVector};
-use obsblock_assign::{ClosedLoop, Modes, Verification, VerifyParams};
+use obsblock_assign::{
+    BlockingRequest, BlockingRule, BlockingSet, ClosedLoop, Modes, Verification, VerifyParams,
+    distance_to_spectrum,
+};
 use obsblock_graph::{Blocking, Scenario};
 use obsblock_linalg::{C64, Faer};
 use obsblock_sparse::{
     Certificate, SolverPath, SparseDesign, SparseModeChoice, SparseParams, SparsePlant,
 };
 
-use super::convert::{certificate_report, complex, complex_vec, nodes, rows, verification_report};
+use super::convert::{
+    blocking_name, certificate_report, complex, complex_vec, cutset_report, nodes, rows,
+    verification_report,
+};
 use super::options::{ModeRequest, Request};
 use super::report::*;
 use super::{PipelineError, rules};
@@ -26,16 +32,6 @@ pub(crate) fn run(scenario: &Scenario, request: &Request) -> Result<DesignReport
         &request.sensors,
         roles.compromised(),
     )?;
-    if request.blocking == Blocking::Auto && plant.actuators().len() <= plant.compromised().len() {
-        return Err(PipelineError::BadInput {
-            message: format!(
-                "{} actuators cannot block at {} compromised nodes (Theorem 1 needs at least one more), and \
-                 blocking at a minimum cutset runs on the dense engine",
-                plant.actuators().len(),
-                plant.compromised().len()
-            ),
-        });
-    }
     let params = SparseParams {
         mode: match request.mode {
             None => SparseModeChoice::SlowestNontrivial,
@@ -45,7 +41,16 @@ pub(crate) fn run(scenario: &Scenario, request: &Request) -> Result<DesignReport
         lu_flop_limit: request.lu_flop_limit,
         ..Default::default()
     };
-    let design = SparseDesign::new(plant, &params)?;
+    let mut blocking: Option<BlockingSet> = None;
+    let design = SparseDesign::with_blocking(plant, &params, &mut |plant, lambda, complex| {
+        let set = choose_blocking(scenario, plant, request.blocking, lambda, complex)?;
+        let nodes = set.nodes.clone();
+        blocking = Some(set);
+        Ok(nodes)
+    })?;
+    let blocking = blocking.ok_or_else(|| PipelineError::BadInput {
+        message: "the sparse engine chose no blocking set".into(),
+    })?;
     let plant = &design.plant;
     let n = plant.node_count();
     let show = request.full || n <= super::FULL_MATRIX_LIMIT;
@@ -161,19 +166,15 @@ pub(crate) fn run(scenario: &Scenario, request: &Request) -> Result<DesignReport
             index: design.index + 1,
             gap: design.gap,
             blocking_set: nodes(&step.blocking_set),
-            blocking: "compromised".into(),
-            reason: format!(
-                "blocking at the compromised nodes {:?}: {} actuators suffice (Theorem 1)",
-                nodes(plant.compromised()),
-                plant.actuators().len()
-            ),
+            blocking: blocking_name(&blocking).into(),
+            reason: blocking.reason.clone(),
             freedom: step.freedom(),
             null_space_method: "bordered".into(),
             null_space_residual: step.residual,
             blocking_residual: step.blocking_residual,
             g: complex_vec(step.g.iter()),
             v_p: show.then(|| complex_vec(modes.right.column(design.index).iter())),
-            cutset: None,
+            cutset: cutset_report(&blocking),
         },
         output_feedback: output,
         state_feedback: state,
@@ -247,4 +248,56 @@ fn kept_vectors(design: &SparseDesign, kept: &[C64]) -> DMatrix<C64> {
         v.set_column(c, &col);
     }
     v
+}
+
+/// The blocking set by the rule both engines share; the cutset condition on `L[V_2, V_2]` as a
+/// dense block, up to the dense limit.
+fn choose_blocking(
+    scenario: &Scenario,
+    plant: &SparsePlant,
+    rule: Blocking,
+    lambda: C64,
+    complex: bool,
+) -> Result<BlockingSet, obsblock_sparse::SparseError> {
+    let request = BlockingRequest {
+        structure: scenario.network(),
+        actuators: plant.actuators(),
+        compromised: plant.compromised(),
+        lambda,
+        complex,
+        rule: match rule {
+            Blocking::Auto => BlockingRule::Auto,
+            Blocking::Compromised => BlockingRule::Compromised,
+            Blocking::Cutset => BlockingRule::Cutset,
+        },
+        tolerance: obsblock_assign::DesignParams::default().gap_tolerance() * plant.scale(),
+    };
+    let set = BlockingSet::decide(&request, &mut |v2| {
+        let limit = obsblock_sparse::DENSE_LIMIT;
+        if v2.len() > limit {
+            return Err(obsblock_assign::DesignError::InvalidPlant {
+                reason: format!(
+                    "the cutset condition needs the spectrum of L[V_2, V_2], {} nodes on the compromised \
+                     side, above the dense limit of {limit}; block at the compromised nodes (more actuators)",
+                    v2.len()
+                ),
+            });
+        }
+        let mut index = vec![usize::MAX; plant.node_count()];
+        for (i, &k) in v2.iter().enumerate() {
+            index[k] = i;
+        }
+        let l = plant.laplacian();
+        let mut block = DMatrix::<f64>::zeros(v2.len(), v2.len());
+        for (i, &r) in v2.iter().enumerate() {
+            let (cols, vals) = l.row(r);
+            for (&c, &a) in cols.iter().zip(vals) {
+                if index[c] != usize::MAX {
+                    block[(i, index[c])] = a;
+                }
+            }
+        }
+        distance_to_spectrum(&Faer, &block, plant.is_symmetric(), lambda)
+    })?;
+    Ok(set)
 }
