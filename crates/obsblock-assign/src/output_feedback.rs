@@ -166,39 +166,21 @@ impl OutputFeedbackOutcome {
     ) -> Result<Self, DesignError> {
         let h = plant.sensors().len();
         let pair = spectrum.conjugate_of(p);
+        if let Some(why) = precheck(
+            plant.sensors(),
+            step.lambda,
+            pair.is_some(),
+            &step.vhat,
+            blocking,
+        ) {
+            return Ok(Self::Infeasible(why));
+        }
         let infeasible =
             |kind, explanation| Ok(Self::Infeasible(Infeasibility { kind, explanation }));
-        if h == 0 {
-            return infeasible(
-                InfeasibilityKind::NoSensors,
-                "no sensors are given; output feedback needs at least one".into(),
-            );
-        }
         let core: Vec<usize> = match pair {
             Some(pc) => vec![p, pc],
             None => vec![p],
         };
-        if h < core.len() {
-            return infeasible(
-                InfeasibilityKind::TooFewSensors {
-                    have: h,
-                    need: core.len(),
-                },
-                format!(
-                    "lambda_p = {} is complex, so Lambda_D must hold it and its conjugate: at least 2 sensors, {h} given",
-                    fmt_c(step.lambda)
-                ),
-            );
-        }
-        let sensor_view = step.vhat.select_rows(plant.sensors().iter()).norm();
-        if sensor_view <= 1e-10 * step.vhat.norm() {
-            return infeasible(
-                InfeasibilityKind::SensorsMissBlockedEigenvector {
-                    sensors: plant.sensors().to_vec(),
-                },
-                corollary2_explanation(plant, step, blocking),
-            );
-        }
         let cols_for = |set: &[usize]| -> DMatrix<C64> {
             let mut v = DMatrix::zeros(plant.node_count(), set.len());
             for (c, &i) in set.iter().enumerate() {
@@ -323,14 +305,7 @@ impl OutputFeedbackOutcome {
     ) -> Result<(OutputFeedback, Verification), DesignError> {
         let v_h = cols_for(set);
         let lambda_d: Vec<C64> = set.iter().map(|&i| spectrum.values[i]).collect();
-        let f1c = gain(backend, plant, &v_h, &lambda_d)?;
-        let f1 = f1c.map(|z| z.re);
-        let big = f1
-            .iter()
-            .map(|x| x.abs())
-            .fold(0.0, f64::max)
-            .max(f64::MIN_POSITIVE);
-        let imaginary_residual = f1c.iter().map(|z| z.im.abs()).fold(0.0, f64::max) / big;
+        let (f1, imaginary_residual) = real_gain(&gain(backend, plant, &v_h, &lambda_d)?);
         let state_gain = &f1 * plant.sensor_matrix();
         let kept_cols: Vec<usize> = (0..set.len())
             .filter(|&c| set[c] != p && Some(set[c]) != pair)
@@ -376,10 +351,71 @@ fn gain<B: Backend>(
         }
     }
     let x = v_h.select_rows(plant.sensors().iter());
-    let f1t = backend
+    Ok(solve_f1(backend, &x, &rhs)?)
+}
+
+/// `F1 = rhs X^{-1}` for `X = C_O V_h` (h x h) and `rhs = Z - L1 V_h` (q x h), through
+/// `X^T F1^T = rhs^T`: the solve both engines share (they form `rhs` their own way).
+pub fn solve_f1<B: Backend>(
+    backend: &B,
+    x: &DMatrix<C64>,
+    rhs: &DMatrix<C64>,
+) -> Result<DMatrix<C64>, obsblock_linalg::LinalgError> {
+    Ok(backend
         .lu_complex(&x.transpose())?
-        .solve(&rhs.transpose())?;
-    Ok(f1t.transpose())
+        .solve(&rhs.transpose())?
+        .transpose())
+}
+
+/// The real gain of a complex `F1` (real for a self-conjugate `Lambda_D`), and the largest
+/// imaginary part dropped, relative to `max |F1|`.
+pub fn real_gain(f1c: &DMatrix<C64>) -> (DMatrix<f64>, f64) {
+    let f1 = f1c.map(|z| z.re);
+    let big = f1
+        .iter()
+        .map(|x| x.abs())
+        .fold(0.0, f64::max)
+        .max(f64::MIN_POSITIVE);
+    let imaginary = f1c.iter().map(|z| z.im.abs()).fold(0.0, f64::max) / big;
+    (f1, imaginary)
+}
+
+/// The conditions of Theorem 1 that no choice of `Lambda_D` can repair, checked before any
+/// search, by both engines: sensors exist, a complex `lambda_p` has two of them, and `vhat`
+/// does not vanish at every sensor (Corollary 2). `None` when output feedback may exist.
+pub fn precheck(
+    sensors: &[usize],
+    lambda: C64,
+    complex: bool,
+    vhat: &nalgebra::DVector<C64>,
+    blocking: &BlockingSet,
+) -> Option<Infeasibility> {
+    let h = sensors.len();
+    let need = if complex { 2 } else { 1 };
+    let (kind, explanation) = if h == 0 {
+        (
+            InfeasibilityKind::NoSensors,
+            "no sensors are given; output feedback needs at least one".to_string(),
+        )
+    } else if h < need {
+        (
+            InfeasibilityKind::TooFewSensors { have: h, need },
+            format!(
+                "lambda_p = {} is complex, so Lambda_D must hold it and its conjugate: at least 2 sensors, {h} given",
+                fmt_c(lambda)
+            ),
+        )
+    } else if vhat.select_rows(sensors.iter()).norm() <= 1e-10 * vhat.norm() {
+        (
+            InfeasibilityKind::SensorsMissBlockedEigenvector {
+                sensors: sensors.to_vec(),
+            },
+            corollary2_explanation(sensors, lambda, blocking),
+        )
+    } else {
+        return None;
+    };
+    Some(Infeasibility { kind, explanation })
 }
 
 /// Reciprocal 2-norm condition of `C_O V` with unit columns.
@@ -474,14 +510,14 @@ fn match_lambda_d(
 }
 
 /// The Corollary 2 diagnosis when `vhat` vanishes at every sensor.
-fn corollary2_explanation(plant: &Plant, step: &NullSpaceStep, blocking: &BlockingSet) -> String {
+fn corollary2_explanation(sensors: &[usize], lambda: C64, blocking: &BlockingSet) -> String {
     let mut text = format!(
         "the blocked eigenvector vhat (lambda_p = {}) vanishes at every sensor {}, so C_O vhat = 0 and C_O V_h is \
          singular for every admissible Lambda_D (condition 3 of Theorem 1 fails). Output feedback cannot make a mode \
          unobservable at the compromised nodes without also hiding it from the sensors, and observability at the \
          output is invariant under output feedback (Corollary 2)",
-        fmt_c(step.lambda),
-        fmt_nodes(plant.sensors())
+        fmt_c(lambda),
+        fmt_nodes(sensors)
     );
     if let crate::BlockingKind::Cutset {
         cut,

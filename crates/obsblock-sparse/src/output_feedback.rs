@@ -135,15 +135,8 @@ pub(crate) fn design(
         }
     }
     let x = DMatrix::from_fn(h, h, |r, c| cols[c][sensors[r]]);
-    let f1t = Faer.lu_complex(&x.transpose())?.solve(&rhs.transpose())?;
-    let f1c = f1t.transpose();
-    let f1 = f1c.map(|z| z.re);
-    let big = f1
-        .iter()
-        .map(|v| v.abs())
-        .fold(0.0, f64::max)
-        .max(f64::MIN_POSITIVE);
-    let imaginary_residual = f1c.iter().map(|z| z.im.abs()).fold(0.0, f64::max) / big;
+    let (f1, imaginary_residual) =
+        obsblock_assign::real_gain(&obsblock_assign::solve_f1(&Faer, &x, &rhs)?);
     let f1c_real = f1.map(|v| C64::new(v, 0.0));
     let apply = |x: &[C64]| {
         let y = nalgebra::DVector::from_iterator(h, sensors.iter().map(|&s| x[s]));

@@ -4,24 +4,10 @@
 
 #![allow(clippy::unwrap_used)]
 
-use std::process::{Command, Output};
-
 use serde_json::Value;
 
-fn obsblock(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_obsblock"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+mod common;
+use common::{obsblock, stderr, stdout};
 
 /// Round to 6 significant digits and clamp values below 1e-9 (rounding noise) to zero, so a
 /// snapshot is the same on every backend and platform.

@@ -6,26 +6,14 @@
 
 #![allow(clippy::unwrap_used)]
 
-use std::process::{Command, Output};
+use std::process::Output;
 
 use obsblock::graph::Scenario;
 use obsblock::pipeline::{DesignOptions, DesignReport, design};
 use serde_json::Value;
 
-fn obsblock(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_obsblock"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+mod common;
+use common::{obsblock, stderr, stdout};
 
 fn json(o: &Output) -> Value {
     serde_json::from_str(&stdout(o)).unwrap_or_else(|e| panic!("{e}: {}", stdout(o)))
@@ -317,4 +305,24 @@ fn simulate_takes_the_design_flags_and_the_open_loop_needs_no_design() {
     // No output feedback exists here, but the open loop simulates.
     let out = obsblock(&["simulate", &ring("1,3"), "--approach", "open", "--json"]);
     assert!(out.status.success(), "{}", stderr(&out));
+}
+
+/// Corollary 2 is diagnosed alike on both engines: sensors {6, 7, 8} miss the blocked eigenvector.
+#[test]
+fn both_engines_diagnose_corollary_2() {
+    for path in ["dense", "sparse"] {
+        let out = obsblock(&["design", "paper-observer", "--json", "--path", path]);
+        assert!(out.status.success(), "{path}: {}", stderr(&out));
+        let v = json(&out);
+        assert_eq!(v["output_feedback"]["status"], "infeasible", "{path}");
+        assert_eq!(
+            v["output_feedback"]["kind"], "sensors_miss_blocked_eigenvector",
+            "{path}"
+        );
+        let reason = v["output_feedback"]["reason"].as_str().unwrap();
+        assert!(
+            reason.contains("{6, 7, 8}") && reason.contains("Corollary 2"),
+            "{reason}"
+        );
+    }
 }

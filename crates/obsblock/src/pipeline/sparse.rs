@@ -95,13 +95,17 @@ pub(crate) fn run(scenario: &Scenario, request: &Request) -> Result<DesignReport
     });
     let state: Option<StateFeedbackReport> = state.transpose()?;
     let output = approach.output().then(|| {
-        if plant.sensors().is_empty() {
+        let complex = !design.modes.is_real(design.index);
+        if let Some(why) = obsblock_assign::precheck(
+            plant.sensors(),
+            design.lambda,
+            complex,
+            &step.vhat,
+            &blocking,
+        ) {
             return Ok::<_, PipelineError>(OutputFeedbackReport {
-                kind: Some("no_sensors".into()),
-                ..OutputFeedbackReport::failed(
-                    Status::Infeasible,
-                    "no sensors are given; output feedback needs at least one".into(),
-                )
+                kind: Some(rules::infeasibility_kind(&why.kind).into()),
+                ..OutputFeedbackReport::failed(Status::Infeasible, why.explanation)
             });
         }
         let lambda_d = scenario.design().lambda_d.clone();
@@ -136,10 +140,19 @@ pub(crate) fn run(scenario: &Scenario, request: &Request) -> Result<DesignReport
                 verification.output_feedback = Some(v);
                 Ok(report)
             }
-            Err(e) => Ok(OutputFeedbackReport::failed(
-                Status::Infeasible,
-                e.to_string(),
-            )),
+            Err(e @ obsblock_sparse::SparseError::SingularSensing { .. }) => {
+                // Condition 3 of Theorem 1 fails for every admissible (or the given) Lambda_D.
+                let kind = if lambda_d.is_some() {
+                    "singular_for_given_lambda_d"
+                } else {
+                    "singular_for_every_choice"
+                };
+                Ok(OutputFeedbackReport {
+                    kind: Some(kind.into()),
+                    ..OutputFeedbackReport::failed(Status::Infeasible, e.to_string())
+                })
+            }
+            Err(e) => Ok(OutputFeedbackReport::failed(Status::Error, e.to_string())),
         }
     });
     let output = output.transpose()?;
