@@ -176,3 +176,44 @@ pub fn controllability_margins_with<B: Backend>(
         passed,
     })
 }
+
+/// Modal PBH margins at simple eigenvalues from the eigenvectors alone: for unit eigenvectors
+/// `x_i` (columns of `vectors`, right ones for observability, left ones for controllability)
+/// the margin of mode `i` is `||x_i[nodes]||`, the norm of what the selected nodes see of (or
+/// inject into) the mode. One eigendecomposition instead of one SVD per mode; equivalent to the
+/// SVD test at simple eigenvalues. `values` are the eigenvalues of `L` (the modes are their
+/// negatives, as [`ModeMargin::mode`] reports them).
+pub fn modal_margins(
+    values: &[C64],
+    vectors: &DMatrix<C64>,
+    nodes: &[usize],
+    threshold: f64,
+) -> PbhReport {
+    let modes: Vec<ModeMargin> = values
+        .iter()
+        .enumerate()
+        .map(|(i, &z)| ModeMargin {
+            mode: -z,
+            margin: nodes
+                .iter()
+                .map(|&k| vectors[(k, i)].norm_sqr())
+                .sum::<f64>()
+                .sqrt(),
+        })
+        .collect();
+    let worst = modes
+        .iter()
+        .copied()
+        .min_by(|a, b| a.margin.total_cmp(&b.margin))
+        .unwrap_or(ModeMargin {
+            mode: C64::new(0.0, 0.0),
+            margin: f64::INFINITY,
+        });
+    PbhReport {
+        passed: worst.margin >= threshold,
+        modes,
+        worst,
+        threshold,
+        scale: 1.0,
+    }
+}

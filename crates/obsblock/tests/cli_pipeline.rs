@@ -326,3 +326,24 @@ fn both_engines_diagnose_corollary_2() {
         );
     }
 }
+
+/// `check --json` is the library's `CheckReport`, and nothing else.
+#[test]
+fn check_output_is_the_documented_report() {
+    for name in ["paper", "paper-observer"] {
+        let out = obsblock(&["check", name, "--json"]);
+        assert!(out.status.success(), "{}", stderr(&out));
+        let value = json(&out);
+        let report: obsblock::pipeline::CheckReport =
+            serde_json::from_value(value.clone()).unwrap();
+        assert_eq!(serde_json::to_value(&report).unwrap(), value);
+        assert_eq!(report.cutset.cut, Some(vec![6]));
+    }
+    // A network without edges: no NaN anywhere.
+    let empty = write(
+        "empty.json",
+        r#"{"network": {"nodes": 2, "directed": false, "edges": []}, "actuators": [1], "compromised": [2]}"#,
+    );
+    let text = stdout(&obsblock(&["check", &empty]));
+    assert!(!text.contains("NaN"), "{text}");
+}

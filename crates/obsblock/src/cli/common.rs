@@ -46,9 +46,9 @@ pub fn fmt_c(z: C64) -> String {
     }
 }
 
-/// 0-based nodes as a 1-based set: `{1, 2}`.
-pub fn fmt_nodes(nodes: &[usize]) -> String {
-    let items: Vec<String> = nodes.iter().map(|k| (k + 1).to_string()).collect();
+/// 1-based node ids as a set: `{1, 2}`.
+pub fn fmt_ids(ids: &[usize]) -> String {
+    let items: Vec<String> = ids.iter().map(usize::to_string).collect();
     format!("{{{}}}", items.join(", "))
 }
 
@@ -69,11 +69,6 @@ pub fn mat_json(m: &DMatrix<f64>) -> Value {
             .map(|r| json!(r.iter().copied().collect::<Vec<_>>()))
             .collect(),
     )
-}
-
-/// 0-based nodes as 1-based JSON ids.
-pub fn nodes_json(nodes: &[usize]) -> Value {
-    json!(nodes.iter().map(|k| k + 1).collect::<Vec<_>>())
 }
 
 /// A gain matrix as a text table with row and column labels; at most `max_cols` columns.

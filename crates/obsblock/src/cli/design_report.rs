@@ -10,18 +10,13 @@ use obsblock::pipeline::{
 use obsblock_graph::Scenario;
 use obsblock_linalg::C64;
 
-use super::common::{fmt_c, gain_table};
+use super::common::{fmt_c, fmt_ids, gain_table};
 
 /// Beyond this many nodes, vectors and spectra are summarised in the text report.
 const LIST_LIMIT: usize = 30;
 
 fn c(z: Complex) -> C64 {
     C64::from(z)
-}
-
-fn ids(nodes: &[usize]) -> String {
-    let items: Vec<String> = nodes.iter().map(usize::to_string).collect();
-    format!("{{{}}}", items.join(", "))
 }
 
 fn labels(nodes: &[usize]) -> Vec<String> {
@@ -61,9 +56,9 @@ pub fn report_text(r: &DesignReport, scenario: &Scenario, full: bool) -> String 
     let _ = writeln!(
         out,
         "  actuators {}  sensors {}  compromised {}\n",
-        ids(&r.actuators),
-        ids(&r.sensors),
-        ids(&r.compromised)
+        fmt_ids(&r.actuators),
+        fmt_ids(&r.sensors),
+        fmt_ids(&r.compromised)
     );
     for w in &r.warnings {
         let _ = writeln!(out, "WARNING: {w}\n");
@@ -181,7 +176,7 @@ pub fn report_text(r: &DesignReport, scenario: &Scenario, full: bool) -> String 
                     out,
                     "  node {}: sensors {}, (C_Oi, -L) observable with margin {:.3e}; ||K_i||_F = {:.4e}, pole error {:.1e}",
                     o.node,
-                    ids(&o.sensors),
+                    fmt_ids(&o.sensors),
                     o.observability_margin,
                     o.gain_norm,
                     o.max_rel_error

@@ -8,7 +8,7 @@ use obsblock::pipeline::{Approach, DesignOptions, DesignReport, Rows, Status, de
 use obsblock_graph::Scenario;
 use serde_json::{Value, json};
 
-use super::common::print_json;
+use super::common::{fmt_ids, print_json};
 use super::{BackendChoice, CliError, CliResult, simulate};
 
 /// The published example: network, node sets, printed numbers and errata.
@@ -276,11 +276,6 @@ fn reproduce(published: &Value, backend: BackendChoice) -> Result<Report, CliErr
     })
 }
 
-fn ids(nodes: &[usize]) -> String {
-    let items: Vec<String> = nodes.iter().map(usize::to_string).collect();
-    format!("{{{}}}", items.join(", "))
-}
-
 fn values(xs: &[f64]) -> String {
     // Rounding noise such as -1e-16 prints as 0.0000, not -0.0000.
     let items: Vec<String> = xs
@@ -303,8 +298,8 @@ impl Report {
             "Network: {} nodes, {} undirected unit-weight edges; actuators {}, compromised {}.",
             d.nodes,
             published["edges"].as_array().map_or(0, Vec::len),
-            ids(&d.actuators),
-            ids(&d.compromised)
+            fmt_ids(&d.actuators),
+            fmt_ids(&d.compromised)
         );
         let _ = writeln!(out, "{}\n", d.blocked_mode.reason);
         let _ = writeln!(
@@ -406,7 +401,7 @@ impl Report {
                         out,
                         "  node {}: sensors {} observable (PBH margin {:.3e}); K_{} placed to {:.1e}, ||K_{}||_F = {:.3e}",
                         o.node,
-                        ids(&o.sensors),
+                        fmt_ids(&o.sensors),
                         o.observability_margin,
                         o.node,
                         o.max_rel_error,

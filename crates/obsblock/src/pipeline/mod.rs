@@ -32,6 +32,7 @@
 //! assert!(json["blocked_mode"]["lambda_p"].is_array());
 //! ```
 
+mod check;
 mod convert;
 mod dense;
 mod error;
@@ -40,6 +41,7 @@ mod report;
 pub mod rules;
 mod sparse;
 
+pub use check::{CheckReport, CutsetCheck, PbhCheck, SVD_PBH_LIMIT, check};
 pub use convert::matrix;
 pub use error::PipelineError;
 pub use options::{Approach, BackendChoice, DesignOptions, Engine, Formula, ModeRequest};
