@@ -88,7 +88,7 @@ pub struct Args {
     #[arg(long)]
     pub full: bool,
     /// Engine: dense (full eigendecomposition), sparse (Krylov; state and output feedback at any
-    /// size), auto (sparse from 3000 nodes when it serves the request). Same answer, other speed.
+    /// size), auto (sparse from 500 nodes when it serves the whole request). Same answer, other speed.
     #[arg(long, visible_alias = "engine", value_enum, default_value_t)]
     pub path: Engine,
     /// Sparse engine, directed networks: refuse when one LU factorization would cost more than

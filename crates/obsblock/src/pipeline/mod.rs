@@ -60,7 +60,7 @@ pub const FULL_MATRIX_LIMIT: usize = 10_000;
 pub fn design(scenario: &Scenario, options: &DesignOptions) -> Result<DesignReport, PipelineError> {
     let request = options.validate(scenario)?;
     let n = scenario.network().node_count();
-    let (engine, because) = rules::engine_for(options.engine, n, &request)?;
+    let (engine, because) = rules::engine_for(options.engine, n, &request, scenario)?;
     let mut report = match (engine, request.backend) {
         (Engine::Sparse, _) => sparse::run(scenario, &request)?,
         (_, BackendChoice::Nalgebra) => {

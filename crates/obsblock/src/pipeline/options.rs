@@ -60,9 +60,9 @@ pub enum Engine {
     /// Krylov eigenpairs, bordered sparse solves, low-rank gains, `O(nnz)` certificates: state
     /// and output feedback at any size.
     Sparse,
-    /// Sparse from [`super::AUTO_SPARSE_FROM`] nodes when the request is one the sparse engine
-    /// serves (state or output feedback, low-rank formula, blocking at the compromised nodes),
-    /// dense otherwise.
+    /// Sparse from [`super::AUTO_SPARSE_FROM`] nodes when the sparse engine serves the whole
+    /// request (state or output feedback, low-rank formula; `all` without observer parts),
+    /// dense otherwise (up to the dense limit).
     #[default]
     Auto,
 }

@@ -10,52 +10,74 @@
 //!   fails its tolerance is an error, never a result.
 
 use obsblock_assign::InfeasibilityKind;
+use obsblock_graph::Scenario;
 use obsblock_linalg::C64;
 
 use super::PipelineError;
 use super::options::{Approach, Engine, Formula, Request, fmt_value};
 use super::report::{OutputFeedbackReport, StateFeedbackReport, Status, VerificationReport};
 
-/// `--path auto` takes the sparse engine from this many nodes on. Measured on this project's
-/// 2-core machine (state feedback on Watts–Strogatz networks of mean degree 6, process start
-/// to JSON): see BENCHMARKS.md, "engine crossover".
-pub const AUTO_SPARSE_FROM: usize = 3000;
+/// `--path auto` takes the sparse engine from this many nodes on (for requests it serves).
+/// Measured on this project's 2-core machine, process start to JSON (BENCHMARKS.md, "Engine
+/// crossover"): up to 500 nodes both engines run the same `O(n^3)` verification extras and take
+/// the same time; above, the sparse engine is 17x faster at 800 nodes (Watts–Strogatz) and 9x at
+/// 600 (directed Erdős–Rényi).
+pub const AUTO_SPARSE_FROM: usize = 500;
 
 /// A requested `lambda_p` within `SNAP_TOLERANCE * scale` of the eigenvalue it snaps to names
 /// it (values typed to a few digits); farther, the report warns.
 pub const SNAP_TOLERANCE: f64 = 1e-4;
 
-/// Which engine serves `request` on a network of `n` nodes, and why.
+/// Which engine serves `request` on a network of `n` nodes, and why. Observer-based parts need
+/// full pole placement (dense): asked for explicitly they need the dense engine; as parts of
+/// `--approach all` they keep a network up to the dense limit on the dense engine (so the report
+/// is complete) and are skipped, with the reason, above it.
 pub(crate) fn engine_for(
     asked: Engine,
     n: usize,
     request: &Request,
+    scenario: &Scenario,
 ) -> Result<(Engine, String), PipelineError> {
     let limit = obsblock_sparse::DENSE_LIMIT;
-    let dense_only = dense_only_reason(request);
+    let required = dense_only_reason(request);
+    let wanted = (request.approach == Approach::All
+        && (!request.sensors.is_empty() || scenario.design().local_sensors.is_some()))
+    .then_some(
+        "--approach all includes the observer-based designs, which need full pole placement",
+    );
     match asked {
         Engine::Dense => Ok((Engine::Dense, "asked for (--path dense)".into())),
-        Engine::Sparse => match dense_only {
+        Engine::Sparse => match required {
             Some(why) => Err(PipelineError::BadInput {
                 message: format!("the sparse engine cannot serve this request: {why}"),
             }),
             None => Ok((Engine::Sparse, "asked for (--path sparse)".into())),
         },
-        Engine::Auto => match dense_only {
-            Some(why) if n > limit => Err(PipelineError::BadInput {
+        Engine::Auto => match (required, wanted) {
+            (Some(why), _) if n > limit => Err(PipelineError::BadInput {
                 message: format!(
                     "{why}, and {n} nodes is above the dense engine's limit of {limit}; ask for \
                      state or output feedback (--approach state|output), which the sparse engine serves"
                 ),
             }),
-            Some(why) => Ok((Engine::Dense, format!("auto: {why}"))),
-            None if n >= AUTO_SPARSE_FROM => Ok((
-                Engine::Sparse,
-                format!("auto: {n} nodes >= {AUTO_SPARSE_FROM}"),
-            )),
-            None => Ok((
+            (Some(why), _) => Ok((Engine::Dense, format!("auto: {why}"))),
+            (None, _) if n < AUTO_SPARSE_FROM => Ok((
                 Engine::Dense,
                 format!("auto: {n} nodes < {AUTO_SPARSE_FROM}"),
+            )),
+            (None, Some(why)) if n <= limit => Ok((
+                Engine::Dense,
+                format!("auto: {why} (dense engine up to {limit} nodes)"),
+            )),
+            (None, Some(_)) => Ok((
+                Engine::Sparse,
+                format!(
+                    "auto: {n} nodes > {limit}, the dense limit; the observer-based designs are skipped"
+                ),
+            )),
+            (None, None) => Ok((
+                Engine::Sparse,
+                format!("auto: {n} nodes >= {AUTO_SPARSE_FROM}"),
             )),
         },
     }
