@@ -36,7 +36,7 @@ enum Action {
     Paper,
 }
 
-const STEPS: [Step; 7] = [
+const STEPS: [Step; 8] = [
     Step {
         title: "cargo fmt --all --check",
         action: Action::Cargo(&["fmt", "--all", "--check"]),
@@ -53,12 +53,22 @@ const STEPS: [Step; 7] = [
         ]),
     },
     Step {
-        title: "cargo test --workspace",
-        action: Action::Cargo(&["test", "--workspace"]),
+        title: "cargo test --release",
+        action: Action::Cargo(&["test", "--release"]),
     },
     Step {
-        title: "cargo test -p obsblock-linalg --no-default-features",
-        action: Action::Cargo(&["test", "-p", "obsblock-linalg", "--no-default-features"]),
+        title: "cargo test --release -p xtask -p obsblock-benches",
+        action: Action::Cargo(&["test", "--release", "-p", "xtask", "-p", "obsblock-benches"]),
+    },
+    Step {
+        title: "cargo test --release -p obsblock-linalg --no-default-features",
+        action: Action::Cargo(&[
+            "test",
+            "--release",
+            "-p",
+            "obsblock-linalg",
+            "--no-default-features",
+        ]),
     },
     Step {
         title: "cargo xtask snapshots --check",
@@ -193,7 +203,7 @@ mod tests {
     fn timing_summary_marks_failure_and_skipped_steps() {
         let t = [
             ("cargo fmt --all --check", Duration::from_secs(2), true),
-            ("cargo test --workspace", Duration::from_secs(75), false),
+            ("cargo test --release", Duration::from_secs(75), false),
         ];
         let s = render_timings(&t, Duration::from_secs(77), 7);
         assert!(
@@ -201,7 +211,7 @@ mod tests {
             "{s}"
         );
         assert!(
-            s.contains("  FAIL cargo test --workspace       1m15s"),
+            s.contains("  FAIL cargo test --release         1m15s"),
             "{s}"
         );
         assert!(s.ends_with("total 1m17s (5 step(s) not run)"), "{s}");
@@ -209,7 +219,15 @@ mod tests {
 
     #[test]
     fn steps_keep_the_readme_test_command_and_their_titles_match() {
-        assert!(STEPS.iter().any(|s| s.title == "cargo test --workspace"));
+        // README.md's test command, and the members it leaves out.
+        assert!(STEPS.iter().any(|s| s.title == "cargo test --release"));
+        let readme = include_str!("../../README.md");
+        assert!(
+            readme
+                .lines()
+                .take(8)
+                .any(|l| l.starts_with("cargo test --release "))
+        );
         for s in &STEPS {
             if let Action::Cargo(args) = s.action {
                 assert_eq!(s.title, format!("cargo {}", args.join(" ")));

@@ -122,7 +122,8 @@ fn run_tests_and_report(check: bool) -> Result<()> {
     std::fs::write(&references, "")
         .map_err(|e| Error::new(format!("could not create {}: {e}", references.display())))?;
     let mut cmd = workspace::cargo();
-    cmd.args(["test", "--workspace", "--no-fail-fast"])
+    // The README's test command (one release build shared with CI's test step).
+    cmd.args(["test", "--release", "--no-fail-fast"])
         .env("INSTA_UPDATE", "new")
         .env("INSTA_FORCE_PASS", "1")
         .env("INSTA_OUTPUT", "summary")

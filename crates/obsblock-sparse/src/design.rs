@@ -169,7 +169,7 @@ impl SparseDesign {
     pub fn with_blocking(
         plant: SparsePlant,
         params: &SparseParams,
-        choose: &mut dyn FnMut(&SparsePlant, C64, bool) -> Result<Vec<usize>, SparseError>,
+        choose: &mut BlockingChoice<'_>,
     ) -> Result<Self, SparseError> {
         let n = plant.node_count();
         let q = plant.actuators().len();
@@ -331,6 +331,10 @@ impl SparseDesign {
         crate::output_feedback::design(self, lambda_d, singular_tolerance)
     }
 }
+
+/// Chooses the blocking set from the plant, `lambda_p` and whether it is complex.
+pub type BlockingChoice<'a> =
+    dyn FnMut(&SparsePlant, C64, bool) -> Result<Vec<usize>, SparseError> + 'a;
 
 /// Modes enough for `lambda_p` (and, with sensors, for the automatic `Lambda_D` window
 /// [`obsblock_assign::lambda_d_window`]), and the index of `lambda_p` among them.

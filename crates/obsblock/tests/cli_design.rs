@@ -88,7 +88,19 @@ fn paper_reproduces_every_published_number() {
             "{text}"
         );
         assert!(text.contains("Corollary 2 case reproduced"), "{text}");
+        // Each published quantity is printed with its computed value and the difference.
+        assert!(
+            text.contains("    published   0.1983\n    computed    0.1983\n    difference  1.6e-5"),
+            "{text}"
+        );
     }
+    let json: Value = serde_json::from_str(&stdout(&obsblock(&["paper", "--json"]))).unwrap();
+    let rows = json["comparisons"].as_array().unwrap();
+    assert!(
+        rows.iter()
+            .all(|r| r["difference"].as_array().unwrap().len()
+                == r["published"].as_array().unwrap().len())
+    );
 }
 
 #[test]

@@ -30,139 +30,57 @@ pub(crate) fn run<B: Backend>(
     let plant = crate::plant_of(scenario)?.with_sensors(request.sensors.clone())?;
     let params = params_of(scenario, request);
     let design = BlockingDesign::new(&backend, plant, &params)?;
-    let plant = &design.plant;
-    let mode = &design.mode;
-    let n = plant.node_count();
-    let show = request.full || n <= super::FULL_MATRIX_LIMIT;
-    let vhat = show.then(|| complex_vec(mode.step.vhat.iter()));
-    let mut warnings = Vec::new();
-    if let Some(ModeRequest::Value(z)) = request.mode {
-        warnings.extend(rules::snap_warning(z, mode.lambda, plant.scale()));
-    }
+    let show = request.full || design.plant.node_count() <= super::FULL_MATRIX_LIMIT;
+    let vhat = show.then(|| complex_vec(design.mode.step.vhat.iter()));
     let approach = request.approach;
     let mut verification = Verifications {
         state_feedback: None,
         output_feedback: None,
     };
-    let state = approach
-        .state()
-        .then(|| design.state_feedback(&backend, &params));
-    let f2 = match &state {
-        Some(Ok(sf)) => Some(sf.gain.f2.clone()),
-        _ => None,
-    };
-    let state_report = state.map(|sf| match sf {
-        Ok(sf) => {
-            let v = verification_report(&sf.verification);
-            let report = StateFeedbackReport {
-                status: Status::Ok,
-                reason: None,
-                f2: show.then(|| rows(&sf.gain.f2)),
-                v_hat: vhat.clone(),
-                closed_loop_eigenvalues: sf
-                    .verification
-                    .closed_loop_eigenvalues
-                    .as_ref()
-                    .map(|e| complex_vec(e.iter())),
-                formula: Some(formula_name(sf.gain.formula).into()),
-                rank: Some(sf.gain.rank()),
-                factors: Some(Factors {
-                    left: rows(&sf.gain.left),
-                    right: rows(&sf.gain.right),
-                }),
-                gain_norm: Some(sf.gain.gain_norm()),
-            };
-            let report = rules::certified_state(report, &v);
-            verification.state_feedback = Some(v);
-            report
-        }
-        Err(e) => StateFeedbackReport::failed(Status::Error, e.to_string()),
+    let mut f2 = None;
+    let state = approach.state().then(|| {
+        let (report, checked, gain) = state_section(&backend, &design, &params, show, &vhat);
+        verification.state_feedback = checked;
+        f2 = gain;
+        report
     });
-    let output_report = approach
-        .output()
-        .then(|| design.output_feedback(&backend, &params))
-        .map(|outcome| match outcome {
-            Ok(OutputFeedbackOutcome::Designed(of, checked)) => {
-                let v = verification_report(&checked);
-                let report = OutputFeedbackReport {
-                    status: Status::Ok,
-                    reason: None,
-                    kind: None,
-                    lambda_d: Some(complex_vec(of.lambda_d.iter())),
-                    f1: Some(rows(&of.f1)),
-                    v_hat: vhat.clone(),
-                    closed_loop_eigenvalues: checked
-                        .closed_loop_eigenvalues
-                        .as_ref()
-                        .map(|e| complex_vec(e.iter())),
-                    condition_co_vh: Some(of.condition),
-                    lambda_d_choice: Some(of.choice.to_string()),
-                    stable: v.stable,
-                };
-                let report = rules::certified_output(report, &v);
-                verification.output_feedback = Some(v);
-                report
-            }
-            Ok(OutputFeedbackOutcome::Infeasible(why)) => OutputFeedbackReport {
-                kind: Some(rules::infeasibility_kind(&why.kind).into()),
-                ..OutputFeedbackReport::failed(Status::Infeasible, why.explanation)
-            },
-            Err(e) => OutputFeedbackReport::failed(Status::Error, e.to_string()),
-        });
-    let poles = scenario.design().observer_poles.as_deref();
+    let output = approach.output().then(|| {
+        let (report, checked) = output_section(&backend, &design, &params, &vhat);
+        verification.output_feedback = checked;
+        report
+    });
+    let plant = &design.plant;
+    let spec = scenario.design();
     let place = PlaceParams::default();
     let wants_observer = approach == super::Approach::Observer
         || (approach == super::Approach::All && !plant.sensors().is_empty());
     let observer = wants_observer.then(|| match &f2 {
         None => ObserverReport::failed(Status::Error, MISSING_F2.into()),
-        Some(f2) => observer_report(&backend, plant, f2, poles, &place),
+        Some(f2) => observer_report(&backend, plant, f2, spec.observer_poles.as_deref(), &place),
     });
-    let local = &scenario.design().local_sensors;
     let wants_distributed = approach == super::Approach::Distributed
-        || (approach == super::Approach::All && local.is_some());
+        || (approach == super::Approach::All && spec.local_sensors.is_some());
     let distributed = wants_distributed.then(|| match &f2 {
         None => DistributedReport::failed(Status::Error, MISSING_F2.into()),
-        Some(f2) => {
-            // Local sensors from the scenario, the default (itself and its in-neighbours) elsewhere.
-            let l = plant.laplacian();
-            let sets: Vec<Vec<usize>> = plant
-                .actuators()
-                .iter()
-                .map(|a| {
-                    local
-                        .as_ref()
-                        .and_then(|given| given.get(a).cloned())
-                        .unwrap_or_else(|| local_sensors(l, *a))
-                })
-                .collect();
-            match distributed_observers(
-                &backend,
-                l,
-                plant.actuators(),
-                f2,
-                Some(&sets),
-                poles,
-                &place,
-            ) {
-                Ok(d) => distributed_report(&d),
-                Err(e) => DistributedReport::failed(Status::Error, e.to_string()),
-            }
-        }
+        Some(f2) => distributed_section(&backend, scenario, plant, f2, &place),
     });
-    let net = scenario.network();
+    let mut warnings = Vec::new();
+    if let Some(ModeRequest::Value(z)) = request.mode {
+        warnings.extend(rules::snap_warning(z, design.mode.lambda, plant.scale()));
+    }
     Ok(DesignReport {
         scenario: request.label.clone(),
         backend: request.backend.name().into(),
         approach,
-        nodes: n,
-        directed: net.is_directed(),
+        nodes: plant.node_count(),
+        directed: scenario.network().is_directed(),
         actuators: nodes(plant.actuators()),
         sensors: nodes(plant.sensors()),
         compromised: nodes(plant.compromised()),
         eigenvalues: complex_vec(design.spectrum.values.iter()),
         blocked_mode: blocked_mode_report(&design, show),
-        output_feedback: output_report,
-        state_feedback: state_report,
+        output_feedback: output,
+        state_feedback: state,
         observer,
         distributed,
         verification,
@@ -185,6 +103,121 @@ pub(crate) fn run<B: Backend>(
         },
         error: None,
     })
+}
+
+/// State feedback, its verification, and `F2` for the observers when it is proven.
+fn state_section<B: Backend>(
+    backend: &B,
+    design: &BlockingDesign,
+    params: &DesignParams,
+    show: bool,
+    vhat: &Option<Vec<Complex>>,
+) -> (
+    StateFeedbackReport,
+    Option<VerificationReport>,
+    Option<DMatrix<f64>>,
+) {
+    let sf = match design.state_feedback(backend, params) {
+        Ok(sf) => sf,
+        Err(e) => {
+            return (
+                StateFeedbackReport::failed(Status::Error, e.to_string()),
+                None,
+                None,
+            );
+        }
+    };
+    let v = verification_report(&sf.verification);
+    let report = StateFeedbackReport {
+        status: Status::Ok,
+        reason: None,
+        f2: show.then(|| rows(&sf.gain.f2)),
+        v_hat: vhat.clone(),
+        closed_loop_eigenvalues: sf
+            .verification
+            .closed_loop_eigenvalues
+            .as_ref()
+            .map(|e| complex_vec(e.iter())),
+        formula: Some(formula_name(sf.gain.formula).into()),
+        rank: Some(sf.gain.rank()),
+        factors: Some(Factors {
+            left: rows(&sf.gain.left),
+            right: rows(&sf.gain.right),
+        }),
+        gain_norm: Some(sf.gain.gain_norm()),
+    };
+    let report = rules::certified_state(report, &v);
+    let proven = (report.status == Status::Ok).then_some(sf.gain.f2);
+    (report, Some(v), proven)
+}
+
+/// Output feedback (Algorithm 1) and its verification.
+fn output_section<B: Backend>(
+    backend: &B,
+    design: &BlockingDesign,
+    params: &DesignParams,
+    vhat: &Option<Vec<Complex>>,
+) -> (OutputFeedbackReport, Option<VerificationReport>) {
+    match design.output_feedback(backend, params) {
+        Ok(OutputFeedbackOutcome::Designed(of, checked)) => {
+            let v = verification_report(&checked);
+            let report = OutputFeedbackReport {
+                status: Status::Ok,
+                reason: None,
+                kind: None,
+                lambda_d: Some(complex_vec(of.lambda_d.iter())),
+                f1: Some(rows(&of.f1)),
+                v_hat: vhat.clone(),
+                closed_loop_eigenvalues: checked
+                    .closed_loop_eigenvalues
+                    .as_ref()
+                    .map(|e| complex_vec(e.iter())),
+                condition_co_vh: Some(of.condition),
+                lambda_d_choice: Some(of.choice.to_string()),
+                stable: v.stable,
+            };
+            (rules::certified_output(report, &v), Some(v))
+        }
+        Ok(OutputFeedbackOutcome::Infeasible(why)) => (
+            OutputFeedbackReport {
+                kind: Some(rules::infeasibility_kind(&why.kind).into()),
+                ..OutputFeedbackReport::failed(Status::Infeasible, why.explanation)
+            },
+            None,
+        ),
+        Err(e) => (
+            OutputFeedbackReport::failed(Status::Error, e.to_string()),
+            None,
+        ),
+    }
+}
+
+/// Distributed observers with the scenario's local sensors, the default (the node and its
+/// in-neighbours) where it gives none.
+fn distributed_section<B: Backend>(
+    backend: &B,
+    scenario: &Scenario,
+    plant: &Plant,
+    f2: &DMatrix<f64>,
+    place: &PlaceParams,
+) -> DistributedReport {
+    let spec = scenario.design();
+    let l = plant.laplacian();
+    let sets: Vec<Vec<usize>> = plant
+        .actuators()
+        .iter()
+        .map(|a| {
+            spec.local_sensors
+                .as_ref()
+                .and_then(|given| given.get(a).cloned())
+                .unwrap_or_else(|| local_sensors(l, *a))
+        })
+        .collect();
+    let poles = spec.observer_poles.as_deref();
+    match distributed_observers(backend, l, plant.actuators(), f2, Some(&sets), poles, place) {
+        Ok(d) => distributed_report(&d),
+        Err(e) => DistributedReport::failed(Status::Error, e.to_string()),
+    }
 }
 
 /// Why an observer-based approach has no result when state feedback failed.

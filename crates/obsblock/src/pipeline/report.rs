@@ -204,6 +204,11 @@ impl DistributedReport {
     }
 }
 
+/// Above the tolerance, or not a number (a NaN certificate proves nothing).
+fn exceeds(value: f64, tolerance: f64) -> bool {
+    value.is_nan() || value > tolerance
+}
+
 impl VerificationReport {
     /// The first certificate above [`VerificationReport::tolerance`], with its value; `None`
     /// when the design is proven. Both engines judge their designs by this one function.
@@ -221,11 +226,11 @@ impl VerificationReport {
             ),
             ("PBH certificate at lambda_p", self.pbh_certificate),
         ];
-        if let Some(&(name, value)) = checks.iter().find(|(_, v)| !(*v <= tol)) {
+        if let Some(&(name, value)) = checks.iter().find(|(_, v)| exceeds(*v, tol)) {
             return Some((name, value));
         }
         if let Some(m) = self.pbh_blocked
-            && !(m <= tol)
+            && exceeds(m, tol)
         {
             return Some(("PBH margin at lambda_p (relative sigma_min)", m));
         }

@@ -51,203 +51,256 @@ pub(crate) fn run(scenario: &Scenario, request: &Request) -> Result<DesignReport
     let blocking = blocking.ok_or_else(|| PipelineError::BadInput {
         message: "the sparse engine chose no blocking set".into(),
     })?;
-    let plant = &design.plant;
-    let n = plant.node_count();
-    let show = request.full || n <= super::FULL_MATRIX_LIMIT;
-    let step = &design.step;
-    let vhat = show.then(|| complex_vec(step.vhat.iter()));
+    let n = design.plant.node_count();
     let small = (n <= VerifyParams::default().dense_limit)
         .then(|| crate::plant_of(scenario).and_then(|p| p.with_sensors(request.sensors.clone())))
         .transpose()?;
-    let mut warnings = Vec::new();
-    if let Some(ModeRequest::Value(z)) = request.mode {
-        warnings.extend(rules::snap_warning(z, design.lambda, plant.scale()));
-    }
+    let run = Run {
+        scenario,
+        request,
+        show: request.full || n <= super::FULL_MATRIX_LIMIT,
+        design,
+        blocking,
+        small,
+    };
     let mut verification = Verifications {
         state_feedback: None,
         output_feedback: None,
     };
-    let approach = request.approach;
-    let state = approach.state().then(|| match design.state_feedback() {
-        Ok(sf) => {
-            let f2 = (show || small.is_some()).then(|| sf.gain.to_dense());
-            let checked = verify(small.as_ref(), &design, f2.as_ref(), &sf.certificate)?;
-            let v = checked.0;
-            let report = StateFeedbackReport {
-                status: Status::Ok,
-                reason: None,
-                f2: f2.as_ref().filter(|_| show).map(rows),
-                v_hat: vhat.clone(),
-                closed_loop_eigenvalues: checked.1,
-                formula: Some("low_rank".into()),
-                rank: Some(sf.gain.rank()),
-                factors: Some(Factors {
-                    left: rows(&sf.gain.left),
-                    right: rows(&sf.gain.right),
-                }),
-                gain_norm: Some(sf.gain.frobenius_norm()),
-            };
-            let report = rules::certified_state(report, &v);
-            verification.state_feedback = Some(v);
-            Ok(report)
-        }
-        Err(e) => Ok::<_, PipelineError>(StateFeedbackReport::failed(Status::Error, e.to_string())),
-    });
-    let state: Option<StateFeedbackReport> = state.transpose()?;
-    let output = approach.output().then(|| {
+    let state = if request.approach.state() {
+        Some(run.state(&mut verification.state_feedback)?)
+    } else {
+        None
+    };
+    let output = if request.approach.output() {
+        Some(run.output(&mut verification.output_feedback)?)
+    } else {
+        None
+    };
+    Ok(run.report(state, output, verification))
+}
+
+/// A sparse design and what its report sections need.
+struct Run<'a> {
+    scenario: &'a Scenario,
+    request: &'a Request,
+    /// Give vectors and full matrices (size limit or `--full`).
+    show: bool,
+    design: SparseDesign,
+    blocking: BlockingSet,
+    /// The dense plant, for the dense engine's verification of a small design.
+    small: Option<obsblock_assign::Plant>,
+}
+
+impl Run<'_> {
+    fn vhat(&self) -> Option<Vec<Complex>> {
+        self.show.then(|| complex_vec(self.design.step.vhat.iter()))
+    }
+
+    /// State feedback: the low-rank `F2` and its verification.
+    fn state(
+        &self,
+        checked: &mut Option<VerificationReport>,
+    ) -> Result<StateFeedbackReport, PipelineError> {
+        let sf = match self.design.state_feedback() {
+            Ok(sf) => sf,
+            Err(e) => return Ok(StateFeedbackReport::failed(Status::Error, e.to_string())),
+        };
+        let f2 = (self.show || self.small.is_some()).then(|| sf.gain.to_dense());
+        let (v, closed) = self.verify(f2.as_ref(), &sf.certificate)?;
+        let report = StateFeedbackReport {
+            status: Status::Ok,
+            reason: None,
+            f2: f2.as_ref().filter(|_| self.show).map(rows),
+            v_hat: self.vhat(),
+            closed_loop_eigenvalues: closed,
+            formula: Some("low_rank".into()),
+            rank: Some(sf.gain.rank()),
+            factors: Some(Factors {
+                left: rows(&sf.gain.left),
+                right: rows(&sf.gain.right),
+            }),
+            gain_norm: Some(sf.gain.frobenius_norm()),
+        };
+        let report = rules::certified_state(report, &v);
+        *checked = Some(v);
+        Ok(report)
+    }
+
+    /// Output feedback: the shared precheck, Algorithm 1 over the computed modes, verification.
+    fn output(
+        &self,
+        checked: &mut Option<VerificationReport>,
+    ) -> Result<OutputFeedbackReport, PipelineError> {
+        let design = &self.design;
         let complex = !design.modes.is_real(design.index);
-        if let Some(why) = obsblock_assign::precheck(
-            plant.sensors(),
+        let sensors = design.plant.sensors();
+        let precheck = obsblock_assign::precheck(
+            sensors,
             design.lambda,
             complex,
-            &step.vhat,
-            &blocking,
-        ) {
-            return Ok::<_, PipelineError>(OutputFeedbackReport {
+            &design.step.vhat,
+            &self.blocking,
+        );
+        if let Some(why) = precheck {
+            return Ok(OutputFeedbackReport {
                 kind: Some(rules::infeasibility_kind(&why.kind).into()),
                 ..OutputFeedbackReport::failed(Status::Infeasible, why.explanation)
             });
         }
-        let lambda_d = scenario.design().lambda_d.clone();
-        match design.output_feedback(lambda_d.as_deref(), 1e-10) {
-            Ok(of) => {
-                let gain = small.as_ref().map(|p| &of.f1 * p.sensor_matrix());
-                let (v, closed) = verify(small.as_ref(), &design, gain.as_ref(), &of.certificate)?;
-                let v = VerificationReport {
-                    gain_norm: of.f1.norm(),
-                    ..v
-                };
-                let report = OutputFeedbackReport {
-                    status: Status::Ok,
-                    reason: None,
-                    kind: None,
-                    lambda_d: Some(complex_vec(of.lambda_d.iter())),
-                    f1: Some(rows(&of.f1)),
-                    v_hat: vhat.clone(),
-                    closed_loop_eigenvalues: closed,
-                    condition_co_vh: Some(of.condition),
-                    lambda_d_choice: Some(
-                        if lambda_d.is_some() {
-                            "given"
-                        } else {
-                            "best conditioned among the slowest modes"
-                        }
-                        .into(),
-                    ),
-                    stable: v.stable,
-                };
-                let report = rules::certified_output(report, &v);
-                verification.output_feedback = Some(v);
-                Ok(report)
-            }
+        let lambda_d = self.scenario.design().lambda_d.clone();
+        let of = match design.output_feedback(lambda_d.as_deref(), 1e-10) {
+            Ok(of) => of,
             Err(e @ obsblock_sparse::SparseError::SingularSensing { .. }) => {
                 // Condition 3 of Theorem 1 fails for every admissible (or the given) Lambda_D.
-                let kind = if lambda_d.is_some() {
-                    "singular_for_given_lambda_d"
-                } else {
-                    "singular_for_every_choice"
+                let kind = match lambda_d {
+                    Some(_) => "singular_for_given_lambda_d",
+                    None => "singular_for_every_choice",
                 };
-                Ok(OutputFeedbackReport {
+                return Ok(OutputFeedbackReport {
                     kind: Some(kind.into()),
                     ..OutputFeedbackReport::failed(Status::Infeasible, e.to_string())
-                })
+                });
             }
-            Err(e) => Ok(OutputFeedbackReport::failed(Status::Error, e.to_string())),
-        }
-    });
-    let output = output.transpose()?;
-    let skipped = rules::sparse_skips(request);
-    let observer = skipped
-        .filter(|_| !plant.sensors().is_empty())
-        .map(|why| ObserverReport::failed(Status::Skipped, why.into()));
-    let distributed = skipped
-        .filter(|_| scenario.design().local_sensors.is_some())
-        .map(|why| DistributedReport::failed(Status::Skipped, why.into()));
-    let modes = &design.modes;
-    Ok(DesignReport {
-        scenario: request.label.clone(),
-        backend: request.backend.name().into(),
-        approach,
-        nodes: n,
-        directed: scenario.network().is_directed(),
-        actuators: nodes(plant.actuators()),
-        sensors: nodes(plant.sensors()),
-        compromised: nodes(plant.compromised()),
-        eigenvalues: complex_vec(modes.values.iter()),
-        blocked_mode: BlockedModeReport {
-            lambda_p: complex(design.lambda),
-            index: design.index + 1,
-            gap: design.gap,
-            blocking_set: nodes(&step.blocking_set),
-            blocking: blocking_name(&blocking).into(),
-            reason: blocking.reason.clone(),
-            freedom: step.freedom(),
-            null_space_method: "bordered".into(),
-            null_space_residual: step.residual,
-            blocking_residual: step.blocking_residual,
-            g: complex_vec(step.g.iter()),
-            v_p: show.then(|| complex_vec(modes.right.column(design.index).iter())),
-            cutset: cutset_report(&blocking),
-        },
-        output_feedback: output,
-        state_feedback: state,
-        observer,
-        distributed,
-        verification,
-        warnings,
-        engine: EngineReport {
-            name: "sparse".into(),
-            chosen_because: String::new(),
-            solver: match design.path {
-                SolverPath::Lu => "shift-invert Arnoldi + bordered sparse LU",
-                _ => "thick-restart Lanczos + deflated CG",
-            }
-            .into(),
-            computed_modes: modes.len(),
-            mode_residuals: Some(modes.residuals.clone()),
-            accurate_modes: Some(modes.accurate),
-            work: Some(Work {
-                eigen: modes.work,
-                cg_iterations: step.solve_iterations,
-            }),
-        },
-        error: None,
-    })
-}
+            Err(e) => return Ok(OutputFeedbackReport::failed(Status::Error, e.to_string())),
+        };
+        let gain = self.small.as_ref().map(|p| &of.f1 * p.sensor_matrix());
+        let (v, closed) = self.verify(gain.as_ref(), &of.certificate)?;
+        let v = VerificationReport {
+            gain_norm: of.f1.norm(),
+            ..v
+        };
+        let choice = match lambda_d {
+            Some(_) => "given",
+            None => "best conditioned among the slowest modes",
+        };
+        let report = OutputFeedbackReport {
+            status: Status::Ok,
+            reason: None,
+            kind: None,
+            lambda_d: Some(complex_vec(of.lambda_d.iter())),
+            f1: Some(rows(&of.f1)),
+            v_hat: self.vhat(),
+            closed_loop_eigenvalues: closed,
+            condition_co_vh: Some(of.condition),
+            lambda_d_choice: Some(choice.into()),
+            stable: v.stable,
+        };
+        let report = rules::certified_output(report, &v);
+        *checked = Some(v);
+        Ok(report)
+    }
 
-/// The verification of a sparse gain (`F` as a dense q x n matrix): the dense engine's on a
-/// small plant, the `O(nnz)` certificate otherwise. Also the closed-loop eigenvalues, where
-/// computed.
-fn verify(
-    small: Option<&obsblock_assign::Plant>,
-    design: &SparseDesign,
-    gain: Option<&DMatrix<f64>>,
-    certificate: &Certificate,
-) -> Result<(VerificationReport, Option<Vec<Complex>>), PipelineError> {
-    let plant = &design.plant;
-    let (Some(dense), Some(gain)) = (small, gain) else {
-        return Ok((
-            certificate_report(certificate, plant.node_count(), plant.scale()),
-            None,
-        ));
-    };
-    let kept: Vec<C64> = certificate.kept.iter().map(|&(z, _)| z).collect();
-    let kept_vectors = kept_vectors(design, &kept);
-    let cl = ClosedLoop {
-        gain,
-        gain_norm: certificate.gain_norm,
-        lambda_p: design.lambda,
-        vhat: &design.step.vhat,
-        v_p: &design.modes.right_vector(design.index),
-        kept_values: kept,
-        kept_vectors,
-    };
-    let v = Verification::compute(&Faer, dense, &cl, &VerifyParams::default())?;
-    let closed = v
-        .closed_loop_eigenvalues
-        .as_ref()
-        .map(|e| complex_vec(e.iter()));
-    Ok((verification_report(&v), closed))
+    /// The verification of a sparse gain (`F` as a dense q x n matrix): the dense engine's on
+    /// a small plant, the `O(nnz)` certificate otherwise; and the closed-loop eigenvalues,
+    /// where computed.
+    fn verify(
+        &self,
+        gain: Option<&DMatrix<f64>>,
+        certificate: &Certificate,
+    ) -> Result<(VerificationReport, Option<Vec<Complex>>), PipelineError> {
+        let design = &self.design;
+        let plant = &design.plant;
+        let (Some(dense), Some(gain)) = (self.small.as_ref(), gain) else {
+            return Ok((
+                certificate_report(certificate, plant.node_count(), plant.scale()),
+                None,
+            ));
+        };
+        let kept: Vec<C64> = certificate.kept.iter().map(|&(z, _)| z).collect();
+        let cl = ClosedLoop {
+            gain,
+            gain_norm: certificate.gain_norm,
+            lambda_p: design.lambda,
+            vhat: &design.step.vhat,
+            v_p: &design.modes.right_vector(design.index),
+            kept_vectors: kept_vectors(design, &kept),
+            kept_values: kept,
+        };
+        let v = Verification::compute(&Faer, dense, &cl, &VerifyParams::default())?;
+        let closed = v
+            .closed_loop_eigenvalues
+            .as_ref()
+            .map(|e| complex_vec(e.iter()));
+        Ok((verification_report(&v), closed))
+    }
+
+    /// The whole report.
+    fn report(
+        self,
+        state: Option<StateFeedbackReport>,
+        output: Option<OutputFeedbackReport>,
+        verification: Verifications,
+    ) -> DesignReport {
+        let Self {
+            scenario,
+            request,
+            show,
+            design,
+            blocking,
+            ..
+        } = self;
+        let plant = &design.plant;
+        let (step, modes) = (&design.step, &design.modes);
+        let skipped = rules::sparse_skips(request);
+        let mut warnings = Vec::new();
+        if let Some(ModeRequest::Value(z)) = request.mode {
+            warnings.extend(rules::snap_warning(z, design.lambda, plant.scale()));
+        }
+        DesignReport {
+            scenario: request.label.clone(),
+            backend: request.backend.name().into(),
+            approach: request.approach,
+            nodes: plant.node_count(),
+            directed: scenario.network().is_directed(),
+            actuators: nodes(plant.actuators()),
+            sensors: nodes(plant.sensors()),
+            compromised: nodes(plant.compromised()),
+            eigenvalues: complex_vec(modes.values.iter()),
+            blocked_mode: BlockedModeReport {
+                lambda_p: complex(design.lambda),
+                index: design.index + 1,
+                gap: design.gap,
+                blocking_set: nodes(&step.blocking_set),
+                blocking: blocking_name(&blocking).into(),
+                reason: blocking.reason.clone(),
+                freedom: step.freedom(),
+                null_space_method: "bordered".into(),
+                null_space_residual: step.residual,
+                blocking_residual: step.blocking_residual,
+                g: complex_vec(step.g.iter()),
+                v_p: show.then(|| complex_vec(modes.right.column(design.index).iter())),
+                cutset: cutset_report(&blocking),
+            },
+            output_feedback: output,
+            state_feedback: state,
+            observer: skipped
+                .filter(|_| !plant.sensors().is_empty())
+                .map(|why| ObserverReport::failed(Status::Skipped, why.into())),
+            distributed: skipped
+                .filter(|_| scenario.design().local_sensors.is_some())
+                .map(|why| DistributedReport::failed(Status::Skipped, why.into())),
+            verification,
+            warnings,
+            engine: EngineReport {
+                name: "sparse".into(),
+                chosen_because: String::new(),
+                solver: match design.path {
+                    SolverPath::Lu => "shift-invert Arnoldi + bordered sparse LU",
+                    _ => "thick-restart Lanczos + deflated CG",
+                }
+                .into(),
+                computed_modes: modes.len(),
+                mode_residuals: Some(modes.residuals.clone()),
+                accurate_modes: Some(modes.accurate),
+                work: Some(Work {
+                    eigen: modes.work,
+                    cg_iterations: step.solve_iterations,
+                }),
+            },
+            error: None,
+        }
+    }
 }
 
 /// Eigenvectors of the kept values among the computed modes (`vhat` and its conjugate stand in
