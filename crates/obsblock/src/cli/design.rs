@@ -12,6 +12,22 @@ use super::common::{load_scenario, print_json};
 use super::design_report::report_text;
 use super::{CliError, CliResult};
 
+/// The automatic choices, as `obsblock design --help` prints them (the same rules on both
+/// engines; README.md, "How a design is chosen").
+pub const RULES: &str = "\
+Automatic choices (the same rule on both engines):
+  blocked mode   the slowest simple eigenvalue of L other than the consensus mode 0
+                 (of a conjugate pair, the member with positive imaginary part)
+  --lambda-p X   the eigenvalue nearest X, with a warning when farther than 1e-4 * ||L||
+  h              vhat closest (least squares) to the open-loop eigenvector v_p
+  Lambda_D       the best-conditioned C_O V_h among the max(p + 2, h) + 3 slowest modes,
+                 skipping sets whose closed loop repeats lambda_p
+  blocking set   the compromised nodes with enough actuators (Theorem 1), else a minimum
+                 vertex cutset (Corollaries 1 and 3)
+  engine         sparse from 500 nodes when it serves the whole request, else dense
+A design whose own certificate fails its tolerance is an error (exit 2), never a result.
+JSON schema: docs/design-report.md.";
+
 /// Where to block.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum BlockingArg {

@@ -32,6 +32,7 @@ enum Command {
     /// Spectrum, eigenvalue gaps, controllability, observability and the minimum cutset of a scenario.
     Check(check::Args),
     /// Design observability-blocking controllers for a scenario.
+    #[command(after_help = design::RULES)]
     Design(design::Args),
     /// Pole placement: gain K with eig(A - B K) = poles.
     Place(place::Args),

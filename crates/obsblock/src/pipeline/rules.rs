@@ -97,7 +97,7 @@ fn dense_only_reason(request: &Request) -> Option<String> {
 /// Whether the sparse engine leaves out parts of an `all` request (the observers), and why.
 pub(crate) fn sparse_skips(request: &Request) -> Option<&'static str> {
     (request.approach == Approach::All).then_some(
-        "not computed on the sparse engine: full pole placement needs the dense engine (--path dense)",
+        "not computed on the sparse engine: full pole placement needs the dense engine (--path dense, up to 8000 nodes)",
     )
 }
 
