@@ -92,7 +92,17 @@ fn bad_requests_are_typed_errors() {
     // Two compromised nodes need three actuators for a real mode.
     let plant = SparsePlant::from_network(&net, &[0, 100], &[], &[50, 150]).unwrap();
     let err = SparseDesign::new(plant, &SparseParams::default()).unwrap_err();
-    assert_eq!(err, SparseError::TooFewActuators { have: 2, need: 3 });
+    assert!(
+        matches!(
+            err,
+            SparseError::Design(obsblock_assign::DesignError::TooFewActuators {
+                have: 2,
+                need: 3,
+                ..
+            })
+        ),
+        "{err:?}"
+    );
     let plant = SparsePlant::from_network(&net, &[0, 100, 2], &[], &[50, 150]).unwrap();
     let params = SparseParams {
         mode: SparseModeChoice::Index(n),

@@ -98,7 +98,7 @@ impl BlockingDesign {
         let p = self.mode.index;
         let step = &self.mode.step;
         let gain = match params.formula {
-            GainFormula::LowRank => StateFeedback::low_rank(&self.plant, &self.spectrum, p, step)?,
+            GainFormula::LowRank => StateFeedback::low_rank(&self.spectrum, p, step)?,
             GainFormula::Full => {
                 StateFeedback::full(backend, &self.plant, &self.spectrum, p, step)?
             }
@@ -220,7 +220,7 @@ fn choose_mode<B: Backend>(
             let mut best: Option<(usize, f64)> = None;
             for &p in &candidates {
                 let outcome = plan(backend, plant, spectrum, p, params)
-                    .and_then(|(_, step)| StateFeedback::low_rank(plant, spectrum, p, &step))
+                    .and_then(|(_, step)| StateFeedback::low_rank(spectrum, p, &step))
                     .map(|g| g.gain_norm());
                 if let Ok(norm) = outcome
                     && best.is_none_or(|(_, b)| norm < b)

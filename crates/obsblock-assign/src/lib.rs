@@ -64,9 +64,9 @@ pub use output_feedback::{
     Infeasibility, InfeasibilityKind, LambdaDChoice, OutputFeedback, OutputFeedbackOutcome,
     OutputFeedbackParams, precheck, real_gain, solve_f1,
 };
-pub use plant::Plant;
+pub use plant::{Plant, check_roles};
 pub use spectrum::{ModeChoice, Spectrum};
-pub use state_feedback::{GainFormula, StateFeedback};
+pub use state_feedback::{GainFormula, StateFeedback, low_rank_factors};
 pub use verify::{
     ClosedLoop, Extra, KeptEigenvalue, MULTIPLICITY_TOLERANCE, Stability, Verification,
     VerifyParams, certificate_tolerance,

@@ -46,36 +46,7 @@ impl Plant {
                 k / n + 1
             )));
         }
-        for (name, set) in [
-            ("actuators", &actuators),
-            ("sensors", &sensors),
-            ("compromised", &compromised),
-        ] {
-            let mut seen = vec![false; n];
-            for (pos, &k) in set.iter().enumerate() {
-                if k >= n {
-                    return Err(invalid(format!(
-                        "{name}[{}]: node {} is out of range 1..={n}",
-                        pos + 1,
-                        k + 1
-                    )));
-                }
-                if seen[k] {
-                    return Err(invalid(format!("{name}: node {} is listed twice", k + 1)));
-                }
-                seen[k] = true;
-            }
-        }
-        if actuators.is_empty() {
-            return Err(invalid(
-                "there are no actuators: give at least one actuation node".into(),
-            ));
-        }
-        if compromised.is_empty() {
-            return Err(invalid(
-                "there are no compromised nodes: nothing to block".into(),
-            ));
-        }
+        check_roles(n, &actuators, &sensors, &compromised).map_err(invalid)?;
         let symmetric = is_symmetric(&laplacian);
         let scale = norm_scale(&laplacian);
         Ok(Self {
@@ -165,4 +136,42 @@ pub(crate) fn norm_scale(a: &DMatrix<f64>) -> f64 {
         .map(|r| r.iter().map(|x| x.abs()).sum::<f64>())
         .fold(0.0, f64::max);
     one.max(inf)
+}
+
+/// The node sets of a plant on `n` nodes, checked alike by both engines: every node in range
+/// and listed once per set, at least one actuator and one compromised node (sensors may be
+/// empty). The message names the node 1-based.
+pub fn check_roles(
+    n: usize,
+    actuators: &[usize],
+    sensors: &[usize],
+    compromised: &[usize],
+) -> Result<(), String> {
+    for (name, set) in [
+        ("actuators", actuators),
+        ("sensors", sensors),
+        ("compromised", compromised),
+    ] {
+        let mut seen = vec![false; n];
+        for (pos, &k) in set.iter().enumerate() {
+            if k >= n {
+                return Err(format!(
+                    "{name}[{}]: node {} is out of range 1..={n}",
+                    pos + 1,
+                    k + 1
+                ));
+            }
+            if seen[k] {
+                return Err(format!("{name}: node {} is listed twice", k + 1));
+            }
+            seen[k] = true;
+        }
+    }
+    if actuators.is_empty() {
+        return Err("there are no actuators: give at least one actuation node".into());
+    }
+    if compromised.is_empty() {
+        return Err("there are no compromised nodes: nothing to block".into());
+    }
+    Ok(())
 }

@@ -47,71 +47,20 @@ pub struct StateFeedback {
 impl StateFeedback {
     /// The low-rank formula. `p` is the index of `lambda_p` in `spectrum`.
     pub fn low_rank(
-        plant: &Plant,
         spectrum: &Spectrum,
         p: usize,
         step: &NullSpaceStep,
     ) -> Result<Self, DesignError> {
         let w = spectrum.left_vector(p);
-        let overlap = w.dot(&step.vhat);
-        if overlap.norm() <= 1e-12 * w.norm() * step.vhat.norm() {
-            return Err(DesignError::DegenerateEigenvector {
-                lambda: step.lambda,
-                overlap: overlap.norm(),
-            });
-        }
-        let n = plant.node_count();
-        let q = plant.actuators().len();
-        if spectrum.is_real(p) {
-            let left = step.g.map(|z| z.re);
-            let right = DMatrix::from_fn(1, n, |_, k| (w[k] / overlap).re);
-            let left = DMatrix::from_column_slice(q, 1, left.as_slice());
-            let f2 = &left * &right;
-            return Ok(Self {
-                f2,
-                left,
-                right,
-                formula: GainFormula::LowRank,
-                imaginary_residual: 0.0,
-                off_actuator_residual: 0.0,
-            });
-        }
-        // Complex pair: X = W_S Vhat_S; the first row a^T of X^{-1} W_S gives F2 = 2 Re(g a^T).
-        let wc = w.conjugate();
-        let vc = step.vhat.conjugate();
-        let x = [
-            [w.dot(&step.vhat), w.dot(&vc)],
-            [wc.dot(&step.vhat), wc.dot(&vc)],
-        ];
-        let det = x[0][0] * x[1][1] - x[0][1] * x[1][0];
-        if det.norm() <= 1e-12 * (x[0][0].norm() * x[1][1].norm()).max(f64::MIN_POSITIVE) {
-            return Err(DesignError::DegenerateEigenvector {
-                lambda: step.lambda,
-                overlap: det.norm(),
-            });
-        }
-        // Row 1 of X^{-1} = [x11, -x01] / det.
-        let a: DVector<C64> = (w.map(|z| z * x[1][1]) - wc.map(|z| z * x[0][1])).map(|z| z / det);
-        let left = DMatrix::from_fn(q, 2, |j, c| {
-            if c == 0 {
-                2.0 * step.g[j].re
-            } else {
-                -2.0 * step.g[j].im
-            }
-        });
-        let right = DMatrix::from_fn(2, n, |r, k| if r == 0 { a[k].re } else { a[k].im });
-        let f2 = &left * &right;
-        // The exact complex product, to report what was dropped.
-        let exact = DMatrix::from_fn(q, n, |j, k| {
-            step.g[j] * a[k] + step.g[j].conj() * a[k].conj()
-        });
-        let imaginary_residual = max_abs_imag(&exact) / max_abs(&f2).max(f64::MIN_POSITIVE);
+        let (left, right) =
+            low_rank_factors(&w, &step.vhat, &step.g, step.lambda, spectrum.is_real(p))?;
         Ok(Self {
-            f2,
+            f2: &left * &right,
             left,
             right,
             formula: GainFormula::LowRank,
-            imaginary_residual,
+            // 2 Re(g a^T) is the exact sum of the conjugate pair's terms: nothing is dropped.
+            imaginary_residual: 0.0,
             off_actuator_residual: 0.0,
         })
     }
@@ -182,4 +131,54 @@ pub(crate) fn max_abs(m: &DMatrix<f64>) -> f64 {
 
 pub(crate) fn max_abs_imag(m: &DMatrix<C64>) -> f64 {
     m.iter().map(|z| z.im.abs()).fold(0.0, f64::max)
+}
+
+/// The low-rank factors `F2 = left * right` of the state feedback that keeps every eigenpair
+/// but `lambda_p`'s, shared by both engines: `F2 = g w_p^T / (w_p^T vhat)` (rank one) for a real
+/// `lambda_p`; for a complex pair `F2 = G (W_S Vhat_S)^{-1} W_S = 2 Re(g a^T)` with `a^T` the
+/// first row of `(W_S Vhat_S)^{-1} W_S` (rank two, real factors `[2 Re g, -2 Im g]` and
+/// `[Re a; Im a]`). `w` is the left eigenvector (`w^T L = lambda_p w^T`).
+pub fn low_rank_factors(
+    w: &DVector<C64>,
+    vhat: &DVector<C64>,
+    g: &DVector<C64>,
+    lambda: C64,
+    real: bool,
+) -> Result<(DMatrix<f64>, DMatrix<f64>), DesignError> {
+    let (n, q) = (w.len(), g.len());
+    let overlap = w.dot(vhat);
+    if overlap.norm() <= 1e-12 * w.norm() * vhat.norm() {
+        return Err(DesignError::DegenerateEigenvector {
+            lambda,
+            overlap: overlap.norm(),
+        });
+    }
+    if real {
+        let left = DMatrix::from_fn(q, 1, |j, _| g[j].re);
+        let right = DMatrix::from_fn(1, n, |_, k| (w[k] / overlap).re);
+        return Ok((left, right));
+    }
+    let wc = w.conjugate();
+    let vc = vhat.conjugate();
+    let x = [[w.dot(vhat), w.dot(&vc)], [wc.dot(vhat), wc.dot(&vc)]];
+    let det = x[0][0] * x[1][1] - x[0][1] * x[1][0];
+    if det.norm() <= 1e-12 * (x[0][0].norm() * x[1][1].norm()).max(f64::MIN_POSITIVE) {
+        return Err(DesignError::DegenerateEigenvector {
+            lambda,
+            overlap: det.norm(),
+        });
+    }
+    // Row 1 of X^{-1} = [x11, -x01] / det.
+    let a: Vec<C64> = (0..n)
+        .map(|k| (w[k] * x[1][1] - wc[k] * x[0][1]) / det)
+        .collect();
+    let left = DMatrix::from_fn(q, 2, |j, c| {
+        if c == 0 {
+            2.0 * g[j].re
+        } else {
+            -2.0 * g[j].im
+        }
+    });
+    let right = DMatrix::from_fn(2, n, |r, k| if r == 0 { a[k].re } else { a[k].im });
+    Ok((left, right))
 }

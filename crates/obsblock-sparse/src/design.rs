@@ -11,6 +11,7 @@
 //!   [`LU_FLOP_LIMIT`] estimated operations per factorization.
 
 use nalgebra::DMatrix;
+use obsblock_assign::DesignError;
 use obsblock_assign::Modes;
 use obsblock_linalg::C64;
 
@@ -226,17 +227,26 @@ impl SparseDesign {
         let gap = modes.gap(p);
         let separation = modes.separation(p, plant.scale());
         if separation < tolerance {
-            return Err(SparseError::ModeNotSimple {
+            return Err(DesignError::ModeNotSimple {
                 lambda,
                 gap: separation,
                 tolerance,
-            });
+                role: "lambda_p",
+            }
+            .into());
         }
         let real = modes.is_real(p);
         let blocking_set = choose(&plant, lambda, !real)?;
         let need = obsblock_assign::actuators_needed(blocking_set.len(), !real);
         if q < need {
-            return Err(SparseError::TooFewActuators { have: q, need });
+            return Err(DesignError::TooFewActuators {
+                have: q,
+                need,
+                blocking_set: blocking_set.len(),
+                complex: !real,
+                cutset_would_need: None,
+            }
+            .into());
         }
         // The LU path refines lambda_p's eigenpair with the bordered factors it solves with.
         let bordered = if krylov {
@@ -256,7 +266,12 @@ impl SparseDesign {
         let w = modes.left_vector(p);
         let margin = controllability_margin(&plant, &w);
         if margin <= params.null_space.controllability_tolerance {
-            return Err(SparseError::Uncontrollable { lambda, margin });
+            return Err(DesignError::Uncontrollable {
+                lambda,
+                margin,
+                tolerance: params.null_space.controllability_tolerance,
+            }
+            .into());
         }
         let inputs = input_basis(&plant, &w);
         let (xs, solve_residual, solve_iterations) = match &bordered {

@@ -57,44 +57,6 @@ pub enum SparseError {
         /// What failed.
         reason: String,
     },
-    /// `lambda_p` is not simple (gap below tolerance).
-    ModeNotSimple {
-        /// The eigenvalue.
-        lambda: C64,
-        /// Distance to the nearest other computed eigenvalue, less the residual bounds on a
-        /// symmetric `L` ([`crate::SparseModes::separation`]).
-        gap: f64,
-        /// Required distance.
-        tolerance: f64,
-    },
-    /// `(-L, B)` is not controllable at `lambda_p` (`B^T w_p ~ 0`).
-    Uncontrollable {
-        /// The eigenvalue.
-        lambda: C64,
-        /// `||B^T w_p|| / ||w_p||`.
-        margin: f64,
-    },
-    /// Too few actuators for the blocking set.
-    TooFewActuators {
-        /// Actuators available.
-        have: usize,
-        /// Actuators needed.
-        need: usize,
-    },
-    /// `null(N4)` is trivial: no admissible direction blocks the mode.
-    NoBlockingDirection {
-        /// The eigenvalue.
-        lambda: C64,
-        /// `sigma_min / sigma_max` of `N4`.
-        sigma_min: f64,
-    },
-    /// `w_p^T vhat ~ 0`: the low-rank gain does not exist.
-    DegenerateEigenvector {
-        /// The eigenvalue.
-        lambda: C64,
-        /// `|w_p^T vhat|`.
-        overlap: f64,
-    },
     /// `C_O V_h` is singular: output feedback cannot block with these sensors.
     SingularSensing {
         /// Reciprocal condition number of `C_O V_h`.
@@ -147,36 +109,6 @@ impl fmt::Display for SparseError {
                  raise the iteration limit or loosen the tolerance"
             ),
             Self::Factorization { reason } => write!(f, "sparse factorization failed: {reason}"),
-            Self::ModeNotSimple {
-                lambda,
-                gap,
-                tolerance,
-            } => write!(
-                f,
-                "lambda_p = {} is not simple (gap {gap:.3e} < {tolerance:.3e}); choose another mode",
-                fmt_c(*lambda)
-            ),
-            Self::Uncontrollable { lambda, margin } => write!(
-                f,
-                "(-L, B) is not controllable at lambda_p = {} (||B^T w_p|| = {margin:.2e}); \
-                 add an actuator where the mode is visible or choose another mode",
-                fmt_c(*lambda)
-            ),
-            Self::TooFewActuators { have, need } => write!(
-                f,
-                "{have} actuator(s) cannot block this set: {need} needed (q >= m + 1 for a real mode, m + 2 for a complex one)"
-            ),
-            Self::NoBlockingDirection { lambda, sigma_min } => write!(
-                f,
-                "no direction of null([L - lambda I, B]) vanishes on the blocking set at lambda_p = {} \
-                 (N4 has full column rank, sigma_min/sigma_max = {sigma_min:.2e}); add actuators",
-                fmt_c(*lambda)
-            ),
-            Self::DegenerateEigenvector { lambda, overlap } => write!(
-                f,
-                "w_p^T vhat = {overlap:.2e} at lambda_p = {}: the low-rank gain does not exist; choose another mode",
-                fmt_c(*lambda)
-            ),
             Self::SingularSensing {
                 reciprocal_condition,
             } => write!(

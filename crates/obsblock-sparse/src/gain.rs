@@ -1,7 +1,7 @@
 //! The state-feedback gain `F2` in low-rank form, never formed densely: `F2 = left * right` with
 //! `left` q x r and `right` r x n (r = 1 for a real `lambda_p`, 2 for a complex pair), applied
-//! in `O(r n)`. The formulas are those of `obsblock_assign::StateFeedback::low_rank`:
-//! `F2 = g w_p^T / (w_p^T vhat)` for a real mode and `F2 = G (W_S Vhat_S)^{-1} W_S` for a pair.
+//! in `O(r n)`. The factors come from `obsblock_assign::low_rank_factors`, the formula both
+//! engines share: `F2 = g w_p^T / (w_p^T vhat)` for a real mode, `G (W_S Vhat_S)^{-1} W_S` for a pair.
 
 use nalgebra::{DMatrix, DVector};
 use obsblock_linalg::C64;
@@ -21,52 +21,11 @@ pub struct LowRankGain {
 }
 
 impl LowRankGain {
-    /// The gain for the blocked mode with left eigenvector `w` (of `L`, `w^T L = lambda w^T`).
+    /// The gain for the blocked mode with left eigenvector `w` (of `L`, `w^T L = lambda w^T`),
+    /// by the formula both engines share ([`obsblock_assign::low_rank_factors`]).
     pub fn new(w: &DVector<C64>, step: &SparseNullSpace, real: bool) -> Result<Self, SparseError> {
-        let n = w.len();
-        let q = step.g.len();
-        let overlap = w.dot(&step.vhat);
-        if overlap.norm() <= 1e-12 * w.norm() * step.vhat.norm() {
-            return Err(SparseError::DegenerateEigenvector {
-                lambda: step.lambda,
-                overlap: overlap.norm(),
-            });
-        }
-        if real {
-            let left = DMatrix::from_fn(q, 1, |j, _| step.g[j].re);
-            let right = DMatrix::from_fn(1, n, |_, k| (w[k] / overlap).re);
-            return Ok(Self {
-                left,
-                right,
-                imaginary_residual: 0.0,
-            });
-        }
-        let wc = w.conjugate();
-        let vc = step.vhat.conjugate();
-        let x = [
-            [w.dot(&step.vhat), w.dot(&vc)],
-            [wc.dot(&step.vhat), wc.dot(&vc)],
-        ];
-        let det = x[0][0] * x[1][1] - x[0][1] * x[1][0];
-        if det.norm() <= 1e-12 * (x[0][0].norm() * x[1][1].norm()).max(f64::MIN_POSITIVE) {
-            return Err(SparseError::DegenerateEigenvector {
-                lambda: step.lambda,
-                overlap: det.norm(),
-            });
-        }
-        // a^T = first row of X^{-1} W_S; F2 = g a^T + conj(g a^T) = 2 Re(g a^T).
-        let a: Vec<C64> = (0..n)
-            .map(|k| (w[k] * x[1][1] - wc[k] * x[0][1]) / det)
-            .collect();
-        let left = DMatrix::from_fn(q, 2, |j, c| {
-            if c == 0 {
-                2.0 * step.g[j].re
-            } else {
-                -2.0 * step.g[j].im
-            }
-        });
-        let right = DMatrix::from_fn(2, n, |r, k| if r == 0 { a[k].re } else { a[k].im });
-        // g a^T + conj(g a^T) = 2 Re(g a^T) is real by construction: nothing is dropped.
+        let (left, right) =
+            obsblock_assign::low_rank_factors(w, &step.vhat, &step.g, step.lambda, real)?;
         Ok(Self {
             left,
             right,

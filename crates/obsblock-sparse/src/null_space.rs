@@ -138,10 +138,11 @@ impl SparseNullSpace {
         let rank = svd.s.iter().filter(|&&s| s > threshold).count();
         if rank == q {
             let sigma_min = svd.s.iter().copied().fold(f64::INFINITY, f64::min);
-            return Err(SparseError::NoBlockingDirection {
+            return Err(obsblock_assign::DesignError::NoBlockingDirection {
                 lambda,
                 sigma_min: sigma_min / sigma_max,
-            });
+            }
+            .into());
         }
         let blocking_basis = svd.v.columns(rank, q - rank).into_owned();
         let (h, vhat) = obsblock_assign::blocking_direction(&n1, &blocking_basis, v);

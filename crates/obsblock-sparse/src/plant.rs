@@ -53,36 +53,7 @@ impl SparsePlant {
                 )));
             }
         }
-        for (name, set) in [
-            ("actuators", &actuators),
-            ("sensors", &sensors),
-            ("compromised", &compromised),
-        ] {
-            let mut seen = vec![false; n];
-            for (pos, &k) in set.iter().enumerate() {
-                if k >= n {
-                    return Err(invalid(format!(
-                        "{name}[{}]: node {} is out of range 1..={n}",
-                        pos + 1,
-                        k + 1
-                    )));
-                }
-                if seen[k] {
-                    return Err(invalid(format!("{name}: node {} is listed twice", k + 1)));
-                }
-                seen[k] = true;
-            }
-        }
-        if actuators.is_empty() {
-            return Err(invalid(
-                "there are no actuators: give at least one actuation node".into(),
-            ));
-        }
-        if compromised.is_empty() {
-            return Err(invalid(
-                "there are no compromised nodes: nothing to block".into(),
-            ));
-        }
+        obsblock_assign::check_roles(n, &actuators, &sensors, &compromised).map_err(invalid)?;
         let transpose = laplacian.transpose();
         let symmetric = transpose == laplacian;
         let row_sum = |m: &CsrMatrix| {
