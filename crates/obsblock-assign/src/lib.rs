@@ -62,7 +62,7 @@ pub use null_space::{
 };
 pub use output_feedback::{
     Infeasibility, InfeasibilityKind, LambdaDChoice, OutputFeedback, OutputFeedbackOutcome,
-    OutputFeedbackParams, precheck, real_gain, solve_f1,
+    OutputFeedbackParams, precheck, real_gain, sensing_condition, solve_f1,
 };
 pub use plant::{Plant, check_roles};
 pub use spectrum::{ModeChoice, Spectrum};

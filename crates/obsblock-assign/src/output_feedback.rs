@@ -424,7 +424,16 @@ fn reciprocal_condition<B: Backend>(
     v: &DMatrix<C64>,
     sensors: &[usize],
 ) -> Result<f64, DesignError> {
-    let mut x = v.select_rows(sensors.iter());
+    Ok(sensing_condition(backend, v.select_rows(sensors.iter()))?)
+}
+
+/// `1 / cond(C_O V_h)` with unit columns, the conditioning both engines rank `Lambda_D` by, from
+/// the sensor rows `x = C_O V_h` (h x k; while a greedy search grows the set, `k < h` and the
+/// smallest of the `k` singular values counts). Zero for a zero column.
+pub fn sensing_condition<B: Backend>(
+    backend: &B,
+    mut x: DMatrix<C64>,
+) -> Result<f64, obsblock_linalg::LinalgError> {
     for mut c in x.column_iter_mut() {
         let nrm = c.norm();
         if nrm == 0.0 {
@@ -434,7 +443,6 @@ fn reciprocal_condition<B: Backend>(
     }
     let s = backend.singular_values(&x)?;
     let hi = s.iter().copied().fold(0.0, f64::max);
-    // Tall (fewer columns than sensors) during greedy growth: the smallest of min(rows, cols).
     let lo = s.iter().copied().fold(f64::INFINITY, f64::min);
     Ok(if hi > 0.0 { lo / hi } else { 0.0 })
 }

@@ -7,7 +7,7 @@
 
 use nalgebra::DMatrix;
 use obsblock_assign::Modes;
-use obsblock_linalg::{Backend, C64, Faer};
+use obsblock_linalg::{C64, Faer};
 
 use crate::certificate::ClosedLoopOperator;
 use crate::{SparseDesign, SparseError, SparseOutputFeedback};
@@ -45,23 +45,10 @@ pub(crate) fn design(
             modes.right.column(i).iter().copied().collect()
         }
     };
-    // Rows of V_h at the sensors for a candidate set, each column scaled to unit norm (as the
-    // dense path measures the conditioning of C_O V_h).
-    let sensing = |set: &[usize]| -> DMatrix<C64> {
-        let mut x = DMatrix::from_fn(h, set.len(), |r, c| column(set[c])[sensors[r]]);
-        for mut col in x.column_iter_mut() {
-            let nrm = col.norm();
-            if nrm > 0.0 {
-                col.unscale_mut(nrm);
-            }
-        }
-        x
-    };
+    // Rows of V_h at the sensors for a candidate set, conditioned as the dense engine does.
     let rcond = |set: &[usize]| -> Result<f64, SparseError> {
-        let s = Faer.singular_values(&sensing(set))?;
-        let hi = s.iter().copied().fold(0.0, f64::max);
-        let lo = s.iter().copied().fold(f64::INFINITY, f64::min);
-        Ok(if hi > 0.0 { lo / hi } else { 0.0 })
+        let x = DMatrix::from_fn(h, set.len(), |r, c| column(set[c])[sensors[r]]);
+        Ok(obsblock_assign::sensing_condition(&Faer, x)?)
     };
     let set: Vec<usize> = match lambda_d {
         Some(given) => {
