@@ -213,10 +213,21 @@ fn structure_network(plant: &Plant) -> Result<Network, DesignError> {
     let arcs = (0..n).flat_map(|i| {
         (0..n)
             .filter(move |&k| k != i && l[(k, i)] != 0.0)
-            .map(move |k| Edge::unit(i, k))
+            .map(move |k| (i, k))
     });
-    Network::from_edges(n, true, arcs).map_err(|e| DesignError::InvalidPlant {
-        reason: e.to_string(),
+    structure(n, arcs.collect())
+}
+
+/// The directed structure network of a state matrix from its off-diagonal nonzeros
+/// (`(i, k)` for `L[k][i] != 0`, an arc `i -> k`), in one canonical order, so that both engines
+/// hand the cutset search the same graph and it picks the same minimum cutset among several.
+pub fn structure(n: usize, mut arcs: Vec<(usize, usize)>) -> Result<Network, DesignError> {
+    arcs.sort_unstable();
+    arcs.dedup();
+    Network::from_edges(n, true, arcs.into_iter().map(|(i, k)| Edge::unit(i, k))).map_err(|e| {
+        DesignError::InvalidPlant {
+            reason: e.to_string(),
+        }
     })
 }
 

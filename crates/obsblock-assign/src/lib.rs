@@ -49,7 +49,7 @@ mod verify;
 
 pub use blocking::{
     BlockingKind, BlockingRequest, BlockingRule, BlockingSet, actuators_needed,
-    distance_to_spectrum,
+    distance_to_spectrum, structure,
 };
 pub use design::{BlockedMode, BlockingDesign, DesignParams, StateFeedbackDesign};
 pub use error::DesignError;

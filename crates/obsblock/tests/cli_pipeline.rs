@@ -347,3 +347,32 @@ fn check_output_is_the_documented_report() {
     let text = stdout(&obsblock(&["check", &empty]));
     assert!(!text.contains("NaN"), "{text}");
 }
+
+/// Where several minimum cutsets exist (a path 1-...-9 has {3} through {7} between {1, 2} and
+/// {8, 9}), both engines hand the cutset search the same graph and block at the same one.
+#[test]
+fn both_engines_pick_the_same_cutset_among_several() {
+    let path = write(
+        "path9.json",
+        r#"{"network": {"nodes": 9, "directed": false,
+            "edges": [[1, 2], [2, 3], [3, 4], [4, 5], [5, 6], [6, 7], [7, 8], [8, 9]]},
+           "actuators": [1, 2], "compromised": [8, 9]}"#,
+    );
+    let run = |engine: &str| {
+        let out = obsblock(&[
+            "design",
+            &path,
+            "--json",
+            "--approach",
+            "state",
+            "--path",
+            engine,
+        ]);
+        assert!(out.status.success(), "{engine}: {}", stderr(&out));
+        json(&out)["blocked_mode"].clone()
+    };
+    let (dense, sparse) = (run("dense"), run("sparse"));
+    assert_eq!(dense["blocking"], "cutset");
+    assert_eq!(dense["blocking_set"], sparse["blocking_set"]);
+    assert_eq!(dense["cutset"]["v2"], sparse["cutset"]["v2"]);
+}

@@ -43,7 +43,7 @@ pub(crate) fn run(scenario: &Scenario, request: &Request) -> Result<DesignReport
     };
     let mut blocking: Option<BlockingSet> = None;
     let design = SparseDesign::with_blocking(plant, &params, &mut |plant, lambda, complex| {
-        let set = choose_blocking(scenario, plant, request.blocking, lambda, complex)?;
+        let set = choose_blocking(plant, request.blocking, lambda, complex)?;
         let nodes = set.nodes.clone();
         blocking = Some(set);
         Ok(nodes)
@@ -316,17 +316,28 @@ fn kept_vectors(design: &SparseDesign, kept: &[C64]) -> DMatrix<C64> {
     v
 }
 
-/// The blocking set by the rule both engines share; the cutset condition on `L[V_2, V_2]` as a
-/// dense block, up to the dense limit.
+/// The blocking set by the rule both engines share, on the structure of `L` in the canonical
+/// order ([`obsblock_assign::structure`]); the cutset condition on `L[V_2, V_2]` as a dense
+/// block, up to the dense limit.
 fn choose_blocking(
-    scenario: &Scenario,
     plant: &SparsePlant,
     rule: Blocking,
     lambda: C64,
     complex: bool,
 ) -> Result<BlockingSet, obsblock_sparse::SparseError> {
+    let l = plant.laplacian();
+    let arcs = (0..plant.node_count())
+        .flat_map(|k| {
+            let (cols, vals) = l.row(k);
+            cols.iter()
+                .zip(vals)
+                .filter(move |&(&i, &a)| i != k && a != 0.0)
+                .map(move |(&i, _)| (i, k))
+        })
+        .collect();
+    let structure = obsblock_assign::structure(plant.node_count(), arcs)?;
     let request = BlockingRequest {
-        structure: scenario.network(),
+        structure: &structure,
         actuators: plant.actuators(),
         compromised: plant.compromised(),
         lambda,
@@ -353,7 +364,6 @@ fn choose_blocking(
         for (i, &k) in v2.iter().enumerate() {
             index[k] = i;
         }
-        let l = plant.laplacian();
         let mut block = DMatrix::<f64>::zeros(v2.len(), v2.len());
         for (i, &r) in v2.iter().enumerate() {
             let (cols, vals) = l.row(r);
