@@ -88,14 +88,12 @@ pub(crate) fn run<B: Backend>(
         engine: EngineReport {
             name: "dense".into(),
             chosen_because: String::new(),
-            solver: format!(
-                "full eigendecomposition ({})",
-                if plant.is_symmetric() {
-                    "symmetric"
-                } else {
-                    "general, left and right vectors"
-                }
-            ),
+            solver: if plant.is_symmetric() {
+                "full symmetric eigendecomposition"
+            } else {
+                "full eigendecomposition with left and right vectors"
+            }
+            .into(),
             computed_modes: design.spectrum.values.len(),
             mode_residuals: None,
             accurate_modes: None,
