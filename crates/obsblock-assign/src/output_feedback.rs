@@ -264,72 +264,55 @@ impl OutputFeedbackOutcome {
                 (ranked, choice)
             }
         };
+        // F1 for one Lambda_D and its verification.
+        let gain_for =
+            |set: Vec<usize>, rcond: f64| -> Result<(OutputFeedback, Verification), DesignError> {
+                let v_h = cols_for(&set);
+                let lambda_d: Vec<C64> = set.iter().map(|&i| spectrum.values[i]).collect();
+                let (f1, imaginary_residual) = real_gain(&gain(backend, plant, &v_h, &lambda_d)?);
+                let state_gain = &f1 * plant.sensor_matrix();
+                let kept_cols: Vec<usize> = (0..set.len())
+                    .filter(|&c| set[c] != p && Some(set[c]) != pair)
+                    .collect();
+                let closed_loop = ClosedLoop {
+                    gain: &state_gain,
+                    gain_norm: f1.norm(),
+                    lambda_p: step.lambda,
+                    vhat: &step.vhat,
+                    v_p: &spectrum.right_vector(p),
+                    kept_values: kept_cols.iter().map(|&c| lambda_d[c]).collect(),
+                    kept_vectors: v_h.select_columns(kept_cols.iter()),
+                };
+                let verification = Verification::compute(backend, plant, &closed_loop, verify)?;
+                let of = OutputFeedback {
+                    lambda_d,
+                    lambda_d_indices: set,
+                    v_h,
+                    f1,
+                    condition: 1.0 / rcond,
+                    imaginary_residual,
+                    choice: choice.clone(),
+                };
+                Ok((of, verification))
+            };
         // The best-conditioned set whose closed loop does not repeat lambda_p; the first when
         // none avoids it (its verification then reports the failure) or the set was given.
         let mut first = None;
         for (set, rcond) in ranked {
-            let designed = Self::gain_for(
-                backend, plant, spectrum, p, pair, step, &set, &cols_for, verify,
-            )?;
-            let repeats = designed.1.blocked_multiplicity.is_some_and(|k| k > 1);
-            let outcome = (designed, set, rcond);
+            let (of, verification) = gain_for(set, rcond)?;
+            let repeats = verification.blocked_multiplicity.is_some_and(|k| k > 1);
             if !repeats || given {
-                first = Some(outcome);
+                first = Some((of, verification));
                 break;
             }
-            first.get_or_insert(outcome);
+            first.get_or_insert((of, verification));
         }
-        let Some(((mut of, verification), set, rcond)) = first else {
+        let Some((of, verification)) = first else {
             return Err(DesignError::InvalidPlant {
                 reason: "no admissible Lambda_D".into(),
             });
         };
-        of.lambda_d_indices = set;
-        of.condition = 1.0 / rcond;
-        of.choice = choice;
         Ok(Self::Designed(Box::new(of), Box::new(verification)))
-    }
-
-    /// `F1` for one `Lambda_D` (indices `set`) and its verification.
-    #[allow(clippy::too_many_arguments)]
-    fn gain_for<B: Backend>(
-        backend: &B,
-        plant: &Plant,
-        spectrum: &Spectrum,
-        p: usize,
-        pair: Option<usize>,
-        step: &NullSpaceStep,
-        set: &[usize],
-        cols_for: &dyn Fn(&[usize]) -> DMatrix<C64>,
-        verify: &VerifyParams,
-    ) -> Result<(OutputFeedback, Verification), DesignError> {
-        let v_h = cols_for(set);
-        let lambda_d: Vec<C64> = set.iter().map(|&i| spectrum.values[i]).collect();
-        let (f1, imaginary_residual) = real_gain(&gain(backend, plant, &v_h, &lambda_d)?);
-        let state_gain = &f1 * plant.sensor_matrix();
-        let kept_cols: Vec<usize> = (0..set.len())
-            .filter(|&c| set[c] != p && Some(set[c]) != pair)
-            .collect();
-        let closed_loop = ClosedLoop {
-            gain: &state_gain,
-            gain_norm: f1.norm(),
-            lambda_p: step.lambda,
-            vhat: &step.vhat,
-            v_p: &spectrum.right_vector(p),
-            kept_values: kept_cols.iter().map(|&c| lambda_d[c]).collect(),
-            kept_vectors: v_h.select_columns(kept_cols.iter()),
-        };
-        let verification = Verification::compute(backend, plant, &closed_loop, verify)?;
-        let of = OutputFeedback {
-            lambda_d,
-            lambda_d_indices: set.to_vec(),
-            v_h,
-            f1,
-            condition: 0.0,
-            imaginary_residual,
-            choice: LambdaDChoice::Given,
-        };
-        Ok((of, verification))
     }
 }
 

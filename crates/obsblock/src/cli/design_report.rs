@@ -221,7 +221,11 @@ fn output_text(
         o.condition_co_vh.unwrap_or(0.0)
     );
     if let Some(f1) = &o.f1 {
-        let norm = f1.iter().flatten().map(|x| x * x).sum::<f64>().sqrt();
+        let norm = r
+            .verification
+            .output_feedback
+            .as_ref()
+            .map_or(0.0, |v| v.gain_norm);
         let _ = writeln!(
             out,
             "  F1 (rows actuators, columns sensors, ||F1||_F = {norm:.4}):"
