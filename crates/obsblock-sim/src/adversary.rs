@@ -142,3 +142,15 @@ pub fn adversary_check<B: Backend, M: LinearOperator + Clone>(
         open_loop_gap,
     })
 }
+
+/// The real initial-state direction of a (possibly complex) mode shape `v`, as the adversary
+/// check takes it: its real part, or its imaginary part when the real part vanishes (a complex
+/// mode's real and imaginary parts span the same invariant plane).
+pub fn real_direction(v: &nalgebra::DVector<obsblock_linalg::C64>) -> DVector<f64> {
+    let re = v.map(|z| z.re);
+    if re.norm() > 1e-8 * v.norm() {
+        re
+    } else {
+        v.map(|z| z.im)
+    }
+}

@@ -55,6 +55,22 @@ pub struct Trace {
 }
 
 impl Trace {
+    /// The first sample time from which every observer's estimation error stays at or below
+    /// `fraction` of its initial value; `None` when some error is still above it at the end.
+    pub fn convergence_time(&self, fraction: f64) -> Option<f64> {
+        let mut from = 0;
+        for k in 0..self.t.len() {
+            let above = self
+                .error_norms
+                .iter()
+                .any(|e| e[k] > fraction * e[0].max(f64::MIN_POSITIVE));
+            if above {
+                from = k + 1;
+            }
+        }
+        self.t.get(from).copied()
+    }
+
     /// Number of samples K.
     pub fn samples(&self) -> usize {
         self.t.len()

@@ -409,24 +409,14 @@ impl Report {
                         o.gain_norm
                     );
                 }
-                let f2 = |r: &DesignReport| {
-                    r.state_feedback
-                        .as_ref()
-                        .and_then(|s| s.f2.as_ref())
-                        .map(flat)
-                };
-                let same = match (f2(&self.distributed_case), f2(&self.observer_case)) {
-                    (Some(a), Some(b)) if a.len() == b.len() => a
-                        .iter()
-                        .zip(&b)
-                        .map(|(x, y)| (x - y) * (x - y))
-                        .sum::<f64>()
-                        .sqrt(),
-                    _ => f64::INFINITY,
+                let f2 = |r: &DesignReport| r.state_feedback.as_ref().and_then(|s| s.f2.clone());
+                let verdict = match (f2(&self.distributed_case), f2(&self.observer_case)) {
+                    (Some(a), Some(b)) if a == b => "identical to",
+                    _ => "NOT identical to",
                 };
                 let _ = writeln!(
                     out,
-                    "  controller gains identical to the observer-based F2 (difference {same:.1e}), as the paper remarks; \
+                    "  controller gains {verdict} the observer-based F2, as the paper remarks; \
                      gains of order 1e6 are the price of two sensors per node and poles -1..-11 (the paper gives none)."
                 );
             }

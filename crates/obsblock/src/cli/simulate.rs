@@ -10,14 +10,14 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::{DMatrix, DVector};
 use obsblock::pipeline::{
-    Approach as DesignApproach, Complex, DesignOptions, DesignReport, Engine, PipelineError,
-    Status, design, matrix,
+    Approach as DesignApproach, DesignOptions, DesignReport, Engine, PipelineError, Status, design,
+    matrix,
 };
 use obsblock_graph::{Rng, Scenario};
 use obsblock_linalg::{Backend, C64};
 use obsblock_sim::{
     AdversaryCheck, ClosedLoop, Controller, Gain, InitialState, LocalObserver, Network, TimeGrid,
-    Trace, adversary_check, figures, simulate_exact,
+    Trace, adversary_check, figures, real_direction, simulate_exact,
 };
 use serde_json::{Value, json};
 
@@ -265,18 +265,6 @@ fn report_for(
     }
 }
 
-/// A real direction of a complex vector: its real part, or its imaginary part when the real
-/// part vanishes.
-fn real_direction(v: &[Complex]) -> DVector<f64> {
-    let re = DVector::from_iterator(v.len(), v.iter().map(|z| z.0));
-    let im = DVector::from_iterator(v.len(), v.iter().map(|z| z.1));
-    if re.norm() > 1e-8 * (re.norm_squared() + im.norm_squared()).sqrt() {
-        re
-    } else {
-        im
-    }
-}
-
 fn simulate<B: Backend>(scenario: &Scenario, args: &Args) -> Result<Outcome, CliError> {
     let backend = B::default();
     let (approach, design_approach) = resolve(args.approach, scenario);
@@ -312,7 +300,16 @@ fn simulate<B: Backend>(scenario: &Scenario, args: &Args) -> Result<Outcome, Cli
     };
     let direction = direction
         .ok_or_else(|| CliError::new("the report holds no eigenvector of the blocked mode"))?;
-    let check = adversary_check(&backend, &cl, &init, &real_direction(direction), &grid)?;
+    let check = adversary_check(
+        &backend,
+        &cl,
+        &init,
+        &real_direction(&DVector::from_iterator(
+            direction.len(),
+            direction.iter().map(|&z| C64::from(z)),
+        )),
+        &grid,
+    )?;
     let eigenvalues = figures::loop_eigenvalues(&backend, &cl)?;
     Ok(Outcome {
         approach: name,
@@ -323,20 +320,8 @@ fn simulate<B: Backend>(scenario: &Scenario, args: &Args) -> Result<Outcome, Cli
     })
 }
 
-/// The first sample from which every observer's error stays below 1e-3 of its start.
-fn convergence_time(trace: &Trace) -> Option<f64> {
-    let mut from = 0;
-    for (k, _) in trace.t.iter().enumerate() {
-        let above = trace
-            .error_norms
-            .iter()
-            .any(|e| e[k] > 1e-3 * e[0].max(f64::MIN_POSITIVE));
-        if above {
-            from = k + 1;
-        }
-    }
-    trace.t.get(from).copied()
-}
+/// Observers count as converged below this fraction of their initial error.
+const CONVERGED: f64 = 1e-3;
 
 /// Write the trace and the figures; returns the files written.
 fn write_outputs(dir: &Path, o: &Outcome) -> Result<Vec<String>, CliError> {
@@ -409,7 +394,7 @@ fn summary_text(
                 .collect();
             s.push_str(&format!("  observer {}: {}\n", i + 1, cells.join("  ")));
         }
-        match convergence_time(t) {
+        match t.convergence_time(CONVERGED) {
             Some(tc) => s.push_str(&format!(
                 "  every observer below 1e-3 of its initial error from t = {tc:.3}\n"
             )),
@@ -458,7 +443,7 @@ pub fn run(args: Args) -> CliResult {
             "t": outcome.trace.t,
             "estimation_error_norm": outcome.trace.error_norms,
             "adversary": adversary_json(&outcome.check),
-            "convergence_time": convergence_time(&outcome.trace),
+            "convergence_time": outcome.trace.convergence_time(CONVERGED),
             "files": files,
         }))?;
     } else {
