@@ -8,23 +8,9 @@ use serde_json::{Value, json};
 
 use super::CliError;
 
-/// Load a scenario from a file (JSON or compact edge list) or a built-in by name (`paper`,
-/// `builtin:paper`, ...).
+/// Load a scenario from a file or a built-in by name ([`obsblock::pipeline::load_scenario`]).
 pub fn load_scenario(arg: &str) -> Result<Scenario, CliError> {
-    let name = arg.strip_prefix("builtin:").unwrap_or(arg);
-    let path = std::path::Path::new(arg);
-    if !arg.starts_with("builtin:") && path.exists() {
-        return Scenario::load(path).map_err(|e| CliError::new(format!("{arg}: {e}")));
-    }
-    Scenario::builtin(name).ok_or_else(|| {
-        CliError::new(format!(
-            "no scenario file or built-in scenario named `{arg}`"
-        ))
-        .with_hint(format!(
-            "give a path to a scenario file, or one of: {}",
-            Scenario::builtin_names().join(", ")
-        ))
-    })
+    obsblock::pipeline::load_scenario(arg).map_err(|e| CliError::pipeline(&e))
 }
 
 /// A scenario's display name: its `name` field or the argument it was loaded from.

@@ -119,19 +119,19 @@ fn simulations(args: &Args) -> CliResult {
     for (scenario, approach, folder, title) in [
         (
             "paper",
-            simulate::Approach::Output,
+            obsblock::pipeline::Loop::Output,
             "output-feedback",
             "output feedback, sensors {4, 5, 6, 7, 8}",
         ),
         (
             "paper-observer",
-            simulate::Approach::Observer,
+            obsblock::pipeline::Loop::Observer,
             "observer",
             "observer-based, sensors {6, 7, 8} (Figure 2)",
         ),
         (
             "paper-distributed",
-            simulate::Approach::Distributed,
+            obsblock::pipeline::Loop::Distributed,
             "distributed",
             "distributed observers (Figure 3)",
         ),

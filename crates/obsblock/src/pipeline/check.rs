@@ -122,9 +122,7 @@ fn check_on<B: Backend>(
     let spectrum = Spectrum::compute(backend, &plant)?;
     let n = plant.node_count();
     let threshold = DEFAULT_PBH_THRESHOLD;
-    let fail = |e: obsblock_observer::PlaceError| PipelineError::BadInput {
-        message: e.to_string(),
-    };
+    let fail = |e: obsblock_observer::PlaceError| PipelineError::bad_input(e.to_string());
     let (control, sensors, adversary) = if n <= SVD_PBH_LIMIT {
         let a = -plant.laplacian();
         let svd = |r: PbhReport| PbhCheck::of(&r, "svd");

@@ -11,8 +11,10 @@ use obsblock_sparse::SparseError;
 pub enum PipelineError {
     /// The scenario or an option is invalid (nothing was computed).
     BadInput {
-        /// What is wrong and what to do.
+        /// What is wrong.
         message: String,
+        /// What to do about it, when there is something to say.
+        hint: Option<String>,
     },
     /// The dense engine refused or failed.
     Dense(DesignError),
@@ -50,6 +52,7 @@ impl PipelineError {
                  (1.2e11) designs in about 90 s on 2 cores",
                 flops * 1.01
             )),
+            Self::BadInput { hint, .. } => hint.clone(),
             Self::NothingDesigned { .. } => Some(
                 "see `obsblock check` for controllability, observability and the cutset".into(),
             ),
@@ -61,7 +64,7 @@ impl PipelineError {
 impl fmt::Display for PipelineError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Self::BadInput { message } => write!(f, "{message}"),
+            Self::BadInput { message, .. } => write!(f, "{message}"),
             Self::Dense(e) => write!(f, "{e}"),
             Self::Sparse(e) => write!(f, "{e}"),
             Self::NothingDesigned { reasons, .. } => {
@@ -72,6 +75,24 @@ impl fmt::Display for PipelineError {
 }
 
 impl std::error::Error for PipelineError {}
+
+impl PipelineError {
+    /// Bad input without a hint.
+    pub fn bad_input(message: impl Into<String>) -> Self {
+        Self::BadInput {
+            message: message.into(),
+            hint: None,
+        }
+    }
+
+    /// Bad input, and what to do about it.
+    pub fn bad_input_with_hint(message: impl Into<String>, hint: impl Into<String>) -> Self {
+        Self::BadInput {
+            message: message.into(),
+            hint: Some(hint.into()),
+        }
+    }
+}
 
 impl From<DesignError> for PipelineError {
     fn from(e: DesignError) -> Self {

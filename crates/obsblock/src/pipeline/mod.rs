@@ -39,6 +39,8 @@ mod error;
 mod options;
 mod report;
 pub mod rules;
+mod simulate;
+mod source;
 mod sparse;
 
 pub use check::{CheckReport, CutsetCheck, PbhCheck, SVD_PBH_LIMIT, check};
@@ -47,6 +49,8 @@ pub use error::PipelineError;
 pub use options::{Approach, BackendChoice, DesignOptions, Engine, Formula, ModeRequest};
 pub use report::*;
 pub use rules::{AUTO_SPARSE_FROM, SNAP_TOLERANCE};
+pub use simulate::{CONVERGED, Loop, MAX_EXACT_DIM, SimulateOptions, Simulation, Start, simulate};
+pub use source::load_scenario;
 
 use obsblock_graph::Scenario;
 

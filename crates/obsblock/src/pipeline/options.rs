@@ -171,7 +171,7 @@ impl DesignOptions {
     /// Check every option against the scenario, before anything is computed.
     pub(crate) fn validate(&self, scenario: &Scenario) -> Result<Request, PipelineError> {
         let n = scenario.network().node_count();
-        let bad = |message: String| PipelineError::BadInput { message };
+        let bad = PipelineError::bad_input;
         let sensors = match &self.sensors {
             None => scenario.roles().sensors().to_vec(),
             Some(list) => {

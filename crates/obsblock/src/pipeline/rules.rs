@@ -48,18 +48,16 @@ pub(crate) fn engine_for(
     match asked {
         Engine::Dense => Ok((Engine::Dense, "asked for (--path dense)".into())),
         Engine::Sparse => match required {
-            Some(why) => Err(PipelineError::BadInput {
-                message: format!("the sparse engine cannot serve this request: {why}"),
-            }),
+            Some(why) => Err(PipelineError::bad_input(format!(
+                "the sparse engine cannot serve this request: {why}"
+            ))),
             None => Ok((Engine::Sparse, "asked for (--path sparse)".into())),
         },
         Engine::Auto => match (required, wanted) {
-            (Some(why), _) if n > limit => Err(PipelineError::BadInput {
-                message: format!(
-                    "{why}, and {n} nodes is above the dense engine's limit of {limit}; ask for \
-                     state or output feedback (--approach state|output), which the sparse engine serves"
-                ),
-            }),
+            (Some(why), _) if n > limit => Err(PipelineError::bad_input(format!(
+                "{why}, and {n} nodes is above the dense engine's limit of {limit}; ask for \
+                 state or output feedback (--approach state|output), which the sparse engine serves"
+            ))),
             (Some(why), _) => Ok((Engine::Dense, format!("auto: {why}"))),
             (None, _) if n < AUTO_SPARSE_FROM => Ok((
                 Engine::Dense,

@@ -48,9 +48,8 @@ pub(crate) fn run(scenario: &Scenario, request: &Request) -> Result<DesignReport
         blocking = Some(set);
         Ok(nodes)
     })?;
-    let blocking = blocking.ok_or_else(|| PipelineError::BadInput {
-        message: "the sparse engine chose no blocking set".into(),
-    })?;
+    let blocking = blocking
+        .ok_or_else(|| PipelineError::bad_input("the sparse engine chose no blocking set"))?;
     let n = design.plant.node_count();
     let small = (n <= VerifyParams::default().dense_limit)
         .then(|| crate::plant_of(scenario).and_then(|p| p.with_sensors(request.sensors.clone())))

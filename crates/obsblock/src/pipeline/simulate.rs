@@ -1,0 +1,437 @@
+//! [`simulate`]: design a scenario's controller with [`design`](super::design) (the same gains
+//! as `obsblock design`), close the loop, propagate it exactly in error coordinates, and run the
+//! adversary check: two initial states a multiple of `vhat` apart give the same compromised
+//! outputs. `obsblock simulate` and the Python bindings call it; they only render the result.
+
+use nalgebra::{DMatrix, DVector};
+use obsblock_graph::{Rng, Scenario};
+use obsblock_linalg::{Backend, C64};
+use obsblock_sim::{
+    AdversaryCheck, ClosedLoop, Controller, Gain, InitialState, LocalObserver, Network, SimError,
+    TimeGrid, Trace, adversary_check, figures, real_direction, simulate_exact,
+};
+
+use super::{
+    Approach, BackendChoice, DesignOptions, DesignReport, Engine, PipelineError, Status, design,
+    matrix,
+};
+
+/// Which closed loop to simulate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum Loop {
+    /// Distributed observers when the scenario gives local sensors, else output feedback when
+    /// Algorithm 1 succeeds, else the observer-based loop.
+    #[default]
+    Auto,
+    /// Output feedback `u = -F1 y_O`.
+    Output,
+    /// State feedback with a Luenberger observer, `u = -F2 xhat`.
+    Observer,
+    /// One observer per actuation node, `u_i = -f_i^T xhat_i`.
+    Distributed,
+    /// No control (what the adversary sees without the controller).
+    Open,
+}
+
+/// The initial state `x(0)`.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub enum Start {
+    /// The scenario's `simulation.x0`, else [`Start::Ramp`].
+    #[default]
+    Scenario,
+    /// `1, 2, ..., n` (the paper's choice).
+    Ramp,
+    /// All ones.
+    Ones,
+    /// Uniform in `[-1, 1]`, seeded (the same state every run).
+    Random,
+    /// These values, one per node.
+    Given(Vec<f64>),
+}
+
+/// Everything a simulation can be asked; `Default` is `obsblock simulate SCENARIO`.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct SimulateOptions {
+    /// Which closed loop.
+    pub approach: Loop,
+    /// The design's choices (mode, blocking, sensors, backend); the approach and engine are set
+    /// from [`SimulateOptions::approach`] (the dense engine: exact propagation is dense).
+    pub design: DesignOptions,
+    /// End time (default: the scenario's, else 10).
+    pub t_end: Option<f64>,
+    /// Sample step (default: the scenario's, else 0.01).
+    pub dt: Option<f64>,
+    /// The initial state.
+    pub start: Start,
+}
+
+/// Largest block system propagated exactly (the matrix exponential is dense).
+pub const MAX_EXACT_DIM: usize = 4000;
+
+/// Observers count as converged below this fraction of their initial error.
+pub const CONVERGED: f64 = 1e-3;
+
+/// What one simulation produced.
+#[derive(Debug, Clone)]
+pub struct Simulation {
+    /// The loop that ran: `open`, `output`, `observer` or `distributed`.
+    pub approach: &'static str,
+    /// The samples: states, estimation errors, inputs and outputs.
+    pub trace: Trace,
+    /// The adversary check along `vhat` (closed loop) and `v_p` (open loop).
+    pub check: AdversaryCheck,
+    /// Open- and closed-loop eigenvalues of the simulated system (for the eigenvalue figure).
+    pub eigenvalues: (Vec<C64>, Vec<C64>),
+    /// The blocked eigenvalue of `L`.
+    pub lambda_p: C64,
+    /// The design whose gains were simulated.
+    pub report: DesignReport,
+}
+
+impl Simulation {
+    /// The first time from which every observer's error stays below [`CONVERGED`] of its
+    /// initial value.
+    pub fn convergence_time(&self) -> Option<f64> {
+        self.trace.convergence_time(CONVERGED)
+    }
+}
+
+/// Simulate the closed loop `options` ask for on `scenario`, and the adversary's view of it.
+///
+/// # Errors
+/// [`PipelineError::BadInput`] for a bad time grid or initial state, a loop the design cannot
+/// provide (output feedback where Algorithm 1 fails, observers without sensors) or a system too
+/// large to propagate exactly; the design's own errors as [`design`] returns them.
+pub fn simulate(
+    scenario: &Scenario,
+    options: &SimulateOptions,
+) -> Result<Simulation, PipelineError> {
+    match options.design.backend {
+        BackendChoice::Nalgebra => run(&obsblock_linalg::Nalgebra, scenario, options),
+        BackendChoice::Faer => run(&obsblock_linalg::Faer, scenario, options),
+    }
+}
+
+fn sim_error(e: SimError) -> PipelineError {
+    PipelineError::bad_input(e.to_string())
+}
+
+fn run<B: Backend>(
+    backend: &B,
+    scenario: &Scenario,
+    options: &SimulateOptions,
+) -> Result<Simulation, PipelineError> {
+    let n = scenario.network().node_count();
+    let x0 = initial_state(&options.start, scenario, n)?;
+    let spec = scenario.simulation();
+    let t_end = options.t_end.or(spec.and_then(|s| s.t_end)).unwrap_or(10.0);
+    let dt = options.dt.or(spec.and_then(|s| s.dt)).unwrap_or(0.01);
+    let grid = TimeGrid::uniform(0.0, t_end, dt).map_err(sim_error)?;
+    let (approach, design_approach) = resolve(options.approach, scenario);
+    let report = report_for(scenario, options, design_approach)?;
+    let (name, ctrl, sensors) = controller(approach, &report)?;
+    let plant = crate::plant_of(scenario)?;
+    let network = Network::with_nodes(
+        plant.laplacian().clone(),
+        plant.actuators(),
+        &sensors,
+        plant.compromised(),
+    )
+    .map_err(sim_error)?;
+    let cl = ClosedLoop::new(network, ctrl).map_err(sim_error)?;
+    if cl.state_dim() > MAX_EXACT_DIM {
+        return Err(PipelineError::bad_input_with_hint(
+            format!(
+                "the closed loop has {} states; exact propagation handles up to {MAX_EXACT_DIM}",
+                cl.state_dim()
+            ),
+            "for large networks use the obsblock-sim library's adaptive integrator (simulate_adaptive)",
+        ));
+    }
+    let init = InitialState::new(x0);
+    let trace = simulate_exact(backend, &cl, &init, &grid).map_err(sim_error)?;
+    // The direction the adversary must not see: vhat in closed loop, v_p in the open loop.
+    let blocked = &report.blocked_mode;
+    let direction = match (&report.state_feedback, approach) {
+        (Some(s), a) if a != Loop::Open && s.status == Status::Ok => s.v_hat.as_ref(),
+        _ => blocked.v_p.as_ref(),
+    };
+    let direction = direction
+        .ok_or_else(|| PipelineError::bad_input("the report holds no eigenvector of the mode"))?;
+    let direction = real_direction(&DVector::from_iterator(
+        direction.len(),
+        direction.iter().map(|&z| C64::from(z)),
+    ));
+    let check = adversary_check(backend, &cl, &init, &direction, &grid).map_err(sim_error)?;
+    let eigenvalues = figures::loop_eigenvalues(backend, &cl).map_err(sim_error)?;
+    Ok(Simulation {
+        approach: name,
+        trace,
+        check,
+        eigenvalues,
+        lambda_p: C64::from(blocked.lambda_p),
+        report,
+    })
+}
+
+fn initial_state(
+    start: &Start,
+    scenario: &Scenario,
+    n: usize,
+) -> Result<DVector<f64>, PipelineError> {
+    let ramp = || (1..=n).map(|k| k as f64).collect::<Vec<_>>();
+    let x = match start {
+        Start::Scenario => scenario
+            .simulation()
+            .and_then(|s| s.x0.clone())
+            .unwrap_or_else(ramp),
+        Start::Ramp => ramp(),
+        Start::Ones => vec![1.0; n],
+        Start::Random => {
+            let mut rng = Rng::seed_from_u64(1);
+            (0..n).map(|_| rng.uniform(-1.0, 1.0)).collect()
+        }
+        Start::Given(x) => x.clone(),
+    };
+    if x.len() != n {
+        return Err(PipelineError::bad_input_with_hint(
+            format!(
+                "the initial state has {} entries but the network has {n} nodes",
+                x.len()
+            ),
+            "give one value per node",
+        ));
+    }
+    if let Some(k) = x.iter().position(|v| !v.is_finite()) {
+        return Err(PipelineError::bad_input(format!(
+            "the initial state's entry {} (node {}) is not a finite number",
+            k + 1,
+            k + 1
+        )));
+    }
+    Ok(DVector::from_vec(x))
+}
+
+/// The loop to run and the design approach that provides its gains.
+fn resolve(approach: Loop, scenario: &Scenario) -> (Loop, Approach) {
+    match approach {
+        Loop::Auto if scenario.design().local_sensors.is_some() => {
+            (Loop::Distributed, Approach::Distributed)
+        }
+        Loop::Auto => (Loop::Auto, Approach::All),
+        Loop::Output => (Loop::Output, Approach::Output),
+        Loop::Observer => (Loop::Observer, Approach::Observer),
+        Loop::Distributed => (Loop::Distributed, Approach::Distributed),
+        Loop::Open => (Loop::Open, Approach::State),
+    }
+}
+
+/// The pipeline's report for the loop to simulate. The open loop needs no feasible design:
+/// a report whose approaches all failed still names the mode and its open-loop eigenvector.
+fn report_for(
+    scenario: &Scenario,
+    options: &SimulateOptions,
+    approach: Approach,
+) -> Result<DesignReport, PipelineError> {
+    let options_for_design = DesignOptions {
+        approach,
+        engine: Engine::Dense,
+        full: true,
+        ..options.design.clone()
+    };
+    match design(scenario, &options_for_design) {
+        Ok(report) => Ok(report),
+        Err(PipelineError::NothingDesigned { report, .. }) if options.approach == Loop::Open => {
+            Ok(*report)
+        }
+        Err(e) => Err(e),
+    }
+}
+
+/// The low-rank factors of `F2` as the simulator's gain.
+fn f2_gain(report: &DesignReport) -> Result<Gain, PipelineError> {
+    match &report.state_feedback {
+        Some(s) => match (&s.factors, s.status) {
+            (Some(f), Status::Ok) => Ok(Gain::LowRank {
+                g: matrix(&f.left),
+                w: matrix(&f.right).transpose(),
+            }),
+            _ => Err(PipelineError::bad_input(format!(
+                "state feedback could not be designed: {}",
+                s.reason.as_deref().unwrap_or("")
+            ))),
+        },
+        None => Err(PipelineError::bad_input("state feedback was not designed")),
+    }
+}
+
+/// The report's reason for a section that is not `ok`.
+fn why(reason: Option<&String>) -> &str {
+    reason.map_or("it was not designed", String::as_str)
+}
+
+/// 1-based ids to 0-based indices.
+fn zero_based(ids: &[usize]) -> Vec<usize> {
+    ids.iter().map(|k| k - 1).collect()
+}
+
+/// Close the loop the approach asks for with the designed gains.
+fn controller(
+    approach: Loop,
+    report: &DesignReport,
+) -> Result<(&'static str, Controller, Vec<usize>), PipelineError> {
+    let sensors = zero_based(&report.sensors);
+    let output = report
+        .output_feedback
+        .as_ref()
+        .filter(|o| o.status == Status::Ok)
+        .and_then(|o| o.f1.as_ref());
+    match approach {
+        Loop::Open => Ok(("open", Controller::Open, sensors)),
+        Loop::Output | Loop::Auto if output.is_some() => {
+            let f1 = output.map_or_else(|| DMatrix::zeros(0, 0), matrix);
+            Ok(("output", Controller::OutputFeedback { f1 }, sensors))
+        }
+        Loop::Output => Err(PipelineError::bad_input_with_hint(
+            format!(
+                "output feedback is not available: {}",
+                why(report
+                    .output_feedback
+                    .as_ref()
+                    .and_then(|o| o.reason.as_ref()))
+            ),
+            "simulate the observer-based loop instead (approach observer)",
+        )),
+        Loop::Observer | Loop::Auto => match &report.observer {
+            Some(o) if o.status == Status::Ok => {
+                let k = o.k.as_ref().map_or_else(|| DMatrix::zeros(0, 0), matrix);
+                let f2 = f2_gain(report)?;
+                Ok(("observer", Controller::ObserverBased { f2, k }, sensors))
+            }
+            Some(o) => Err(PipelineError::bad_input(format!(
+                "the observer could not be designed: {}",
+                why(o.reason.as_ref())
+            ))),
+            None => Err(PipelineError::bad_input_with_hint(
+                "no observer was designed",
+                "give sensors in the scenario",
+            )),
+        },
+        Loop::Distributed => match &report.distributed {
+            Some(d) if d.status == Status::Ok => {
+                let n = report.nodes;
+                let observers: Vec<LocalObserver> = d
+                    .observers
+                    .iter()
+                    .map(|o| LocalObserver {
+                        c_o: obsblock_observer::output_matrix(n, &zero_based(&o.sensors)),
+                        k: matrix(&o.k),
+                    })
+                    .collect();
+                let mut sensors: Vec<usize> = d
+                    .observers
+                    .iter()
+                    .flat_map(|o| zero_based(&o.sensors))
+                    .collect();
+                sensors.sort_unstable();
+                sensors.dedup();
+                let f2 = f2_gain(report)?;
+                Ok((
+                    "distributed",
+                    Controller::Distributed { f2, observers },
+                    sensors,
+                ))
+            }
+            Some(d) => Err(PipelineError::bad_input(format!(
+                "the distributed observers could not be designed: {}",
+                why(d.reason.as_ref())
+            ))),
+            None => Err(PipelineError::bad_input(
+                "no distributed observers were designed",
+            )),
+        },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn short(approach: Loop) -> SimulateOptions {
+        SimulateOptions {
+            approach,
+            t_end: Some(2.0),
+            dt: Some(0.05),
+            design: DesignOptions {
+                backend: BackendChoice::Nalgebra,
+                ..Default::default()
+            },
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn every_paper_loop_blocks_the_mode() {
+        for (name, approach, want) in [
+            ("paper", Loop::Auto, "output"),
+            ("paper", Loop::Open, "open"),
+            ("paper-observer", Loop::Auto, "observer"),
+            ("paper-distributed", Loop::Auto, "distributed"),
+        ] {
+            let scenario = Scenario::builtin(name).unwrap();
+            let s = simulate(&scenario, &short(approach)).unwrap();
+            assert_eq!(s.approach, want);
+            if want != "open" {
+                assert!(
+                    s.check.adversary_difference < 1e-10,
+                    "{name}: {}",
+                    s.check.adversary_difference
+                );
+            }
+            assert!(s.check.open_loop_difference > 1e-4, "{name}");
+        }
+    }
+
+    #[test]
+    fn bad_requests_are_errors() {
+        let paper = Scenario::builtin("paper").unwrap();
+        let observer = Scenario::builtin("paper-observer").unwrap();
+        let cases = [
+            (
+                &paper,
+                SimulateOptions {
+                    dt: Some(0.0),
+                    ..short(Loop::Auto)
+                },
+            ),
+            (
+                &paper,
+                SimulateOptions {
+                    t_end: Some(-1.0),
+                    ..short(Loop::Auto)
+                },
+            ),
+            (
+                &paper,
+                SimulateOptions {
+                    start: Start::Given(vec![1.0; 3]),
+                    ..short(Loop::Auto)
+                },
+            ),
+            (
+                &paper,
+                SimulateOptions {
+                    start: Start::Given(vec![f64::NAN; 11]),
+                    ..short(Loop::Auto)
+                },
+            ),
+        ];
+        for (scenario, options) in cases {
+            let e = simulate(scenario, &options).unwrap_err();
+            assert_eq!(e.kind(), "bad_input", "{e}");
+        }
+        // Output feedback cannot block the paper-observer mode (Corollary 2): the design says so.
+        let e = simulate(&observer, &short(Loop::Output)).unwrap_err();
+        assert_eq!(e.kind(), "infeasible", "{e}");
+    }
+}
