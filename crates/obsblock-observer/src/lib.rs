@@ -58,7 +58,7 @@ pub use observer::{
     observer_gain_partial,
 };
 pub use params::{PlaceMethod, PlaceParams};
-pub use partial::{KeptCheck, MODAL_RESIDUAL_TOL, PartialPlacement, place_partial};
+pub use partial::{KeptCheck, MODAL_RESIDUAL_TOL, PartialPlacement, place_partial, place_slowest};
 pub use place::{Placement, place};
 pub use separation::{SeparationReport, augmented_check, separation_check};
 

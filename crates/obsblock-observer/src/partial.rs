@@ -57,6 +57,39 @@ pub struct PartialPlacement {
     pub check: KeptCheck,
 }
 
+/// Move the `poles.len()` slowest modes of `A` (largest real parts) to `poles` and keep all
+/// others: [`slowest_modes`](crate::slowest_modes) then [`place_partial`]. Refused with
+/// [`PlaceError::PoleCount`] when that many modes would split a complex-conjugate pair (the
+/// pair moves together: give one more pole).
+///
+/// ```
+/// use nalgebra::DMatrix;
+/// use obsblock_linalg::{Nalgebra, C64};
+/// use obsblock_observer::{place_slowest, PlaceParams};
+///
+/// let a = -DMatrix::from_row_slice(3, 3, &[1.0, -1.0, 0.0, -1.0, 2.0, -1.0, 0.0, -1.0, 1.0]);
+/// let b = DMatrix::from_row_slice(3, 1, &[1.0, 0.0, 0.0]);
+/// let p = place_slowest(&Nalgebra, &a, &b, &[C64::new(-0.5, 0.0)], &PlaceParams::default()).unwrap();
+/// assert!(p.placement.max_rel_error < 1e-10 && p.kept_max_error.unwrap() < 1e-10);
+/// ```
+pub fn place_slowest<B: Backend>(
+    backend: &B,
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    poles: &[C64],
+    params: &PlaceParams,
+) -> Result<PartialPlacement, PlaceError> {
+    check_pair(a, b, "B")?;
+    let modes = crate::slowest_modes(backend, a, poles.len())?;
+    if modes.len() != poles.len() {
+        return Err(PlaceError::PoleCount {
+            expected: modes.len(),
+            found: poles.len(),
+        });
+    }
+    place_partial(backend, a, b, &modes, poles, params)
+}
+
 /// Move the modes in `modes` (left eigenpairs of `A`) to `poles` and keep all others.
 ///
 /// ```

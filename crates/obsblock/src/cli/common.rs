@@ -1,10 +1,9 @@
-//! Helpers shared by the subcommands: loading scenarios, formatting numbers, node sets and
-//! matrices for people, and converting them to JSON for machines.
+//! Helpers shared by the subcommands: loading scenarios, and formatting numbers, node sets and
+//! matrices for people (JSON comes from the library's serde report types).
 
 use nalgebra::DMatrix;
 use obsblock_graph::Scenario;
 use obsblock_linalg::C64;
-use serde_json::{Value, json};
 
 use super::CliError;
 
@@ -36,25 +35,6 @@ pub fn fmt_c(z: C64) -> String {
 pub fn fmt_ids(ids: &[usize]) -> String {
     let items: Vec<String> = ids.iter().map(usize::to_string).collect();
     format!("{{{}}}", items.join(", "))
-}
-
-/// A complex number as JSON `[re, im]`.
-pub fn c_json(z: C64) -> Value {
-    json!([z.re, z.im])
-}
-
-/// A list of complex numbers as JSON `[[re, im], ...]`.
-pub fn cs_json<'a>(zs: impl IntoIterator<Item = &'a C64>) -> Value {
-    Value::Array(zs.into_iter().map(|&z| c_json(z)).collect())
-}
-
-/// A real matrix as JSON rows.
-pub fn mat_json(m: &DMatrix<f64>) -> Value {
-    Value::Array(
-        m.row_iter()
-            .map(|r| json!(r.iter().copied().collect::<Vec<_>>()))
-            .collect(),
-    )
 }
 
 /// A gain matrix as a text table with row and column labels; at most `max_cols` columns.

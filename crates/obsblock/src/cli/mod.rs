@@ -44,23 +44,6 @@ enum Command {
 
 pub use obsblock::pipeline::BackendChoice;
 
-/// Run `$body` with the type alias `$B` bound to the chosen backend type.
-macro_rules! with_backend {
-    ($choice:expr, $B:ident => $body:expr) => {
-        match $choice {
-            obsblock::pipeline::BackendChoice::Nalgebra => {
-                type $B = obsblock_linalg::Nalgebra;
-                $body
-            }
-            obsblock::pipeline::BackendChoice::Faer => {
-                type $B = obsblock_linalg::Faer;
-                $body
-            }
-        }
-    };
-}
-pub(crate) use with_backend;
-
 /// A failure to report to the user: a message, an optional hint on what to do, and a kind
 /// for `--json` (`bad_input` unless said otherwise).
 #[derive(Debug)]

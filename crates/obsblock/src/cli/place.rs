@@ -11,14 +11,12 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use nalgebra::DMatrix;
-use obsblock_linalg::{Backend, C64};
-use obsblock_observer::{
-    PartialPlacement, PlaceParams, Placement, place, place_partial, slowest_modes,
-};
-use serde_json::{Map, Value, json};
+use obsblock::pipeline::{PlaceOptions, PlaceReport, place};
+use obsblock_linalg::C64;
+use serde_json::{Map, Value};
 
-use super::common::{cs_json, fmt_c, mat_json, print_json};
-use super::{BackendChoice, CliError, CliResult, with_backend};
+use super::common::{fmt_c, print_json};
+use super::{BackendChoice, CliError, CliResult};
 
 /// Arguments of `obsblock place`.
 #[derive(Debug, clap::Args)]
@@ -48,118 +46,47 @@ pub fn run(args: Args) -> CliResult {
     let label = args.system.display().to_string();
     let text = std::fs::read_to_string(&args.system)
         .map_err(|e| CliError::new(format!("cannot read {label}: {e}")))?;
-    let system = parse_system(&text).map_err(|e| CliError::new(format!("{label}: {e}")))?;
-    with_backend!(args.backend, B => compute::<B>(&system, &args))
-}
-
-fn compute<B: Backend>(s: &System, args: &Args) -> CliResult {
-    let backend = B::default();
-    let params = PlaceParams::default();
-    let (placement, partial) = if args.partial {
-        let modes = slowest_modes(&backend, &s.a, s.poles.len())?;
-        if modes.len() != s.poles.len() {
-            return Err(CliError::new(format!(
-                "the {} slowest modes would split a complex-conjugate pair; {} poles are needed",
-                s.poles.len(),
-                modes.len()
-            ))
-            .with_hint("give one more pole (a conjugate pair moves together)"));
-        }
-        let p =
-            place_partial(&backend, &s.a, &s.b, &modes, &s.poles, &params).map_err(with_hint)?;
-        (p.placement.clone(), Some(p))
-    } else {
-        (
-            place(&backend, &s.a, &s.b, &s.poles, &params).map_err(with_hint)?,
-            None,
-        )
+    let s = parse_system(&text).map_err(|e| CliError::new(format!("{label}: {e}")))?;
+    let options = PlaceOptions {
+        partial: args.partial,
+        backend: args.backend,
     };
-    for w in &placement.warnings {
+    let report = place(&s.a, &s.b, &s.poles, &options).map_err(|e| CliError::pipeline(&e))?;
+    for w in &report.warnings {
         eprintln!("obsblock: warning: {w}");
     }
     if args.json {
-        print_json(&report_json(&placement, partial.as_ref(), B::NAME))
+        print_json(&report)
     } else {
-        print!("{}", report_text(&placement, partial.as_ref(), B::NAME));
+        print!("{}", report_text(&report));
         Ok(())
     }
 }
 
-fn with_hint(e: obsblock_observer::PlaceError) -> CliError {
-    use obsblock_observer::PlaceError as E;
-    let hint = match &e {
-        E::Uncontrollable { .. } => {
-            Some("`--partial` with fewer poles keeps modes that B cannot move")
-        }
-        E::PoleCount { .. } => {
-            Some("give one pole per state, or use `--partial` to move only the slowest modes")
-        }
-        E::Multiplicity { .. } => Some("perturb repeated poles slightly (e.g. -2 and -2.001)"),
-        _ => None,
-    };
-    let err = CliError::new(e.to_string());
-    match hint {
-        Some(h) => err.with_hint(h),
-        None => err,
-    }
-}
-
-fn report_json(p: &Placement, partial: Option<&PartialPlacement>, backend: &str) -> Value {
-    let mut v = json!({
-        "gain": mat_json(&p.gain),
-        "computed_poles": cs_json(&p.achieved_poles),
-        "requested_poles": cs_json(&p.poles),
-        "max_rel_error": p.max_rel_error,
-        "predicted_error": p.predicted_error,
-        "eigenvector_condition": p.eigenvector_condition,
-        "gain_norm": p.gain_norm,
-        "iterations": p.iterations,
-        "converged": p.converged,
-        "method": p.method.name(),
-        "accurate": p.is_accurate(),
-        "warnings": p.warnings.iter().map(|w| w.to_string()).collect::<Vec<_>>(),
-        "backend": backend,
-    });
-    if let (Some(q), Value::Object(map)) = (partial, &mut v) {
-        map.insert(
-            "partial".into(),
-            json!({
-                "moved_modes": cs_json(&q.moved_modes),
-                "kept_max_error": q.kept_max_error,
-                "invariance_residual": q.invariance_residual,
-                "modal_residual": q.modal_residual,
-            }),
-        );
-    }
-    v
-}
-
-fn report_text(p: &Placement, partial: Option<&PartialPlacement>, backend: &str) -> String {
+fn report_text(p: &PlaceReport) -> String {
     let mut s = String::new();
-    let kind = if partial.is_some() {
+    let c = |z: &obsblock::pipeline::Complex| fmt_c(C64::from(*z));
+    let kind = if p.partial.is_some() {
         "partial pole placement"
     } else {
         "pole placement"
     };
     let _ = writeln!(
         s,
-        "{kind}: method {}, backend {backend}, {} KNV sweeps{}",
-        p.method.name(),
+        "{kind}: method {}, backend {}, {} KNV sweeps{}",
+        p.method,
+        p.backend,
         p.iterations,
         if p.converged { "" } else { " (not converged)" }
     );
-    let _ = writeln!(
-        s,
-        "gain K ({} x {}), u = -K x:",
-        p.gain.nrows(),
-        p.gain.ncols()
-    );
-    for row in p.gain.row_iter() {
+    let cols = p.gain.first().map_or(0, Vec::len);
+    let _ = writeln!(s, "gain K ({} x {cols}), u = -K x:", p.gain.len());
+    for row in &p.gain {
         let cells: Vec<String> = row.iter().map(|x| format!("{x:>12.6}")).collect();
         let _ = writeln!(s, "  {}", cells.join(" "));
     }
-    if let Some(q) = partial {
-        let moved: Vec<String> = q.moved_modes.iter().map(|&z| fmt_c(z)).collect();
+    if let Some(q) = &p.partial {
+        let moved: Vec<String> = q.moved_modes.iter().map(c).collect();
         let _ = writeln!(s, "moved modes of A: {}", moved.join(", "));
         match q.kept_max_error {
             Some(e) => {
@@ -182,7 +109,8 @@ fn report_text(p: &Placement, partial: Option<&PartialPlacement>, backend: &str)
         "{:>24} {:>24} {:>10}",
         "requested", "achieved", "rel error"
     );
-    for (&r, &z) in p.poles.iter().zip(&p.achieved_poles) {
+    for (r, z) in p.requested_poles.iter().zip(&p.computed_poles) {
+        let (r, z) = (C64::from(*r), C64::from(*z));
         let err = (z - r).norm() / r.norm().max(f64::MIN_POSITIVE);
         let _ = writeln!(s, "{:>24} {:>24} {:>10.1e}", fmt_c(r), fmt_c(z), err);
     }
@@ -194,7 +122,7 @@ fn report_text(p: &Placement, partial: Option<&PartialPlacement>, backend: &str)
     let _ = writeln!(
         s,
         "{}",
-        if p.is_accurate() {
+        if p.accurate {
             "placement accurate"
         } else {
             "placement INACCURATE (see warnings)"
