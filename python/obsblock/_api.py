@@ -1,0 +1,236 @@
+"""The package's functions: design, check, simulate, place, placement.
+
+Each calls one function of the Rust library (``obsblock::pipeline``) with the
+GIL released; the options are the ``obsblock`` command's flags, with the same
+words and the same defaults.
+"""
+
+from __future__ import annotations
+
+import json
+from typing import Any, Optional, Sequence, Union
+
+import numpy as np
+
+from . import _obsblock
+from ._convert import convert
+from ._errors import ObsblockError
+from ._scenario import source
+
+Number = Union[int, float, complex]
+
+
+def _lambda(value: Optional[Number]) -> Optional[tuple]:
+    if value is None:
+        return None
+    z = complex(value)
+    return (z.real, z.imag)
+
+
+def _ids(values: Optional[Sequence[int]]) -> Optional[list]:
+    if values is None:
+        return None
+    out = []
+    for v in np.asarray(list(values)).reshape(-1).tolist():
+        if isinstance(v, float) and v.is_integer():
+            v = int(v)
+        if not isinstance(v, int) or isinstance(v, bool) or v < 0:
+            raise ObsblockError(f"sensors must be 1-based node ids, not {v!r}")
+        out.append(v)
+    return out
+
+
+def _index(value: Optional[int], name: str) -> Optional[int]:
+    if value is None:
+        return None
+    if isinstance(value, bool) or int(value) != value or value < 0:
+        raise ObsblockError(f"{name} must be a 1-based index, not {value!r}")
+    return int(value)
+
+
+def design(
+    scenario: Any,
+    *,
+    approach: Optional[str] = None,
+    engine: Optional[str] = None,
+    path: Optional[str] = None,
+    backend: Optional[str] = None,
+    mode_index: Optional[int] = None,
+    lambda_p: Optional[Number] = None,
+    blocking: Optional[str] = None,
+    sensors: Optional[Sequence[int]] = None,
+    formula: Optional[str] = None,
+    full: bool = False,
+    lu_flop_limit: Optional[float] = None,
+) -> dict:
+    """Design observability-blocking controllers for a scenario.
+
+    Args:
+        scenario: a built-in name (``"paper"``), a path to a scenario file (JSON
+            or edge list), a dict of the scenario file's shape, or a
+            :class:`obsblock.Scenario`.
+        approach: ``"all"`` (default), ``"state"``, ``"output"``,
+            ``"observer"``, ``"distributed"``.
+        engine: ``"auto"`` (default), ``"dense"``, ``"sparse"``; ``path`` is
+            the CLI's other name for it. Same answer, other speed.
+        backend: ``"faer"`` (default) or ``"nalgebra"`` for the dense steps.
+        mode_index: block the k-th eigenvalue of L (1-based, ascending by real
+            part). Default: the slowest simple mode other than 0.
+        lambda_p: block the eigenvalue nearest this number (complex allowed).
+        blocking: ``"auto"``, ``"compromised"`` or ``"cutset"``.
+        sensors: sensor nodes (1-based) instead of the scenario's.
+        formula: ``"low-rank"`` (default) or ``"full"``.
+        full: give gains and vectors in full above 10000 nodes too.
+        lu_flop_limit: sparse engine, directed networks: refuse an LU that would
+            cost more operations than this.
+
+    Returns:
+        The report of ``obsblock design --json`` (every key; schema in
+        ``docs/design-report.md``) with vectors and matrices as numpy arrays:
+        ``report["state_feedback"]["F2"]`` is the ``q x n`` gain.
+
+    Raises:
+        ObsblockError: bad input (a ``ValueError``).
+        InfeasibleError: no approach could be designed; ``.report`` says why.
+        TooCostlyError: refused before computing (too costly).
+    """
+    if engine is not None and path is not None and engine != path:
+        raise ObsblockError("engine and path are the same option; give one")
+    text, is_json = source(scenario)
+    report = _obsblock.design(
+        text,
+        is_json,
+        approach=approach,
+        engine=engine if engine is not None else path,
+        backend=backend,
+        mode_index=_index(mode_index, "mode_index"),
+        lambda_p=_lambda(lambda_p),
+        blocking=blocking,
+        sensors=_ids(sensors),
+        formula=formula,
+        full=bool(full),
+        lu_flop_limit=None if lu_flop_limit is None else float(lu_flop_limit),
+    )
+    return convert(json.loads(report))
+
+
+def check(scenario: Any, *, backend: Optional[str] = None) -> dict:
+    """What a scenario allows before designing: the report of ``obsblock check
+    --json`` (spectrum and gaps, PBH controllability and observability margins,
+    actuators needed, the minimum cutset), with arrays as in :func:`design`."""
+    text, is_json = source(scenario)
+    return convert(json.loads(_obsblock.check(text, is_json, backend=backend)))
+
+
+def simulate(
+    scenario: Any,
+    *,
+    approach: Optional[str] = None,
+    backend: Optional[str] = None,
+    mode_index: Optional[int] = None,
+    lambda_p: Optional[Number] = None,
+    blocking: Optional[str] = None,
+    sensors: Optional[Sequence[int]] = None,
+    t_end: Optional[float] = None,
+    dt: Optional[float] = None,
+    x0: Any = None,
+) -> dict:
+    """Design, close the loop, simulate it exactly, and run the adversary check.
+
+    Args:
+        approach: ``"auto"`` (default: distributed observers when the scenario
+            gives local sensors, else output feedback when it exists, else the
+            observer-based loop), ``"output"``, ``"observer"``,
+            ``"distributed"``, ``"open"`` (no control).
+        t_end, dt: end time and sample step (default: the scenario's, else 10
+            and 0.01).
+        x0: the initial state: an array of n values, or ``"ramp"`` (1..n, the
+            paper's), ``"ones"``, ``"random"`` (seeded); default the
+            scenario's, else the ramp.
+        The design options are :func:`design`'s.
+
+    Returns:
+        A dict of numpy arrays, samples along the last axis: ``t`` (K,),
+        ``states`` (n, K), ``estimation_errors`` (observers, n, K),
+        ``estimation_error_norm`` (observers, K), ``inputs``,
+        ``operator_outputs`` and ``adversary_outputs`` (rows per node);
+        ``adversary``: the check (two initial states ``shift * vhat`` apart):
+        ``max_output_difference`` (relative, closed loop),
+        ``open_loop_output_difference``, ``operator_output_difference``,
+        ``state_difference``, ``shift``, per-sample ``gap`` and
+        ``open_loop_gap``, and both runs' compromised outputs
+        ``closed_loop_outputs`` / ``open_loop_outputs`` (2, m, K);
+        ``eigenvalues`` (``open_loop``, ``closed_loop``), ``lambda_p``,
+        ``convergence_time``, ``approach`` (the loop that ran) and ``design``
+        (the report, as :func:`design` returns it).
+    """
+    text, is_json = source(scenario)
+    start, values = None, None
+    if isinstance(x0, str):
+        start = x0
+    elif x0 is not None:
+        values = np.asarray(x0, dtype=np.float64).reshape(-1).tolist()
+    out = _obsblock.simulate(
+        text,
+        is_json,
+        approach=approach,
+        backend=backend,
+        mode_index=_index(mode_index, "mode_index"),
+        lambda_p=_lambda(lambda_p),
+        blocking=blocking,
+        sensors=_ids(sensors),
+        t_end=None if t_end is None else float(t_end),
+        dt=None if dt is None else float(dt),
+        x0=start,
+        x0_values=values,
+    )
+    out["design"] = convert(json.loads(out["design"]))
+    return out
+
+
+def _system(a: Any, b: Any, poles: Any) -> tuple:
+    a = np.ascontiguousarray(a, dtype=np.float64)
+    b = np.ascontiguousarray(b, dtype=np.float64)
+    if b.ndim == 1:
+        b = b.reshape(-1, 1)
+    if a.ndim != 2 or b.ndim != 2:
+        raise ObsblockError(f"A and B must be matrices, not arrays of shape {a.shape} and {b.shape}")
+    p = np.ascontiguousarray(np.asarray(poles).reshape(-1), dtype=np.complex128)
+    return a, b, p
+
+
+def placement(a: Any, b: Any, poles: Any, *, partial: bool = False,
+              backend: Optional[str] = None) -> dict:
+    """Pole placement with its diagnostics: the report of ``obsblock place
+    --json`` (``gain``, ``computed_poles``, ``max_rel_error``,
+    ``eigenvector_condition``, ``warnings``, ``partial``, ...) with arrays as in
+    :func:`design`. See :func:`place`."""
+    a, b, p = _system(a, b, poles)
+    _, report = _obsblock.place(a, b, p, partial=bool(partial), backend=backend)
+    return convert(json.loads(report))
+
+
+def place(a: Any, b: Any, poles: Any, *, partial: bool = False,
+          backend: Optional[str] = None) -> np.ndarray:
+    """A gain ``K`` with ``eig(A - B K) = poles`` (python-control's convention).
+
+    Args:
+        a: the ``n x n`` state matrix.
+        b: the ``n x q`` input matrix.
+        poles: the poles (complex ones in conjugate pairs).
+        partial: move only the ``len(poles)`` slowest modes of ``A`` (largest
+            real parts) and keep every other mode.
+        backend: ``"faer"`` (default) or ``"nalgebra"``.
+
+    Returns:
+        ``K`` as a ``q x n`` float array. :func:`placement` gives the
+        diagnostics as well.
+    """
+    a, b, p = _system(a, b, poles)
+    gain, _ = _obsblock.place(a, b, p, partial=bool(partial), backend=backend)
+    return gain
+
+
+def builtin_names() -> list:
+    """The built-in scenario names (``"paper"``, ...)."""
+    return list(_obsblock.builtin_names())

@@ -1,0 +1,51 @@
+"""Type stubs of the native module (python/src). Use the package's functions
+(obsblock.design, ...), which take richer arguments and convert the results."""
+
+from typing import Optional
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+def design(
+    scenario_text: str,
+    is_json: bool,
+    *,
+    approach: Optional[str] = None,
+    engine: Optional[str] = None,
+    backend: Optional[str] = None,
+    mode_index: Optional[int] = None,
+    lambda_p: Optional[tuple[float, float]] = None,
+    blocking: Optional[str] = None,
+    sensors: Optional[list[int]] = None,
+    formula: Optional[str] = None,
+    full: bool = False,
+    lu_flop_limit: Optional[float] = None,
+) -> str: ...
+def check(scenario_text: str, is_json: bool, *, backend: Optional[str] = None) -> str: ...
+def simulate(
+    scenario_text: str,
+    is_json: bool,
+    *,
+    approach: Optional[str] = None,
+    backend: Optional[str] = None,
+    mode_index: Optional[int] = None,
+    lambda_p: Optional[tuple[float, float]] = None,
+    blocking: Optional[str] = None,
+    sensors: Optional[list[int]] = None,
+    t_end: Optional[float] = None,
+    dt: Optional[float] = None,
+    x0: Optional[str] = None,
+    x0_values: Optional[list[float]] = None,
+) -> dict: ...
+def place(
+    a: npt.NDArray[np.float64],
+    b: npt.NDArray[np.float64],
+    poles: npt.NDArray[np.complex128],
+    *,
+    partial: bool = False,
+    backend: Optional[str] = None,
+) -> tuple[npt.NDArray[np.float64], str]: ...
+def scenario_json(scenario_text: str, is_json: bool) -> str: ...
+def builtin_names() -> list[str]: ...

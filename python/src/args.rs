@@ -1,0 +1,88 @@
+//! Keyword arguments as the library's options. Names and values are the CLI's (`approach`,
+//! `engine`, `backend`, `blocking`, `formula` take the same words as the flags), validated here
+//! with the library's messages; node ids and mode indices are 1-based as in scenario files.
+
+use clap::ValueEnum;
+use obsblock::pipeline::{DesignOptions, ModeRequest, load_scenario};
+use obsblock_graph::{Blocking, Scenario};
+use obsblock_linalg::C64;
+
+use crate::errors::{Failure, bad};
+
+/// A scenario as the Python side passes it: a name or path, or the JSON text of a dict.
+pub fn scenario(text: &str, is_json: bool) -> Result<(Scenario, String), Failure> {
+    if is_json {
+        let s = Scenario::from_json_str(text).map_err(|e| bad(format!("scenario: {e}")))?;
+        Ok((s, "scenario".into()))
+    } else {
+        Ok((load_scenario(text)?, text.to_string()))
+    }
+}
+
+/// One of a CLI value enum's words.
+pub fn choice<T: ValueEnum>(what: &str, value: Option<&str>) -> Result<Option<T>, Failure> {
+    let Some(value) = value else {
+        return Ok(None);
+    };
+    T::from_str(value, false).map(Some).map_err(|_| {
+        let words: Vec<String> = T::value_variants()
+            .iter()
+            .filter_map(|v| v.to_possible_value().map(|p| p.get_name().to_string()))
+            .collect();
+        bad(format!(
+            "{what} must be one of {}, not {value:?}",
+            words.join(", ")
+        ))
+    })
+}
+
+/// `blocking=`: the scenario file's words.
+pub fn blocking(value: Option<&str>) -> Result<Option<Blocking>, Failure> {
+    match value {
+        None => Ok(None),
+        Some("auto") => Ok(Some(Blocking::Auto)),
+        Some("compromised") => Ok(Some(Blocking::Compromised)),
+        Some("cutset") => Ok(Some(Blocking::Cutset)),
+        Some(other) => Err(bad(format!(
+            "blocking must be one of auto, compromised, cutset, not {other:?}"
+        ))),
+    }
+}
+
+/// The mode to block: `mode_index` (1-based) or `lambda_p` (a number, complex allowed).
+pub fn mode(
+    mode_index: Option<usize>,
+    lambda_p: Option<(f64, f64)>,
+) -> Result<Option<ModeRequest>, Failure> {
+    match (mode_index, lambda_p) {
+        (Some(_), Some(_)) => Err(bad(
+            "give mode_index or lambda_p, not both (they choose the same thing)",
+        )),
+        (Some(k), None) => Ok(Some(ModeRequest::Index(k))),
+        (None, Some((re, im))) => Ok(Some(ModeRequest::Value(C64::new(re, im)))),
+        (None, None) => Ok(None),
+    }
+}
+
+/// The design choices every call shares.
+pub struct Choices<'a> {
+    pub backend: Option<&'a str>,
+    pub mode_index: Option<usize>,
+    pub lambda_p: Option<(f64, f64)>,
+    pub blocking: Option<&'a str>,
+    pub sensors: Option<Vec<usize>>,
+}
+
+impl Choices<'_> {
+    /// As design options (the rest at their defaults).
+    pub fn options(self, label: &str) -> Result<DesignOptions, Failure> {
+        Ok(DesignOptions {
+            backend: choice("backend", self.backend)?.unwrap_or_default(),
+            mode: mode(self.mode_index, self.lambda_p)?,
+            blocking: blocking(self.blocking)?,
+            sensors: self.sensors,
+            label: Some(label.to_string()),
+            ..Default::default()
+        })
+    }
+}

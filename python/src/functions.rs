@@ -1,0 +1,260 @@
+//! The bound library calls. Each parses its arguments with the GIL held, computes with it
+//! released ([`detached`]), and builds its Python result with it held again.
+
+use nalgebra::DMatrix;
+use numpy::ndarray::{Array2, Array3};
+use numpy::{Complex64, IntoPyArray, PyArray1, PyReadonlyArray1, PyReadonlyArray2};
+use obsblock::pipeline::{self, DesignOptions, PlaceOptions, SimulateOptions, Simulation, Start};
+use obsblock_graph::Scenario;
+use pyo3::prelude::*;
+use pyo3::types::{PyComplex, PyDict};
+
+use crate::args::{Choices, choice, scenario};
+use crate::errors::{Failure, bad, detached};
+
+fn to_json<T: serde::Serialize>(value: &T) -> Result<String, Failure> {
+    serde_json::to_string(value).map_err(|e| bad(format!("the report could not be written: {e}")))
+}
+
+/// Design the controllers of a scenario: the report of `obsblock design --json`, as JSON text.
+#[pyfunction]
+#[pyo3(signature = (
+    scenario_text, is_json, *, approach=None, engine=None, backend=None, mode_index=None,
+    lambda_p=None, blocking=None, sensors=None, formula=None, full=false, lu_flop_limit=None
+))]
+#[allow(clippy::too_many_arguments)]
+pub fn design(
+    py: Python<'_>,
+    scenario_text: &str,
+    is_json: bool,
+    approach: Option<&str>,
+    engine: Option<&str>,
+    backend: Option<&str>,
+    mode_index: Option<usize>,
+    lambda_p: Option<(f64, f64)>,
+    blocking: Option<&str>,
+    sensors: Option<Vec<usize>>,
+    formula: Option<&str>,
+    full: bool,
+    lu_flop_limit: Option<f64>,
+) -> PyResult<String> {
+    let choices = Choices {
+        backend,
+        mode_index,
+        lambda_p,
+        blocking,
+        sensors,
+    };
+    detached(py, || {
+        let (scenario, label) = scenario(scenario_text, is_json)?;
+        let defaults = DesignOptions::default();
+        let options = DesignOptions {
+            approach: choice("approach", approach)?.unwrap_or(defaults.approach),
+            engine: choice("engine", engine)?.unwrap_or(defaults.engine),
+            formula: choice("formula", formula)?.unwrap_or(defaults.formula),
+            full,
+            lu_flop_limit: lu_flop_limit.unwrap_or(defaults.lu_flop_limit),
+            ..choices.options(&label)?
+        };
+        to_json(&pipeline::design(&scenario, &options)?)
+    })
+}
+
+/// What a scenario allows before designing: the report of `obsblock check --json`, as JSON text.
+#[pyfunction]
+#[pyo3(signature = (scenario_text, is_json, *, backend=None))]
+pub fn check(
+    py: Python<'_>,
+    scenario_text: &str,
+    is_json: bool,
+    backend: Option<&str>,
+) -> PyResult<String> {
+    detached(py, || {
+        let (scenario, label) = scenario(scenario_text, is_json)?;
+        let backend = choice("backend", backend)?.unwrap_or_default();
+        to_json(&pipeline::check(&scenario, backend, &label)?)
+    })
+}
+
+/// Simulate a closed loop and the adversary check: numpy arrays, and the design report as JSON
+/// text under `"design"`.
+#[pyfunction]
+#[pyo3(signature = (
+    scenario_text, is_json, *, approach=None, backend=None, mode_index=None, lambda_p=None,
+    blocking=None, sensors=None, t_end=None, dt=None, x0=None, x0_values=None
+))]
+#[allow(clippy::too_many_arguments)]
+pub fn simulate<'py>(
+    py: Python<'py>,
+    scenario_text: &str,
+    is_json: bool,
+    approach: Option<&str>,
+    backend: Option<&str>,
+    mode_index: Option<usize>,
+    lambda_p: Option<(f64, f64)>,
+    blocking: Option<&str>,
+    sensors: Option<Vec<usize>>,
+    t_end: Option<f64>,
+    dt: Option<f64>,
+    x0: Option<&str>,
+    x0_values: Option<Vec<f64>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let choices = Choices {
+        backend,
+        mode_index,
+        lambda_p,
+        blocking,
+        sensors,
+    };
+    let outcome = detached(py, || {
+        let (scenario, label) = scenario(scenario_text, is_json)?;
+        let start = match (x0, x0_values) {
+            (_, Some(values)) => Start::Given(values),
+            (None | Some("scenario"), None) => Start::Scenario,
+            (Some("ramp"), None) => Start::Ramp,
+            (Some("ones"), None) => Start::Ones,
+            (Some("random"), None) => Start::Random,
+            (Some(other), None) => {
+                return Err(bad(format!(
+                    "x0 must be an array of one value per node, or one of scenario, ramp, ones, \
+                     random; not {other:?}"
+                )));
+            }
+        };
+        let options = SimulateOptions {
+            approach: choice("approach", approach)?.unwrap_or_default(),
+            design: choices.options(&label)?,
+            t_end,
+            dt,
+            start,
+        };
+        let simulation = pipeline::simulate(&scenario, &options)?;
+        let report = to_json(&simulation.report)?;
+        Ok((simulation, report))
+    })?;
+    simulation_dict(py, &outcome.0, outcome.1)
+}
+
+fn array2(m: &DMatrix<f64>) -> Array2<f64> {
+    Array2::from_shape_fn(m.shape(), |(i, j)| m[(i, j)])
+}
+
+/// `count x rows x cols`, from matrices of one shape (`rows x cols` when there are none).
+fn array3<'a>(
+    ms: impl ExactSizeIterator<Item = &'a DMatrix<f64>>,
+    rows: usize,
+    cols: usize,
+) -> Array3<f64> {
+    let ms: Vec<&DMatrix<f64>> = ms.collect();
+    Array3::from_shape_fn((ms.len(), rows, cols), |(k, i, j)| ms[k][(i, j)])
+}
+
+fn complex_array<'py>(
+    py: Python<'py>,
+    zs: &[obsblock_linalg::C64],
+) -> Bound<'py, PyArray1<Complex64>> {
+    let values: Vec<Complex64> = zs.iter().map(|z| Complex64::new(z.re, z.im)).collect();
+    PyArray1::from_vec(py, values)
+}
+
+fn simulation_dict<'py>(
+    py: Python<'py>,
+    s: &Simulation,
+    report: String,
+) -> PyResult<Bound<'py, PyDict>> {
+    let t = &s.trace;
+    let (n, k) = (t.nodes, t.t.len());
+    let out = PyDict::new(py);
+    out.set_item("approach", s.approach)?;
+    out.set_item("t", t.t.clone().into_pyarray(py))?;
+    out.set_item("states", array2(&t.states).into_pyarray(py))?;
+    out.set_item(
+        "estimation_errors",
+        array3(t.errors.iter(), n, k).into_pyarray(py),
+    )?;
+    let norms = Array2::from_shape_fn((t.error_norms.len(), k), |(i, j)| t.error_norms[i][j]);
+    out.set_item("estimation_error_norm", norms.into_pyarray(py))?;
+    out.set_item("inputs", array2(&t.inputs).into_pyarray(py))?;
+    out.set_item(
+        "operator_outputs",
+        array2(&t.operator_outputs).into_pyarray(py),
+    )?;
+    out.set_item(
+        "adversary_outputs",
+        array2(&t.adversary_outputs).into_pyarray(py),
+    )?;
+    out.set_item("convergence_time", s.convergence_time())?;
+    out.set_item(
+        "lambda_p",
+        PyComplex::from_doubles(py, s.lambda_p.re, s.lambda_p.im),
+    )?;
+    let eigenvalues = PyDict::new(py);
+    eigenvalues.set_item("open_loop", complex_array(py, &s.eigenvalues.0))?;
+    eigenvalues.set_item("closed_loop", complex_array(py, &s.eigenvalues.1))?;
+    out.set_item("eigenvalues", eigenvalues)?;
+    let c = &s.check;
+    let adversary = PyDict::new(py);
+    adversary.set_item("max_output_difference", c.adversary_difference)?;
+    adversary.set_item("operator_output_difference", c.operator_difference)?;
+    adversary.set_item("state_difference", c.state_difference)?;
+    adversary.set_item("open_loop_output_difference", c.open_loop_difference)?;
+    adversary.set_item("shift", c.shift)?;
+    adversary.set_item("gap", c.adversary_gap.clone().into_pyarray(py))?;
+    adversary.set_item("open_loop_gap", c.open_loop_gap.clone().into_pyarray(py))?;
+    let m = t.adversary_outputs.nrows();
+    let outputs =
+        |runs: &[obsblock::sim::Trace; 2]| array3(runs.iter().map(|r| &r.adversary_outputs), m, k);
+    adversary.set_item("closed_loop_outputs", outputs(&c.closed).into_pyarray(py))?;
+    adversary.set_item("open_loop_outputs", outputs(&c.open).into_pyarray(py))?;
+    out.set_item("adversary", adversary)?;
+    out.set_item("design", report)?;
+    Ok(out)
+}
+
+/// Pole placement: `K` with `eig(A - B K) = poles` and the report of `obsblock place --json`
+/// (JSON text).
+#[pyfunction]
+#[pyo3(signature = (a, b, poles, *, partial=false, backend=None))]
+pub fn place<'py>(
+    py: Python<'py>,
+    a: PyReadonlyArray2<'py, f64>,
+    b: PyReadonlyArray2<'py, f64>,
+    poles: PyReadonlyArray1<'py, Complex64>,
+    partial: bool,
+    backend: Option<&str>,
+) -> PyResult<(Bound<'py, numpy::PyArray2<f64>>, String)> {
+    let matrix = |m: &PyReadonlyArray2<'py, f64>| {
+        let v = m.as_array();
+        DMatrix::from_fn(v.nrows(), v.ncols(), |i, j| v[[i, j]])
+    };
+    let (a, b) = (matrix(&a), matrix(&b));
+    let poles: Vec<obsblock_linalg::C64> = poles
+        .as_array()
+        .iter()
+        .map(|z| obsblock_linalg::C64::new(z.re, z.im))
+        .collect();
+    let (gain, report) = detached(py, || {
+        let options = PlaceOptions {
+            partial,
+            backend: choice("backend", backend)?.unwrap_or_default(),
+        };
+        let report = pipeline::place(&a, &b, &poles, &options)?;
+        let gain = pipeline::matrix(&report.gain);
+        Ok((gain, to_json(&report)?))
+    })?;
+    Ok((array2(&gain).into_pyarray(py), report))
+}
+
+/// A scenario (name, path or JSON text) validated and written back as scenario-file JSON.
+#[pyfunction]
+pub fn scenario_json(py: Python<'_>, scenario_text: &str, is_json: bool) -> PyResult<String> {
+    detached(py, || {
+        Ok(scenario(scenario_text, is_json)?.0.to_json_string_pretty())
+    })
+}
+
+/// The built-in scenario names.
+#[pyfunction]
+pub fn builtin_names() -> Vec<&'static str> {
+    Scenario::builtin_names()
+}
