@@ -34,9 +34,10 @@ enum Action {
     Snapshots,
     QuickBench,
     Paper,
+    Python,
 }
 
-const STEPS: [Step; 8] = [
+const STEPS: [Step; 9] = [
     Step {
         title: "cargo fmt --all --check",
         action: Action::Cargo(&["fmt", "--all", "--check"]),
@@ -82,6 +83,10 @@ const STEPS: [Step; 8] = [
         title: "obsblock paper (the main job, on the bench build)",
         action: Action::Paper,
     },
+    Step {
+        title: "cargo xtask python (pytest python/tests in a fresh virtual environment)",
+        action: Action::Python,
+    },
 ];
 
 fn step_list() -> String {
@@ -116,6 +121,7 @@ fn run_step(step: &Step) -> Result<()> {
         Action::Snapshots => snapshots::check(),
         Action::QuickBench => bench::run(&bench::Options::quick()),
         Action::Paper => paper(),
+        Action::Python => crate::python::run(),
     }
 }
 

@@ -7,12 +7,14 @@
 //!   maintenance without cargo-insta (delegates to it when installed).
 //! - `cargo xtask bench [--quick] [--backend ..] [--family ..] [--sizes ..] [--out DIR]`: the
 //!   criterion suite with a progress line and a markdown/CSV summary with growth exponents.
+//! - `cargo xtask python`: the Python package's tests in a fresh virtual environment.
 
 mod args;
 mod bench;
 mod ci;
 mod fit;
 mod progress;
+mod python;
 mod results;
 mod snapdiff;
 mod snapfiles;
@@ -70,6 +72,7 @@ Commands:
   ci         run every CI check in order (what .ci/run runs)
   snapshots  run the insta snapshot tests; review, accept, reject or check pending snapshots
   bench      run the criterion benchmarks and write a summary table with growth exponents
+  python     install the Python package into a fresh virtual environment and run its tests
 
 Run `cargo xtask <COMMAND> --help` for the options of a command.";
 
@@ -81,12 +84,13 @@ fn main() -> ExitCode {
         Some("ci") => ci::main(&rest),
         Some("snapshots") => snapshots::main(&rest),
         Some("bench") => bench::main(&rest),
+        Some("python") => python::main(&rest),
         None | Some("-h" | "--help" | "help") => {
             println!("{USAGE}");
             Ok(())
         }
         Some(other) => Err(Error::new(format!("unknown command `{other}`"))
-            .hint("the commands are ci, snapshots and bench; see `cargo xtask --help`")),
+            .hint("the commands are ci, snapshots, bench and python; see `cargo xtask --help`")),
     };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,

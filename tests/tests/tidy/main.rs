@@ -1,9 +1,9 @@
 //! Tidy tests: the invariants of ARCHITECTURE.md ("Invariants") checked on the workspace's source
 //! text, in the style of rust-analyzer's tidy tests.
 //!
-//! Every `.rs` file under `crates/`, `xtask/`, `tests/`, `benches/` and `examples/` is read and
-//! lexed (comments, doc comments and string literals never match a rule), and each test fails
-//! with `file:line` for:
+//! Every `.rs` file under `crates/`, `python/`, `xtask/`, `tests/`, `benches/` and `examples/`
+//! is read and lexed (comments, doc comments and string literals never match a rule), and each
+//! test fails with `file:line` for:
 //!
 //! * a dense decomposition of nalgebra or faer named outside `crates/obsblock-linalg` (algorithms
 //!   call the `Backend` trait; `crates/obsblock-sparse` may use faer's sparse LU, `faer::sparse`);
@@ -45,7 +45,7 @@ const LINALG_DIR: &str = "crates/obsblock-linalg/";
 /// The crate that may call faer's sparse LU directly.
 const SPARSE_DIR: &str = "crates/obsblock-sparse/";
 /// The top-level folders that hold Rust files.
-const ROOTS: &[&str] = &["crates", "xtask", "tests", "benches", "examples"];
+const ROOTS: &[&str] = &["crates", "python", "xtask", "tests", "benches", "examples"];
 
 /// A known violation that stays for now: it matches a violation of `check` in `path` whose source
 /// line contains `line_contains`.

@@ -1,0 +1,170 @@
+"""design() and check() return the CLI's --json reports, key for key, with numpy arrays; dict,
+file, edge-list, numpy and networkx inputs give the same designs."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+import obsblock
+from obsblock._convert import COMPLEX_SCALARS, COMPLEX_VECTORS, NODE_IDS, REAL_MATRICES, REAL_VECTORS
+
+from conftest import ROOT, cli_json
+
+
+def to_json_values(value):
+    """The inverse of the package's conversion: numpy back to the JSON shapes."""
+    if isinstance(value, dict):
+        return {k: to_json_values(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [to_json_values(v) for v in value]
+    if isinstance(value, np.ndarray):
+        if np.iscomplexobj(value):
+            return [[z.real, z.imag] for z in value.tolist()]
+        return value.tolist()
+    if isinstance(value, complex):
+        return [value.real, value.imag]
+    return value
+
+
+def stray_lists(value, key=""):
+    """Keys whose numeric lists were not converted to numpy (node ids excepted)."""
+    found = []
+    if isinstance(value, dict):
+        for k, v in value.items():
+            found += stray_lists(v, k)
+    elif isinstance(value, list):
+        numeric = value and all(
+            isinstance(v, (int, float)) or (isinstance(v, list) and all(isinstance(x, (int, float)) for x in v))
+            for v in value
+        )
+        if numeric and key not in NODE_IDS:
+            found.append(key)
+        for v in value:
+            found += stray_lists(v, key)
+    return found
+
+
+CASES = [
+    ("paper", []),
+    ("paper-observer", []),
+    ("paper-distributed", []),
+    ("paper", ["--approach", "state", "--path", "sparse"]),
+    ("paper", ["--mode-index", "3", "--backend", "nalgebra"]),
+    ("paper", ["--lambda-p", "0.66", "--formula", "full", "--approach", "state"]),
+]
+
+
+def options_of(flags):
+    names = {"--approach": "approach", "--path": "engine", "--backend": "backend",
+             "--mode-index": "mode_index", "--lambda-p": "lambda_p", "--formula": "formula"}
+    out = {}
+    for flag, value in zip(flags[::2], flags[1::2]):
+        key = names[flag]
+        out[key] = int(value) if key == "mode_index" else float(value) if key == "lambda_p" else value
+    return out
+
+
+@pytest.mark.parametrize("name,flags", CASES)
+def test_every_key_equals_the_cli_json(cli, name, flags):
+    report = obsblock.design(name, **options_of(flags))
+    assert to_json_values(report) == cli_json(cli, "design", name, *flags)
+    assert stray_lists(report) == []
+
+
+def test_f2_is_a_numpy_array_equal_to_the_cli(cli):
+    f2 = obsblock.design("paper")["state_feedback"]["F2"]
+    assert isinstance(f2, np.ndarray) and f2.dtype == np.float64 and f2.shape == (2, 11)
+    expected = np.array(cli_json(cli, "design", "paper")["state_feedback"]["F2"])
+    assert np.array_equal(f2, expected)
+
+
+def test_complex_quantities_have_complex_dtype():
+    report = obsblock.design("paper")
+    assert report["eigenvalues"].dtype == np.complex128
+    assert report["state_feedback"]["v_hat"].dtype == np.complex128
+    assert isinstance(report["blocked_mode"]["lambda_p"], complex)
+    assert abs(report["blocked_mode"]["lambda_p"] - 0.1983) < 1e-4
+    # vhat vanishes at the blocking set, 1-based ids
+    vhat = report["state_feedback"]["v_hat"]
+    for node in report["blocked_mode"]["blocking_set"]:
+        assert abs(vhat[node - 1]) < 1e-12
+
+
+def test_the_conversion_tables_are_disjoint():
+    tables = [COMPLEX_SCALARS, COMPLEX_VECTORS, NODE_IDS, REAL_MATRICES, REAL_VECTORS]
+    for i, a in enumerate(tables):
+        for b in tables[i + 1:]:
+            assert not (a & b)
+
+
+def test_check_equals_the_cli_json(cli):
+    report = obsblock.check("paper")
+    assert to_json_values(report) == cli_json(cli, "check", "paper")
+    assert stray_lists(report) == []
+    assert report["cutset"]["cut"] == [6]
+
+
+def same_design(a, b):
+    a, b = to_json_values(a), to_json_values(b)
+    a.pop("scenario"), b.pop("scenario")
+    return a == b
+
+
+def test_dict_file_and_edge_list_inputs_give_the_same_design(tmp_path):
+    by_name = obsblock.design("paper-observer")
+    scenario = obsblock.Scenario.load("paper-observer")
+    data = scenario.to_dict()
+    assert same_design(obsblock.design(data), by_name)
+    assert same_design(obsblock.design(scenario), by_name)
+    path = tmp_path / "paper-observer.json"
+    scenario.save(path)
+    assert same_design(obsblock.design(str(path)), by_name)
+    assert same_design(obsblock.design(path), by_name)
+    edges = tmp_path / "paper-observer.edges"
+    edges.write_text(
+        "nodes 11\nactuators 1 2\nsensors 6 7 8\ncompromised 7 9 10 11\nedges\n"
+        + "".join(f"{i} {j}\n" for i, j in data["network"]["edges"])
+    )
+    from_edges = obsblock.design(str(edges))
+    assert np.array_equal(from_edges["state_feedback"]["F2"], by_name["state_feedback"]["F2"])
+
+
+def paper_edges():
+    example = json.loads((ROOT / "crates" / "obsblock" / "data" / "example-11.json").read_text())
+    return np.array(example["edges"], dtype=np.int64)
+
+
+def test_from_edges_and_from_networkx_match_the_builtin():
+    nx = pytest.importorskip("networkx")
+    edges = paper_edges()
+    roles = dict(actuators=[1, 2], sensors=[6, 7, 8], compromised=[7, 9, 10, 11])
+    builtin = obsblock.design("paper-observer", approach="state")
+    from_numpy = obsblock.design(obsblock.Scenario.from_edges(11, edges, **roles), approach="state")
+    assert np.allclose(from_numpy["state_feedback"]["F2"], builtin["state_feedback"]["F2"], atol=1e-12)
+    graph = nx.Graph()
+    graph.add_nodes_from(f"n{k}" for k in range(1, 12))
+    graph.add_edges_from((f"n{i}", f"n{j}") for i, j in edges)
+    label = lambda ids: [f"n{k}" for k in ids]  # noqa: E731
+    from_graph = obsblock.Scenario.from_networkx(
+        graph, actuators=label(roles["actuators"]), sensors=label(roles["sensors"]),
+        compromised=label(roles["compromised"]))
+    assert from_graph.nodes == 11
+    report = obsblock.design(from_graph, approach="state")
+    assert np.allclose(report["state_feedback"]["F2"], builtin["state_feedback"]["F2"], atol=1e-12)
+
+
+def test_weighted_directed_edges_reach_the_design():
+    # a weighted directed ring: complex modes, so the blocked mode is a conjugate pair
+    n = 7
+    edges = np.array([[k, k % n + 1] for k in range(1, n + 1)])
+    weights = np.linspace(1.0, 2.0, n)
+    scenario = obsblock.Scenario.from_edges(n, edges, weights=weights, directed=True,
+                                            actuators=[1, 2, 3], compromised=[5])
+    assert scenario.to_dict()["network"]["edges"][1] == [2, 3, weights[1]]
+    report = obsblock.design(scenario, approach="state")
+    assert report["directed"] is True
+    assert abs(report["blocked_mode"]["lambda_p"].imag) > 0
+    assert report["verification"]["state_feedback"]["passed"]
