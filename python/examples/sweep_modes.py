@@ -29,8 +29,8 @@ def ring_network(n: int, seed: int = 7) -> obsblock.Scenario:
                                         compromised=[n // 2, n // 2 + 1], name=f"ring-{n}")
 
 
-def gain_of(scenario: obsblock.Scenario, mode: int) -> tuple:
-    report = obsblock.design(scenario, approach="state", engine="dense", mode_index=mode)
+def gain_of(scenario: obsblock.Scenario, mode: int, approach: str = "state") -> tuple:
+    report = obsblock.design(scenario, approach=approach, engine="dense", mode_index=mode)
     state = report["state_feedback"]
     return mode, report["blocked_mode"]["lambda_p"].real, state["gain_norm"]
 
@@ -40,17 +40,18 @@ def main() -> None:
     parser.add_argument("--designs", type=int, default=8)
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--nodes", type=int, default=300)
+    parser.add_argument("--approach", default="state", help="state (default), all, observer, ...")
     args = parser.parse_args()
     scenario = ring_network(args.nodes)
     modes = list(range(2, 2 + args.designs))
 
     start = time.perf_counter()
-    sequential = [gain_of(scenario, m) for m in modes]
+    sequential = [gain_of(scenario, m, args.approach) for m in modes]
     t_seq = time.perf_counter() - start
 
     start = time.perf_counter()
     with concurrent.futures.ThreadPoolExecutor(max_workers=args.threads) as pool:
-        parallel = list(pool.map(lambda m: gain_of(scenario, m), modes))
+        parallel = list(pool.map(lambda m: gain_of(scenario, m, args.approach), modes))
     t_par = time.perf_counter() - start
 
     assert parallel == sequential, "threads changed a result"
