@@ -23,7 +23,10 @@ Number = Union[int, float, complex]
 def _lambda(value: Optional[Number]) -> Optional[tuple]:
     if value is None:
         return None
-    z = complex(value)
+    try:
+        z = complex(value)
+    except (TypeError, ValueError):
+        raise ObsblockError(f"lambda_p must be a number (complex allowed), not {value!r}") from None
     return (z.real, z.imag)
 
 

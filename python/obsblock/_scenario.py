@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import copy
 import json
+import math
 import os
 from typing import Any, Iterable, Mapping, Optional, Sequence, Union
 
@@ -174,18 +175,21 @@ def _ids(values: Iterable[Any]) -> list:
     return out
 
 
-def _plain(value: Any) -> Any:
-    """numpy scalars and arrays inside a dict as plain JSON values."""
+def _plain(value: Any, where: str = "scenario") -> Any:
+    """numpy scalars and arrays inside a dict as plain JSON values; a NaN or infinity (which
+    JSON cannot hold) is an error naming its place."""
     if isinstance(value, Mapping):
-        return {str(k): _plain(v) for k, v in value.items()}
+        return {str(k): _plain(v, f"{where}.{k}") for k, v in value.items()}
     if isinstance(value, np.ndarray):
-        return _plain(value.tolist())
+        return _plain(value.tolist(), where)
     if isinstance(value, (list, tuple)):
-        return [_plain(v) for v in value]
+        return [_plain(v, f"{where}[{i}]") for i, v in enumerate(value)]
     if isinstance(value, np.generic):
-        return value.item()
+        return _plain(value.item(), where)
     if isinstance(value, complex):
-        return [value.real, value.imag]
+        return [_plain(value.real, where), _plain(value.imag, where)]
+    if isinstance(value, float) and not math.isfinite(value):
+        raise _error(f"{where} is {value}; every number in a scenario must be finite")
     return value
 
 
@@ -198,7 +202,7 @@ def source(scenario: Any) -> tuple:
     """What the native calls take: ``(text, is_json)`` for a name, a path, a dict
     or a :class:`Scenario`."""
     if isinstance(scenario, Scenario):
-        return json.dumps(scenario._data), True
+        return json.dumps(_plain(scenario._data)), True
     if isinstance(scenario, Mapping):
         return json.dumps(_plain(scenario)), True
     if isinstance(scenario, (str, os.PathLike)):
