@@ -10,7 +10,7 @@
 //!   its SVD (whose vectors are wrong for many rank-deficient inputs) is polished by one-sided
 //!   Jacobi. Single threaded and unblocked: the reference, and the build without faer.
 //! * [`Faer`] (cargo feature `faer`, on by default): faer's blocked, multithreaded decompositions,
-//!   on rayon's global pool (`RAYON_NUM_THREADS`) from order 96 up. faer 0.24 keeps its real Schur
+//!   on rayon's global pool (`RAYON_NUM_THREADS`) from order 512 up. faer 0.24 keeps its real Schur
 //!   form private, so `Faer::schur` is the nalgebra backend's.
 //!
 //! # Conventions

@@ -31,8 +31,12 @@ use crate::{
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Faer;
 
-/// Matrix order from which faer runs multithreaded.
-pub const PARALLEL_FROM: usize = 96;
+/// Matrix order from which faer runs multithreaded. Measured on 2 cores (whole dense
+/// state-feedback designs of Watts-Strogatz networks, `RAYON_NUM_THREADS` 1 against 2): threads
+/// cost 20% at order 200 and 10% at 500, break even near 600, and save 20% at 800 and 35% at
+/// 2000. Below the threshold, independent calls (a thread pool of designs) scale instead of
+/// contending for the pool.
+pub const PARALLEL_FROM: usize = 512;
 
 impl Backend for Faer {
     const NAME: &'static str = "faer";
