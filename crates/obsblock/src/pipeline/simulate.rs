@@ -54,8 +54,9 @@ pub enum Start {
 pub struct SimulateOptions {
     /// Which closed loop.
     pub approach: Loop,
-    /// The design's choices (mode, blocking, sensors, backend); the approach and engine are set
-    /// from [`SimulateOptions::approach`] (the dense engine: exact propagation is dense).
+    /// The design's choices: mode, blocking, sensors, backend, formula. Its `approach`, `engine`
+    /// and `full` are set here: the design approach from [`SimulateOptions::approach`], the dense
+    /// engine (exact propagation is dense) and full gains.
     pub design: DesignOptions,
     /// End time (default: the scenario's, else 10).
     pub t_end: Option<f64>,
@@ -150,11 +151,19 @@ fn run<B: Backend>(
     }
     let init = InitialState::new(x0);
     let trace = simulate_exact(backend, &cl, &init, &grid).map_err(sim_error)?;
-    // The direction the adversary must not see: vhat in closed loop, v_p in the open loop.
+    // The direction the adversary must not see: the vhat of the gain that closed the loop
+    // (F1's for output feedback, F2's for the observer-based loops), v_p in the open loop.
     let blocked = &report.blocked_mode;
-    let direction = match (&report.state_feedback, approach) {
-        (Some(s), a) if a != Loop::Open && s.status == Status::Ok => s.v_hat.as_ref(),
-        _ => blocked.v_p.as_ref(),
+    let direction = match name {
+        "output" => report
+            .output_feedback
+            .as_ref()
+            .and_then(|o| o.v_hat.as_ref()),
+        "open" => blocked.v_p.as_ref(),
+        _ => report
+            .state_feedback
+            .as_ref()
+            .and_then(|s| s.v_hat.as_ref()),
     };
     let direction = direction
         .ok_or_else(|| PipelineError::bad_input("the report holds no eigenvector of the mode"))?;
@@ -374,6 +383,8 @@ mod tests {
     fn every_paper_loop_blocks_the_mode() {
         for (name, approach, want) in [
             ("paper", Loop::Auto, "output"),
+            ("paper", Loop::Output, "output"),
+            ("paper", Loop::Observer, "observer"),
             ("paper", Loop::Open, "open"),
             ("paper-observer", Loop::Auto, "observer"),
             ("paper-distributed", Loop::Auto, "distributed"),
