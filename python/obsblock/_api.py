@@ -150,7 +150,9 @@ def simulate(
         x0: the initial state: an array of n values, or ``"ramp"`` (1..n, the
             paper's), ``"ones"``, ``"random"`` (seeded); default the
             scenario's, else the ramp.
-        The design options are :func:`design`'s.
+        backend, mode_index, lambda_p, blocking, sensors: as for
+            :func:`design` (the design runs on the dense engine, with full
+            gains, for the approach the loop needs).
 
     Returns:
         A dict of numpy arrays, samples along the last axis: ``t`` (K,),
@@ -192,6 +194,9 @@ def simulate(
 
 
 def _system(a: Any, b: Any, poles: Any) -> tuple:
+    a, b = np.asarray(a), np.asarray(b)
+    if np.iscomplexobj(a) or np.iscomplexobj(b):
+        raise ObsblockError("A and B must be real: obsblock places poles for real systems")
     a = np.ascontiguousarray(a, dtype=np.float64)
     b = np.ascontiguousarray(b, dtype=np.float64)
     if b.ndim == 1:
@@ -205,12 +210,11 @@ def _system(a: Any, b: Any, poles: Any) -> tuple:
 def placement(a: Any, b: Any, poles: Any, *, partial: bool = False,
               backend: Optional[str] = None) -> dict:
     """Pole placement with its diagnostics: the report of ``obsblock place
-    --json`` (``gain``, ``computed_poles``, ``max_rel_error``,
-    ``eigenvector_condition``, ``warnings``, ``partial``, ...) with arrays as in
-    :func:`design`. See :func:`place`."""
+    --json`` (``gain``, ``computed_poles``, ``relative_errors``,
+    ``max_rel_error``, ``eigenvector_condition``, ``warnings``, ``partial``,
+    ...) with arrays as in :func:`design`. See :func:`place`."""
     a, b, p = _system(a, b, poles)
-    _, report = _obsblock.place(a, b, p, partial=bool(partial), backend=backend)
-    return convert(json.loads(report))
+    return convert(json.loads(_obsblock.place(a, b, p, partial=bool(partial), backend=backend)))
 
 
 def place(a: Any, b: Any, poles: Any, *, partial: bool = False,
@@ -218,20 +222,18 @@ def place(a: Any, b: Any, poles: Any, *, partial: bool = False,
     """A gain ``K`` with ``eig(A - B K) = poles`` (python-control's convention).
 
     Args:
-        a: the ``n x n`` state matrix.
-        b: the ``n x q`` input matrix.
+        a: the ``n x n`` state matrix (real).
+        b: the ``n x q`` input matrix (real).
         poles: the poles (complex ones in conjugate pairs).
         partial: move only the ``len(poles)`` slowest modes of ``A`` (largest
             real parts) and keep every other mode.
         backend: ``"faer"`` (default) or ``"nalgebra"``.
 
     Returns:
-        ``K`` as a ``q x n`` float array. :func:`placement` gives the
-        diagnostics as well.
+        ``K`` as a ``q x n`` float array: :func:`placement`'s ``gain``, which
+        also gives the diagnostics.
     """
-    a, b, p = _system(a, b, poles)
-    gain, _ = _obsblock.place(a, b, p, partial=bool(partial), backend=backend)
-    return gain
+    return placement(a, b, poles, partial=partial, backend=backend)["gain"]
 
 
 def builtin_names() -> list:

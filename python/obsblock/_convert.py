@@ -26,10 +26,7 @@ COMPLEX_VECTORS = frozenset({
 })
 COMPLEX_SCALARS = frozenset({"lambda_p", "lambda", "worst_mode_lambda"})
 REAL_MATRICES = frozenset({"F2", "F1", "K", "left", "right", "gain"})
-REAL_VECTORS = frozenset({"feedback", "mode_residuals"})
-NODE_IDS = frozenset({
-    "actuators", "sensors", "compromised", "blocking_set", "cut", "v1", "v2",
-})
+REAL_VECTORS = frozenset({"feedback", "mode_residuals", "relative_errors"})
 
 
 def _complex_vector(value: list) -> np.ndarray:
@@ -46,7 +43,7 @@ def _convert_value(key: str, value: Any) -> Any:
         return complex(value[0], value[1])
     if key in REAL_MATRICES and isinstance(value, list):
         matrix = np.asarray(value, dtype=np.float64)
-        return matrix if matrix.ndim == 2 else matrix.reshape(len(value), 0)
+        return matrix if matrix.ndim == 2 else matrix.reshape(0, 0)
     if key in REAL_VECTORS and isinstance(value, list):
         return np.asarray(value, dtype=np.float64)
     return convert(value)

@@ -36,17 +36,17 @@ pub fn choice<T: ValueEnum>(what: &str, value: Option<&str>) -> Result<Option<T>
     })
 }
 
-/// `blocking=`: the scenario file's words.
+/// `blocking=`: the scenario file's words (`design.blocking`), read by its own deserializer.
 pub fn blocking(value: Option<&str>) -> Result<Option<Blocking>, Failure> {
-    match value {
-        None => Ok(None),
-        Some("auto") => Ok(Some(Blocking::Auto)),
-        Some("compromised") => Ok(Some(Blocking::Compromised)),
-        Some("cutset") => Ok(Some(Blocking::Cutset)),
-        Some(other) => Err(bad(format!(
-            "blocking must be one of auto, compromised, cutset, not {other:?}"
-        ))),
-    }
+    value
+        .map(|word| {
+            serde_json::from_value(serde_json::Value::String(word.to_string())).map_err(|_| {
+                bad(format!(
+                    "blocking must be one of auto, compromised, cutset, not {word:?}"
+                ))
+            })
+        })
+        .transpose()
 }
 
 /// The mode to block: `mode_index` (1-based) or `lambda_p` (a number, complex allowed).

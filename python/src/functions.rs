@@ -211,8 +211,8 @@ fn simulation_dict<'py>(
     Ok(out)
 }
 
-/// Pole placement: `K` with `eig(A - B K) = poles` and the report of `obsblock place --json`
-/// (JSON text).
+/// Pole placement: the report of `obsblock place --json` (JSON text), whose `gain` is `K` with
+/// `eig(A - B K) = poles`.
 #[pyfunction]
 #[pyo3(signature = (a, b, poles, *, partial=false, backend=None))]
 pub fn place<'py>(
@@ -222,7 +222,7 @@ pub fn place<'py>(
     poles: PyReadonlyArray1<'py, Complex64>,
     partial: bool,
     backend: Option<&str>,
-) -> PyResult<(Bound<'py, numpy::PyArray2<f64>>, String)> {
+) -> PyResult<String> {
     let matrix = |m: &PyReadonlyArray2<'py, f64>| {
         let v = m.as_array();
         DMatrix::from_fn(v.nrows(), v.ncols(), |i, j| v[[i, j]])
@@ -233,16 +233,13 @@ pub fn place<'py>(
         .iter()
         .map(|z| obsblock_linalg::C64::new(z.re, z.im))
         .collect();
-    let (gain, report) = detached(py, || {
+    detached(py, || {
         let options = PlaceOptions {
             partial,
             backend: choice("backend", backend)?.unwrap_or_default(),
         };
-        let report = pipeline::place(&a, &b, &poles, &options)?;
-        let gain = pipeline::matrix(&report.gain);
-        Ok((gain, to_json(&report)?))
-    })?;
-    Ok((array2(&gain).into_pyarray(py), report))
+        to_json(&pipeline::place(&a, &b, &poles, &options)?)
+    })
 }
 
 /// A scenario (name, path or JSON text) validated and written back as scenario-file JSON.

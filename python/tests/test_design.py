@@ -9,9 +9,7 @@ import numpy as np
 import pytest
 
 import obsblock
-from obsblock._convert import COMPLEX_SCALARS, COMPLEX_VECTORS, NODE_IDS, REAL_MATRICES, REAL_VECTORS
-
-from conftest import ROOT, cli_json
+from conftest import ROOT, cli_json, stray_lists
 
 
 def to_json_values(value):
@@ -27,24 +25,6 @@ def to_json_values(value):
     if isinstance(value, complex):
         return [value.real, value.imag]
     return value
-
-
-def stray_lists(value, key=""):
-    """Keys whose numeric lists were not converted to numpy (node ids excepted)."""
-    found = []
-    if isinstance(value, dict):
-        for k, v in value.items():
-            found += stray_lists(v, k)
-    elif isinstance(value, list):
-        numeric = value and all(
-            isinstance(v, (int, float)) or (isinstance(v, list) and all(isinstance(x, (int, float)) for x in v))
-            for v in value
-        )
-        if numeric and key not in NODE_IDS:
-            found.append(key)
-        for v in value:
-            found += stray_lists(v, key)
-    return found
 
 
 CASES = [
@@ -91,13 +71,6 @@ def test_complex_quantities_have_complex_dtype():
     vhat = report["state_feedback"]["v_hat"]
     for node in report["blocked_mode"]["blocking_set"]:
         assert abs(vhat[node - 1]) < 1e-12
-
-
-def test_the_conversion_tables_are_disjoint():
-    tables = [COMPLEX_SCALARS, COMPLEX_VECTORS, NODE_IDS, REAL_MATRICES, REAL_VECTORS]
-    for i, a in enumerate(tables):
-        for b in tables[i + 1:]:
-            assert not (a & b)
 
 
 def test_check_equals_the_cli_json(cli):

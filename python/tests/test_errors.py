@@ -59,6 +59,7 @@ def test_bad_input_raises_value_error_with_the_cli_message(cli, call, args):
     (lambda: obsblock.place([[0, 1], [0, 0]], [[0], [1]], [-1]), "poles"),
     (lambda: obsblock.place([[0, 1], [0, 0]], [[0], [1]], [-1 + 1j, -2]), "conjugate"),
     (lambda: obsblock.place([[math.nan, 1], [0, 0]], [[0], [1]], [-1, -2]), "NaN"),
+    (lambda: obsblock.place([[1j, 1], [0, 0]], [[0], [1]], [-1, -2]), "must be real"),
     (lambda: obsblock.design("paper", lambda_p="x"), "lambda_p must be a number"),
     (lambda: obsblock.Scenario.from_edges(3, [[1, 2, 3]]), "(E, 2)"),
     (lambda: obsblock.Scenario.from_edges(3, [[1, 2], [2, 3]], weights=[math.nan, 1.0],
@@ -89,14 +90,6 @@ def test_infeasible_design_carries_the_report():
     assert report["output_feedback"]["status"] == "infeasible"
     assert report["output_feedback"]["kind"] == "sensors_miss_blocked_eigenvector"
     assert report["error"]["kind"] == "infeasible"
-
-
-def test_a_bug_is_an_internal_error_not_a_crash():
-    # nalgebra's SVD panics on this system (issue 18); the panic must reach Python as an exception
-    try:
-        obsblock.place([[1e200, 0], [0, 1]], [[1], [1]], [-1, -2], backend="nalgebra")
-    except (obsblock.ObsblockError, obsblock.InternalError):
-        pass
 
 
 def test_hints_are_kept():

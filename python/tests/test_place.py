@@ -8,6 +8,8 @@ import pytest
 
 import obsblock
 
+from conftest import stray_lists
+
 
 def placed_error(a, b, k, poles):
     """Largest relative distance of a requested pole to the spectrum of A - B K (matched)."""
@@ -64,6 +66,8 @@ def test_placement_reports_the_diagnostics():
     assert report["gain"].shape == (2, 8)
     assert report["computed_poles"].dtype == np.complex128
     assert np.array_equal(report["gain"], obsblock.place(a, b, poles))
+    assert report["relative_errors"].max() == report["max_rel_error"]
+    assert stray_lists(report) == []
 
 
 def test_partial_placement_keeps_the_other_modes():
@@ -79,3 +83,6 @@ def test_partial_placement_keeps_the_other_modes():
     for z in slowest[count:]:
         assert np.min(np.abs(closed - z)) < 1e-8 * max(1, abs(z))
     assert placed_error(a, b, k, poles) < 1e-9
+    report = obsblock.placement(a, b, poles, partial=True)
+    assert report["partial"]["moved_modes"].dtype == np.complex128
+    assert stray_lists(report) == []

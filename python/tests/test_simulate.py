@@ -14,6 +14,8 @@ import obsblock
 
 @pytest.mark.parametrize("name,approach,loop", [
     ("paper", None, "output"),
+    ("paper", "output", "output"),
+    ("paper", "observer", "observer"),
     ("paper-observer", None, "observer"),
     ("paper-distributed", None, "distributed"),
     ("paper", "open", "open"),

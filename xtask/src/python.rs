@@ -17,8 +17,8 @@ Usage: cargo xtask python
   Creates target/python-venv (removing an old one), runs `pip install ./python[test]` in it
   (a source build of the bindings: maturin and the test packages come from PyPI), then
   `python -m pytest -q python/tests`. The interpreter is $PYTHON, else python3. The CLI
-  comparisons use target/release/obsblock when it exists ($OBSBLOCK_BIN overrides), else the
-  tests build it.
+  comparisons use target/release/obsblock, built first (up to date, that costs nothing;
+  $OBSBLOCK_BIN overrides). Within `cargo xtask ci` the paper step has just built it.
   -h, --help  this help";
 
 /// Entry point of `cargo xtask python`.
@@ -29,10 +29,15 @@ pub fn main(items: &[String]) -> Result<()> {
         return Ok(());
     }
     args.finish()?;
+    if std::env::var_os("OBSBLOCK_BIN").is_none() {
+        let mut build = workspace::cargo();
+        build.args(["build", "--release", "-p", "obsblock", "--bin", "obsblock"]);
+        step(&mut build)?;
+    }
     run()
 }
 
-/// Build the environment and run the tests.
+/// Build the environment and run the tests (against target/release/obsblock when it exists).
 pub fn run() -> Result<()> {
     let root = workspace::root();
     let venv = workspace::target_dir().join("python-venv");

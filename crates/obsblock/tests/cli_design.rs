@@ -286,7 +286,7 @@ fn lu_flop_limit_refuses_before_factoring_and_names_the_flag() {
         "1",
     ];
     assert_clean_failure(&refuse, "operations per factorization");
-    assert!(stderr(&obsblock(&refuse)).contains("hint: --lu-flop-limit"));
+    assert!(stderr(&obsblock(&refuse)).contains("(--lu-flop-limit;"));
     let out = obsblock(&[
         "design",
         &path,

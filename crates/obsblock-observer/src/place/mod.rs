@@ -24,7 +24,7 @@ use obsblock_linalg::{Backend, C64};
 pub(crate) use subspace::InputCompression;
 
 use crate::pbh::controllability_margins_with;
-use crate::poles::{error_floor, matched, max_multiplicity, normalize, spectrum};
+use crate::poles::{error_floor, matched, max_multiplicity, normalize, rel_error, spectrum};
 use crate::util::{check_pair, norm_bound, thin_norm2};
 use crate::{PlaceError, PlaceMethod, PlaceParams, PlaceWarning};
 
@@ -41,8 +41,10 @@ pub struct Placement {
     pub poles: Vec<C64>,
     /// The recomputed eigenvalues of `A - B K`, `achieved_poles[j]` matched to `poles[j]`.
     pub achieved_poles: Vec<C64>,
-    /// Largest relative pole error (see [`crate::poles`](crate) docs: relative to
-    /// `max(|p|, 1e-3 * scale)`).
+    /// Each pole's relative error `|achieved - requested| / max(|p|, 1e-3 * scale)` (see
+    /// [`crate::poles`](crate) docs).
+    pub rel_errors: Vec<f64>,
+    /// The largest of [`Placement::rel_errors`].
     pub max_rel_error: f64,
     /// First-order prediction of the largest relative error from the conditioning:
     /// `10 n eps cond(X) (norm(A) + norm(B) norm(K)) / max(|p|, floor)`.
@@ -274,6 +276,11 @@ pub(crate) fn assess<B: Backend>(
     let gain_norm = thin_norm2(backend, &gain)?;
     let floor = error_floor(norm_a, &poles);
     let (achieved, max_rel_error) = matched(&poles, &computed, floor);
+    let rel_errors = poles
+        .iter()
+        .zip(&achieved)
+        .map(|(&p, &z)| rel_error(p, z, floor))
+        .collect();
     let n = poles.len() as f64;
     let scale = norm_a + norm_b * gain_norm;
     let predicted_error = poles
@@ -309,6 +316,7 @@ pub(crate) fn assess<B: Backend>(
         gain,
         poles,
         achieved_poles: achieved,
+        rel_errors,
         max_rel_error,
         predicted_error,
         eigenvector_condition: kappa,

@@ -5,7 +5,7 @@ use std::fmt::Write as _;
 
 use obsblock::pipeline::{CheckReport, PbhCheck, check};
 
-use super::common::{fmt_c, fmt_ids, load_scenario, print_json, scenario_label};
+use super::common::{fmt_c, fmt_ids, load_scenario, print_json};
 use super::{BackendChoice, CliError, CliResult};
 
 /// Arguments of `obsblock check`.
@@ -24,8 +24,7 @@ pub struct Args {
 /// Run `obsblock check`.
 pub fn run(args: Args) -> CliResult {
     let scenario = load_scenario(&args.scenario).map_err(|e| e.print_json_if(args.json))?;
-    let label = scenario_label(&scenario, &args.scenario);
-    let report = check(&scenario, args.backend, &label)
+    let report = check(&scenario, args.backend, &args.scenario)
         .map_err(|e| CliError::pipeline(&e).print_json_if(args.json))?;
     if args.json {
         return print_json(&report);

@@ -12,13 +12,6 @@ pub fn load_scenario(arg: &str) -> Result<Scenario, CliError> {
     obsblock::pipeline::load_scenario(arg).map_err(|e| CliError::pipeline(&e))
 }
 
-/// A scenario's display name: its `name` field or the argument it was loaded from.
-pub fn scenario_label(scenario: &Scenario, arg: &str) -> String {
-    scenario
-        .name()
-        .map_or_else(|| arg.to_string(), str::to_string)
-}
-
 /// A complex number for people: `0.198062` or `0.5+1.2i`.
 pub fn fmt_c(z: C64) -> String {
     // Rounding noise such as -1e-17 prints as 0, not -0.000000.

@@ -109,10 +109,13 @@ fn report_text(p: &PlaceReport) -> String {
         "{:>24} {:>24} {:>10}",
         "requested", "achieved", "rel error"
     );
-    for (r, z) in p.requested_poles.iter().zip(&p.computed_poles) {
-        let (r, z) = (C64::from(*r), C64::from(*z));
-        let err = (z - r).norm() / r.norm().max(f64::MIN_POSITIVE);
-        let _ = writeln!(s, "{:>24} {:>24} {:>10.1e}", fmt_c(r), fmt_c(z), err);
+    for ((r, z), err) in p
+        .requested_poles
+        .iter()
+        .zip(&p.computed_poles)
+        .zip(&p.relative_errors)
+    {
+        let _ = writeln!(s, "{:>24} {:>24} {:>10.1e}", c(r), c(z), err);
     }
     let _ = writeln!(
         s,
@@ -153,20 +156,7 @@ fn parse_system(text: &str) -> Result<System, String> {
             .collect::<Result<Vec<_>, _>>()?,
         Some(_) => return Err("`poles` must be an array of numbers or [re, im] pairs".into()),
     };
-    if a.nrows() != a.ncols() {
-        return Err(format!(
-            "`a` is {} x {}; it must be square",
-            a.nrows(),
-            a.ncols()
-        ));
-    }
-    if b.nrows() != a.nrows() {
-        return Err(format!(
-            "`b` has {} rows but `a` has {}",
-            b.nrows(),
-            a.nrows()
-        ));
-    }
+    // Shapes are the library's to check (the same message from the CLI and from Python).
     Ok(System { a, b, poles })
 }
 

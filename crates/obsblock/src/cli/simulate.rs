@@ -13,7 +13,7 @@ use obsblock_linalg::C64;
 use obsblock_sim::{AdversaryCheck, figures};
 use serde_json::{Value, json};
 
-use super::common::{load_scenario, print_json, scenario_label};
+use super::common::{load_scenario, print_json};
 use super::design::ChoiceArgs;
 use super::{CliError, CliResult};
 
@@ -175,7 +175,6 @@ fn summary_text(
 pub fn run(args: Args) -> CliResult {
     let fail = |e: obsblock::pipeline::PipelineError| CliError::pipeline(&e);
     let scenario = load_scenario(&args.scenario)?;
-    let label = scenario_label(&scenario, &args.scenario);
     let options = SimulateOptions {
         approach: args.approach,
         design: args.choice.options(&args.scenario),
@@ -191,7 +190,7 @@ pub fn run(args: Args) -> CliResult {
     };
     if args.json {
         print_json(&json!({
-            "scenario": label,
+            "scenario": outcome.report.scenario,
             "approach": outcome.approach,
             "backend": backend_name,
             "t": outcome.trace.t,
@@ -203,7 +202,13 @@ pub fn run(args: Args) -> CliResult {
     } else {
         print!(
             "{}",
-            summary_text(&label, backend_name, &outcome, &files, args.out.as_deref())
+            summary_text(
+                &outcome.report.scenario,
+                backend_name,
+                &outcome,
+                &files,
+                args.out.as_deref()
+            )
         );
     }
     Ok(())

@@ -101,7 +101,9 @@ impl PbhCheck {
     }
 }
 
-/// Check `scenario` on `backend` (dense: up to `obsblock_sparse::DENSE_LIMIT` nodes).
+/// Check `scenario` on `backend` (dense: up to `obsblock_sparse::DENSE_LIMIT` nodes). The report
+/// names the scenario by its `name`, else by `label` (the argument it was loaded from), as
+/// [`design`](super::design) does.
 pub fn check(
     scenario: &Scenario,
     backend: BackendChoice,
@@ -177,7 +179,7 @@ fn check_on<B: Backend>(
             },
         };
     Ok(CheckReport {
-        scenario: label.into(),
+        scenario: scenario.name().unwrap_or(label).into(),
         backend: B::NAME.into(),
         nodes: n,
         eigenvalues: complex_vec(spectrum.values.iter()),

@@ -48,13 +48,16 @@ impl PipelineError {
     pub fn hint(&self) -> Option<String> {
         match self {
             Self::Sparse(SparseError::FactorsTooCostly { flops, .. }) => Some(format!(
-                "--lu-flop-limit {:.0e} takes it on anyway; for scale, a directed random network of 10^4 nodes \
-                 (1.2e11) designs in about 90 s on 2 cores",
+                "an LU operation limit of {:.0e} (--lu-flop-limit; lu_flop_limit= in Python) takes it on \
+                 anyway; for scale, a directed random network of 10^4 nodes (1.2e11) designs in about \
+                 90 s on 2 cores",
                 flops * 1.01
             )),
             Self::BadInput { hint, .. } => hint.clone(),
             Self::NothingDesigned { .. } => Some(
-                "see `obsblock check` for controllability, observability and the cutset".into(),
+                "a check of the scenario (`obsblock check`; obsblock.check in Python) shows \
+                 controllability, observability and the cutset"
+                    .into(),
             ),
             _ => None,
         }

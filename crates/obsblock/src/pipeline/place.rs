@@ -29,6 +29,9 @@ pub struct PlaceReport {
     pub computed_poles: Vec<Complex>,
     /// The requested poles.
     pub requested_poles: Vec<Complex>,
+    /// Each pole's relative error (relative to `max(|p|, 1e-3 * ||A||)`); the largest is
+    /// `max_rel_error`.
+    pub relative_errors: Vec<f64>,
     /// Largest relative error of a placed pole.
     pub max_rel_error: f64,
     /// The error the eigenvector conditioning predicts.
@@ -95,25 +98,29 @@ fn place_on<B: Backend>(
 ) -> Result<PlaceReport, PipelineError> {
     let params = PlaceParams::default();
     let (placement, partial) = if options.partial {
-        let p = obsblock_observer::place_slowest(backend, a, b, poles, &params).map_err(refused)?;
+        let p = obsblock_observer::place_slowest(backend, a, b, poles, &params)
+            .map_err(|e| refused(e, true))?;
         (p.placement.clone(), Some(p))
     } else {
-        let p = obsblock_observer::place(backend, a, b, poles, &params).map_err(refused)?;
+        let p = obsblock_observer::place(backend, a, b, poles, &params)
+            .map_err(|e| refused(e, false))?;
         (p, None)
     };
     Ok(report(&placement, partial.as_ref(), B::NAME))
 }
 
-fn refused(e: PlaceError) -> PipelineError {
+fn refused(e: PlaceError, partial: bool) -> PipelineError {
     use obsblock_observer::PlaceError as E;
     let hint = match &e {
-        E::Uncontrollable { .. } => {
+        E::Uncontrollable { .. } if !partial => {
             Some("partial placement with fewer poles keeps the modes that B cannot move")
         }
-        E::PoleCount { .. } => Some(
-            "give one pole per state, or use partial placement to move only the slowest modes (a \
-             complex-conjugate pair of modes moves together: give one more pole)",
+        E::PoleCount { .. } if partial => Some(
+            "a complex-conjugate pair of modes moves together: give one more pole, or one fewer",
         ),
+        E::PoleCount { .. } => {
+            Some("give one pole per state, or use partial placement to move only the slowest modes")
+        }
         E::Multiplicity { .. } => Some("perturb repeated poles slightly (e.g. -2 and -2.001)"),
         _ => None,
     };
@@ -128,6 +135,7 @@ fn report(p: &Placement, partial: Option<&PartialPlacement>, backend: &str) -> P
         gain: rows(&p.gain),
         computed_poles: complex_vec(&p.achieved_poles),
         requested_poles: complex_vec(&p.poles),
+        relative_errors: p.rel_errors.clone(),
         max_rel_error: p.max_rel_error,
         predicted_error: p.predicted_error,
         eigenvector_condition: p.eigenvector_condition,

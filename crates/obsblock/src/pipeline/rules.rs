@@ -56,7 +56,7 @@ pub(crate) fn engine_for(
         Engine::Auto => match (required, wanted) {
             (Some(why), _) if n > limit => Err(PipelineError::bad_input(format!(
                 "{why}, and {n} nodes is above the dense engine's limit of {limit}; ask for \
-                 state or output feedback (--approach state|output), which the sparse engine serves"
+                 state or output feedback (approach state or output), which the sparse engine serves"
             ))),
             (Some(why), _) => Ok((Engine::Dense, format!("auto: {why}"))),
             (None, _) if n < AUTO_SPARSE_FROM => Ok((
