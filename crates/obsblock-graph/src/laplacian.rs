@@ -187,6 +187,19 @@ impl CsrMatrix {
 }
 
 impl Network {
+    /// `max(||L||_1, ||L||_inf)` in O(n + arcs), without building `L`: row `k` of `L` sums to
+    /// `2 in_k` in absolute value and column `i` to `in_i + out_i` (weighted degrees). Every
+    /// eigenvalue of `L` lies within this distance of 0 (Gershgorin).
+    pub fn laplacian_scale(&self) -> f64 {
+        (0..self.node_count())
+            .map(|k| {
+                let inward = self.in_strength(k);
+                let outward: f64 = self.out_weights(k).iter().sum();
+                (2.0 * inward).max(inward + outward)
+            })
+            .fold(0.0, f64::max)
+    }
+
     /// The dense Laplacian `L` (n x n): `L[k][i] = -w` for each arc `i -> k`, `L[k][k]` = weighted
     /// in-degree. O(n^2) memory: use [`Network::laplacian_csr`] for large networks.
     pub fn laplacian(&self) -> DMatrix<f64> {

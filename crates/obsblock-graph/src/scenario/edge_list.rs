@@ -193,6 +193,8 @@ impl Scenario {
             edges.push(Edge::new(from, to, weight));
             edge_lines.push(ln);
         }
+        super::validate::enough_edges(n, edges.len())
+            .map_err(|m| ScenarioError::field("nodes", m))?;
         let network = Network::from_edges(n, header.directed, edges).map_err(|e| {
             match e.edge_position() {
                 Some(p) => err(edge_lines[p], e.to_string()),

@@ -220,8 +220,12 @@ impl Scenario {
     /// A scenario from a network and roles on it, with no design or simulation settings.
     ///
     /// # Errors
-    /// [`ScenarioError::Field`] when the roles belong to a network of another size.
+    /// [`ScenarioError::Field`] when the roles belong to a network of another size, or when the
+    /// network has more than `2 * edges + 1` nodes (most of them isolated: the file it would write
+    /// could not be read back).
     pub fn new(network: Network, roles: Roles) -> Result<Scenario, ScenarioError> {
+        validate::enough_edges(network.node_count(), network.edge_count())
+            .map_err(|m| ScenarioError::field("network.nodes", m))?;
         if roles.node_count() != network.node_count() {
             return Err(ScenarioError::field(
                 "roles",

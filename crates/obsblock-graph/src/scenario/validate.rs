@@ -37,6 +37,21 @@ fn complex(c: RawComplex) -> C64 {
     C64::new(c.re, c.im)
 }
 
+/// A file's node count must fit its edges: more than `2 * edges + 1` nodes leaves most nodes in
+/// no edge, which is a wrong count, and building the network would cost memory out of all
+/// proportion to the file (checked before anything per node is allocated).
+pub(crate) fn enough_edges(nodes: usize, edges: usize) -> Result<(), String> {
+    if nodes <= 2 * edges + 1 {
+        return Ok(());
+    }
+    Err(format!(
+        "{nodes} nodes but only {edges} edge(s): at least {} nodes would be in no edge (a network \
+         on n nodes without isolated nodes has at least n / 2 edges); check the node count, or \
+         give the missing edges",
+        nodes - 2 * edges
+    ))
+}
+
 pub(crate) fn from_raw(raw: RawScenario) -> Result<Scenario, ScenarioError> {
     let n = usize::try_from(raw.network.nodes).unwrap_or(usize::MAX);
     if n == 0 {
@@ -51,6 +66,8 @@ pub(crate) fn from_raw(raw: RawScenario) -> Result<Scenario, ScenarioError> {
             format!("{n} nodes is more than obsblock supports (2^32 - 1)"),
         ));
     }
+    enough_edges(n, raw.network.edges.len())
+        .map_err(|m| ScenarioError::field("network.nodes", m))?;
     let mut edges = Vec::with_capacity(raw.network.edges.len());
     for (p, e) in raw.network.edges.iter().enumerate() {
         let from = node(|| format!("network.edges[{p}]"), e.from, n)?;

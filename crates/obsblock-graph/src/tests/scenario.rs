@@ -133,10 +133,41 @@ fn json_round_trip_is_exact() {
 }
 
 #[test]
+fn a_node_count_far_above_the_edges_is_refused_before_allocating() {
+    // 4e9 nodes and two edges: no 32 GB of per-node arrays, a message instead.
+    let json = r#"{"network": {"nodes": 4000000000, "edges": [[1, 2], [2, 3]]}, "actuators": [1], "compromised": [3]}"#;
+    let e = Scenario::from_json_str(json).unwrap_err().to_string();
+    assert!(
+        e.starts_with("network.nodes: 4000000000 nodes but only 2 edge(s)"),
+        "{e}"
+    );
+    let list = "nodes 150000000\nactuators 1\ncompromised 2\nedges\n1 2\n";
+    let e = Scenario::from_edge_list_str(list).unwrap_err().to_string();
+    assert!(e.contains("150000000 nodes but only 1 edge(s)"), "{e}");
+    let e = Scenario::from_json_str(
+        r#"{"network": {"nodes": 2, "edges": []}, "actuators": [1], "compromised": [2]}"#,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("at least 2 nodes would be in no edge"), "{e}");
+    // One node without edges, and a few isolated nodes, are fine.
+    assert!(
+        Scenario::from_json_str(
+            r#"{"network": {"nodes": 1, "edges": []}, "actuators": [1], "compromised": [1]}"#
+        )
+        .is_ok()
+    );
+}
+
+#[test]
 fn random_scenarios_round_trip_in_both_formats() {
     for seed in 0..40 {
         let n = 4 + seed as usize % 20;
-        let net = random_network(seed, n, 0.3, seed % 2 == 0);
+        // A scenario needs at most 2 * edges + 1 nodes: redraw the sparsest networks.
+        let net = (0..)
+            .map(|k| random_network(100 * seed + k, n, 0.3, seed % 2 == 0))
+            .find(|net| net.node_count() <= 2 * net.edge_count() + 1)
+            .unwrap();
         let mut rng = Rng::seed_from_u64(seed);
         let roles = random_roles(&mut rng, &net, 2, 2, 2, RoleOverlap::SensorsAnywhere).unwrap();
         let s = Scenario::new(net, roles)

@@ -215,6 +215,21 @@ impl DesignOptions {
                 None => None,
             },
         };
+        if let Some(ModeRequest::Value(z)) = mode {
+            let scale = scenario.network().laplacian_scale();
+            if z.norm() > 2.0 * scale {
+                return Err(PipelineError::bad_input_with_hint(
+                    format!(
+                        "lambda_p = {} is far from every eigenvalue of L: they all lie within \
+                         ||L|| = max(||L||_1, ||L||_inf) = {} of 0 (Gershgorin), and it is more \
+                         than twice that away",
+                        fmt_value(z),
+                        fmt_value(C64::new(scale, 0.0))
+                    ),
+                    "give a value near an eigenvalue (`obsblock check` lists them), or a mode index",
+                ));
+            }
+        }
         if let Some(poles) = &spec.observer_poles {
             check_self_conjugate(poles).map_err(|m| bad(format!("design.observer_poles: {m}")))?;
         }
@@ -267,27 +282,46 @@ fn check_self_conjugate(poles: &[C64]) -> Result<(), String> {
 }
 
 /// A complex value for messages, to 10 significant digits (rounding noise such as
-/// 3.9999999999999996 prints as 4).
+/// 3.9999999999999996 prints as 4), in exponent form below 1e-5 and from 1e10 (`1e15`, not
+/// sixteen digits).
 pub(crate) fn fmt_value(z: C64) -> String {
     let short = |x: f64| {
         if x == 0.0 || !x.is_finite() {
-            return x;
+            return x.to_string();
         }
-        let digits = 10 - 1 - x.abs().log10().floor() as i32;
-        let factor = 10f64.powi(digits.clamp(-300, 300));
-        (x * factor).round() / factor
+        let exponent = x.abs().log10().floor() as i32;
+        if !(-5..10).contains(&exponent) {
+            // `1.234500000e15` -> `1.2345e15`
+            let text = format!("{x:.9e}");
+            let (mantissa, power) = text.split_once('e').unwrap_or((&text, "0"));
+            let mantissa = mantissa.trim_end_matches('0').trim_end_matches('.');
+            return format!("{mantissa}e{power}");
+        }
+        let factor = 10f64.powi(10 - 1 - exponent);
+        ((x * factor).round() / factor).to_string()
     };
     let (re, im) = (short(z.re), short(z.im));
-    if im == 0.0 {
-        format!("{re}")
+    if z.im == 0.0 {
+        re
+    } else if im.starts_with('-') {
+        format!("{re}{im}i")
     } else {
-        format!("{re}{im:+}i")
+        format!("{re}+{im}i")
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn values_print_short() {
+        assert_eq!(fmt_value(C64::new(3.9999999999999996, 0.0)), "4");
+        assert_eq!(fmt_value(C64::new(1e15, 0.0)), "1e15");
+        assert_eq!(fmt_value(C64::new(1e200, 0.0)), "1e200");
+        assert_eq!(fmt_value(C64::new(0.5, -2.0)), "0.5-2i");
+        assert_eq!(fmt_value(C64::new(1.0, 1e-7)), "1+1e-7i");
+    }
 
     #[test]
     fn observer_poles_must_be_self_conjugate() {

@@ -1,0 +1,92 @@
+//! Hostile inputs from the hardening campaign (issue 18): each answers with exit 2 and one
+//! message in the user's terms, quickly, never with a panic, an abort, a NaN or a design its own
+//! certificate refutes.
+
+#![allow(clippy::unwrap_used)]
+
+mod common;
+
+use common::{obsblock, stderr, stdout};
+
+fn write(name: &str, text: &str) -> String {
+    let dir = std::env::temp_dir().join("obsblock-hardening-tests");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path.to_str().unwrap().to_string()
+}
+
+/// Exit 2 with the message on stderr, no panic; returns stderr.
+fn refused(args: &[&str]) -> String {
+    let out = obsblock(args);
+    let err = stderr(&out);
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "{args:?}: {err}{}",
+        stdout(&out)
+    );
+    assert!(err.starts_with("obsblock: error: "), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    err
+}
+
+#[test]
+fn a_lambda_p_far_outside_the_spectrum_is_refused_on_both_engines() {
+    // Once: a panic in the sparse engine's Krylov basis (|lambda_p| >= 1e5), and on a directed
+    // path an uncertified "blocked" value 0.887 that is no eigenvalue of L.
+    let two = write(
+        "two.json",
+        r#"{"network":{"nodes":2,"edges":[[1,2]]},"actuators":[1],"compromised":[2],"design":{"lambda_p":1e5}}"#,
+    );
+    let path = write(
+        "directed-path.json",
+        r#"{"network":{"nodes":6,"directed":true,"edges":[[1,2],[2,3],[3,4],[4,5],[5,6]]},"actuators":[1,2],"compromised":[6]}"#,
+    );
+    for engine in ["sparse", "dense"] {
+        let err = refused(&["design", &two, "--path", engine]);
+        assert!(
+            err.contains("lambda_p = 100000 is far from every eigenvalue"),
+            "{err}"
+        );
+        let err = refused(&["design", &path, "--path", engine, "--lambda-p", "1e15"]);
+        assert!(err.contains("lambda_p = 1e15"), "{err}");
+        assert!(
+            err.contains("hint: give a value near an eigenvalue"),
+            "{err}"
+        );
+    }
+}
+
+#[test]
+fn non_finite_lambda_p_is_refused() {
+    for value in ["nan", "inf", "1e400", "-inf"] {
+        let err = refused(&["design", "paper", &format!("--lambda-p={value}")]);
+        assert!(err.contains("finite"), "{value}: {err}");
+    }
+}
+
+#[test]
+fn node_counts_far_above_the_edges_are_refused_before_allocating() {
+    // 49 bytes declaring 4e9 nodes once aborted asking for 32 GB.
+    let huge = write(
+        "huge.edges",
+        "nodes 4000000000\nactuators 1\ncompromised 2\nedges\n1 2\n2 3\n",
+    );
+    for command in ["check", "design"] {
+        let err = refused(&[command, &huge]);
+        assert!(err.contains("4000000000 nodes but only 2 edge(s)"), "{err}");
+        assert_eq!(err.matches("huge.edges").count(), 1, "the path once: {err}");
+    }
+    // An edgeless network: once NaN in check, and a hang at 7999 nodes.
+    for n in [2, 7999] {
+        let file = write(
+            &format!("edgeless-{n}.json"),
+            &format!(
+                r#"{{"network":{{"nodes":{n},"edges":[]}},"actuators":[1],"compromised":[2]}}"#
+            ),
+        );
+        let err = refused(&["check", &file]);
+        assert!(err.contains("would be in no edge") && !err.contains("NaN"), "{err}");
+    }
+}
