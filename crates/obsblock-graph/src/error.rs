@@ -135,12 +135,14 @@ impl fmt::Display for GraphError {
             }
             GraphError::NodeOutOfRange { edge, node, nodes } => write!(
                 f,
-                "edges[{edge}]: node {} is out of range 1..={nodes}; node ids run from 1 to the number of nodes",
+                "edge {}: node {} is out of range 1..={nodes}; node ids run from 1 to the number of nodes",
+                edge + 1,
                 node + 1
             ),
             GraphError::SelfLoop { edge, node } => write!(
                 f,
-                "edges[{edge}]: self-loop at node {}; the Laplacian has no self-loops, remove the edge",
+                "edge {}: self-loop at node {}; the Laplacian has no self-loops, remove the edge",
+                edge + 1,
                 node + 1
             ),
             GraphError::BadWeight {
@@ -150,7 +152,8 @@ impl fmt::Display for GraphError {
                 weight,
             } => write!(
                 f,
-                "edges[{edge}] ({} -> {}): weight {weight} is not a finite number > 0",
+                "edge {} ({} -> {}): weight {weight} is not a finite number > 0",
+                edge + 1,
                 from + 1,
                 to + 1
             ),
@@ -161,7 +164,9 @@ impl fmt::Display for GraphError {
                 to,
             } => write!(
                 f,
-                "edges[{second}] repeats edges[{first}] (between nodes {} and {}); give each edge once",
+                "edge {} repeats edge {} (between nodes {} and {}); give each edge once",
+                second + 1,
+                first + 1,
                 from + 1,
                 to + 1
             ),
@@ -234,7 +239,8 @@ impl fmt::Display for RoleError {
             } => {
                 write!(
                     f,
-                    "{role}[{position}]: node {} is out of range 1..={nodes}",
+                    "{role}, entry {}: node {} is out of range 1..={nodes}",
+                    position + 1,
                     node + 1
                 )
             }
@@ -245,8 +251,10 @@ impl fmt::Display for RoleError {
                 node,
             } => write!(
                 f,
-                "{role}[{second}]: node {} is already listed at {role}[{first}]; list each node once",
-                node + 1
+                "{role}, entry {}: node {} is already listed as entry {}; list each node once",
+                second + 1,
+                node + 1,
+                first + 1
             ),
         }
     }

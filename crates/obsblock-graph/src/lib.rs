@@ -20,7 +20,7 @@
 //!
 //! # Conventions
 //! * Nodes are 0-based `usize` in the code and 1-based (`1..=n`) in files, reports and error messages,
-//!   as in the paper. Array positions in messages (`actuators[2]`) are 0-based, as in JSON paths.
+//!   as in the paper. Positions in messages are 1-based too (`actuators, entry 3`, `edge 2`).
 //! * An edge `(i, k, w)` means node `i` influences node `k` with weight `w > 0`; the Laplacian has
 //!   `L[k][i] = -w` and `L[k][k]` = the weighted in-degree of `k`, so rows sum to zero and the
 //!   dynamics are `xdot = -L x + B u`. An undirected edge counts in both directions.

@@ -235,12 +235,29 @@ fn symmetric_clusters<B: Backend>(b: B) {
     }
 }
 
+/// Entries near the ends of the floating-point range: the singular values come out right, where
+/// nalgebra's SVD once overflowed to NaN (and panicked sorting it) from entries near 1e155.
+fn extreme_scales<B: Backend>(b: B) {
+    for (big, small) in [(1e200, 1.0), (1e300, 1e-300), (1e-250, 1e-300)] {
+        let a = DMatrix::from_row_slice(2, 2, &[big, 0.0, 0.0, small]);
+        let s = b.svd(&a).expect("svd").s;
+        assert!((s[0] - big).abs() <= 4.0 * EPS * big, "{s}");
+        assert!((s[1] - small).abs() <= 4.0 * EPS * big.max(small), "{s}");
+        let c = b.singular_values(&complexify(&a)).expect("singular values");
+        assert!((c[0] - big).abs() <= 4.0 * EPS * big, "{c}");
+    }
+}
+
 macro_rules! backend_tests {
     ($module:ident, $backend:expr) => {
         mod $module {
             #[test]
             fn non_finite_rejected() {
                 super::non_finite_rejected($backend);
+            }
+            #[test]
+            fn extreme_scales() {
+                super::extreme_scales($backend);
             }
             #[test]
             fn shapes_rejected() {

@@ -87,6 +87,9 @@ fn node_counts_far_above_the_edges_are_refused_before_allocating() {
             ),
         );
         let err = refused(&["check", &file]);
-        assert!(err.contains("would be in no edge") && !err.contains("NaN"), "{err}");
+        assert!(
+            err.contains("would be in no edge") && !err.contains("NaN"),
+            "{err}"
+        );
     }
 }

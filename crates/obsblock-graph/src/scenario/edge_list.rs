@@ -81,6 +81,7 @@ impl Scenario {
     /// # Errors
     /// [`ScenarioError::EdgeList`] naming the 1-based line; node and role errors name the line too.
     pub fn from_edge_list_str(text: &str) -> Result<Scenario, ScenarioError> {
+        let text = super::without_bom(text);
         let mut header = Header::default();
         let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l));
         let mut saw_edges = false;

@@ -19,8 +19,8 @@
 //! `directed` defaults to `false`, an edge without weight has weight 1, `sensors` defaults to
 //! empty, `design` and `simulation` and each of their fields are optional. A complex number is a
 //! plain number or `[re, im]`. Unknown keys are errors. Syntax errors name line and column;
-//! semantic errors name the field, e.g. `actuators[2]: node 12 is out of range 1..=11` (positions
-//! in brackets are 0-based, node ids 1-based).
+//! semantic errors name the field, e.g. `actuators, entry 3: node 12 is out of range 1..=11`
+//! (entries, edges and node ids all 1-based).
 //!
 //! # Edge-list text format
 //! For networks too large to read comfortably as JSON (see [`Scenario::from_edge_list_str`]).
@@ -135,7 +135,8 @@ pub enum ScenarioError {
     },
     /// A value that parses but does not make sense, at a named place (`design.mode_index`).
     Field {
-        /// Where, as a JSON path (`actuators[2]`, `design.local_sensors."3"`).
+        /// Where: a field, and a 1-based entry or edge in it (`actuators, entry 3`,
+        /// `design.local_sensors."3"`).
         path: String,
         /// What is wrong and what would be right.
         message: String,
@@ -169,7 +170,9 @@ impl fmt::Display for ScenarioError {
             ScenarioError::Json(e) => write!(f, "{e}"),
             ScenarioError::EdgeList { line, message } => write!(f, "line {line}: {message}"),
             ScenarioError::Field { path, message } => write!(f, "{path}: {message}"),
-            ScenarioError::Network(e) if e.edge_position().is_some() => write!(f, "network.{e}"),
+            ScenarioError::Network(e) if e.edge_position().is_some() => {
+                write!(f, "network.edges, {e}")
+            }
             ScenarioError::Network(e) => write!(f, "network: {e}"),
             ScenarioError::Roles(e) => write!(f, "{e}"),
             ScenarioError::InFile { path, error } => write!(f, "{}: {error}", path.display()),
@@ -331,7 +334,7 @@ impl Scenario {
     /// assert_eq!(s.network().arc_weight(2, 1), Some(0.5)); // 0-based in code
     /// let bad = text.replace("[1], \"comp", "[4], \"comp");
     /// let err = Scenario::from_json_str(&bad).unwrap_err();
-    /// assert_eq!(err.to_string(), "actuators[0]: node 4 is out of range 1..=3");
+    /// assert_eq!(err.to_string(), "actuators, entry 1: node 4 is out of range 1..=3");
     /// # Ok::<(), obsblock_graph::ScenarioError>(())
     /// ```
     ///
@@ -340,6 +343,7 @@ impl Scenario {
     /// [`ScenarioError::Field`], [`ScenarioError::Network`], [`ScenarioError::Roles`] for values
     /// that do not fit.
     pub fn from_json_str(text: &str) -> Result<Scenario, ScenarioError> {
+        let text = without_bom(text);
         let raw: file::RawScenario = serde_json::from_str(text).map_err(ScenarioError::Json)?;
         validate::from_raw(raw)
     }
@@ -371,7 +375,7 @@ impl Scenario {
     /// # Errors
     /// As [`Scenario::from_json_str`] or [`Scenario::from_edge_list_str`].
     pub fn from_str_any(text: &str) -> Result<Scenario, ScenarioError> {
-        if text.trim_start().starts_with('{') {
+        if without_bom(text).trim_start().starts_with('{') {
             Scenario::from_json_str(text)
         } else {
             Scenario::from_edge_list_str(text)
@@ -407,4 +411,9 @@ impl Scenario {
             source,
         })
     }
+}
+
+/// Text without a leading byte-order mark (editors on Windows write one; it is not content).
+pub(crate) fn without_bom(text: &str) -> &str {
+    text.strip_prefix('\u{feff}').unwrap_or(text)
 }

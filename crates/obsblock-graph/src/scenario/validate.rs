@@ -29,7 +29,7 @@ pub(crate) fn node(
 pub(crate) fn nodes(field: &str, ids: &[u64], n: usize) -> Result<Vec<usize>, ScenarioError> {
     ids.iter()
         .enumerate()
-        .map(|(p, &id)| node(|| format!("{field}[{p}]"), id, n))
+        .map(|(p, &id)| node(|| format!("{field}, entry {}", p + 1), id, n))
         .collect()
 }
 
@@ -70,8 +70,8 @@ pub(crate) fn from_raw(raw: RawScenario) -> Result<Scenario, ScenarioError> {
         .map_err(|m| ScenarioError::field("network.nodes", m))?;
     let mut edges = Vec::with_capacity(raw.network.edges.len());
     for (p, e) in raw.network.edges.iter().enumerate() {
-        let from = node(|| format!("network.edges[{p}]"), e.from, n)?;
-        let to = node(|| format!("network.edges[{p}]"), e.to, n)?;
+        let from = node(|| format!("network.edges, edge {}", p + 1), e.from, n)?;
+        let to = node(|| format!("network.edges, edge {}", p + 1), e.to, n)?;
         edges.push(Edge::new(from, to, e.weight.unwrap_or(1.0)));
     }
     let network = Network::from_edges(n, raw.network.directed, edges)?;
@@ -137,7 +137,7 @@ fn design_from_raw(raw: RawDesign, n: usize) -> Result<DesignSpec, ScenarioError
                 let sensors = ids
                     .iter()
                     .enumerate()
-                    .map(|(p, &s)| node(|| format!("{place}[{p}]"), s, n))
+                    .map(|(p, &s)| node(|| format!("{place}, entry {}", p + 1), s, n))
                     .collect::<Result<Vec<_>, _>>()?;
                 map.insert(actuator, sensors);
             }
@@ -169,7 +169,7 @@ fn check_finite(path: &str, values: &[C64]) -> Result<(), ScenarioError> {
         .position(|z| !(z.re.is_finite() && z.im.is_finite()))
     {
         Some(p) => Err(ScenarioError::field(
-            format!("{path}[{p}]"),
+            format!("{path}, entry {}", p + 1),
             "not a finite number",
         )),
         None => Ok(()),
@@ -249,14 +249,14 @@ pub(crate) fn check_design(
             for (p, &s) in sensors.iter().enumerate() {
                 if s >= n {
                     return Err(ScenarioError::field(
-                        format!("{place}[{p}]"),
+                        format!("{place}, entry {}", p + 1),
                         format!("node {} is out of range 1..={n}", s + 1),
                     ));
                 }
                 if let Some(first) = first_at.insert(s, p) {
                     return Err(ScenarioError::field(
-                        format!("{place}[{p}]"),
-                        format!("node {} is already listed at {place}[{first}]", s + 1),
+                        format!("{place}, entry {}", p + 1),
+                        format!("node {} is already listed as entry {}", s + 1, first + 1),
                     ));
                 }
             }
@@ -296,7 +296,7 @@ pub(crate) fn check_simulation(sim: &SimulationSpec, n: usize) -> Result<(), Sce
         }
         if let Some(p) = x0.iter().position(|x| !x.is_finite()) {
             return Err(ScenarioError::field(
-                format!("simulation.x0[{p}]"),
+                format!("simulation.x0, entry {}", p + 1),
                 "not a finite number",
             ));
         }

@@ -51,7 +51,7 @@ fn out_of_range_node_is_named_one_based() {
     );
     assert_eq!(
         err.to_string(),
-        "edges[1]: node 4 is out of range 1..=3; node ids run from 1 to the number of nodes"
+        "edge 2: node 4 is out of range 1..=3; node ids run from 1 to the number of nodes"
     );
 }
 
@@ -59,7 +59,7 @@ fn out_of_range_node_is_named_one_based() {
 fn self_loop_is_rejected() {
     let err = Network::from_edges(3, true, [Edge::unit(2, 2)]).unwrap_err();
     assert_eq!(err, GraphError::SelfLoop { edge: 0, node: 2 });
-    assert!(err.to_string().starts_with("edges[0]: self-loop at node 3"));
+    assert!(err.to_string().starts_with("edge 1: self-loop at node 3"));
 }
 
 #[test]
@@ -101,7 +101,7 @@ fn duplicate_edges_name_both_positions() {
     );
     assert_eq!(
         err.to_string(),
-        "edges[2] repeats edges[0] (between nodes 1 and 2); give each edge once"
+        "edge 3 repeats edge 1 (between nodes 1 and 2); give each edge once"
     );
     // Undirected: (1, 2) and (2, 1) are the same edge.
     let err = Network::from_edges(

@@ -49,7 +49,7 @@ fn invalid_roles_give_typed_errors() {
     );
     assert_eq!(
         err.to_string(),
-        "actuators[2]: node 12 is out of range 1..=11"
+        "actuators, entry 3: node 12 is out of range 1..=11"
     );
     let err = Roles::new(&net, &[0], &[3, 4, 3], &[6]).unwrap_err();
     assert_eq!(
@@ -63,7 +63,7 @@ fn invalid_roles_give_typed_errors() {
     );
     assert_eq!(
         err.to_string(),
-        "sensors[2]: node 4 is already listed at sensors[0]; list each node once"
+        "sensors, entry 3: node 4 is already listed as entry 1; list each node once"
     );
     let err = Roles::new(&net, &[], &[], &[6]).unwrap_err();
     assert_eq!(

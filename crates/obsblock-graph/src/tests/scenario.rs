@@ -133,6 +133,16 @@ fn json_round_trip_is_exact() {
 }
 
 #[test]
+fn a_byte_order_mark_is_not_content() {
+    let json = "\u{feff}{\"network\": {\"nodes\": 2, \"edges\": [[1, 2]]}, \"actuators\": [1], \"compromised\": [2]}";
+    let list = "\u{feff}nodes 2\nactuators 1\ncompromised 2\nedges\n1 2\n";
+    let a = Scenario::from_json_str(json).unwrap();
+    assert_eq!(Scenario::from_str_any(json).unwrap(), a);
+    assert_eq!(Scenario::from_edge_list_str(list).unwrap(), a);
+    assert_eq!(Scenario::from_str_any(list).unwrap(), a);
+}
+
+#[test]
 fn a_node_count_far_above_the_edges_is_refused_before_allocating() {
     // 4e9 nodes and two edges: no 32 GB of per-node arrays, a message instead.
     let json = r#"{"network": {"nodes": 4000000000, "edges": [[1, 2], [2, 3]]}, "actuators": [1], "compromised": [3]}"#;
@@ -277,27 +287,27 @@ fn semantic_errors_name_the_field() {
         (
             "[2, 3, 0.5]",
             "[2, 4, 0.5]",
-            "network.edges[1]: node 4 is out of range 1..=3",
+            "network.edges, edge 2: node 4 is out of range 1..=3",
         ),
         (
             "[2, 3, 0.5]",
             "[2, 3, 0]",
-            "network.edges[1] (2 -> 3): weight 0 is not a finite number > 0",
+            "network.edges, edge 2 (2 -> 3): weight 0 is not a finite number > 0",
         ),
         (
             "[2, 3, 0.5]",
             "[3, 3]",
-            "network.edges[1]: self-loop at node 3",
+            "network.edges, edge 2: self-loop at node 3",
         ),
         (
             "[2, 3, 0.5]",
             "[2, 1]",
-            "network.edges[1] repeats edges[0] (between nodes 2 and 1); give each edge once",
+            "network.edges, edge 2 repeats edge 1 (between nodes 2 and 1); give each edge once",
         ),
         (
             "\"actuators\": [1]",
             "\"actuators\": [1, 0]",
-            "actuators[1]: node 0 is out of range 1..=3",
+            "actuators, entry 2: node 0 is out of range 1..=3",
         ),
         (
             "\"actuators\": [1]",
@@ -307,12 +317,12 @@ fn semantic_errors_name_the_field() {
         (
             "\"sensors\": [2]",
             "\"sensors\": [2, 2]",
-            "sensors[1]: node 2 is already listed at sensors[0]",
+            "sensors, entry 2: node 2 is already listed as entry 1",
         ),
         (
             "\"compromised\": [3]",
             "\"compromised\": [4]",
-            "compromised[0]: node 4 is out of range 1..=3",
+            "compromised, entry 1: node 4 is out of range 1..=3",
         ),
         (
             "\"lambda_p\": 0.5",
@@ -342,7 +352,7 @@ fn semantic_errors_name_the_field() {
         (
             "\"lambda_p\": 0.5",
             "\"local_sensors\": {\"1\": [1, 5]}",
-            "design.local_sensors.\"1\"[1]: node 5 is out of range 1..=3",
+            "design.local_sensors.\"1\", entry 2: node 5 is out of range 1..=3",
         ),
         (
             "\"lambda_p\": 0.5",
@@ -394,9 +404,9 @@ fn edge_list_errors_name_the_line() {
         (
             "2 3 0.5",
             "2 3 -1",
-            "line 6: edges[1] (2 -> 3): weight -1 is not a finite number > 0",
+            "line 6: edge 2 (2 -> 3): weight -1 is not a finite number > 0",
         ),
-        ("2 3 0.5", "2 1", "line 6: edges[1] repeats edges[0]"),
+        ("2 3 0.5", "2 1", "line 6: edge 2 repeats edge 1"),
         (
             "nodes 3",
             "nodes three",
@@ -410,7 +420,7 @@ fn edge_list_errors_name_the_line() {
         (
             "actuators 1",
             "actuators 1 1",
-            "line 2: actuators[1]: node 1 is already listed at actuators[0]",
+            "line 2: actuators, entry 2: node 1 is already listed as entry 1",
         ),
         (
             "actuators 1",
@@ -484,7 +494,7 @@ fn built_scenarios_are_checked() {
             .with_simulation(bad)
             .unwrap_err()
             .to_string()
-            .starts_with("simulation.x0[0]: not a finite")
+            .starts_with("simulation.x0, entry 1: not a finite")
     );
     let moved = Scenario::builtin("paper-distributed").unwrap();
     let other = Roles::new(&net, &[0], &[], &[6]).unwrap();

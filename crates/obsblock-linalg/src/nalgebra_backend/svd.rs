@@ -26,6 +26,22 @@ pub(super) fn full_svd<T: ComplexField<RealField = f64> + Copy>(
     operation: &'static str,
 ) -> Result<Svd<T>, LinalgError> {
     check_finite(operation, a)?;
+    // Scaled by a power of two to entries of order one (exact): nalgebra squares entries inside
+    // its SVD, so entries near 1e155 overflow to NaN there (and it panics sorting them), entries
+    // near 1e-155 underflow. The singular values are scaled back at the end.
+    let largest = a.iter().map(|x| x.modulus()).fold(0.0, f64::max);
+    let factor = if largest > 0.0 {
+        2f64.powi(-(largest.log2().floor() as i32))
+    } else {
+        1.0
+    };
+    let scaled;
+    let a = if factor == 1.0 {
+        a
+    } else {
+        scaled = a.map(|x| x * T::from_real(factor));
+        &scaled
+    };
     let (m, n) = a.shape();
     let iterations = max_iterations(m + n);
     let fail = LinalgError::NoConvergence {
@@ -56,7 +72,9 @@ pub(super) fn full_svd<T: ComplexField<RealField = f64> + Copy>(
         block.view_mut((0, 0), (m, m)).copy_from(&vc);
         (uc, s, &qr.q * block)
     };
-    sorted_svd(u, s, v, fail)
+    let mut svd = sorted_svd(u, s, v, fail)?;
+    svd.s /= factor;
+    Ok(svd)
 }
 
 /// Singular values only, descending: from the polished full SVD, because nalgebra's values-only
