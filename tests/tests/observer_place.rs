@@ -222,7 +222,10 @@ fn errors<B: Backend>(backend: B) {
         }
         other => panic!("{other}"),
     }
-    assert!(e.to_string().contains("3.000000"), "{e}");
+    assert!(
+        e.to_string().contains("the mode at 3 cannot be moved"),
+        "{e}"
+    );
     // ... but partial placement can move the reachable modes and keep mode 3.
     let modes = slowest_modes(&backend, &-&a, 2).unwrap(); // modes -1 and -2 of -A
     let p = place_partial(&backend, &-&a, &b, &modes, &reals(&[-5.0, -6.0]), &pp).unwrap();

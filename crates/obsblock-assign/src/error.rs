@@ -95,14 +95,8 @@ pub enum DesignError {
     },
 }
 
-/// Format a complex number compactly: real ones without the imaginary part.
-pub(crate) fn fmt_c(z: C64) -> String {
-    if z.im == 0.0 {
-        format!("{:.6}", z.re)
-    } else {
-        format!("{:.6}{:+.6}i", z.re, z.im)
-    }
-}
+/// Complex numbers in messages: the one style of [`obsblock_linalg::format`].
+pub(crate) use obsblock_linalg::format::complex as fmt_c;
 
 /// Format 0-based nodes as a 1-based set, e.g. `{1, 4}`.
 pub(crate) fn fmt_nodes(nodes: &[usize]) -> String {

@@ -53,6 +53,7 @@
 use nalgebra::{DMatrix, DVector};
 
 mod error;
+pub mod format;
 mod householder;
 mod schur;
 mod types;

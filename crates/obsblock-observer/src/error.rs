@@ -249,13 +249,5 @@ impl fmt::Display for PlaceWarning {
     }
 }
 
-/// `a+bi` formatting used in messages.
-pub(crate) fn fmt_c(z: C64) -> String {
-    if z.im == 0.0 {
-        format!("{:.6}", z.re)
-    } else if z.im > 0.0 {
-        format!("{:.6}+{:.6}i", z.re, z.im)
-    } else {
-        format!("{:.6}-{:.6}i", z.re, -z.im)
-    }
-}
+/// Complex numbers in messages: the one style of [`obsblock_linalg::format`].
+pub(crate) use obsblock_linalg::format::complex as fmt_c;

@@ -2,7 +2,7 @@
 
 use std::fmt;
 
-use obsblock_linalg::{C64, LinalgError};
+use obsblock_linalg::LinalgError;
 
 /// Everything that can go wrong on the sparse path.
 #[derive(Debug, Clone, PartialEq)]
@@ -136,11 +136,5 @@ impl From<LinalgError> for SparseError {
     }
 }
 
-/// `a+bi` with 6 significant digits.
-pub(crate) fn fmt_c(z: C64) -> String {
-    if z.im == 0.0 {
-        format!("{:.6}", z.re)
-    } else {
-        format!("{:.6}{:+.6}i", z.re, z.im)
-    }
-}
+/// Complex numbers in messages: the one style of [`obsblock_linalg::format`].
+pub(crate) use obsblock_linalg::format::complex as fmt_c;

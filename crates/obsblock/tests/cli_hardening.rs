@@ -93,3 +93,18 @@ fn node_counts_far_above_the_edges_are_refused_before_allocating() {
         );
     }
 }
+
+#[test]
+fn huge_entries_get_a_short_message_on_both_backends() {
+    // nalgebra's SVD once panicked on this system ("Singular value was NaN"), and the message
+    // printed the mode 1e200 with 200 digits.
+    let system = write(
+        "huge-system.json",
+        r#"{"a":[[1e200,0],[0,1]],"b":[[1],[1]],"poles":[-1,-2]}"#,
+    );
+    for backend in ["nalgebra", "faer"] {
+        let err = refused(&["place", &system, "--backend", backend]);
+        assert!(err.contains("the mode at 1e200 cannot be moved"), "{err}");
+        assert!(!err.contains("00000000"), "{err}");
+    }
+}

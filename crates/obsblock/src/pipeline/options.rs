@@ -281,33 +281,9 @@ fn check_self_conjugate(poles: &[C64]) -> Result<(), String> {
     Ok(())
 }
 
-/// A complex value for messages, to 10 significant digits (rounding noise such as
-/// 3.9999999999999996 prints as 4), in exponent form below 1e-5 and from 1e10 (`1e15`, not
-/// sixteen digits).
+/// A complex value for messages: the one style of [`obsblock_linalg::format`].
 pub(crate) fn fmt_value(z: C64) -> String {
-    let short = |x: f64| {
-        if x == 0.0 || !x.is_finite() {
-            return x.to_string();
-        }
-        let exponent = x.abs().log10().floor() as i32;
-        if !(-5..10).contains(&exponent) {
-            // `1.234500000e15` -> `1.2345e15`
-            let text = format!("{x:.9e}");
-            let (mantissa, power) = text.split_once('e').unwrap_or((&text, "0"));
-            let mantissa = mantissa.trim_end_matches('0').trim_end_matches('.');
-            return format!("{mantissa}e{power}");
-        }
-        let factor = 10f64.powi(10 - 1 - exponent);
-        ((x * factor).round() / factor).to_string()
-    };
-    let (re, im) = (short(z.re), short(z.im));
-    if z.im == 0.0 {
-        re
-    } else if im.starts_with('-') {
-        format!("{re}{im}i")
-    } else {
-        format!("{re}+{im}i")
-    }
+    obsblock_linalg::format::complex(z)
 }
 
 #[cfg(test)]
