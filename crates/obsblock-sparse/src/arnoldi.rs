@@ -265,7 +265,10 @@ fn run(
             scale,
         );
         worst = run.1.iter().take(required).copied().fold(0.0, f64::max);
-        if worst <= params.tolerance || size < m {
+        // A breakdown (size < m), or a basis of the whole space (size == n: the Ritz pairs are
+        // all there is; a restart would need a column beyond the last), ends the run; the
+        // caller judges the residuals.
+        if worst <= params.tolerance || size < m || size == n {
             let (values, residuals, vectors) = run;
             return Ok(Run {
                 values,

@@ -69,8 +69,12 @@ fn parse_ids(
 ) -> Result<Vec<u64>, ScenarioError> {
     words
         .map(|w| {
-            w.parse::<u64>()
-                .map_err(|_| err(line, format!("{w:?} is not a node id (a positive integer)")))
+            w.parse::<u64>().map_err(|_| {
+                err(
+                    line,
+                    format!("{} is not a node id (a positive integer)", quoted(w)),
+                )
+            })
         })
         .collect()
 }
@@ -103,10 +107,9 @@ impl Scenario {
                 "name" => header.name = Some(free_text.trim().to_string()),
                 "description" => header.description = Some(free_text.trim().to_string()),
                 "nodes" => {
-                    let n: usize = rest
-                        .trim()
-                        .parse()
-                        .map_err(|_| err(ln, format!("nodes {rest:?}: expected a count")))?;
+                    let n: usize = rest.trim().parse().map_err(|_| {
+                        err(ln, format!("nodes {}: expected a count", quoted(rest)))
+                    })?;
                     if n == 0 || n >= 1 << 32 {
                         return Err(err(
                             ln,
@@ -122,7 +125,7 @@ impl Scenario {
                         other => {
                             return Err(err(
                                 ln,
-                                format!("directed {other:?}: expected true or false"),
+                                format!("directed {}: expected true or false", quoted(other)),
                             ));
                         }
                     }
@@ -145,7 +148,8 @@ impl Scenario {
                         return Err(err(
                             ln,
                             format!(
-                                "unknown header line {k:?}; expected nodes, directed, name, description, actuators, sensors, compromised or edges"
+                                "unknown header line {}; expected nodes, directed, name, description, actuators, sensors, compromised or edges",
+                                quoted(k)
                             ),
                         ));
                     }
@@ -169,7 +173,7 @@ impl Scenario {
             let Some(first) = words.next() else { continue };
             let parse_id = |w: &str| {
                 w.parse::<u64>()
-                    .map_err(|_| err(ln, format!("{w:?} is not a node id")))
+                    .map_err(|_| err(ln, format!("{} is not a node id", quoted(w))))
             };
             let from = parse_id(first)?;
             let to = parse_id(
@@ -181,7 +185,7 @@ impl Scenario {
                 None => 1.0,
                 Some(w) => w
                     .parse::<f64>()
-                    .map_err(|_| err(ln, format!("{w:?} is not a weight")))?,
+                    .map_err(|_| err(ln, format!("{} is not a weight", quoted(w))))?,
             };
             if words.next().is_some() {
                 return Err(err(
@@ -276,4 +280,9 @@ impl Scenario {
         }
         out
     }
+}
+
+/// A word of the file for a message, in backquotes ([`super::visible`]).
+fn quoted(word: &str) -> String {
+    format!("`{}`", super::visible(word))
 }

@@ -167,7 +167,7 @@ impl fmt::Display for ScenarioError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             ScenarioError::Io { path, source } => write!(f, "{}: {source}", path.display()),
-            ScenarioError::Json(e) => write!(f, "{e}"),
+            ScenarioError::Json(e) => write!(f, "{}", plain_json_message(&e.to_string())),
             ScenarioError::EdgeList { line, message } => write!(f, "line {line}: {message}"),
             ScenarioError::Field { path, message } => write!(f, "{path}: {message}"),
             ScenarioError::Network(e) if e.edge_position().is_some() => {
@@ -416,4 +416,48 @@ impl Scenario {
 /// Text without a leading byte-order mark (editors on Windows write one; it is not content).
 pub(crate) fn without_bom(text: &str) -> &str {
     text.strip_prefix('\u{feff}').unwrap_or(text)
+}
+
+/// serde's message in the file's terms: no Rust type names (`struct RawScenario with 8
+/// elements`), no `u64`.
+fn plain_json_message(message: &str) -> String {
+    let mut out = message.to_string();
+    for (rust, words) in [
+        ("struct RawScenario", "a scenario object"),
+        ("struct RawNetwork", "a network object"),
+        ("struct RawDesign", "a design object"),
+        ("struct RawSimulation", "a simulation object"),
+        ("expected u64", "expected a whole number >= 0"),
+        ("expected f64", "expected a number"),
+    ] {
+        out = out.replace(rust, words);
+    }
+    // ` with 8 elements` after a type name says nothing to a user.
+    while let Some(at) = out.find(" with ") {
+        let rest = &out[at + 6..];
+        let digits = rest.chars().take_while(char::is_ascii_digit).count();
+        let tail = &rest[digits..];
+        let noun = [" elements", " element"]
+            .into_iter()
+            .find(|n| tail.starts_with(n));
+        match (digits, noun) {
+            (1.., Some(noun)) => out.replace_range(at..at + 6 + digits + noun.len(), ""),
+            _ => break,
+        }
+    }
+    out
+}
+
+/// Text of the file for a message, with invisible characters named (`<U+FEFF>` for a
+/// byte-order mark inside a line) instead of Rust escapes.
+pub(crate) fn visible(word: &str) -> String {
+    word.chars()
+        .map(|c| {
+            if c.is_control() || matches!(c, '\u{feff}' | '\u{200b}') {
+                format!("<U+{:04X}>", u32::from(c))
+            } else {
+                c.to_string()
+            }
+        })
+        .collect()
 }

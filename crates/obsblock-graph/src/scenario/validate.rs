@@ -120,7 +120,7 @@ fn design_from_raw(raw: RawDesign, n: usize) -> Result<DesignSpec, ScenarioError
             let mut map = BTreeMap::new();
             let mut seen: HashMap<usize, String> = HashMap::new();
             for (key, ids) in entries.0 {
-                let place = format!("design.local_sensors.{key:?}");
+                let place = format!("design.local_sensors.\"{}\"", super::visible(&key));
                 let id: u64 = key.trim().parse().map_err(|_| {
                     ScenarioError::field(
                         &place,
@@ -131,7 +131,10 @@ fn design_from_raw(raw: RawDesign, n: usize) -> Result<DesignSpec, ScenarioError
                 if let Some(first) = seen.insert(actuator, key.clone()) {
                     return Err(ScenarioError::field(
                         &place,
-                        format!("node {id} is already given as {first:?}"),
+                        format!(
+                            "node {id} is already given as \"{}\"",
+                            super::visible(&first)
+                        ),
                     ));
                 }
                 let sensors = ids

@@ -133,7 +133,38 @@ fn json_round_trip_is_exact() {
 }
 
 #[test]
+fn json_errors_speak_of_the_file_not_of_rust_types() {
+    for (text, want) in [
+        (
+            "\"x\"",
+            "invalid type: string \"x\", expected a scenario object",
+        ),
+        (
+            r#"{"network": [], "actuators": [1], "compromised": [1]}"#,
+            "expected a network object",
+        ),
+        (
+            r#"{"network": {"nodes": -3, "edges": []}, "actuators": [1], "compromised": [1]}"#,
+            "expected a whole number >= 0",
+        ),
+    ] {
+        let e = Scenario::from_json_str(text).unwrap_err().to_string();
+        assert!(e.contains(want), "{text}: {e}");
+        assert!(
+            !e.contains("Raw") && !e.contains("u64") && !e.contains("elements"),
+            "{e}"
+        );
+    }
+}
+
+#[test]
 fn a_byte_order_mark_is_not_content() {
+    // Inside a line it is named, not escaped.
+    let e =
+        Scenario::from_edge_list_str("nodes 2\n\u{feff}actuators 1\ncompromised 2\nedges\n1 2\n")
+            .unwrap_err()
+            .to_string();
+    assert!(e.contains("unknown header line `<U+FEFF>actuators`"), "{e}");
     let json = "\u{feff}{\"network\": {\"nodes\": 2, \"edges\": [[1, 2]]}, \"actuators\": [1], \"compromised\": [2]}";
     let list = "\u{feff}nodes 2\nactuators 1\ncompromised 2\nedges\n1 2\n";
     let a = Scenario::from_json_str(json).unwrap();
@@ -255,7 +286,7 @@ fn syntax_and_shape_errors_name_line_and_column() {
         "{\"network\": {\"nodes\": 3, \"edges\": [[1, -2]]}, \"actuators\": [1], \"compromised\": [3]}",
     );
     assert!(
-        err.starts_with("invalid value: integer `-2`, expected u64 at line 1"),
+        err.starts_with("invalid value: integer `-2`, expected a whole number >= 0 at line 1"),
         "{err}"
     );
     let err = error_text("{\"network\": {\"nodes\": 3, \"edges\": []}, \"actuators\": [1]}");
@@ -395,7 +426,7 @@ fn edge_list_errors_name_the_line() {
     assert!(s.roles().sensors().is_empty());
     let cases = [
         ("2 3 0.5", "2 4", "line 6: node 4 is out of range 1..=3"),
-        ("2 3 0.5", "2 x", "line 6: \"x\" is not a node id"),
+        ("2 3 0.5", "2 x", "line 6: `x` is not a node id"),
         (
             "2 3 0.5",
             "2 3 0.5 9",
@@ -410,7 +441,7 @@ fn edge_list_errors_name_the_line() {
         (
             "nodes 3",
             "nodes three",
-            "line 1: nodes \"three\": expected a count",
+            "line 1: nodes `three`: expected a count",
         ),
         (
             "actuators 1",
@@ -425,7 +456,7 @@ fn edge_list_errors_name_the_line() {
         (
             "actuators 1",
             "actors 1",
-            "line 2: unknown header line \"actors\"",
+            "line 2: unknown header line `actors`",
         ),
         (
             "compromised 3\n",
