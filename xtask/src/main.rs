@@ -8,11 +8,13 @@
 //! - `cargo xtask bench [--quick] [--backend ..] [--family ..] [--sizes ..] [--out DIR]`: the
 //!   criterion suite with a progress line and a markdown/CSV summary with growth exponents.
 //! - `cargo xtask python`: the Python package's tests in a fresh virtual environment.
+//! - `cargo xtask fuzz --minutes N`: the long run of the fuzz harness.
 
 mod args;
 mod bench;
 mod ci;
 mod fit;
+mod fuzz;
 mod progress;
 mod python;
 mod results;
@@ -73,6 +75,7 @@ Commands:
   snapshots  run the insta snapshot tests; review, accept, reject or check pending snapshots
   bench      run the criterion benchmarks and write a summary table with growth exponents
   python     install the Python package into a fresh virtual environment and run its tests
+  fuzz       run the fuzz harness (mutated scenarios, options, place systems) for N minutes
 
 Run `cargo xtask <COMMAND> --help` for the options of a command.";
 
@@ -85,12 +88,14 @@ fn main() -> ExitCode {
         Some("snapshots") => snapshots::main(&rest),
         Some("bench") => bench::main(&rest),
         Some("python") => python::main(&rest),
+        Some("fuzz") => fuzz::main(&rest),
         None | Some("-h" | "--help" | "help") => {
             println!("{USAGE}");
             Ok(())
         }
-        Some(other) => Err(Error::new(format!("unknown command `{other}`"))
-            .hint("the commands are ci, snapshots, bench and python; see `cargo xtask --help`")),
+        Some(other) => Err(Error::new(format!("unknown command `{other}`")).hint(
+            "the commands are ci, snapshots, bench, python and fuzz; see `cargo xtask --help`",
+        )),
     };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,
