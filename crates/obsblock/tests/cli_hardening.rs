@@ -108,3 +108,12 @@ fn huge_entries_get_a_short_message_on_both_backends() {
         assert!(!err.contains("00000000"), "{err}");
     }
 }
+
+#[test]
+fn generating_more_than_the_memory_holds_is_refused() {
+    if std::fs::read_to_string("/proc/meminfo").is_err() {
+        return;
+    }
+    let err = refused(&["generate", "--family", "ring", "--nodes", "4000000000"]);
+    assert!(err.contains("GiB to generate"), "{err}");
+}

@@ -63,6 +63,17 @@ pub enum GenerateError {
         /// What would work.
         expected: String,
     },
+    /// The network would need more memory than the machine has (estimated before generating).
+    TooLarge {
+        /// Nodes asked for.
+        nodes: usize,
+        /// Edges it would have.
+        edges: usize,
+        /// Estimated bytes to generate it.
+        bytes: u64,
+        /// Bytes available.
+        available: u64,
+    },
 }
 
 impl GenerateError {
@@ -89,8 +100,31 @@ impl fmt::Display for GenerateError {
             } => {
                 write!(f, "{parameter} = {value} cannot be generated: {expected}")
             }
+            GenerateError::TooLarge {
+                nodes,
+                edges,
+                bytes,
+                available,
+            } => write!(
+                f,
+                "a network of {nodes} nodes and {edges} edges needs about {:.1} GiB to generate, \
+                 and this machine has {:.1} GiB available; generate fewer nodes",
+                *bytes as f64 / GIB,
+                *available as f64 / GIB
+            ),
         }
     }
+}
+
+const GIB: f64 = (1u64 << 30) as f64;
+
+/// Memory the operating system can give this process now (Linux: `MemAvailable` of
+/// `/proc/meminfo`); `None` where unknown.
+fn available_memory() -> Option<u64> {
+    let info = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = info.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib.saturating_mul(1024))
 }
 
 impl std::error::Error for GenerateError {}
@@ -211,11 +245,48 @@ impl Family {
         })
     }
 
+    /// Nodes and (approximate) edges of the network this family generates.
+    pub fn size(&self) -> (usize, usize) {
+        match *self {
+            Family::ErdosRenyi { nodes, edges, .. } => (nodes, edges),
+            Family::WattsStrogatz { nodes, degree, .. } => {
+                (nodes, nodes.saturating_mul(degree) / 2)
+            }
+            Family::BarabasiAlbert { nodes, attach } => (nodes, nodes.saturating_mul(attach)),
+            Family::Ring { nodes, .. } | Family::Path { nodes, .. } => (nodes, nodes),
+            Family::Grid { rows, cols } => {
+                let nodes = rows.saturating_mul(cols);
+                (nodes, nodes.saturating_mul(2))
+            }
+        }
+    }
+
+    /// Refuse, before allocating, a network that would not fit in the memory available: about
+    /// 144 bytes per edge (the edge list, the generator's edge set, both adjacency directions)
+    /// and 64 per node.
+    fn check_memory(&self) -> Result<(), GenerateError> {
+        let (nodes, edges) = self.size();
+        let bytes = (edges as u64)
+            .saturating_mul(144)
+            .saturating_add((nodes as u64).saturating_mul(64));
+        match available_memory() {
+            Some(available) if bytes > available => Err(GenerateError::TooLarge {
+                nodes,
+                edges,
+                bytes,
+                available,
+            }),
+            _ => Ok(()),
+        }
+    }
+
     /// Generate the network (unit weights).
     ///
     /// # Errors
-    /// [`GenerateError`] when the parameters admit no network of the family.
+    /// [`GenerateError`] when the parameters admit no network of the family, or
+    /// [`GenerateError::TooLarge`] when it would need more memory than is available.
     pub fn generate(&self, rng: &mut Rng) -> Result<Network, GenerateError> {
+        self.check_memory()?;
         match *self {
             Family::ErdosRenyi {
                 nodes,

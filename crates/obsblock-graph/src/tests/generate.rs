@@ -347,3 +347,25 @@ fn bad_parameters_are_explained() {
             .starts_with("actuators = 0")
     );
 }
+
+#[test]
+fn a_network_too_large_for_the_machine_is_refused_before_generating() {
+    // 4e9 nodes once asked for 128 GB and aborted; the estimate (over 500 GiB) refuses it at once
+    // wherever /proc/meminfo tells the available memory.
+    if std::fs::read_to_string("/proc/meminfo").is_err() {
+        return;
+    }
+    let family = Family::Ring {
+        nodes: 4_000_000_000,
+        directed: false,
+    };
+    let e = family
+        .generate(&mut Rng::seed_from_u64(1))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("4000000000 nodes and 4000000000 edges needs about"),
+        "{e}"
+    );
+    assert!(e.contains("GiB available; generate fewer nodes"), "{e}");
+}

@@ -77,11 +77,15 @@ fn text(r: &CheckReport, edges: usize) -> String {
     } else {
         "L = 0: the network has no edges".into()
     };
-    let _ = writeln!(
-        out,
-        "Smallest eigenvalue gap {:.3e} ({relative}); {} gap(s) below 1e-8 ||L||",
-        r.smallest_gap, r.gaps_below_tolerance
-    );
+    if r.smallest_gap.is_finite() {
+        let _ = writeln!(
+            out,
+            "Smallest eigenvalue gap {:.3e} ({relative}); {} gap(s) below 1e-8 ||L||",
+            r.smallest_gap, r.gaps_below_tolerance
+        );
+    } else {
+        let _ = writeln!(out, "One eigenvalue, so no gap ({relative})");
+    }
     let _ = writeln!(
         out,
         "\nPBH tests (margin = relative distance to losing the mode; pass at >= {:.0e}):",
