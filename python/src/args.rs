@@ -30,7 +30,7 @@ pub fn choice<T: ValueEnum>(what: &str, value: Option<&str>) -> Result<Option<T>
             .filter_map(|v| v.to_possible_value().map(|p| p.get_name().to_string()))
             .collect();
         bad(format!(
-            "{what} must be one of {}, not {value:?}",
+            "{what} must be one of {}, not `{value}`",
             words.join(", ")
         ))
     })
@@ -42,7 +42,7 @@ pub fn blocking(value: Option<&str>) -> Result<Option<Blocking>, Failure> {
         .map(|word| {
             serde_json::from_value(serde_json::Value::String(word.to_string())).map_err(|_| {
                 bad(format!(
-                    "blocking must be one of auto, compromised, cutset, not {word:?}"
+                    "blocking must be one of auto, compromised, cutset, not `{word}`"
                 ))
             })
         })

@@ -117,7 +117,7 @@ pub fn simulate<'py>(
             (Some(other), None) => {
                 return Err(bad(format!(
                     "x0 must be an array of one value per node, or one of scenario, ramp, ones, \
-                     random; not {other:?}"
+                     random; not `{other}`"
                 )));
             }
         };

@@ -22,6 +22,16 @@ pub enum NullSpaceMethod {
     Svd,
 }
 
+impl NullSpaceMethod {
+    /// The method's name as reports print it (`bordered`, `svd`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Bordered => "bordered",
+            Self::Svd => "svd",
+        }
+    }
+}
+
 /// The result of the null-space step for one mode and one blocking set.
 #[derive(Debug, Clone)]
 pub struct NullSpaceStep {

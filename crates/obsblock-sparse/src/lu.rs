@@ -38,10 +38,13 @@ impl<T: ComplexField + Copy> SparseLu<T> {
     pub(crate) fn new(n: usize, entries: &[Triplet<usize, usize, T>]) -> Result<Self, SparseError> {
         let fail = |what: String| SparseError::Factorization { reason: what };
         let a = SparseColMat::<usize, T>::try_new_from_triplets(n, n, entries)
-            .map_err(|e| fail(format!("cannot assemble the matrix: {e:?}")))?;
-        let lu = a
-            .sp_lu()
-            .map_err(|e| fail(format!("sparse LU of an order-{n} matrix failed: {e:?}")))?;
+            .map_err(|e| fail(format!("cannot assemble the matrix: {}", faer_reason(&e))))?;
+        let lu = a.sp_lu().map_err(|e| {
+            fail(format!(
+                "sparse LU of an order-{n} matrix failed: {}",
+                faer_reason(&e)
+            ))
+        })?;
         Ok(Self { n, lu })
     }
 
@@ -94,7 +97,7 @@ impl LuCost {
         }
         let fail = |what: String| SparseError::Factorization { reason: what };
         let a = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &pattern)
-            .map_err(|e| fail(format!("cannot assemble the pattern: {e:?}")))?;
+            .map_err(|e| fail(format!("cannot assemble the pattern: {}", faer_reason(&e))))?;
         let symbolic = factorize_symbolic_cholesky(
             a.symbolic(),
             Side::Lower,
@@ -103,7 +106,8 @@ impl LuCost {
         )
         .map_err(|e| {
             fail(format!(
-                "symbolic analysis of an order-{n} matrix failed: {e:?}"
+                "symbolic analysis of an order-{n} matrix failed: {}",
+                faer_reason(&e)
             ))
         })?;
         // Cholesky flops: a column with c entries below the diagonal costs about c^2; a
@@ -194,4 +198,20 @@ pub(crate) fn bordered_entries_real(
         }
     }
     out
+}
+
+/// faer's sparse errors in words (they have no `Display`; their variant names say what failed).
+fn faer_reason(e: &dyn std::fmt::Debug) -> &'static str {
+    let name = format!("{e:?}");
+    if name.contains("OutOfMemory") {
+        "out of memory"
+    } else if name.contains("IndexOverflow") {
+        "the matrix is too large for the solver's indices"
+    } else if name.contains("Singular") {
+        "the matrix is structurally singular"
+    } else if name.contains("OutOfBounds") {
+        "an entry lies outside the matrix"
+    } else {
+        "the solver reported an internal error"
+    }
 }

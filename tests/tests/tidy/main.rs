@@ -34,6 +34,9 @@ enum Check {
     PathAttribute,
     /// One PRNG, `obsblock_graph::Rng`.
     Prng,
+    /// No `{:?}` in a message: Debug output of library types and Rust string escapes are not
+    /// the user's terms.
+    DebugInMessages,
 }
 
 /// The only file that may hold a sparse product loop.
@@ -73,6 +76,25 @@ const ALLOWED: &[Allowed] = &[
               CompactMatrix::update_rows",
     },
     Allowed {
+        check: Check::DebugInMessages,
+        path: "crates/obsblock-graph/src/scenario/write.rs",
+        line_contains: "format!(\"{x:?}\")",
+        why: "not a message: a scenario file's number, in the shortest form that reads back exactly",
+    },
+    Allowed {
+        check: Check::DebugInMessages,
+        path: "crates/obsblock-graph/src/scenario/edge_list.rs",
+        line_contains: "e.weight",
+        why: "not a message: an edge list's weight, in the shortest form that reads back exactly",
+    },
+    Allowed {
+        check: Check::DebugInMessages,
+        path: "crates/obsblock-sparse/src/lu.rs",
+        line_contains: "let name = format!",
+        why: "faer's sparse errors have no Display: faer_reason reads the variant name and says \
+              it in words",
+    },
+    Allowed {
         check: Check::ProductKernel,
         path: "crates/obsblock-sparse/src/output_feedback.rs",
         line_contains: "cols[c][k] * a",
@@ -101,6 +123,7 @@ tidy_tests! {
     every_file_starts_with_a_module_doc: ModuleDoc,
     no_path_attributes_in_crates: PathAttribute,
     one_prng: Prng,
+    no_debug_formatting_in_messages: DebugInMessages,
 }
 
 /// Run `check` over the workspace, drop the allowed violations, and fail with the rest and with
@@ -157,6 +180,10 @@ impl Check {
             Check::Prng => {
                 "one PRNG, obsblock_graph::Rng (crates/obsblock-graph/src/rng.rs): draw from it \
                  (a wrapper type must hold an `Rng`)"
+            }
+            Check::DebugInMessages => {
+                "no `{:?}` in a message of library or program code: say it in words (a name, \
+                 backquoted text, a number), not as Rust's Debug output"
             }
         }
     }
@@ -273,6 +300,7 @@ fn violations(check: Check, path: &str, text: &str) -> Vec<Violation> {
         Check::ProductKernel => product_kernels(path, &tokenize(text)),
         Check::PathAttribute => path_attributes(path, &tokenize(text)),
         Check::Prng => prngs(path, &tokenize(text)),
+        Check::DebugInMessages => debug_in_messages(path, &tokenize(text)),
     };
     let lines: Vec<&str> = text.lines().collect();
     let mut out: Vec<Violation> = Vec::new();
@@ -292,6 +320,42 @@ fn violations(check: Check, path: &str, text: &str) -> Vec<Violation> {
 
 // ---------------------------------------------------------------------------------------------
 // The rules.
+
+/// (f) A string literal holding `:?}` in the non-test code of a crate's or the bindings'
+/// `src/`, outside `assert!`-family macros (test failure output may show Debug values).
+fn debug_in_messages(path: &str, toks: &[Token]) -> Vec<Found> {
+    let library =
+        (path.starts_with("crates/") && path.contains("/src/")) || path.starts_with("python/src/");
+    if !library || path.contains("/tests/") || path.ends_with("/tests.rs") {
+        return Vec::new();
+    }
+    // Test modules come last in this tree's files: stop at the first `#[cfg(test)]`.
+    let end = (0..toks.len())
+        .find(|&i| {
+            toks[i].is("#")
+                && toks.get(i + 2).is_some_and(|t| t.is_ident("cfg"))
+                && toks.get(i + 4).is_some_and(|t| t.is_ident("test"))
+        })
+        .unwrap_or(toks.len());
+    let mut found = Vec::new();
+    for i in 0..end {
+        let t = &toks[i];
+        if t.kind != Kind::Str || !t.text.contains(":?}") {
+            continue;
+        }
+        // The macro the literal belongs to: the nearest `name !` before it.
+        let in_assert = (0..i).rev().take(60).find_map(|j| {
+            (toks[j].is("!") && j > 0)
+                .then(|| toks[j - 1].ident())
+                .flatten()
+                .map(|name| name.contains("assert") || name == "unreachable")
+        });
+        if in_assert != Some(true) {
+            found.push((t.line, "Debug formatting `{:?}` in a message".into()));
+        }
+    }
+    found
+}
 
 /// (c) The first line is a `//!` doc. No file of the tree puts an attribute first, so none may.
 fn module_doc(text: &str) -> Vec<Found> {

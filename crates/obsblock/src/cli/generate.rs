@@ -95,7 +95,7 @@ pub struct Args {
 /// `LO,HI` as two numbers.
 fn parse_weights(text: &str) -> Result<(f64, f64), CliError> {
     let bad = || {
-        CliError::new(format!("--weights {text:?} is not a range LO,HI"))
+        CliError::new(format!("--weights `{text}` is not a range LO,HI"))
             .with_hint("give two positive numbers separated by a comma, e.g. --weights 0.5,2")
     };
     let (lo, hi) = text.split_once(',').ok_or_else(bad)?;
@@ -414,7 +414,7 @@ mod tests {
         );
         assert!(
             err(&["--family", "er", "--nodes", "10", "--weights", "1"])
-                .starts_with("--weights \"1\" is not a range LO,HI")
+                .starts_with("--weights `1` is not a range LO,HI")
         );
         assert!(
             err(&["--family", "er", "--nodes", "10", "--weights", "0,1"])

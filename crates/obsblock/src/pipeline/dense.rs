@@ -264,7 +264,7 @@ fn blocked_mode_report(design: &BlockingDesign, show: bool) -> BlockedModeReport
         blocking: blocking_name(&mode.blocking).into(),
         reason: mode.blocking.reason.clone(),
         freedom: step.freedom(),
-        null_space_method: format!("{:?}", step.method).to_lowercase(),
+        null_space_method: step.method.name().into(),
         null_space_residual: step.residual,
         blocking_residual: step.blocking_residual,
         g: complex_vec(step.g.iter()),
