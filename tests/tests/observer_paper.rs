@@ -98,11 +98,11 @@ fn distributed<B: Backend>(backend: B) {
         assert_eq!(o.feedback.len(), 11);
     }
     assert_eq!(d.observers[0].feedback[1], f2[(0, 1)]);
-    assert_eq!(d.separation.augmented_poles.len(), 33);
+    assert_eq!(d.separation.as_ref().unwrap().augmented_poles.len(), 33);
     assert!(
-        d.separation.max_rel_error < 1e-4,
+        d.separation.as_ref().unwrap().max_rel_error < 1e-4,
         "{:e}",
-        d.separation.max_rel_error
+        d.separation.as_ref().unwrap().max_rel_error
     );
     println!(
         "{}: ||K1|| = {:.3e}, ||K2|| = {:.3e}, errors {:.1e} {:.1e}, cond {:.1e} {:.1e}, separation {:.1e}",
@@ -113,7 +113,7 @@ fn distributed<B: Backend>(backend: B) {
         d.observers[1].design.max_rel_error,
         d.observers[0].design.eigenvector_condition,
         d.observers[1].design.eigenvector_condition,
-        d.separation.max_rel_error
+        d.separation.as_ref().unwrap().max_rel_error
     );
 }
 

@@ -41,11 +41,17 @@ pub struct LocalObserver {
 pub struct DistributedDesign {
     /// One observer per actuation node, in actuator order.
     pub observers: Vec<LocalObserver>,
-    /// Spectrum check of the augmented `[x; e_1; ...; e_q]` dynamics.
-    pub separation: SeparationReport,
+    /// Spectrum check of the augmented `[x; e_1; ...; e_q]` dynamics; `None` when that system
+    /// has more than [`SEPARATION_CHECK_LIMIT`] states (its dense eigendecomposition would cost
+    /// `O((n (q + 1))^3)`: hours for 98 observers of 100 nodes).
+    pub separation: Option<SeparationReport>,
     /// Largest `||K_i||`.
     pub max_gain_norm: f64,
 }
+
+/// Largest augmented system `[x; e_1; ...; e_q]` (`n (q + 1)` states) whose spectrum the
+/// separation check computes; a dense general eigendecomposition of this order takes seconds.
+pub const SEPARATION_CHECK_LIMIT: usize = 1500;
 
 /// The default local sensors of node `i` (0-based): itself and its in-neighbours, the nodes `k`
 /// with `L[i][k] != 0` (an edge `k -> i`), ascending.
@@ -121,7 +127,11 @@ pub fn distributed_observers<B: Backend>(
     let pairs: Vec<(&DMatrix<f64>, &DMatrix<f64>)> =
         observers.iter().map(|o| (&o.design.k, &o.c_o)).collect();
     let uses: Vec<usize> = (0..actuators.len()).collect();
-    let separation = augmented_check(backend, l, &b, f2, &pairs, &uses)?;
+    let separation = if n * (actuators.len() + 1) <= SEPARATION_CHECK_LIMIT {
+        Some(augmented_check(backend, l, &b, f2, &pairs, &uses)?)
+    } else {
+        None
+    };
     let max_gain_norm = observers
         .iter()
         .map(|o| o.design.gain_norm)

@@ -49,7 +49,8 @@ mod util;
 
 pub use consensus::{ConsensusDesign, ConsensusObserver, distributed_consensus_observers};
 pub use distributed::{
-    DistributedDesign, LocalObserver, distributed_observers, local_sensors, output_matrix,
+    DistributedDesign, LocalObserver, SEPARATION_CHECK_LIMIT, distributed_observers, local_sensors,
+    output_matrix,
 };
 pub use error::{PlaceError, PlaceWarning};
 pub use modal::{ModalSet, modes_slower_than, slowest_modes};

@@ -117,3 +117,27 @@ fn generating_more_than_the_memory_holds_is_refused() {
     let err = refused(&["generate", "--family", "ring", "--nodes", "4000000000"]);
     assert!(err.contains("GiB to generate"), "{err}");
 }
+
+#[test]
+fn ninety_eight_local_observers_design_without_the_hour_long_separation_spectrum() {
+    // A 100-node ring with 98 actuators once ran past 90 s: the separation check took the dense
+    // spectrum of the 9900-state [x; e_1; ...; e_98]. It is skipped above its limit, and said so.
+    let n = 100;
+    let edges: Vec<String> = (1..=n).map(|k| format!("[{k},{}]", k % n + 1)).collect();
+    let actuators: Vec<String> = (1..=98).map(|k| k.to_string()).collect();
+    let file = write(
+        "ring-98-actuators.json",
+        &format!(
+            r#"{{"network":{{"nodes":{n},"edges":[{}]}},"actuators":[{}],"sensors":[1,50],"compromised":[99,100]}}"#,
+            edges.join(","),
+            actuators.join(",")
+        ),
+    );
+    let out = obsblock(&["design", &file, "--approach", "distributed"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert!(
+        stdout(&out).contains("skipped: 9900 states is above its limit of 1500"),
+        "{}",
+        stdout(&out)
+    );
+}

@@ -185,11 +185,23 @@ pub fn report_text(r: &DesignReport, scenario: &Scenario, full: bool) -> String 
                     let _ = writeln!(out, "    WARNING: {w}");
                 }
             }
-            let _ = writeln!(
-                out,
-                "  separation check of [x; e_1; ...; e_q]: {:.1e}; the feedback rows are F2's",
-                d.separation_max_rel_error.unwrap_or(0.0)
-            );
+            match d.separation_max_rel_error {
+                Some(e) => {
+                    let _ = writeln!(
+                        out,
+                        "  separation check of [x; e_1; ...; e_q]: {e:.1e}; the feedback rows are F2's"
+                    );
+                }
+                None => {
+                    let _ = writeln!(
+                        out,
+                        "  separation check of [x; e_1; ...; e_q] skipped: {} states is above its \
+                         limit of {}; the feedback rows are F2's",
+                        r.nodes * (d.observers.len() + 1),
+                        obsblock_observer::SEPARATION_CHECK_LIMIT
+                    );
+                }
+            }
         } else {
             status_line(&mut out, d.status, d.reason.as_ref());
         }

@@ -333,6 +333,6 @@ fn distributed_report(d: &DistributedDesign) -> DistributedReport {
             })
             .collect(),
         max_gain_norm: Some(d.max_gain_norm),
-        separation_max_rel_error: Some(d.separation.max_rel_error),
+        separation_max_rel_error: d.separation.as_ref().map(|s| s.max_rel_error),
     }
 }

@@ -398,7 +398,9 @@ pub struct DistributedReport {
     pub observers: Vec<LocalObserverReport>,
     /// Largest `||K_i||_F`.
     pub max_gain_norm: Option<f64>,
-    /// Separation check of `[x; e_1; ...; e_q]`.
+    /// Separation check of `[x; e_1; ...; e_q]`; `null` when that system has more than
+    /// [`obsblock_observer::SEPARATION_CHECK_LIMIT`] states (`n (q + 1)`; its dense spectrum would
+    /// cost hours).
     pub separation_max_rel_error: Option<f64>,
 }
 
