@@ -143,6 +143,18 @@ impl BlockingSet {
                 });
             }
         };
+        if cutset.size() == 0 {
+            // No path from an actuator to a compromised node: the null-space step would run on
+            // an empty blocking set.
+            return Err(DesignError::NoCutset {
+                reason: "no path leads from an actuator to a compromised node (they lie in \
+                         different components of the network), so the minimum cutset is empty: \
+                         a mode of the actuators' component is already unobservable at the \
+                         compromised nodes, and one of the compromised nodes' component cannot be \
+                         moved by any actuator"
+                    .into(),
+            });
+        }
         let need_cut = actuators_needed(cutset.size(), complex);
         if q < need_cut {
             return Err(DesignError::TooFewActuators {

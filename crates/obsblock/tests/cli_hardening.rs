@@ -141,3 +141,20 @@ fn ninety_eight_local_observers_design_without_the_hour_long_separation_spectrum
         stdout(&out)
     );
 }
+
+#[test]
+fn actuators_and_compromised_nodes_in_different_components_get_a_reason() {
+    // Once "linear algebra failed: complex SVD: the matrix is empty" (an empty cutset).
+    let file = write(
+        "two-components.json",
+        r#"{"network":{"nodes":4,"edges":[[1,2],[3,4,2]]},"actuators":[1],"compromised":[4]}"#,
+    );
+    for engine in ["dense", "sparse"] {
+        let err = refused(&["design", &file, "--path", engine]);
+        assert!(
+            err.contains("no path leads from an actuator to a compromised node"),
+            "{err}"
+        );
+        assert!(!err.contains("matrix is empty"), "{err}");
+    }
+}
