@@ -15,7 +15,7 @@ import numpy as np
 from . import _obsblock
 from ._convert import convert
 from ._errors import ObsblockError
-from ._scenario import source
+from ._scenario import node_ids, source
 
 Number = Union[int, float, complex]
 
@@ -33,13 +33,10 @@ def _lambda(value: Optional[Number]) -> Optional[tuple]:
 def _ids(values: Optional[Sequence[int]]) -> Optional[list]:
     if values is None:
         return None
-    out = []
-    for v in np.asarray(list(values)).reshape(-1).tolist():
-        if isinstance(v, float) and v.is_integer():
-            v = int(v)
+    out = node_ids(values)
+    for v in out:
         if not isinstance(v, int) or isinstance(v, bool) or v < 0:
             raise ObsblockError(f"sensors must be 1-based node ids, not {v!r}")
-        out.append(v)
     return out
 
 

@@ -81,9 +81,9 @@ class Scenario:
             rows = [[i, j, float(x)] for (i, j), x in zip(rows, w)]
         data: dict = {
             "network": {"nodes": int(n), "directed": bool(directed), "edges": rows},
-            "actuators": _ids(actuators),
-            "sensors": _ids(sensors),
-            "compromised": _ids(compromised),
+            "actuators": node_ids(actuators),
+            "sensors": node_ids(sensors),
+            "compromised": node_ids(compromised),
         }
         if name is not None:
             data["name"] = name
@@ -166,7 +166,8 @@ class Scenario:
         return f"<obsblock.Scenario{label}: {self.nodes} nodes, {edges} edges>"
 
 
-def _ids(values: Iterable[Any]) -> list:
+def node_ids(values: Iterable[Any]) -> list:
+    """A sequence or array of node ids as plain Python values (whole floats as ints)."""
     out = []
     for v in np.asarray(list(values)).reshape(-1).tolist():
         if isinstance(v, float) and v.is_integer():
