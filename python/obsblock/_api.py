@@ -62,6 +62,7 @@ def design(
     formula: Optional[str] = None,
     full: bool = False,
     lu_flop_limit: Optional[float] = None,
+    dense_flop_limit: Optional[float] = None,
 ) -> dict:
     """Design observability-blocking controllers for a scenario.
 
@@ -83,6 +84,8 @@ def design(
         full: give gains and vectors in full above 10000 nodes too.
         lu_flop_limit: sparse engine, directed networks: refuse an LU that would
             cost more operations than this.
+        dense_flop_limit: dense engine: refuse a design estimated to cost more
+            operations than this (default 2e12, about a minute on 2 cores).
 
     Returns:
         The report of ``obsblock design --json`` (every key; schema in
@@ -109,17 +112,28 @@ def design(
         sensors=_ids(sensors),
         formula=formula,
         full=bool(full),
-        lu_flop_limit=None if lu_flop_limit is None else float(lu_flop_limit),
+        lu_flop_limit=_limit(lu_flop_limit),
+        dense_flop_limit=_limit(dense_flop_limit),
     )
     return convert(json.loads(report))
 
 
-def check(scenario: Any, *, backend: Optional[str] = None) -> dict:
+def check(
+    scenario: Any,
+    *,
+    backend: Optional[str] = None,
+    dense_flop_limit: Optional[float] = None,
+) -> dict:
     """What a scenario allows before designing: the report of ``obsblock check
     --json`` (spectrum and gaps, PBH controllability and observability margins,
-    actuators needed, the minimum cutset), with arrays as in :func:`design`."""
+    actuators needed, the minimum cutset), with arrays as in :func:`design`.
+    ``dense_flop_limit`` as for :func:`design` (a check is one dense
+    eigendecomposition)."""
     text, is_json = source(scenario)
-    return convert(json.loads(_obsblock.check(text, is_json, backend=backend)))
+    out = _obsblock.check(
+        text, is_json, backend=backend, dense_flop_limit=_limit(dense_flop_limit)
+    )
+    return convert(json.loads(out))
 
 
 def simulate(
@@ -134,6 +148,7 @@ def simulate(
     t_end: Optional[float] = None,
     dt: Optional[float] = None,
     x0: Any = None,
+    dense_flop_limit: Optional[float] = None,
 ) -> dict:
     """Design, close the loop, simulate it exactly, and run the adversary check.
 
@@ -147,9 +162,10 @@ def simulate(
         x0: the initial state: an array of n values, or ``"ramp"`` (1..n, the
             paper's), ``"ones"``, ``"random"`` (seeded); default the
             scenario's, else the ramp.
-        backend, mode_index, lambda_p, blocking, sensors: as for
-            :func:`design` (the design runs on the dense engine, with full
-            gains, for the approach the loop needs).
+        backend, mode_index, lambda_p, blocking, sensors, dense_flop_limit: as
+            for :func:`design` (the design runs on the dense engine, with full
+            gains, for the approach the loop needs; the budget also bounds the
+            exact propagation).
 
     Returns:
         A dict of numpy arrays, samples along the last axis: ``t`` (K,),
@@ -185,9 +201,14 @@ def simulate(
         dt=None if dt is None else float(dt),
         x0=start,
         x0_values=values,
+        dense_flop_limit=_limit(dense_flop_limit),
     )
     out["design"] = convert(json.loads(out["design"]))
     return out
+
+
+def _limit(value: Optional[float]) -> Optional[float]:
+    return None if value is None else float(value)
 
 
 def _system(a: Any, b: Any, poles: Any) -> tuple:

@@ -22,8 +22,15 @@ def design(
     formula: Optional[str] = None,
     full: bool = False,
     lu_flop_limit: Optional[float] = None,
+    dense_flop_limit: Optional[float] = None,
 ) -> str: ...
-def check(scenario_text: str, is_json: bool, *, backend: Optional[str] = None) -> str: ...
+def check(
+    scenario_text: str,
+    is_json: bool,
+    *,
+    backend: Optional[str] = None,
+    dense_flop_limit: Optional[float] = None,
+) -> str: ...
 def simulate(
     scenario_text: str,
     is_json: bool,
@@ -38,6 +45,7 @@ def simulate(
     dt: Optional[float] = None,
     x0: Optional[str] = None,
     x0_values: Optional[list[float]] = None,
+    dense_flop_limit: Optional[float] = None,
 ) -> dict: ...
 def place(
     a: npt.NDArray[np.float64],

@@ -3,7 +3,7 @@
 //! with the library's messages; node ids and mode indices are 1-based as in scenario files.
 
 use clap::ValueEnum;
-use obsblock::pipeline::{DesignOptions, ModeRequest, load_scenario};
+use obsblock::pipeline::{self, DesignOptions, ModeRequest, load_scenario};
 use obsblock_graph::{Blocking, Scenario};
 use obsblock_linalg::C64;
 
@@ -71,6 +71,7 @@ pub struct Choices<'a> {
     pub lambda_p: Option<(f64, f64)>,
     pub blocking: Option<&'a str>,
     pub sensors: Option<Vec<usize>>,
+    pub dense_flop_limit: Option<f64>,
 }
 
 impl Choices<'_> {
@@ -81,6 +82,7 @@ impl Choices<'_> {
             mode: mode(self.mode_index, self.lambda_p)?,
             blocking: blocking(self.blocking)?,
             sensors: self.sensors,
+            dense_flop_limit: self.dense_flop_limit.unwrap_or(pipeline::DENSE_FLOP_LIMIT),
             label: Some(label.to_string()),
             ..Default::default()
         })

@@ -20,7 +20,8 @@ fn to_json<T: serde::Serialize>(value: &T) -> Result<String, Failure> {
 #[pyfunction]
 #[pyo3(signature = (
     scenario_text, is_json, *, approach=None, engine=None, backend=None, mode_index=None,
-    lambda_p=None, blocking=None, sensors=None, formula=None, full=false, lu_flop_limit=None
+    lambda_p=None, blocking=None, sensors=None, formula=None, full=false, lu_flop_limit=None,
+    dense_flop_limit=None
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn design(
@@ -37,6 +38,7 @@ pub fn design(
     formula: Option<&str>,
     full: bool,
     lu_flop_limit: Option<f64>,
+    dense_flop_limit: Option<f64>,
 ) -> PyResult<String> {
     let choices = Choices {
         backend,
@@ -44,6 +46,7 @@ pub fn design(
         lambda_p,
         blocking,
         sensors,
+        dense_flop_limit,
     };
     detached(py, || {
         let (scenario, label) = scenario(scenario_text, is_json)?;
@@ -62,17 +65,21 @@ pub fn design(
 
 /// What a scenario allows before designing: the report of `obsblock check --json`, as JSON text.
 #[pyfunction]
-#[pyo3(signature = (scenario_text, is_json, *, backend=None))]
+#[pyo3(signature = (scenario_text, is_json, *, backend=None, dense_flop_limit=None))]
 pub fn check(
     py: Python<'_>,
     scenario_text: &str,
     is_json: bool,
     backend: Option<&str>,
+    dense_flop_limit: Option<f64>,
 ) -> PyResult<String> {
     detached(py, || {
         let (scenario, label) = scenario(scenario_text, is_json)?;
-        let backend = choice("backend", backend)?.unwrap_or_default();
-        to_json(&pipeline::check(&scenario, backend, &label)?)
+        let options = pipeline::CheckOptions {
+            backend: choice("backend", backend)?.unwrap_or_default(),
+            dense_flop_limit: dense_flop_limit.unwrap_or(pipeline::DENSE_FLOP_LIMIT),
+        };
+        to_json(&pipeline::check_with(&scenario, &options, &label)?)
     })
 }
 
@@ -81,7 +88,8 @@ pub fn check(
 #[pyfunction]
 #[pyo3(signature = (
     scenario_text, is_json, *, approach=None, backend=None, mode_index=None, lambda_p=None,
-    blocking=None, sensors=None, t_end=None, dt=None, x0=None, x0_values=None
+    blocking=None, sensors=None, t_end=None, dt=None, x0=None, x0_values=None,
+    dense_flop_limit=None
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate<'py>(
@@ -98,6 +106,7 @@ pub fn simulate<'py>(
     dt: Option<f64>,
     x0: Option<&str>,
     x0_values: Option<Vec<f64>>,
+    dense_flop_limit: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let choices = Choices {
         backend,
@@ -105,6 +114,7 @@ pub fn simulate<'py>(
         lambda_p,
         blocking,
         sensors,
+        dense_flop_limit,
     };
     let outcome = detached(py, || {
         let (scenario, label) = scenario(scenario_text, is_json)?;

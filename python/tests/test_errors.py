@@ -49,6 +49,8 @@ def test_bad_input_raises_value_error_with_the_cli_message(cli, call, args):
     (lambda: obsblock.design("paper", lambda_p=math.nan), "finite"),
     (lambda: obsblock.design("paper", lambda_p=math.inf), "finite"),
     (lambda: obsblock.design("paper", lu_flop_limit=-1), "LU operation limit"),
+    (lambda: obsblock.check("paper", dense_flop_limit=math.nan), "dense operation limit"),
+    (lambda: obsblock.simulate("paper", dense_flop_limit=0), "dense operation limit"),
     (lambda: obsblock.design({"network": {"nodes": 2, "edges": [[1, 5]]}, "actuators": [1],
                               "compromised": [2]}), "out of range"),
     (lambda: obsblock.design({"network": 3}), "scenario"),
@@ -71,6 +73,21 @@ def test_bad_input_names_what_is_wrong(call, words):
     with pytest.raises(obsblock.ObsblockError) as info:
         call()
     assert words in str(info.value), str(info.value)
+
+
+def test_a_dense_run_above_its_budget_is_refused_before_it_starts(cli):
+    # The estimate, not the size, decides: a budget of 1000 operations refuses the paper's 11
+    # nodes, with the CLI's message and the flag that raises it.
+    for call, args in [
+        (lambda: obsblock.design("paper", dense_flop_limit=1e3), ["design", "paper"]),
+        (lambda: obsblock.check("paper", dense_flop_limit=1e3), ["check", "paper"]),
+        (lambda: obsblock.simulate("paper", dense_flop_limit=1e3), ["simulate", "paper"]),
+    ]:
+        with pytest.raises(obsblock.TooCostlyError) as info:
+            call()
+        assert info.value.kind == "too_costly"
+        assert "--dense-flop-limit" in info.value.hint
+        assert info.value.message == cli_message(cli, [*args, "--dense-flop-limit", "1e3"])
 
 
 def test_an_unknown_option_is_a_type_error():

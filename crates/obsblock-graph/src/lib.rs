@@ -59,7 +59,7 @@ pub mod scenario;
 pub use compact::{CompactMatrix, KernelScalar};
 pub use cutset::{Cutset, minimum_vertex_cutset};
 pub use error::{CutsetError, GraphError, Role, RoleError};
-pub use generate::{Family, GenerateError, RoleOverlap};
+pub use generate::{Family, GenerateError, RoleOverlap, available_memory};
 pub use laplacian::CsrMatrix;
 pub use network::{Edge, Network};
 pub use rng::{Rng, SplitMix64};

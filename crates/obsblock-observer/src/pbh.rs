@@ -12,8 +12,16 @@
 //! of `A` spread over many orders of magnitude, so the numerical rank is meaningless already for
 //! small networks (on the paper's 11-node example it reads 9 or 10 although the pair is observable).
 //!
-//! Cost: one eigenvalue decomposition plus one SVD of an `n x (n + m)` matrix per distinct mode,
-//! `O(n^4)` in all; for large networks test only the modes that matter (as partial placement does).
+//! Two methods, chosen by size ([`PbhMethod`]):
+//! * **SVD** (up to [`SVD_PBH_LIMIT`] states): one eigenvalue decomposition plus one SVD of an
+//!   `n x (n + m)` matrix per distinct mode, `O(n^4)` in all.
+//! * **Modal** (above): one eigendecomposition, then per cluster of equal eigenvalues (within
+//!   [`CLUSTER_REL`]` * max |mu|`) the smallest singular value of `C Q` (observability; `Q` an
+//!   orthonormal basis of the cluster's right eigenvectors) or `B^T Q` (controllability, left
+//!   eigenvectors), divided by `||C||` or `||B||`: `O(n^3)`. It is zero exactly when the SVD
+//!   margin is (an eigenvector the outputs miss), so both decide the same modes at the
+//!   threshold up to conditioning; a repeated eigenvalue is tested on its whole eigenspace, so
+//!   `k` equal modes need at least `k` independent outputs.
 
 use nalgebra::DMatrix;
 use obsblock_linalg::{Backend, C64, EigenVectors};
@@ -26,6 +34,33 @@ pub const DEFAULT_PBH_THRESHOLD: f64 = 1e-8;
 
 /// Two eigenvalues closer than this (relative to the scale) share one SVD.
 const CLUSTER_TOL: f64 = 1e-12;
+
+/// Above this many states the margins come from the eigenvectors ([`PbhMethod::Modal`],
+/// `O(n^3)`) instead of one SVD per mode ([`PbhMethod::Svd`], `O(n^4)`: minutes at 400 states).
+pub const SVD_PBH_LIMIT: usize = 200;
+
+/// The modal test treats eigenvalues within `CLUSTER_REL * max |mu|` of each other as one
+/// repeated eigenvalue (the `1e-8 * scale` below which `obsblock check` counts gaps as repeated).
+pub const CLUSTER_REL: f64 = 1e-8;
+
+/// How the margins were computed (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PbhMethod {
+    /// `sigma_min([A - mu I, B]) / norm([A, B])`, one SVD per distinct mode.
+    Svd,
+    /// `sigma_min(B^T Q) / norm(B)` over an orthonormal basis `Q` of each eigenspace.
+    Modal,
+}
+
+impl PbhMethod {
+    /// The method's name as reports print it: `svd` or `modal`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Svd => "svd",
+            Self::Modal => "modal",
+        }
+    }
+}
 
 /// The PBH margin of one mode.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -45,10 +80,12 @@ pub struct PbhReport {
     pub worst: ModeMargin,
     /// The threshold the margins were compared with.
     pub threshold: f64,
-    /// `norm([A, B])` (spectral), the scale of the margins.
+    /// `norm([A, B])` (spectral; `norm(B)` for the modal method), the scale of the margins.
     pub scale: f64,
     /// Every margin is at least the threshold.
     pub passed: bool,
+    /// How the margins were computed.
+    pub method: PbhMethod,
 }
 
 impl PbhReport {
@@ -123,6 +160,18 @@ pub fn controllability_margins_with<B: Backend>(
     crate::util::check_pair(a, b, "B")?;
     check_finite("A", a)?;
     let n = a.nrows();
+    if n > SVD_PBH_LIMIT {
+        // Left eigenvectors of A are the right ones of A^T.
+        let eig = backend.eigen(&a.transpose(), EigenVectors::Right)?;
+        let left = eig.right.unwrap_or_else(|| DMatrix::zeros(n, 0));
+        return modal_margins(
+            backend,
+            eig.values.as_slice(),
+            &left,
+            &b.transpose(),
+            threshold,
+        );
+    }
     let m = b.ncols();
     let ab = to_complex(&DMatrix::from_fn(n, n + m, |i, j| {
         if j < n { a[(i, j)] } else { b[(i, j - n)] }
@@ -174,46 +223,182 @@ pub fn controllability_margins_with<B: Backend>(
         threshold,
         scale,
         passed,
+        method: PbhMethod::Svd,
     })
 }
 
-/// Modal PBH margins at simple eigenvalues from the eigenvectors alone: for unit eigenvectors
-/// `x_i` (columns of `vectors`, right ones for observability, left ones for controllability)
-/// the margin of mode `i` is `||x_i[nodes]||`, the norm of what the selected nodes see of (or
-/// inject into) the mode. One eigendecomposition instead of one SVD per mode; equivalent to the
-/// SVD test at simple eigenvalues. `values` are the eigenvalues of `L` (the modes are their
-/// negatives, as [`ModeMargin::mode`] reports them).
-pub fn modal_margins(
-    values: &[C64],
+/// Modal PBH margins ([`PbhMethod::Modal`]) from an eigendecomposition already at hand:
+/// `modes[i]` with the unit eigenvector `vectors[:, i]` (right eigenvectors of `A` for
+/// observability by `C = outputs`; left ones, `w^T A = mu w^T`, for controllability by
+/// `outputs = B^T`). The margin of a cluster of equal modes is `sigma_min(outputs Q) /
+/// norm(outputs)` for an orthonormal basis `Q` of its eigenvectors (zero when the cluster has
+/// more independent eigenvectors than `outputs` has rows). `O(n^2 p)` after the
+/// eigendecomposition.
+pub fn modal_margins<B: Backend>(
+    backend: &B,
+    modes: &[C64],
     vectors: &DMatrix<C64>,
-    nodes: &[usize],
+    outputs: &DMatrix<f64>,
     threshold: f64,
-) -> PbhReport {
-    let modes: Vec<ModeMargin> = values
-        .iter()
-        .enumerate()
-        .map(|(i, &z)| ModeMargin {
-            mode: -z,
-            margin: nodes
+) -> Result<PbhReport, PlaceError> {
+    let n = vectors.nrows();
+    if vectors.ncols() != modes.len() || outputs.ncols() != n {
+        return Err(PlaceError::DimensionMismatch {
+            what: format!(
+                "{} modes with {} eigenvectors of length {n}, and outputs with {} columns",
+                modes.len(),
+                vectors.ncols(),
+                outputs.ncols()
+            ),
+        });
+    }
+    let scale = crate::util::thin_norm2(backend, outputs)?;
+    let outputs = to_complex(outputs);
+    let radius = modes.iter().map(|z| z.norm()).fold(0.0, f64::max);
+    let tol = CLUSTER_REL * radius.max(f64::MIN_POSITIVE);
+    let mut margins = vec![f64::NAN; modes.len()];
+    for i in 0..modes.len() {
+        if !margins[i].is_nan() {
+            continue;
+        }
+        let cluster: Vec<usize> = (i..modes.len())
+            .filter(|&j| margins[j].is_nan() && (modes[j] - modes[i]).norm() <= tol)
+            .collect();
+        let basis = orthonormal_basis(vectors, &cluster);
+        let margin = if scale == 0.0 || basis.ncols() > outputs.nrows() {
+            0.0
+        } else {
+            let seen = &outputs * &basis;
+            backend
+                .singular_values(&seen)?
                 .iter()
-                .map(|&k| vectors[(k, i)].norm_sqr())
-                .sum::<f64>()
-                .sqrt(),
-        })
+                .copied()
+                .fold(f64::INFINITY, f64::min)
+                / scale
+        };
+        for &j in &cluster {
+            margins[j] = margin;
+        }
+    }
+    let modes: Vec<ModeMargin> = modes
+        .iter()
+        .zip(margins)
+        .map(|(&mode, margin)| ModeMargin { mode, margin })
         .collect();
     let worst = modes
         .iter()
         .copied()
         .min_by(|a, b| a.margin.total_cmp(&b.margin))
-        .unwrap_or(ModeMargin {
-            mode: C64::new(0.0, 0.0),
-            margin: f64::INFINITY,
-        });
-    PbhReport {
+        .ok_or_else(|| PlaceError::DimensionMismatch {
+            what: "A has no modes".into(),
+        })?;
+    Ok(PbhReport {
         passed: worst.margin >= threshold,
         modes,
         worst,
         threshold,
-        scale: 1.0,
+        scale,
+        method: PbhMethod::Modal,
+    })
+}
+
+/// An orthonormal basis of the span of `vectors[:, columns]` (modified Gram–Schmidt, twice);
+/// a column whose remainder is below `sqrt(CLUSTER_REL)` of its norm adds nothing (the computed
+/// eigenvectors of a defective eigenvalue are nearly parallel).
+fn orthonormal_basis(vectors: &DMatrix<C64>, columns: &[usize]) -> DMatrix<C64> {
+    let mut basis: Vec<nalgebra::DVector<C64>> = Vec::with_capacity(columns.len());
+    for &c in columns {
+        let mut x = vectors.column(c).into_owned();
+        let norm = x.norm();
+        for _ in 0..2 {
+            for q in &basis {
+                let coefficient = q.dotc(&x);
+                x -= q * coefficient;
+            }
+        }
+        let rest = x.norm();
+        if rest > CLUSTER_REL.sqrt() * norm && rest > 0.0 {
+            basis.push(x / C64::new(rest, 0.0));
+        }
+    }
+    if basis.is_empty() {
+        return DMatrix::zeros(vectors.nrows(), 0);
+    }
+    DMatrix::from_columns(&basis)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use obsblock_linalg::Faer;
+
+    /// `-L` of the undirected ring on `n` nodes: every eigenvalue but 0 (and -4 for even `n`)
+    /// is double.
+    fn ring(n: usize) -> DMatrix<f64> {
+        DMatrix::from_fn(n, n, |i, j| match (i + n - j) % n {
+            0 => -2.0,
+            1 => 1.0,
+            k if k == n - 1 => 1.0,
+            _ => 0.0,
+        })
+    }
+
+    fn nodes(n: usize, at: &[usize]) -> DMatrix<f64> {
+        DMatrix::from_fn(at.len(), n, |r, c| f64::from(u8::from(at[r] == c)))
+    }
+
+    fn modal(a: &DMatrix<f64>, c: &DMatrix<f64>) -> PbhReport {
+        let eig = Faer.eigen(a, EigenVectors::Right).unwrap();
+        modal_margins(&Faer, eig.values.as_slice(), &eig.right.unwrap(), c, 1e-8).unwrap()
+    }
+
+    #[test]
+    fn modal_and_svd_tests_decide_alike() {
+        let a = ring(12);
+        // One node cannot see a double eigenvalue's whole eigenspace; two neighbours can.
+        for (at, observable) in [(&[0][..], false), (&[0, 1][..], true)] {
+            let c = nodes(12, at);
+            let svd = observability_margins(&Faer, &a, &c).unwrap();
+            let modal = modal(&a, &c);
+            assert_eq!(
+                (svd.method, modal.method),
+                (PbhMethod::Svd, PbhMethod::Modal)
+            );
+            assert_eq!(
+                svd.passed, observable,
+                "svd at {at:?}: {}",
+                svd.worst.margin
+            );
+            assert_eq!(
+                modal.passed, observable,
+                "modal at {at:?}: {}",
+                modal.worst.margin
+            );
+        }
+        // A directed, non-normal chain with a feedback arc: simple modes, both pass.
+        let mut b = DMatrix::<f64>::zeros(6, 6);
+        for i in 0..6 {
+            b[(i, i)] = -(1.0 + i as f64);
+            b[(i, (i + 1) % 6)] = 0.5;
+        }
+        let c = nodes(6, &[3]);
+        assert!(observability_margins(&Faer, &b, &c).unwrap().passed);
+        assert!(modal(&b, &c).passed);
+    }
+
+    #[test]
+    fn large_pairs_take_the_modal_test() {
+        let n = SVD_PBH_LIMIT + 50;
+        let a = ring(n);
+        let one = observability_margins(&Faer, &a, &nodes(n, &[0])).unwrap();
+        assert_eq!(one.method, PbhMethod::Modal);
+        assert!(!one.passed && one.worst.margin == 0.0);
+        let two = observability_margins(&Faer, &a, &nodes(n, &[0, 1])).unwrap();
+        assert!(two.passed, "margin {}", two.worst.margin);
+        // Controllability is the dual test on the left eigenvectors.
+        let b = nodes(n, &[0, 1]).transpose();
+        let control = controllability_margins(&Faer, &a, &b).unwrap();
+        assert_eq!(control.method, PbhMethod::Modal);
+        assert!((control.worst.margin - two.worst.margin).abs() < 1e-10);
     }
 }

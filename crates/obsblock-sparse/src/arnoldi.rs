@@ -218,10 +218,10 @@ fn run(
         None => plant.apply(x, y),
     };
     let mut solves = 0;
-    let mut basis = Basis::with_capacity(n, m + 1);
+    let mut basis = Basis::with_capacity(n, m + 1, "the Arnoldi basis")?;
     basis.push(&start);
     let mut h = DMatrix::<f64>::zeros(m + 1, m);
-    let mut spare: Vec<f64> = Vec::with_capacity(n * (m + 1));
+    let mut spare = crate::basis::reserve(n, m + 1, "the Arnoldi restart buffer")?;
     let mut worst = f64::INFINITY;
     for _restart in 0..=params.max_restarts {
         let mut size = m;

@@ -22,12 +22,17 @@ fn par(n: usize) -> Par {
 }
 
 impl Basis {
-    /// An empty basis for vectors of length `n` with room for `capacity` columns.
-    pub(crate) fn with_capacity(n: usize, capacity: usize) -> Self {
-        Self {
+    /// An empty basis for vectors of length `n` with room for `capacity` columns, allocated
+    /// up front (an error naming `what` and the size when the system refuses it).
+    pub(crate) fn with_capacity(
+        n: usize,
+        capacity: usize,
+        what: &str,
+    ) -> Result<Self, crate::SparseError> {
+        Ok(Self {
             n,
-            data: Vec::with_capacity(n * capacity),
-        }
+            data: reserve(n, capacity, what)?,
+        })
     }
 
     /// Number of columns.
@@ -138,5 +143,39 @@ impl Basis {
     pub(crate) fn recombine(&mut self, s: &[f64], cols: usize, spare: &mut Vec<f64>) {
         self.combine_into(s, cols, spare);
         std::mem::swap(&mut self.data, spare);
+    }
+}
+
+/// An empty vector with room for `columns` vectors of `n` entries, or an error naming `what`
+/// and the size: the Krylov bases are the largest arrays of a large design (gigabytes at 10^7
+/// nodes), and an allocation failure must be a message, not an abort.
+pub(crate) fn reserve(
+    n: usize,
+    columns: usize,
+    what: &str,
+) -> Result<Vec<f64>, crate::SparseError> {
+    let len = n.saturating_mul(columns);
+    let mut data = Vec::new();
+    data.try_reserve_exact(len)
+        .map_err(|_| crate::SparseError::OutOfMemory {
+            what: format!("{what} ({columns} vectors of {n} entries)"),
+            bytes: len as f64 * 8.0,
+        })?;
+    Ok(data)
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn an_allocation_beyond_any_machine_is_an_error_naming_its_size() {
+        let err = super::reserve(1 << 50, 40, "the Lanczos basis").unwrap_err();
+        let message = err.to_string();
+        assert!(
+            message.starts_with(
+                "the Lanczos basis (40 vectors of 1125899906842624 entries) needs 335544320.00 GiB"
+            ),
+            "{message}"
+        );
+        assert_eq!(super::reserve(1000, 3, "x").unwrap().capacity(), 3000);
     }
 }

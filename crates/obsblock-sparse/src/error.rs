@@ -43,6 +43,14 @@ pub enum SparseError {
         /// The limit.
         limit: f64,
     },
+    /// A working array could not be allocated (an address-space limit, or a size beyond any
+    /// machine); the message names it and its size.
+    OutOfMemory {
+        /// What needed the memory: "the Lanczos basis (40 vectors of 10000000 entries)", ...
+        what: String,
+        /// Bytes asked for.
+        bytes: f64,
+    },
     /// A Krylov iteration did not reach its tolerance.
     NotConverged {
         /// Which iteration.
@@ -98,6 +106,12 @@ impl fmt::Display for SparseError {
                  (SparseParams::lu_flop_limit)",
                 entries * 16.0 / (1u64 << 30) as f64,
                 crate::DENSE_LIMIT
+            ),
+            Self::OutOfMemory { what, bytes } => write!(
+                f,
+                "{what} needs {:.2} GiB, and the system refused to allocate it; free memory, raise \
+                 the process's memory limit, or design a smaller network",
+                bytes / (1u64 << 30) as f64
             ),
             Self::NotConverged {
                 what,

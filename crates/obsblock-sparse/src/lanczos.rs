@@ -306,7 +306,7 @@ fn thick_restart(
 ) -> Result<Run, SparseError> {
     let n = start.len();
     let keep = (k + (m - k) / 2).min(m - 1);
-    let mut basis = Basis::with_capacity(n, m + 1);
+    let mut basis = Basis::with_capacity(n, m + 1, "the Lanczos basis")?;
     let mut v = start.to_vec();
     let s = norm(&v);
     v.iter_mut().for_each(|x| *x /= s);
@@ -315,7 +315,7 @@ fn thick_restart(
     let mut matvecs = 0;
     let mut w = vec![0.0; n];
     // Buffers reused across restarts (see `Basis::recombine`).
-    let mut spare: Vec<f64> = Vec::with_capacity(n * (m + 1));
+    let mut spare = crate::basis::reserve(n, m + 1, "the Lanczos restart buffer")?;
     let mut candidate: Vec<f64> = Vec::new();
     let mut lv = vec![0.0; n];
     let l = op.l;

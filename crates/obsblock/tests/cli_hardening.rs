@@ -158,3 +158,67 @@ fn actuators_and_compromised_nodes_in_different_components_get_a_reason() {
         assert!(!err.contains("matrix is empty"), "{err}");
     }
 }
+
+/// A ring of `n` nodes with actuators 1, 2, 3, sensors 1 and `n / 2`, compromised `n / 2 + 1`.
+fn ring(name: &str, n: usize) -> String {
+    let edges: Vec<String> = (1..=n).map(|k| format!("[{k},{}]", k % n + 1)).collect();
+    write(
+        name,
+        &format!(
+            r#"{{"network":{{"nodes":{n},"edges":[{}]}},"actuators":[1,2,3],"sensors":[1,{}],"compromised":[{}]}}"#,
+            edges.join(","),
+            n / 2,
+            n / 2 + 1
+        ),
+    )
+}
+
+#[test]
+fn dense_runs_estimated_above_the_budget_are_refused_before_they_start() {
+    // A connected 7999-node check once ran for minutes: its eigendecomposition is estimated
+    // (9 n^3 = 4.6e12 operations, above the default 2e12) and refused with the flag to raise.
+    let file = ring("ring-7999.json", 7999);
+    let start = std::time::Instant::now();
+    let err = refused(&["check", &file]);
+    assert!(
+        err.contains("the check of 7999 nodes (a dense eigendecomposition) would take about 4.6e12 operations (about 132 s on 2 cores), above the limit of 2e12"),
+        "{err}"
+    );
+    assert!(
+        err.contains("hint: a dense operation limit of 5e12 (--dense-flop-limit"),
+        "{err}"
+    );
+    let err = refused(&["design", &file, "--path", "dense", "--approach", "state"]);
+    assert!(
+        err.contains("the dense design of 7999 nodes would take about"),
+        "{err}"
+    );
+    assert!(start.elapsed().as_secs() < 20, "{:?}", start.elapsed());
+    let out = obsblock(&["check", &file, "--json"]);
+    let json: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
+    assert_eq!(json["error"]["kind"], "too_costly");
+    for bad in ["nan", "0", "-1", "inf"] {
+        let err = refused(&["check", "paper", &format!("--dense-flop-limit={bad}")]);
+        assert!(
+            err.contains("the dense operation limit must be a positive number"),
+            "{err}"
+        );
+    }
+    // The budget is what refuses: a limit of 1e3 refuses even the paper's 11 nodes.
+    let err = refused(&["design", "paper", "--dense-flop-limit", "1e3"]);
+    assert!(err.contains("the dense design of 11 nodes"), "{err}");
+}
+
+#[test]
+fn local_observers_test_observability_by_modes_on_large_networks() {
+    // Each local observer's PBH test once took one SVD per mode (O(n^4)): a 400-node design with
+    // three distributed observers ran 73 s. Above 200 nodes the eigenvectors decide (O(n^3)).
+    let file = ring("ring-400.json", 400);
+    let start = std::time::Instant::now();
+    let out = obsblock(&["design", &file, "--approach", "distributed", "--json"]);
+    let json: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
+    // One node and its two ring neighbours see every eigenspace of the ring (each at most
+    // double), so the local observers exist.
+    assert_eq!(json["distributed"]["status"], "ok", "{}", stderr(&out));
+    assert!(start.elapsed().as_secs() < 20, "{:?}", start.elapsed());
+}

@@ -119,8 +119,9 @@ impl fmt::Display for GenerateError {
 const GIB: f64 = (1u64 << 30) as f64;
 
 /// Memory the operating system can give this process now (Linux: `MemAvailable` of
-/// `/proc/meminfo`); `None` where unknown.
-fn available_memory() -> Option<u64> {
+/// `/proc/meminfo`); `None` where unknown. Inputs whose size follows from counts are checked
+/// against it before allocating.
+pub fn available_memory() -> Option<u64> {
     let info = std::fs::read_to_string("/proc/meminfo").ok()?;
     let line = info.lines().find(|l| l.starts_with("MemAvailable:"))?;
     let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;

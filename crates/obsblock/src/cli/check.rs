@@ -3,7 +3,7 @@
 
 use std::fmt::Write as _;
 
-use obsblock::pipeline::{CheckReport, PbhCheck, check};
+use obsblock::pipeline::{CheckOptions, CheckReport, PbhCheck, check_with};
 
 use super::common::{fmt_c, fmt_ids, load_scenario, print_json};
 use super::{BackendChoice, CliError, CliResult};
@@ -19,12 +19,20 @@ pub struct Args {
     /// Linear-algebra backend.
     #[arg(long, value_enum, default_value_t)]
     pub backend: BackendChoice,
+    /// Refuse a check estimated to cost more than this many operations (2e12 is about a
+    /// minute here: a 6000-node undirected or 4000-node directed network).
+    #[arg(long, value_name = "OPS", default_value_t = obsblock::pipeline::DENSE_FLOP_LIMIT)]
+    pub dense_flop_limit: f64,
 }
 
 /// Run `obsblock check`.
 pub fn run(args: Args) -> CliResult {
     let scenario = load_scenario(&args.scenario).map_err(|e| e.print_json_if(args.json))?;
-    let report = check(&scenario, args.backend, &args.scenario)
+    let options = CheckOptions {
+        backend: args.backend,
+        dense_flop_limit: args.dense_flop_limit,
+    };
+    let report = check_with(&scenario, &options, &args.scenario)
         .map_err(|e| CliError::pipeline(&e).print_json_if(args.json))?;
     if args.json {
         return print_json(&report);

@@ -59,6 +59,10 @@ pub struct ChoiceArgs {
     /// Linear-algebra backend of the dense steps.
     #[arg(long, value_enum, default_value_t)]
     pub backend: BackendChoice,
+    /// Dense steps: refuse one estimated to cost more than this many operations (estimated from
+    /// the sizes before anything runs; 2e12 is about a minute here).
+    #[arg(long, value_name = "OPS", default_value_t = obsblock::pipeline::DENSE_FLOP_LIMIT)]
+    pub dense_flop_limit: f64,
 }
 
 impl ChoiceArgs {
@@ -77,6 +81,7 @@ impl ChoiceArgs {
                 BlockingArg::Cutset => Blocking::Cutset,
             }),
             sensors: self.sensors.clone(),
+            dense_flop_limit: self.dense_flop_limit,
             label: Some(label.to_string()),
             ..Default::default()
         }

@@ -151,6 +151,7 @@ fn simulations(args: &Args) -> CliResult {
                 blocking: None,
                 sensors: None,
                 backend: args.backend,
+                dense_flop_limit: obsblock::pipeline::DENSE_FLOP_LIMIT,
             },
         })?;
     }

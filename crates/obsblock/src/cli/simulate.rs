@@ -233,6 +233,7 @@ mod tests {
                 blocking: None,
                 sensors: None,
                 backend: obsblock::pipeline::BackendChoice::Nalgebra,
+                dense_flop_limit: obsblock::pipeline::DENSE_FLOP_LIMIT,
             },
         }
     }

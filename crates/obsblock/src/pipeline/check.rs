@@ -7,16 +7,13 @@ use obsblock_assign::{Modes, Spectrum, actuators_needed};
 use obsblock_graph::{Scenario, minimum_vertex_cutset};
 use obsblock_linalg::Backend;
 use obsblock_observer::pbh::{
-    DEFAULT_PBH_THRESHOLD, PbhReport, controllability_margins, modal_margins, observability_margins,
+    DEFAULT_PBH_THRESHOLD, PbhReport, SVD_PBH_LIMIT, controllability_margins, modal_margins,
+    observability_margins,
 };
 use serde::{Deserialize, Serialize};
 
 use super::convert::{complex, complex_vec, nodes};
 use super::{BackendChoice, Complex, PipelineError};
-
-/// Above this size the PBH margins come from the eigenvectors (one eigendecomposition) instead
-/// of one SVD per mode (`O(n^4)`); both are exact PBH tests at simple eigenvalues.
-pub const SVD_PBH_LIMIT: usize = 200;
 
 /// What `obsblock check` reports.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -90,26 +87,66 @@ pub struct PbhCheck {
 }
 
 impl PbhCheck {
-    fn of(report: &PbhReport, method: &str) -> Self {
+    fn of(report: &PbhReport) -> Self {
         Self {
             passed: report.passed,
             worst_mode_lambda: complex(-report.worst.mode),
             margin: report.worst.margin,
             threshold: report.threshold,
-            method: method.into(),
+            method: report.method.name().into(),
         }
     }
 }
 
-/// Check `scenario` on `backend` (dense: up to `obsblock_sparse::DENSE_LIMIT` nodes). The report
-/// names the scenario by its `name`, else by `label` (the argument it was loaded from), as
-/// [`design`](super::design) does.
+/// What a check can be asked; `Default` is what `obsblock check SCENARIO` does.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CheckOptions {
+    /// Which backend runs the eigendecomposition.
+    pub backend: BackendChoice,
+    /// Refuse a check estimated to cost more than this many operations
+    /// ([`super::DENSE_FLOP_LIMIT`]).
+    pub dense_flop_limit: f64,
+}
+
+impl Default for CheckOptions {
+    fn default() -> Self {
+        Self {
+            backend: BackendChoice::Faer,
+            dense_flop_limit: super::DENSE_FLOP_LIMIT,
+        }
+    }
+}
+
+/// Check `scenario` on `backend` with the default budget ([`check_with`]).
 pub fn check(
     scenario: &Scenario,
     backend: BackendChoice,
     label: &str,
 ) -> Result<CheckReport, PipelineError> {
-    match backend {
+    let options = CheckOptions {
+        backend,
+        ..CheckOptions::default()
+    };
+    check_with(scenario, &options, label)
+}
+
+/// Check `scenario` (dense: up to `obsblock_sparse::DENSE_LIMIT` nodes, and refused before
+/// anything runs when its estimated cost is above `options.dense_flop_limit`). The report names
+/// the scenario by its `name`, else by `label` (the argument it was loaded from), as
+/// [`design`](super::design) does.
+pub fn check_with(
+    scenario: &Scenario,
+    options: &CheckOptions,
+    label: &str,
+) -> Result<CheckReport, PipelineError> {
+    super::cost::validate_limit(options.dense_flop_limit)?;
+    let n = scenario.network().node_count();
+    if n <= obsblock_sparse::DENSE_LIMIT {
+        // (Above, `plant_of` refuses with the dense limit's reason.)
+        super::cost::check_cost(n, !scenario.network().is_directed())
+            .within(options.dense_flop_limit)?;
+    }
+    match options.backend {
         BackendChoice::Nalgebra => check_on(&obsblock_linalg::Nalgebra, scenario, label),
         BackendChoice::Faer => check_on(&obsblock_linalg::Faer, scenario, label),
     }
@@ -125,37 +162,32 @@ fn check_on<B: Backend>(
     let n = plant.node_count();
     let threshold = DEFAULT_PBH_THRESHOLD;
     let fail = |e: obsblock_observer::PlaceError| PipelineError::bad_input(e.to_string());
-    let (control, sensors, adversary) = if n <= SVD_PBH_LIMIT {
-        let a = -plant.laplacian();
-        let svd = |r: PbhReport| PbhCheck::of(&r, "svd");
-        let sensors = if plant.sensors().is_empty() {
-            None
+    let a = -plant.laplacian();
+    let modes: Vec<_> = spectrum.values.iter().map(|z| -z).collect();
+    // The SVD test below the limit; above, the eigenvectors already computed (left ones for
+    // controllability, right ones for observability) give the modal test at O(n^2) more.
+    let control = |b: &nalgebra::DMatrix<f64>| -> Result<PbhReport, _> {
+        if n <= SVD_PBH_LIMIT {
+            controllability_margins(backend, &a, b)
         } else {
-            Some(svd(observability_margins(
-                backend,
-                &a,
-                &plant.sensor_matrix(),
-            )
-            .map_err(fail)?))
-        };
-        (
-            svd(controllability_margins(backend, &a, &plant.input_matrix()).map_err(fail)?),
-            sensors,
-            svd(observability_margins(backend, &a, &plant.adversary_matrix()).map_err(fail)?),
-        )
-    } else {
-        let modal = |vectors, nodes: &[usize]| {
-            PbhCheck::of(
-                &modal_margins(&spectrum.values, vectors, nodes, threshold),
-                "modal",
-            )
-        };
-        (
-            modal(&spectrum.left, plant.actuators()),
-            (!plant.sensors().is_empty()).then(|| modal(&spectrum.right, plant.sensors())),
-            modal(&spectrum.right, plant.compromised()),
-        )
+            modal_margins(backend, &modes, &spectrum.left, &b.transpose(), threshold)
+        }
     };
+    let observe = |c: &nalgebra::DMatrix<f64>| -> Result<PbhReport, _> {
+        if n <= SVD_PBH_LIMIT {
+            observability_margins(backend, &a, c)
+        } else {
+            modal_margins(backend, &modes, &spectrum.right, c, threshold)
+        }
+    };
+    let actuators = PbhCheck::of(&control(&plant.input_matrix()).map_err(fail)?);
+    let sensors = match plant.sensors().is_empty() {
+        true => None,
+        false => Some(PbhCheck::of(
+            &observe(&plant.sensor_matrix()).map_err(fail)?,
+        )),
+    };
+    let adversary = PbhCheck::of(&observe(&plant.adversary_matrix()).map_err(fail)?);
     let gaps: Vec<f64> = (0..spectrum.len()).map(|i| spectrum.gap(i)).collect();
     let scale = plant.scale();
     let complex_modes = spectrum.values.iter().any(|z| z.im != 0.0);
@@ -191,7 +223,7 @@ fn check_on<B: Backend>(
         compromised: nodes(plant.compromised()),
         actuators_needed_at_compromised: actuators_needed(plant.compromised().len(), complex_modes),
         cutset,
-        controllability_actuators: control,
+        controllability_actuators: actuators,
         observability_sensors: sensors,
         observability_compromised: adversary,
     })

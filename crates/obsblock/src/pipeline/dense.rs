@@ -52,18 +52,20 @@ pub(crate) fn run<B: Backend>(
     let plant = &design.plant;
     let spec = scenario.design();
     let place = PlaceParams::default();
-    let wants_observer = approach == super::Approach::Observer
-        || (approach == super::Approach::All && !plant.sensors().is_empty());
-    let observer = wants_observer.then(|| match &f2 {
-        None => ObserverReport::failed(Status::Error, MISSING_F2.into()),
-        Some(f2) => observer_report(&backend, plant, f2, spec.observer_poles.as_deref(), &place),
-    });
-    let wants_distributed = approach == super::Approach::Distributed
-        || (approach == super::Approach::All && spec.local_sensors.is_some());
-    let distributed = wants_distributed.then(|| match &f2 {
-        None => DistributedReport::failed(Status::Error, MISSING_F2.into()),
-        Some(f2) => distributed_section(&backend, scenario, plant, f2, &place),
-    });
+    let observer = approach
+        .observer(!plant.sensors().is_empty())
+        .then(|| match &f2 {
+            None => ObserverReport::failed(Status::Error, MISSING_F2.into()),
+            Some(f2) => {
+                observer_report(&backend, plant, f2, spec.observer_poles.as_deref(), &place)
+            }
+        });
+    let distributed = approach
+        .distributed(spec.local_sensors.is_some())
+        .then(|| match &f2 {
+            None => DistributedReport::failed(Status::Error, MISSING_F2.into()),
+            Some(f2) => distributed_section(&backend, scenario, plant, f2, &place),
+        });
     let mut warnings = Vec::new();
     if let Some(ModeRequest::Value(z)) = request.mode {
         warnings.extend(rules::snap_warning(z, design.mode.lambda, plant.scale()));

@@ -16,6 +16,16 @@ pub enum PipelineError {
         /// What to do about it, when there is something to say.
         hint: Option<String>,
     },
+    /// A dense computation would cost more than its budget (estimated from the sizes before
+    /// anything ran; [`super::DENSE_FLOP_LIMIT`] unless raised).
+    TooCostly {
+        /// What would have run.
+        what: String,
+        /// Its estimated operations.
+        flops: f64,
+        /// The budget.
+        limit: f64,
+    },
     /// The dense engine refused or failed.
     Dense(DesignError),
     /// The sparse engine refused or failed.
@@ -34,9 +44,12 @@ impl PipelineError {
     pub fn kind(&self) -> &'static str {
         match self {
             Self::BadInput { .. } => "bad_input",
+            Self::TooCostly { .. } => "too_costly",
             Self::Dense(DesignError::InvalidPlant { .. }) => "bad_input",
             Self::Sparse(
-                SparseError::FactorsTooCostly { .. } | SparseError::DenseTooLarge { .. },
+                SparseError::FactorsTooCostly { .. }
+                | SparseError::DenseTooLarge { .. }
+                | SparseError::OutOfMemory { .. },
             ) => "too_costly",
             Self::Sparse(SparseError::InvalidPlant { .. }) => "bad_input",
             Self::NothingDesigned { .. } => "infeasible",
@@ -51,6 +64,12 @@ impl PipelineError {
                 "an LU operation limit of {:.0e} (--lu-flop-limit; lu_flop_limit= in Python) takes it on \
                  anyway; for scale, a directed random network of 10^4 nodes (1.2e11) designs in about \
                  90 s on 2 cores",
+                flops * 1.01
+            )),
+            Self::TooCostly { flops, .. } => Some(format!(
+                "a dense operation limit of {:.0e} (--dense-flop-limit; dense_flop_limit= in \
+                 Python) takes it on anyway; state and output feedback of large networks are the \
+                 sparse engine's (--path sparse)",
                 flops * 1.01
             )),
             Self::BadInput { hint, .. } => hint.clone(),
@@ -68,6 +87,13 @@ impl fmt::Display for PipelineError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Self::BadInput { message, .. } => write!(f, "{message}"),
+            Self::TooCostly { what, flops, limit } => write!(
+                f,
+                "{what} would take about {flops:.1e} operations (about {} s on 2 cores), above \
+                 the limit of {}",
+                obsblock_linalg::format::real((flops / super::cost::OPERATIONS_PER_SECOND).round()),
+                obsblock_linalg::format::real(*limit)
+            ),
             Self::Dense(e) => write!(f, "{e}"),
             Self::Sparse(e) => write!(f, "{e}"),
             Self::NothingDesigned { reasons, .. } => {

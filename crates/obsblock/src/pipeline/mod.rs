@@ -34,6 +34,7 @@
 
 mod check;
 mod convert;
+mod cost;
 mod dense;
 mod error;
 mod options;
@@ -44,9 +45,11 @@ mod simulate;
 mod source;
 mod sparse;
 
-pub use check::{CheckReport, CutsetCheck, PbhCheck, SVD_PBH_LIMIT, check};
+pub use check::{CheckOptions, CheckReport, CutsetCheck, PbhCheck, check, check_with};
 pub use convert::matrix;
+pub use cost::{DENSE_FLOP_LIMIT, OPERATIONS_PER_SECOND};
 pub use error::PipelineError;
+pub use obsblock_observer::pbh::SVD_PBH_LIMIT;
 pub use options::{Approach, BackendChoice, DesignOptions, Engine, Formula, ModeRequest};
 pub use place::{PartialReport, PlaceOptions, PlaceReport, place};
 pub use report::*;
@@ -67,6 +70,22 @@ pub fn design(scenario: &Scenario, options: &DesignOptions) -> Result<DesignRepo
     let request = options.validate(scenario)?;
     let n = scenario.network().node_count();
     let (engine, because) = rules::engine_for(options.engine, n, &request, scenario)?;
+    if engine != Engine::Sparse && n <= obsblock_sparse::DENSE_LIMIT {
+        // (Above, the dense engine refuses with the dense limit's reason.)
+        let approach = request.approach;
+        let observers = match approach.distributed(scenario.design().local_sensors.is_some()) {
+            true => scenario.roles().actuators().len(),
+            false => 0,
+        };
+        cost::design_cost(
+            n,
+            !scenario.network().is_directed(),
+            approach,
+            approach.observer(!request.sensors.is_empty()),
+            observers,
+        )
+        .within(request.dense_flop_limit)?;
+    }
     let mut report = match (engine, request.backend) {
         (Engine::Sparse, _) => sparse::run(scenario, &request)?,
         (_, BackendChoice::Nalgebra) => {

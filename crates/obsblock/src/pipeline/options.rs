@@ -48,6 +48,15 @@ impl Approach {
     pub fn needs_placement(self) -> bool {
         matches!(self, Self::Observer | Self::Distributed)
     }
+    /// Whether the observer is designed: asked for, or part of `all` when there are sensors.
+    pub fn observer(self, has_sensors: bool) -> bool {
+        self == Self::Observer || (self == Self::All && has_sensors)
+    }
+    /// Whether the distributed observers are designed: asked for, or part of `all` when the
+    /// scenario gives local sensors.
+    pub fn distributed(self, has_local_sensors: bool) -> bool {
+        self == Self::Distributed || (self == Self::All && has_local_sensors)
+    }
 }
 
 /// Which engine computes the design. Both give the same answer to the same question; the
@@ -130,6 +139,9 @@ pub struct DesignOptions {
     /// Sparse engine, directed networks: refuse when one LU factorization would cost more than
     /// this many operations (estimated before factoring).
     pub lu_flop_limit: f64,
+    /// Dense engine: refuse a design estimated to cost more than this many operations
+    /// ([`super::DENSE_FLOP_LIMIT`], about a minute on 2 cores).
+    pub dense_flop_limit: f64,
     /// The name the report gives the scenario when it has none.
     pub label: Option<String>,
 }
@@ -146,6 +158,7 @@ impl Default for DesignOptions {
             formula: Formula::LowRank,
             full: false,
             lu_flop_limit: obsblock_sparse::LU_FLOP_LIMIT,
+            dense_flop_limit: super::DENSE_FLOP_LIMIT,
             label: None,
         }
     }
@@ -164,6 +177,7 @@ pub(crate) struct Request {
     pub formula: Formula,
     pub full: bool,
     pub lu_flop_limit: f64,
+    pub dense_flop_limit: f64,
     pub label: String,
 }
 
@@ -236,9 +250,10 @@ impl DesignOptions {
         if !(self.lu_flop_limit.is_finite() && self.lu_flop_limit > 0.0) {
             return Err(bad(format!(
                 "the LU operation limit must be a positive number, not {}",
-                self.lu_flop_limit
+                obsblock_linalg::format::real(self.lu_flop_limit)
             )));
         }
+        super::cost::validate_limit(self.dense_flop_limit)?;
         let label = scenario
             .name()
             .map(str::to_string)
@@ -253,6 +268,7 @@ impl DesignOptions {
             formula: self.formula,
             full: self.full,
             lu_flop_limit: self.lu_flop_limit,
+            dense_flop_limit: self.dense_flop_limit,
             label,
         })
     }

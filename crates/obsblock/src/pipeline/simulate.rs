@@ -149,6 +149,25 @@ fn run<B: Backend>(
             "for large networks use the obsblock-sim library's adaptive integrator (simulate_adaptive)",
         ));
     }
+    super::cost::propagation_cost(cl.state_dim(), grid.len())
+        .within(options.design.dense_flop_limit)?;
+    // The trace and the adversary check's two runs keep every state at every sample.
+    let bytes = 3.0 * 8.0 * cl.state_dim() as f64 * grid.len() as f64;
+    if let Some(available) = obsblock_graph::available_memory()
+        && bytes > available as f64
+    {
+        return Err(PipelineError::bad_input_with_hint(
+            format!(
+                "{} samples of {} states need about {:.1} GiB, and this machine has {:.1} GiB \
+                 available",
+                grid.len(),
+                cl.state_dim(),
+                bytes / f64::from(1u32 << 30),
+                available as f64 / f64::from(1u32 << 30)
+            ),
+            "a larger --dt or a shorter --t-end",
+        ));
+    }
     let init = InitialState::new(x0);
     let trace = simulate_exact(backend, &cl, &init, &grid).map_err(sim_error)?;
     // The direction the adversary must not see: the vhat of the gain that closed the loop
