@@ -29,6 +29,10 @@ use crate::{
 /// Networks above this many nodes are refused by the LU path (fill-in; see the `lu` module).
 pub const LU_NODE_LIMIT: usize = 50_000;
 
+/// The default [`SparseParams::gap_tolerance`], the dense engine's (`1e-8`): eigenvalues closer
+/// than this times the scale count as one repeated eigenvalue.
+pub const GAP_TOLERANCE: f64 = 1e-8;
+
 /// The default [`SparseParams::lu_flop_limit`]. Measured on this project's 2-core machine
 /// (shift LU plus Arnoldi): a directed Erdős–Rényi network of mean degree 6 estimates 1.6e10 at
 /// 5000 nodes (3.4 s) and 1.2e11 at 10^4 (19 s), both taken; 9.8e11 at 2 * 10^4, refused, would
@@ -104,7 +108,7 @@ impl Default for SparseParams {
             eigen: EigenParams::default(),
             cg: CgParams::default(),
             null_space: SparseNullSpaceParams::default(),
-            gap_tolerance: 1e-8,
+            gap_tolerance: GAP_TOLERANCE,
             lu_node_limit: LU_NODE_LIMIT,
             lu_flop_limit: LU_FLOP_LIMIT,
         }

@@ -43,13 +43,7 @@ impl Deflation<'_> {
                     continue;
                 }
                 if pap[l] <= 0.0 {
-                    return Err(SparseError::Unsupported {
-                        reason: format!(
-                            "P (L - lambda_p I) P is not positive definite (p^T A p = {:.2e}): an eigenvalue \
-                             below lambda_p was not among the computed modes; compute more modes",
-                            pap[l]
-                        ),
-                    });
+                    return Err(self.indefinite(pap[l] / lane_dots(&p, &p)[l]));
                 }
                 alpha[l] = rr[l] / pap[l];
             }
@@ -68,6 +62,30 @@ impl Deflation<'_> {
         }
         self.project_out(y, 2);
         Ok(iterations)
+    }
+
+    /// Why `P (L - lambda_p I) P` has a direction `p` of curvature `p^T A p / p^T p <= 0`:
+    /// within the gap tolerance of zero, `p` is a second eigenvector of `lambda_p` (Lanczos from
+    /// one start vector finds one vector per eigenvalue, so a repeated eigenvalue looks simple
+    /// until here), and the answer is the dense engine's: `lambda_p` is not simple. Below, an
+    /// eigenvalue under `lambda_p` was missed.
+    fn indefinite(&self, curvature: f64) -> SparseError {
+        let tolerance = crate::GAP_TOLERANCE * self.plant.scale();
+        if curvature.abs() <= tolerance {
+            return obsblock_assign::DesignError::ModeNotSimple {
+                lambda: obsblock_linalg::C64::new(self.lambda, 0.0),
+                gap: curvature.abs(),
+                tolerance,
+                role: "lambda_p",
+            }
+            .into();
+        }
+        SparseError::Unsupported {
+            reason: format!(
+                "P (L - lambda_p I) P is not positive definite (curvature {curvature:.2e}): an \
+                 eigenvalue below lambda_p was not among the computed modes; compute more modes"
+            ),
+        }
     }
 
     /// `h = V_k^T A p` and `p^T P A p = p^T A p - (V_k^T p) . h` (the projected product's
