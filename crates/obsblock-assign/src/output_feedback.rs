@@ -458,7 +458,7 @@ fn match_lambda_d(
             .fold(f64::INFINITY, f64::min);
         if d >= 0.5 * second {
             return Err(invalid(format!(
-                "lambda_d[{}] = {} is not clearly one eigenvalue of L (nearest {}, next nearest at distance {second:.3e})",
+                "lambda_d, entry {}: {} is not clearly one eigenvalue of L (nearest {}, next nearest at distance {second:.3e})",
                 pos + 1,
                 fmt_c(z),
                 fmt_c(spectrum.values[i])
@@ -466,7 +466,7 @@ fn match_lambda_d(
         }
         if set.contains(&i) {
             return Err(invalid(format!(
-                "lambda_d[{}] = {} repeats an eigenvalue",
+                "lambda_d, entry {}: {} repeats an eigenvalue",
                 pos + 1,
                 fmt_c(z)
             )));

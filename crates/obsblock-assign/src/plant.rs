@@ -156,7 +156,7 @@ pub fn check_roles(
         for (pos, &k) in set.iter().enumerate() {
             if k >= n {
                 return Err(format!(
-                    "{name}[{}]: node {} is out of range 1..={n}",
+                    "{name}, entry {}: node {} is out of range 1..={n}",
                     pos + 1,
                     k + 1
                 ));

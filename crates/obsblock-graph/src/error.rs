@@ -150,13 +150,34 @@ impl fmt::Display for GraphError {
                 from,
                 to,
                 weight,
-            } => write!(
-                f,
-                "edge {} ({} -> {}): weight {weight} is not a finite number > 0",
-                edge + 1,
-                from + 1,
-                to + 1
-            ),
+            } => {
+                let (lo, hi) = crate::network::WEIGHT_RANGE;
+                // Short numbers: `1e300`, never 300 digits.
+                let shown =
+                    if *weight == 0.0 || (1e-4..1e6).contains(&weight.abs()) || !weight.is_finite()
+                    {
+                        format!("{weight}")
+                    } else {
+                        format!("{weight:e}")
+                    };
+                write!(
+                    f,
+                    "edge {} ({} -> {}): weight {shown} ",
+                    edge + 1,
+                    from + 1,
+                    to + 1
+                )?;
+                if weight.is_finite() && *weight > 0.0 {
+                    write!(
+                        f,
+                        "is outside [{lo:e}, {hi:e}], where the decompositions keep their \
+                         precision; rescale every weight by one factor (eigenvalues and gains \
+                         scale with it), or leave out edges too weak to matter"
+                    )
+                } else {
+                    write!(f, "is not a finite number > 0")
+                }
+            }
             GraphError::DuplicateEdge {
                 first,
                 second,

@@ -61,7 +61,7 @@ pub use cutset::{Cutset, minimum_vertex_cutset};
 pub use error::{CutsetError, GraphError, Role, RoleError};
 pub use generate::{Family, GenerateError, RoleOverlap, available_memory};
 pub use laplacian::CsrMatrix;
-pub use network::{Edge, Network};
+pub use network::{Edge, Network, WEIGHT_RANGE};
 pub use rng::{Rng, SplitMix64};
 pub use roles::{Roles, selection_matrix};
 pub use scenario::{Blocking, DesignSpec, ModeChoice, Scenario, ScenarioError, SimulationSpec};

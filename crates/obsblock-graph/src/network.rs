@@ -65,6 +65,11 @@ pub struct Network {
     outgoing: Adjacency,
 }
 
+/// Edge weights lie in `[1e-150, 1e150]`: the decompositions form norms and squares of the
+/// Laplacian's entries, which overflow or underflow outside. A network's eigenvalues and gains
+/// scale with its weights, so rescaling every weight by one factor loses nothing.
+pub const WEIGHT_RANGE: (f64, f64) = (1e-150, 1e150);
+
 /// One entry of a neighbour list under construction: the other end, the edge it comes from, the weight.
 #[derive(Debug, Clone, Copy)]
 struct Slot {
@@ -121,7 +126,7 @@ impl Network {
                     node: e.from,
                 });
             }
-            if !(e.weight.is_finite() && e.weight > 0.0) {
+            if !(WEIGHT_RANGE.0..=WEIGHT_RANGE.1).contains(&e.weight) {
                 return Err(GraphError::BadWeight {
                     edge: position,
                     from: e.from,

@@ -48,7 +48,7 @@ pub enum LinalgError {
     NoConvergence {
         /// Which operation.
         operation: &'static str,
-        /// Iterations spent.
+        /// Iterations spent (0: not reported, as by faer).
         iterations: usize,
     },
 }
@@ -84,6 +84,13 @@ impl fmt::Display for LinalgError {
             Self::Singular { operation, rcond } => write!(
                 f,
                 "{operation}: the matrix is singular to working precision (reciprocal condition about {rcond:.1e})"
+            ),
+            Self::NoConvergence {
+                operation,
+                iterations: 0,
+            } => write!(
+                f,
+                "{operation}: did not converge; the matrix may be badly scaled"
             ),
             Self::NoConvergence {
                 operation,

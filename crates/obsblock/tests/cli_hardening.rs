@@ -222,3 +222,86 @@ fn local_observers_test_observability_by_modes_on_large_networks() {
     assert_eq!(json["distributed"]["status"], "ok", "{}", stderr(&out));
     assert!(start.elapsed().as_secs() < 20, "{:?}", start.elapsed());
 }
+
+#[test]
+fn broken_files_are_named_once_in_the_users_terms() {
+    // Messages once printed the path twice ("x.json: x.json: ..."), serde's struct names,
+    // Rust escapes and 0-based positions. Every kind of broken file, through every command.
+    let files = [
+        (
+            "syntax.json",
+            r#"{"network": {"nodes": 3, "edges": [[1, 2], [2, 3]]"#,
+        ),
+        (
+            "type.json",
+            r#"{"network": {"nodes": "three", "edges": []}, "actuators": [1], "compromised": [3]}"#,
+        ),
+        (
+            "range.json",
+            r#"{"network": {"nodes": 3, "edges": [[1, 2], [2, 9]]}, "actuators": [1], "compromised": [3]}"#,
+        ),
+        (
+            "twice.json",
+            r#"{"network": {"nodes": 3, "edges": [[1, 2], [2, 3]]}, "actuators": [1, 1], "compromised": [3]}"#,
+        ),
+        (
+            "unknown.json",
+            r#"{"network": {"nodes": 3, "edges": [[1, 2], [2, 3]]}, "actuators": [1], "compromised": [3], "colour": 1}"#,
+        ),
+        ("array.json", "[1, 2, 3]"),
+        ("empty.json", ""),
+        ("bad.edges", "nodes 3\n1 2\n2 x\n"),
+        (
+            "bom.edges",
+            "\u{feff}nodes 3\n1 2\n2 3\nactuators 1\ncompromised 9\n",
+        ),
+    ];
+    let missing = std::env::temp_dir().join("obsblock-hardening-tests/missing.json");
+    let mut paths: Vec<String> = files.iter().map(|(name, text)| write(name, text)).collect();
+    paths.push(missing.to_str().unwrap().to_string());
+    for path in &paths {
+        let name = std::path::Path::new(path)
+            .file_name()
+            .unwrap()
+            .to_str()
+            .unwrap();
+        for command in ["check", "design", "simulate"] {
+            let err = refused(&[command, path]);
+            assert_eq!(
+                err.matches(name).count(),
+                1,
+                "{command} {name}: the path once: {err}"
+            );
+            for leak in ["Raw", "Some(", "\\u{", "Ok(", "Err(", "[0]", "struct "] {
+                assert!(!err.contains(leak), "{command} {name}: `{leak}` in {err}");
+            }
+        }
+    }
+}
+
+#[test]
+fn a_repeated_eigenvalue_is_refused_alike_by_both_engines() {
+    // Lanczos from one start vector sees each eigenvalue of the ring once; the sparse engine
+    // once failed later with "P (L - lambda_p I) P is not positive definite". Both engines now
+    // say the dense engine's words: the mode is not simple.
+    let file = ring("ring-101.json", 101);
+    let words = |engine: &str| {
+        let err = refused(&[
+            "design",
+            &file,
+            "--path",
+            engine,
+            "--approach",
+            "state",
+            "--mode-index",
+            "2",
+        ]);
+        assert!(
+            err.contains("lambda_p = 0.00386881 is not a simple eigenvalue to working precision"),
+            "{engine}: {err}"
+        );
+        assert!(err.contains("tolerance 4.000e-8"), "{engine}: {err}");
+    };
+    words("dense");
+    words("sparse");
+}

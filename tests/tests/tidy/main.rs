@@ -37,6 +37,9 @@ enum Check {
     /// No `{:?}` in a message: Debug output of library types and Rust string escapes are not
     /// the user's terms.
     DebugInMessages,
+    /// No `name[{i}]` in a message: positions are 1-based and in words (`edge 2`, `actuators,
+    /// entry 3`), since an index in brackets reads as a 0-based one.
+    IndexInMessages,
 }
 
 /// The only file that may hold a sparse product loop.
@@ -124,6 +127,7 @@ tidy_tests! {
     no_path_attributes_in_crates: PathAttribute,
     one_prng: Prng,
     no_debug_formatting_in_messages: DebugInMessages,
+    no_bracketed_positions_in_messages: IndexInMessages,
 }
 
 /// Run `check` over the workspace, drop the allowed violations, and fail with the rest and with
@@ -184,6 +188,10 @@ impl Check {
             Check::DebugInMessages => {
                 "no `{:?}` in a message of library or program code: say it in words (a name, \
                  backquoted text, a number), not as Rust's Debug output"
+            }
+            Check::IndexInMessages => {
+                "no `name[{i}]` position in a message of library or program code: say it \
+                 1-based in words (`edge 2`, `actuators, entry 3`)"
             }
         }
     }
@@ -301,6 +309,7 @@ fn violations(check: Check, path: &str, text: &str) -> Vec<Violation> {
         Check::PathAttribute => path_attributes(path, &tokenize(text)),
         Check::Prng => prngs(path, &tokenize(text)),
         Check::DebugInMessages => debug_in_messages(path, &tokenize(text)),
+        Check::IndexInMessages => index_in_messages(path, &tokenize(text)),
     };
     let lines: Vec<&str> = text.lines().collect();
     let mut out: Vec<Violation> = Vec::new();
@@ -321,27 +330,62 @@ fn violations(check: Check, path: &str, text: &str) -> Vec<Violation> {
 // ---------------------------------------------------------------------------------------------
 // The rules.
 
-/// (f) A string literal holding `:?}` in the non-test code of a crate's or the bindings'
-/// `src/`, outside `assert!`-family macros (test failure output may show Debug values).
+/// (f) A string literal holding `:?}` in a message ([`message_literals`]).
 fn debug_in_messages(path: &str, toks: &[Token]) -> Vec<Found> {
+    message_literals(path, toks)
+        .filter(|t| t.text.contains(":?}"))
+        .map(|t| (t.line, "Debug formatting `{:?}` in a message".into()))
+        .collect()
+}
+
+/// (g) A string literal with a placeholder in brackets right after a name or another
+/// placeholder (`edges[{i}]`, `{name}[{}]`) in a message ([`message_literals`]); a list printed
+/// whole (`"[{}]"`, `x0 = [{}]`) has a quote or a space before its bracket.
+fn index_in_messages(path: &str, toks: &[Token]) -> Vec<Found> {
+    let indexed = |s: &str| {
+        let b = s.as_bytes();
+        (1..b.len()).any(|k| {
+            b[k] == b'['
+                && b.get(k + 1) == Some(&b'{')
+                && (b[k - 1].is_ascii_alphanumeric() || b[k - 1] == b'_' || b[k - 1] == b'}')
+                && s[k..]
+                    .find('}')
+                    .is_some_and(|e| s[k + e..].starts_with("}]"))
+        })
+    };
+    message_literals(path, toks)
+        .filter(|t| indexed(&t.text))
+        .map(|t| {
+            (
+                t.line,
+                "a bracketed position `name[{i}]` in a message".into(),
+            )
+        })
+        .collect()
+}
+
+/// The string literals of the non-test code of a crate's or the bindings' `src/`, outside
+/// `assert!`-family macros (test failure output may show Debug values and indices).
+fn message_literals<'a>(path: &str, toks: &'a [Token]) -> impl Iterator<Item = &'a Token> {
     let library =
         (path.starts_with("crates/") && path.contains("/src/")) || path.starts_with("python/src/");
-    if !library || path.contains("/tests/") || path.ends_with("/tests.rs") {
-        return Vec::new();
-    }
+    let skip = !library || path.contains("/tests/") || path.ends_with("/tests.rs");
     // Test modules come last in this tree's files: stop at the first `#[cfg(test)]`.
-    let end = (0..toks.len())
-        .find(|&i| {
-            toks[i].is("#")
-                && toks.get(i + 2).is_some_and(|t| t.is_ident("cfg"))
-                && toks.get(i + 4).is_some_and(|t| t.is_ident("test"))
-        })
-        .unwrap_or(toks.len());
-    let mut found = Vec::new();
-    for i in 0..end {
+    let end = if skip {
+        0
+    } else {
+        (0..toks.len())
+            .find(|&i| {
+                toks[i].is("#")
+                    && toks.get(i + 2).is_some_and(|t| t.is_ident("cfg"))
+                    && toks.get(i + 4).is_some_and(|t| t.is_ident("test"))
+            })
+            .unwrap_or(toks.len())
+    };
+    (0..end).filter_map(move |i| {
         let t = &toks[i];
-        if t.kind != Kind::Str || !t.text.contains(":?}") {
-            continue;
+        if t.kind != Kind::Str {
+            return None;
         }
         // The macro the literal belongs to: the nearest `name !` before it.
         let in_assert = (0..i).rev().take(60).find_map(|j| {
@@ -350,11 +394,8 @@ fn debug_in_messages(path: &str, toks: &[Token]) -> Vec<Found> {
                 .flatten()
                 .map(|name| name.contains("assert") || name == "unreachable")
         });
-        if in_assert != Some(true) {
-            found.push((t.line, "Debug formatting `{:?}` in a message".into()));
-        }
-    }
-    found
+        (in_assert != Some(true)).then_some(t)
+    })
 }
 
 /// (c) The first line is a `//!` doc. No file of the tree puts an attribute first, so none may.

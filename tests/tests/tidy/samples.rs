@@ -221,6 +221,32 @@ const SAMPLES: &[(Check, &str, &str, usize)] = &[
         "pub struct Rng { s: [u64; 4] } const G: u64 = 0x9E37_79B9_7F4A_7C15;",
         0,
     ),
+    (
+        Check::DebugInMessages,
+        "crates/obsblock-graph/src/x.rs",
+        r#"
+        fn f() -> String { format!("bad value {x:?}") }
+        fn g() { assert!(ok, "{x:?}"); let s = format!("{x}"); }
+        "#,
+        1,
+    ),
+    (
+        Check::IndexInMessages,
+        "crates/obsblock-graph/src/x.rs",
+        r#"
+        fn f() -> String { format!("edges[{i}] (1 -> 2)") }
+        fn g() -> String { format!("{name}[{}] is out of range", k) }
+        fn h() -> String { format!("[{}]", inner) + &format!("x0 = [{}]", v) + "edge {k}" }
+        fn i() { assert_eq!(a, b, "row[{i}]"); }
+        "#,
+        2,
+    ),
+    (
+        Check::IndexInMessages,
+        "tests/tests/x.rs",
+        r#"fn f() -> String { format!("edges[{i}]") }"#,
+        0,
+    ),
 ];
 
 #[test]

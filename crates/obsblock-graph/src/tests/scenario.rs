@@ -309,7 +309,7 @@ fn syntax_and_shape_errors_name_line_and_column() {
 
 #[test]
 fn semantic_errors_name_the_field() {
-    let cases: [(&str, &str, &str); 16] = [
+    let cases: [(&str, &str, &str); 18] = [
         (
             "\"nodes\": 3",
             "\"nodes\": 0",
@@ -324,6 +324,17 @@ fn semantic_errors_name_the_field() {
             "[2, 3, 0.5]",
             "[2, 3, 0]",
             "network.edges, edge 2 (2 -> 3): weight 0 is not a finite number > 0",
+        ),
+        (
+            "[2, 3, 0.5]",
+            "[2, 3, -1e300]",
+            "network.edges, edge 2 (2 -> 3): weight -1e300 is not a finite number > 0",
+        ),
+        (
+            // Finite, but ||L|| would overflow in the decompositions ("did not converge").
+            "[2, 3, 0.5]",
+            "[2, 3, 1e308]",
+            "network.edges, edge 2 (2 -> 3): weight 1e308 is outside [1e-150, 1e150]",
         ),
         (
             "[2, 3, 0.5]",

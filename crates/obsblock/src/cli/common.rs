@@ -26,9 +26,25 @@ pub fn fmt_c(z: C64) -> String {
 
 /// 1-based node ids as a set: `{1, 2}`.
 pub fn fmt_ids(ids: &[usize]) -> String {
-    let items: Vec<String> = ids.iter().map(usize::to_string).collect();
-    format!("{{{}}}", items.join(", "))
+    let list = |ids: &[usize]| -> String {
+        let items: Vec<String> = ids.iter().map(usize::to_string).collect();
+        items.join(", ")
+    };
+    if ids.len() <= SHOWN_IDS {
+        return format!("{{{}}}", list(ids));
+    }
+    // Long sets (the far side of a cutset in a large network) as their ends and a count;
+    // `--json` gives them whole.
+    format!(
+        "{{{}, ..., {}}} ({} nodes)",
+        list(&ids[..SHOWN_IDS - 4]),
+        list(&ids[ids.len() - 4..]),
+        ids.len()
+    )
 }
+
+/// Text reports list node sets of up to this many ids in full.
+const SHOWN_IDS: usize = 24;
 
 /// A gain matrix as a text table with row and column labels; at most `max_cols` columns.
 pub fn gain_table(m: &DMatrix<f64>, rows: &[String], cols: &[String], max_cols: usize) -> String {
