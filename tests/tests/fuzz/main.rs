@@ -48,6 +48,25 @@ fn seeds() -> Vec<String> {
     out.push(
         r#"{"network":{"nodes":6,"directed":true,"edges":[[1,2],[2,3],[3,4],[4,5],[5,6]]},"actuators":[1,2],"compromised":[6],"design":{"lambda_p":1}}"#.into(),
     );
+    // Two components (actuators on one side, the adversary on the other), weights spread over
+    // many orders of magnitude, and networks whose eigenvalues repeat (a ring: doubles; the
+    // complete graph and the star: one eigenvalue of multiplicity n - 1 or n - 2).
+    out.push(
+        r#"{"network":{"nodes":5,"edges":[[1,2],[2,3],[4,5,2]]},"actuators":[1,2],"sensors":[3,4],"compromised":[5]}"#.into(),
+    );
+    out.push(
+        r#"{"network":{"nodes":5,"directed":true,"edges":[[1,2,1e-6],[2,3,1e6],[3,4,0.5],[4,5,3],[5,1,1e-3],[3,1,7]]},"actuators":[1,3],"sensors":[2,4],"compromised":[5]}"#.into(),
+    );
+    out.push(
+        r#"{"network":{"nodes":8,"edges":[[1,2],[2,3],[3,4],[4,5],[5,6],[6,7],[7,8],[8,1]]},"actuators":[1,2,3],"sensors":[1,5],"compromised":[6],"design":{"local_sensors":{"1":[1,2,8],"2":[1,2,3],"3":[2,3,4]}}}"#.into(),
+    );
+    out.push(
+        r#"{"network":{"nodes":5,"edges":[[1,2],[1,3],[1,4],[1,5],[2,3],[2,4],[2,5],[3,4],[3,5],[4,5]]},"actuators":[1,2,3],"sensors":[4],"compromised":[5]}"#.into(),
+    );
+    out.push(
+        "nodes 6\nactuators 1 2 3\nsensors 2\ncompromised 6\nedges\n1 2\n1 3\n1 4\n1 5\n1 6 0.25\n"
+            .into(),
+    );
     out
 }
 
