@@ -88,6 +88,14 @@ pub enum DesignError {
         /// `|w_p^T vhat|` for unit vectors.
         overlap: f64,
     },
+    /// The blocked modes' eigenvectors cannot all be kept apart from the other modes' (issue 14):
+    /// the coupling matrix `W^T Vhat` of the several-mode gain is singular to working precision.
+    CouplingSingular {
+        /// The blocked eigenvalues, conjugates included.
+        modes: Vec<C64>,
+        /// Its 2-norm condition number (infinite when singular).
+        condition: f64,
+    },
     /// `Lambda_D` as given cannot be used.
     InvalidLambdaD {
         /// What is wrong.
@@ -188,6 +196,24 @@ impl fmt::Display for DesignError {
                 "the blocked eigenvector at lambda_p = {} lies in the span of the other open-loop eigenvectors \
                  (|w_p^T vhat| = {overlap:.3e}), so no state feedback keeps all other eigenvectors; choose another mode",
                 fmt_c(*lambda)
+            ),
+            Self::CouplingSingular { modes, condition } => write!(
+                f,
+                "the blocked eigenvectors at lambda = {} together lie too close to the span of the \
+                 other open-loop eigenvectors (the coupling matrix W^T Vhat has condition number {}, \
+                 above {:.0e}), so no state feedback blocks them all and keeps every other \
+                 eigenvector; block fewer modes or other ones",
+                modes
+                    .iter()
+                    .map(|z| fmt_c(*z))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                if condition.is_finite() {
+                    format!("{condition:.3e}")
+                } else {
+                    "infinite".into()
+                },
+                crate::COUPLING_CONDITION_LIMIT
             ),
             Self::InvalidLambdaD { reason } => write!(f, "Lambda_D: {reason}"),
         }

@@ -43,6 +43,7 @@ mod null_space;
 mod output_feedback;
 mod plant;
 mod scalar;
+mod several;
 mod spectrum;
 mod state_feedback;
 mod verify;
@@ -65,6 +66,9 @@ pub use output_feedback::{
     OutputFeedbackParams, precheck, real_gain, sensing_condition, solve_f1,
 };
 pub use plant::{Plant, check_roles};
+pub use several::{
+    COUPLING_CONDITION_LIMIT, ModeStep, SeveralModesFeedback, several_modes_feedback,
+};
 pub use spectrum::{ModeChoice, Spectrum};
 pub use state_feedback::{GainFormula, StateFeedback, low_rank_factors};
 pub use verify::{

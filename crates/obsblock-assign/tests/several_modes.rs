@@ -1,0 +1,251 @@
+//! Blocking several modes at once (issue 14), on seeded random networks, undirected (real modes)
+//! and directed (a complex pair with a real mode), on both backends: every blocked mode is an
+//! eigenpair `(lambda_i, vhat_i)` of the closed loop, unobservable at the compromised nodes (PBH),
+//! every eigenvalue of `L` is kept, every other eigenpair too; for real modes with `q = m + 1`
+//! the gain equals the full formula `B F2 = V' Lambda V'^{-1} - L` with the blocked columns
+//! replaced; for one mode it is the single-mode gain.
+
+#![allow(clippy::unwrap_used)]
+
+use nalgebra::DMatrix;
+use obsblock_assign::{
+    DesignError, ModeStep, Modes, NullSpaceParams, NullSpaceStep, Plant, Spectrum, StateFeedback,
+    several_modes_feedback,
+};
+use obsblock_graph::Rng;
+use obsblock_graph::generate::{erdos_renyi, random_weights, watts_strogatz};
+use obsblock_linalg::{Backend, C64, Faer, Nalgebra};
+
+fn complex(m: &DMatrix<f64>) -> DMatrix<C64> {
+    m.map(|x| C64::new(x, 0.0))
+}
+
+/// A weighted network of `n` nodes: Watts–Strogatz (undirected) or a strongly connected
+/// Erdős–Rényi digraph; actuators `0..q`, compromised the last `m` nodes.
+fn plant(seed: u64, n: usize, directed: bool, q: usize, m: usize) -> Plant {
+    let mut rng = Rng::seed_from_u64(seed);
+    let net = if directed {
+        erdos_renyi(&mut rng, n, 3 * n, true, true).unwrap()
+    } else {
+        watts_strogatz(&mut rng, n, 4, 0.3).unwrap()
+    };
+    let net = random_weights(&mut rng, &net, 0.5, 2.0).unwrap();
+    Plant::new(
+        net.laplacian(),
+        (0..q).collect(),
+        Vec::new(),
+        (n - m..n).collect(),
+    )
+    .unwrap()
+}
+
+struct Blocked {
+    spectrum: Spectrum,
+    steps: Vec<(usize, NullSpaceStep)>,
+}
+
+fn steps<B: Backend>(backend: &B, plant: &Plant, modes: &[usize]) -> Blocked {
+    let spectrum = Spectrum::compute(backend, plant).unwrap();
+    let steps = modes
+        .iter()
+        .map(|&p| {
+            let step = NullSpaceStep::compute(
+                backend,
+                plant,
+                &spectrum,
+                p,
+                plant.compromised(),
+                &NullSpaceParams::default(),
+            )
+            .unwrap();
+            (p, step)
+        })
+        .collect();
+    Blocked { spectrum, steps }
+}
+
+fn mode_steps(b: &Blocked) -> Vec<ModeStep<'_>> {
+    b.steps
+        .iter()
+        .map(|(index, step)| ModeStep {
+            index: *index,
+            step,
+        })
+        .collect()
+}
+
+/// Every check of the module docs; returns `F2`.
+fn check_design<B: Backend>(backend: &B, plant: &Plant, modes: &[usize]) -> DMatrix<f64> {
+    let blocked = steps(backend, plant, modes);
+    let spectrum = &blocked.spectrum;
+    let design = several_modes_feedback(backend, spectrum, &mode_steps(&blocked)).unwrap();
+    let f2 = &design.gain.f2;
+    let n = plant.node_count();
+    let scale = plant.scale();
+    let closed = complex(&(plant.laplacian() + plant.input_matrix() * f2));
+    let tol = 1e-9 * scale.max(f2.norm());
+    let mut hidden = Vec::new();
+    for (p, step) in &blocked.steps {
+        let mut pairs = vec![(step.lambda, step.vhat.clone())];
+        if let Some(c) = spectrum.conjugate_of(*p) {
+            hidden.push(c);
+            pairs.push((spectrum.value(c), step.vhat.conjugate()));
+        }
+        hidden.push(*p);
+        for (lambda, vhat) in pairs {
+            let residual = (&closed * &vhat - &vhat * lambda).norm();
+            assert!(
+                residual < tol,
+                "blocked pair lambda = {lambda}: residual {residual:e}"
+            );
+            let seen = complex(&plant.adversary_matrix()) * &vhat;
+            assert!(seen.norm() < 1e-12, "C_A vhat = {:e}", seen.norm());
+            // PBH: [lambda I - A_cl; C_A] loses rank at the blocked mode.
+            let mut pbh = DMatrix::<C64>::zeros(n + plant.compromised().len(), n);
+            for i in 0..n {
+                for j in 0..n {
+                    pbh[(i, j)] =
+                        -closed[(i, j)] + if i == j { lambda } else { C64::new(0.0, 0.0) };
+                }
+            }
+            for (r, &k) in plant.compromised().iter().enumerate() {
+                pbh[(n + r, k)] = C64::new(1.0, 0.0);
+            }
+            let s = backend.singular_values(&pbh).unwrap();
+            let margin = s[s.len() - 1] / s[0];
+            assert!(margin < 1e-10, "PBH margin {margin:e} at lambda = {lambda}");
+        }
+    }
+    assert_eq!(hidden.len(), design.blocked.len());
+    // Every other eigenpair is kept.
+    for j in (0..n).filter(|j| !hidden.contains(j)) {
+        let v = spectrum.right_vector(j);
+        let residual = (&closed * &v - &v * spectrum.value(j)).norm();
+        assert!(residual < tol, "kept pair {j}: residual {residual:e}");
+    }
+    // Every eigenvalue is kept: the closed-loop spectrum is the open-loop one.
+    let mut open: Vec<C64> = spectrum.values.clone();
+    let mut shut: Vec<C64> = backend
+        .eigen(
+            &(plant.laplacian() + plant.input_matrix() * f2),
+            Default::default(),
+        )
+        .unwrap()
+        .values
+        .iter()
+        .copied()
+        .collect();
+    let key = |z: &C64| (z.re, z.im);
+    open.sort_by(|a, b| key(a).partial_cmp(&key(b)).unwrap());
+    shut.sort_by(|a, b| key(a).partial_cmp(&key(b)).unwrap());
+    for (a, b) in open.iter().zip(&shut) {
+        assert!((a - b).norm() < 1e-7 * scale.max(f2.norm()), "{a} vs {b}");
+    }
+    assert!(design.coupling_condition >= 1.0 && design.coupling_condition < 1e8);
+    assert!(
+        design.gain.imaginary_residual < 1e-10,
+        "dropped imaginary part {:e}",
+        design.gain.imaginary_residual
+    );
+    f2.clone()
+}
+
+/// `B F2 = V' Lambda V'^{-1} - L` with the columns of `modes` replaced by their `vhat`.
+fn full_formula<B: Backend>(backend: &B, plant: &Plant, modes: &[usize]) -> DMatrix<f64> {
+    let blocked = steps(backend, plant, modes);
+    let spectrum = &blocked.spectrum;
+    let mut v = spectrum.right.clone();
+    for (p, step) in &blocked.steps {
+        v.set_column(*p, &step.vhat);
+    }
+    let n = plant.node_count();
+    let lambda = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(spectrum.values.clone()));
+    let vinv = backend
+        .lu_complex(&v)
+        .unwrap()
+        .solve(&DMatrix::identity(n, n))
+        .unwrap();
+    let bf2 = &v * lambda * vinv - complex(plant.laplacian());
+    bf2.select_rows(plant.actuators().iter()).map(|z| z.re)
+}
+
+fn relative(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
+    (a - b).norm() / b.norm()
+}
+
+fn undirected_agrees_with_the_full_formula<B: Backend>(backend: &B) {
+    for seed in 0..6 {
+        let n = 14 + seed as usize;
+        // q = m + 1 = 3: null(N4) is one-dimensional, so each vhat is unique.
+        let plant = plant(seed, n, false, 3, 2);
+        let modes = [1, 2, 4];
+        let f2 = check_design(backend, &plant, &modes);
+        let full = full_formula(backend, &plant, &modes);
+        let error = relative(&f2, &full);
+        assert!(
+            error < 1e-6,
+            "seed {seed}: F2 differs from the full formula by {error:e}"
+        );
+    }
+}
+
+#[test]
+fn three_real_modes_of_undirected_networks_nalgebra() {
+    undirected_agrees_with_the_full_formula(&Nalgebra);
+}
+
+#[test]
+fn three_real_modes_of_undirected_networks_faer() {
+    undirected_agrees_with_the_full_formula(&Faer);
+}
+
+fn complex_pair_and_real_mode<B: Backend>(backend: &B) {
+    let mut tried = 0;
+    for seed in 0..40 {
+        // q = m + 2 = 3 for the complex pair.
+        let plant = plant(seed, 12, true, 3, 1);
+        let spectrum = Spectrum::compute(backend, &plant).unwrap();
+        let pair = (1..12).find(|&i| spectrum.values[i].im > 1e-6);
+        let real = (1..12).find(|&i| spectrum.values[i].im == 0.0);
+        let (Some(pair), Some(real)) = (pair, real) else {
+            continue;
+        };
+        check_design(backend, &plant, &[pair, real]);
+        tried += 1;
+    }
+    assert!(
+        tried >= 5,
+        "only {tried} networks had a complex pair and a real mode"
+    );
+}
+
+#[test]
+fn a_complex_pair_with_a_real_mode_of_directed_networks_nalgebra() {
+    complex_pair_and_real_mode(&Nalgebra);
+}
+
+#[test]
+fn a_complex_pair_with_a_real_mode_of_directed_networks_faer() {
+    complex_pair_and_real_mode(&Faer);
+}
+
+#[test]
+fn one_mode_is_the_single_mode_gain() {
+    let plant = plant(3, 16, false, 3, 2);
+    let blocked = steps(&Faer, &plant, &[2]);
+    let several = several_modes_feedback(&Faer, &blocked.spectrum, &mode_steps(&blocked)).unwrap();
+    let single = StateFeedback::low_rank(&blocked.spectrum, 2, &blocked.steps[0].1).unwrap();
+    assert!(relative(&several.gain.f2, &single.f2) < 1e-12);
+    assert_eq!(several.gain.rank(), 1);
+}
+
+#[test]
+fn a_mode_listed_twice_or_none_is_refused() {
+    let plant = plant(1, 14, false, 3, 2);
+    let blocked = steps(&Faer, &plant, &[1, 1]);
+    let err = several_modes_feedback(&Faer, &blocked.spectrum, &mode_steps(&blocked)).unwrap_err();
+    assert!(matches!(err, DesignError::InvalidPlant { .. }));
+    assert!(err.to_string().contains("mode 2"), "{err}");
+    let none = several_modes_feedback(&Faer, &blocked.spectrum, &[]).unwrap_err();
+    assert!(none.to_string().contains("no mode to block"), "{none}");
+}
