@@ -3,7 +3,7 @@
 //! direction `h` in `null(N4)`, and `vhat = N1 h` (zero on the blocking set), `g = N2 h`.
 
 use nalgebra::{DMatrix, DVector};
-use obsblock_linalg::{Backend, C64, RankTolerance};
+use obsblock_linalg::{Backend, C64, LinalgError, RankTolerance};
 
 use crate::scalar::{Field, to_c64_matrix};
 use crate::{DesignError, Modes, Plant, Spectrum};
@@ -14,7 +14,9 @@ pub enum NullSpaceMethod {
     /// One LU of the bordered matrix `[[L - lambda I, conj(w_p)], [v_p^H, 0]]` (order n+1) and
     /// `q - 1` solves: the basis is `v_p` (with zero input) plus the particular solutions for a
     /// basis of the inputs `u` with `w_p^T B u = 0`. About `2/3 n^3` flops, real arithmetic for a
-    /// real `lambda_p`. Needs `lambda_p` simple.
+    /// real `lambda_p`. Needs `lambda_p` simple; where the bordered matrix is singular to working
+    /// precision all the same (weights over many orders of magnitude), the step falls back to
+    /// [`NullSpaceMethod::Svd`] and records it in [`NullSpaceStep::method`].
     #[default]
     Bordered,
     /// The right singular vectors of a full SVD of `[L - lambda I, B]` (n x (n+q), complex): the
@@ -116,24 +118,31 @@ impl NullSpaceStep {
                 tolerance: params.controllability_tolerance,
             });
         }
-        let (n1, n2) = match params.method {
-            NullSpaceMethod::Bordered if spectrum.is_real(p) => {
-                let (n1, n2) = bordered::<f64, B>(
-                    backend,
-                    plant,
-                    lambda.re,
-                    &v.map(|z| z.re),
-                    &w.map(|z| z.re),
-                )?;
-                (to_c64_matrix(&n1), to_c64_matrix(&n2))
-            }
-            NullSpaceMethod::Bordered => {
-                let (n1, n2) = bordered::<C64, B>(backend, plant, lambda, &v, &w)?;
-                (n1, n2)
-            }
-            NullSpaceMethod::Svd => {
-                svd_basis(backend, plant, lambda, params.controllability_tolerance)?
-            }
+        let by_svd = || svd_basis(backend, plant, lambda, params.controllability_tolerance);
+        let by_bordered = || match spectrum.is_real(p) {
+            true => bordered::<f64, B>(
+                backend,
+                plant,
+                lambda.re,
+                &v.map(|z| z.re),
+                &w.map(|z| z.re),
+            )
+            .map(|(n1, n2)| (to_c64_matrix(&n1), to_c64_matrix(&n2))),
+            false => bordered::<C64, B>(backend, plant, lambda, &v, &w),
+        };
+        let mut method = params.method;
+        let (n1, n2) = match method {
+            // The bordered matrix is nonsingular in exact arithmetic at a simple eigenvalue, but
+            // weights over many orders of magnitude can make it singular to working precision;
+            // the SVD basis does not need it.
+            NullSpaceMethod::Bordered => match by_bordered() {
+                Err(DesignError::Linalg(LinalgError::Singular { .. })) => {
+                    method = NullSpaceMethod::Svd;
+                    by_svd()?
+                }
+                other => other?,
+            },
+            NullSpaceMethod::Svd => by_svd()?,
         };
         let n4 = n1.select_rows(blocking_set.iter());
         let svd = backend.svd_complex(&n4)?;
@@ -166,7 +175,7 @@ impl NullSpaceStep {
             g: DVector::zeros(q),
             residual: 0.0,
             blocking_residual: 0.0,
-            method: params.method,
+            method,
         };
         step.certify(plant);
         Ok(step)

@@ -417,12 +417,15 @@ fn choose_mode(
                 let usable = if modes.len() == n { n } else { modes.len() - 1 };
                 let found =
                     obsblock_assign::slowest_nontrivial(&modes, usable, tolerance, plant.scale());
+                // The window grows every round, or the search ends: a window that cannot grow
+                // (all of n - 1, or fewer modes than asked for came back) would repeat forever.
+                let wider = (2 * guess + 1).min(n - 1).min(MAX_DEFAULT_SEARCH);
                 match found {
                     Some(p) if needed_for(p) <= needed_for(guess) => {
                         return Ok((modes, p, window));
                     }
                     Some(p) => guess = p,
-                    None if usable >= n || guess >= MAX_DEFAULT_SEARCH => {
+                    None if usable >= n || wider == guess => {
                         return Err(SparseError::InvalidPlant {
                             reason: format!(
                                 "none of the {usable} slowest eigenvalues of L other than the consensus mode 0 is \
@@ -430,7 +433,7 @@ fn choose_mode(
                             ),
                         });
                     }
-                    None => guess = (2 * guess + 1).min(n - 1).min(MAX_DEFAULT_SEARCH),
+                    None => guess = wider,
                 }
             }
         }

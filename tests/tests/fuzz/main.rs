@@ -6,7 +6,8 @@
 //! * an error has a message in the user's terms (no Rust type names, no `Some(`);
 //! * a result is certified: every section reported `ok` has a verification that passed, and
 //!   every gain, residual and norm in it is finite;
-//! * no case takes longer than [`CASE_LIMIT`] (a hang).
+//! * no case takes longer than [`CASE_LIMIT`] (a hang); one that never returns is recorded by a
+//!   watchdog after [`HANG_LIMIT`], which ends the run.
 //!
 //! `fuzz_short` runs 10^5 cases (at most a minute) in `cargo test`; `cargo xtask fuzz --minutes
 //! N` runs `fuzz_long` for N minutes (`OBSBLOCK_FUZZ_SECONDS`, `OBSBLOCK_FUZZ_SEED`). A failing
@@ -19,6 +20,7 @@ mod mutate;
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use obsblock::graph::{Rng, Scenario};
@@ -31,6 +33,9 @@ use serde_json::{Value, json};
 
 /// A case slower than this is a hang.
 const CASE_LIMIT: Duration = Duration::from_secs(20);
+
+/// A case still running after this is recorded by the watchdog and ends the run.
+const HANG_LIMIT: Duration = Duration::from_secs(60);
 
 /// The seeds: the built-in scenarios and small networks of every kind, as JSON and edge lists.
 fn seeds() -> Vec<String> {
@@ -351,28 +356,60 @@ fn workspace_root() -> PathBuf {
         .to_path_buf()
 }
 
+/// Write a failing case to `target/fuzz-failures/`; returns the file.
+fn record_failure(seed: u64, k: u64, case: &Case, why: &str) -> PathBuf {
+    let dir = workspace_root().join("target").join("fuzz-failures");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join(format!("seed{seed}-case{k}.json"));
+    let mut record = case.to_json();
+    record["why"] = Value::from(why);
+    std::fs::write(&file, serde_json::to_string_pretty(&record).unwrap()).unwrap();
+    file
+}
+
+/// The case being run, for the watchdog: its number, the case and when it started.
+type Running = Arc<Mutex<Option<(u64, Case, Instant)>>>;
+
+/// A case that never returns would stall the campaign without a word: a watchdog records it
+/// after [`HANG_LIMIT`] and ends the process, naming the file.
+fn watchdog(seed: u64, running: Running) {
+    std::thread::spawn(move || {
+        loop {
+            std::thread::sleep(Duration::from_millis(500));
+            let guard = running.lock().unwrap();
+            if let Some((k, case, started)) = guard.as_ref()
+                && started.elapsed() > HANG_LIMIT
+            {
+                let why = format!("still running after {HANG_LIMIT:?} (a hang)");
+                let file = record_failure(seed, *k, case, &why);
+                eprintln!("fuzz: case {k} {why}; written to {}", file.display());
+                std::process::exit(101);
+            }
+        }
+    });
+}
+
 /// Run cases until `count` or `budget` is reached; panics listing the failures (each written to
 /// `target/fuzz-failures/`).
 fn campaign(seed: u64, count: u64, budget: Duration) {
     let seeds = seeds();
     let start = Instant::now();
+    let running: Running = Arc::default();
+    watchdog(seed, Arc::clone(&running));
     let mut failures = Vec::new();
     let (mut k, mut designed) = (0, 0);
     while k < count && start.elapsed() < budget {
         let c = case(seed, k, &seeds);
+        *running.lock().unwrap() = Some((k, c.clone(), Instant::now()));
         let outcome = run(&c);
         designed += u64::from(outcome == Ok(Outcome::Designed));
         if let Err(why) = outcome {
-            let dir = workspace_root().join("target").join("fuzz-failures");
-            std::fs::create_dir_all(&dir).unwrap();
-            let file = dir.join(format!("seed{seed}-case{k}.json"));
-            let mut record = c.to_json();
-            record["why"] = Value::from(why.clone());
-            std::fs::write(&file, serde_json::to_string_pretty(&record).unwrap()).unwrap();
+            let file = record_failure(seed, k, &c, &why);
             failures.push(format!("case {k}: {why} ({})", file.display()));
         }
         k += 1;
     }
+    *running.lock().unwrap() = None;
     println!(
         "fuzz: {k} cases in {:.1} s ({designed} designed or placed and certified, the rest \
          refused), {} failures",
