@@ -60,10 +60,26 @@ fn a_lambda_p_far_outside_the_spectrum_is_refused_on_both_engines() {
 
 #[test]
 fn non_finite_lambda_p_is_refused() {
-    for value in ["nan", "inf", "1e400", "-inf"] {
+    for value in ["inf", "1e400", "-inf"] {
         let err = refused(&["design", "paper", &format!("--lambda-p={value}")]);
-        assert!(err.contains("finite"), "{value}: {err}");
+        assert!(
+            err.contains(&format!("'{value}' is not a finite number")),
+            "{value}: {err}"
+        );
     }
+    let err = refused(&["design", "paper", "--lambda-p=nan"]);
+    assert!(err.contains("'nan' is not a number"), "{err}");
+    // Under --json a flag that does not parse is an error object too.
+    let out = obsblock(&["design", "paper", "--lambda-p=1e400", "--json"]);
+    let json: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
+    assert_eq!(json["error"]["kind"], "bad_input");
+    assert!(
+        json["error"]["message"]
+            .as_str()
+            .unwrap()
+            .contains("--lambda-p"),
+        "{json}"
+    );
 }
 
 #[test]
@@ -197,12 +213,16 @@ fn dense_runs_estimated_above_the_budget_are_refused_before_they_start() {
     let out = obsblock(&["check", &file, "--json"]);
     let json: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
     assert_eq!(json["error"]["kind"], "too_costly");
-    for bad in ["nan", "0", "-1", "inf"] {
+    for bad in ["0", "-1"] {
         let err = refused(&["check", "paper", &format!("--dense-flop-limit={bad}")]);
         assert!(
             err.contains("the dense operation limit must be a positive number"),
             "{err}"
         );
+    }
+    for bad in ["nan", "inf"] {
+        let err = refused(&["check", "paper", &format!("--dense-flop-limit={bad}")]);
+        assert!(err.contains("--dense-flop-limit"), "{err}");
     }
     // The budget is what refuses: a limit of 1e3 refuses even the paper's 11 nodes.
     let err = refused(&["design", "paper", "--dense-flop-limit", "1e3"]);

@@ -344,6 +344,14 @@ impl Scenario {
     /// that do not fit.
     pub fn from_json_str(text: &str) -> Result<Scenario, ScenarioError> {
         let text = without_bom(text);
+        if text.trim_start().starts_with('[') {
+            // serde would read the array as the object's fields in order and name a field type.
+            return Err(ScenarioError::field(
+                "the top level",
+                "a scenario is a JSON object ({\"network\": ..., \"actuators\": [...], \
+                 \"compromised\": [...]}), not an array",
+            ));
+        }
         let raw: file::RawScenario = serde_json::from_str(text).map_err(ScenarioError::Json)?;
         validate::from_raw(raw)
     }

@@ -143,6 +143,7 @@ fn json_errors_speak_of_the_file_not_of_rust_types() {
             r#"{"network": [], "actuators": [1], "compromised": [1]}"#,
             "expected a network object",
         ),
+        ("[1, 2, 3]", "the top level: a scenario is a JSON object"),
         (
             r#"{"network": {"nodes": -3, "edges": []}, "actuators": [1], "compromised": [1]}"#,
             "expected a whole number >= 0",

@@ -5,7 +5,7 @@ use std::fmt::Write as _;
 
 use obsblock::pipeline::{CheckOptions, CheckReport, PbhCheck, check_with};
 
-use super::common::{fmt_c, fmt_ids, load_scenario, print_json};
+use super::common::{finite, fmt_c, fmt_ids, load_scenario, print_json};
 use super::{BackendChoice, CliError, CliResult};
 
 /// Arguments of `obsblock check`.
@@ -21,7 +21,7 @@ pub struct Args {
     pub backend: BackendChoice,
     /// Refuse a check estimated to cost more than this many operations (2e12 is about a
     /// minute here: a 6000-node undirected or 4000-node directed network).
-    #[arg(long, value_name = "OPS", default_value_t = obsblock::pipeline::DENSE_FLOP_LIMIT)]
+    #[arg(long, value_name = "OPS", default_value_t = obsblock::pipeline::DENSE_FLOP_LIMIT, value_parser = finite)]
     pub dense_flop_limit: f64,
 }
 

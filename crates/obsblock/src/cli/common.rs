@@ -12,6 +12,24 @@ pub fn load_scenario(arg: &str) -> Result<Scenario, CliError> {
     obsblock::pipeline::load_scenario(arg).map_err(|e| CliError::pipeline(&e))
 }
 
+/// The value parser of every float flag: a finite number (`1e400` overflows to infinity and
+/// `nan` is no number; neither means anything to a design).
+pub fn finite(text: &str) -> Result<f64, String> {
+    let x: f64 = text
+        .trim()
+        .parse()
+        .map_err(|_| format!("'{text}' is not a number"))?;
+    if x.is_nan() {
+        Err(format!("'{text}' is not a number"))
+    } else if x.is_finite() {
+        Ok(x)
+    } else {
+        Err(format!(
+            "'{text}' is not a finite number (double precision ends near 1.8e308)"
+        ))
+    }
+}
+
 /// A complex number for people: `0.198062` or `0.5+1.2i`.
 pub fn fmt_c(z: C64) -> String {
     // Rounding noise such as -1e-17 prints as 0, not -0.000000.

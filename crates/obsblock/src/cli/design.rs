@@ -8,7 +8,7 @@ use obsblock::pipeline::{
 use obsblock_graph::Blocking;
 use obsblock_linalg::C64;
 
-use super::common::{load_scenario, print_json};
+use super::common::{finite, load_scenario, print_json};
 use super::design_report::report_text;
 use super::{CliError, CliResult};
 
@@ -44,7 +44,7 @@ pub enum BlockingArg {
 pub struct ChoiceArgs {
     /// Block the eigenvalue of L nearest to this value (overrides the scenario). A value farther
     /// than 1e-4 * ||L|| from every eigenvalue is snapped to the nearest with a warning.
-    #[arg(long, conflicts_with = "mode_index", allow_negative_numbers = true)]
+    #[arg(long, conflicts_with = "mode_index", allow_negative_numbers = true, value_parser = finite)]
     pub lambda_p: Option<f64>,
     /// Block the k-th eigenvalue of L, 1-based, ascending by real part (overrides the
     /// scenario). Default: the slowest simple eigenvalue other than the consensus mode 0.
@@ -61,7 +61,7 @@ pub struct ChoiceArgs {
     pub backend: BackendChoice,
     /// Dense steps: refuse one estimated to cost more than this many operations (estimated from
     /// the sizes before anything runs; 2e12 is about a minute here).
-    #[arg(long, value_name = "OPS", default_value_t = obsblock::pipeline::DENSE_FLOP_LIMIT)]
+    #[arg(long, value_name = "OPS", default_value_t = obsblock::pipeline::DENSE_FLOP_LIMIT, value_parser = finite)]
     pub dense_flop_limit: f64,
 }
 
@@ -114,7 +114,7 @@ pub struct Args {
     pub path: Engine,
     /// Sparse engine, directed networks: refuse when one LU factorization would cost more than
     /// this many operations (estimated before factoring; 1.5e11 is about a minute here).
-    #[arg(long, value_name = "OPS", default_value_t = obsblock_sparse::LU_FLOP_LIMIT)]
+    #[arg(long, value_name = "OPS", default_value_t = obsblock_sparse::LU_FLOP_LIMIT, value_parser = finite)]
     pub lu_flop_limit: f64,
 }
 

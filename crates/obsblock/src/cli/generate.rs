@@ -14,6 +14,7 @@ use obsblock_graph::generate::{
 };
 use obsblock_graph::{Rng, Scenario};
 
+use super::common::finite;
 use super::{CliError, CliResult};
 
 /// Network families.
@@ -61,7 +62,7 @@ pub struct Args {
     #[arg(long, default_value_t = 4)]
     degree: usize,
     /// Rewiring probability (ws only).
-    #[arg(long, default_value_t = 0.1)]
+    #[arg(long, default_value_t = 0.1, value_parser = finite)]
     rewire: f64,
     /// Grid rows (grid only; default: the largest divisor of --nodes not above its square root).
     #[arg(long)]

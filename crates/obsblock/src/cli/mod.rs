@@ -118,10 +118,27 @@ pub type CliResult = Result<(), CliError>;
 pub fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
+        Err(e) if !e.use_stderr() => {
+            let _ = e.print(); // --help, --version
+            return ExitCode::SUCCESS;
+        }
         Err(e) => {
-            let code = if e.use_stderr() { 2 } else { 0 };
-            let _ = e.print();
-            return ExitCode::from(code);
+            // The contract's first line (`obsblock: error: ...`), then clap's usage and tips.
+            let text = e.render().to_string();
+            let mut lines = text.lines();
+            let first = lines.next().unwrap_or_default();
+            let message = first.strip_prefix("error: ").unwrap_or(first);
+            eprintln!("obsblock: error: {message}");
+            for line in lines {
+                eprintln!("{line}");
+            }
+            if std::env::args().any(|a| a == "--json") {
+                // A script asked for JSON: it gets the error object here too.
+                let _ = CliError::new(message)
+                    .with_hint("obsblock --help lists the commands and their flags")
+                    .print_json_if(true);
+            }
+            return ExitCode::from(2);
         }
     };
     let result = match cli.command {

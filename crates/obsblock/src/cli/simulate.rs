@@ -13,7 +13,7 @@ use obsblock_linalg::C64;
 use obsblock_sim::{AdversaryCheck, figures};
 use serde_json::{Value, json};
 
-use super::common::{load_scenario, print_json};
+use super::common::{finite, load_scenario, print_json};
 use super::design::ChoiceArgs;
 use super::{CliError, CliResult};
 
@@ -28,10 +28,10 @@ pub struct Args {
     #[arg(long, value_enum, default_value_t)]
     pub approach: Loop,
     /// End time (default: the scenario's, else 10).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_negative_numbers = true, value_parser = finite)]
     pub t_end: Option<f64>,
     /// Sample step (default: the scenario's, else 0.01).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_negative_numbers = true, value_parser = finite)]
     pub dt: Option<f64>,
     /// Initial state: a JSON file with an array of n numbers, `random` (seeded, in [-1, 1]),
     /// `ones`, or `ramp` (1, 2, ..., n, the paper's choice; the default unless the scenario gives one).
