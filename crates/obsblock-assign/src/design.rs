@@ -5,8 +5,9 @@ use obsblock_linalg::{Backend, C64};
 
 use crate::verify::{ClosedLoop, Verification, VerifyParams};
 use crate::{
-    BlockingRule, BlockingSet, DesignError, GainFormula, ModeChoice, Modes, NullSpaceParams,
-    NullSpaceStep, OutputFeedbackOutcome, OutputFeedbackParams, Plant, Spectrum, StateFeedback,
+    BlockingRule, BlockingSet, DesignError, GainFormula, ModeChoice, ModeStep, Modes,
+    NullSpaceParams, NullSpaceStep, OutputFeedbackOutcome, OutputFeedbackParams, Plant,
+    SeveralModesFeedback, Spectrum, StateFeedback, several_modes_feedback,
 };
 
 /// Every setting of a design, with sensible defaults.
@@ -59,6 +60,17 @@ pub struct StateFeedbackDesign {
     pub gain: StateFeedback,
     /// What was checked.
     pub verification: Verification,
+}
+
+/// One state feedback blocking several modes (issue 14), with one verification per blocked
+/// mode, in the order given (a complex mode covers its conjugate: the gain is real).
+#[derive(Debug, Clone)]
+pub struct SeveralModesDesign {
+    /// The gain and its coupling condition.
+    pub feedback: SeveralModesFeedback,
+    /// Per blocked mode: its residuals and PBH certificate, the kept eigenpairs (the same set
+    /// for every mode: all but the blocked ones).
+    pub verifications: Vec<Verification>,
 }
 
 /// A plant, its open-loop spectrum and the chosen blocked mode: everything the approaches share.
@@ -115,10 +127,94 @@ impl BlockingDesign {
             v_p: &self.spectrum.right_vector(p),
             kept_values: kept.iter().map(|&i| self.spectrum.values[i]).collect(),
             kept_vectors: self.spectrum.right.select_columns(kept.iter()),
+            also_blocked: Vec::new(),
         };
         let verification =
             Verification::compute(backend, &self.plant, &closed_loop, &params.verify)?;
         Ok(StateFeedbackDesign { gain, verification })
+    }
+
+    /// Mode, blocking set and null-space step of another mode to block beside [`Self::mode`],
+    /// by the same rules (the blocking set is chosen, and its conditions checked, per mode).
+    ///
+    /// # Errors
+    /// As [`BlockingDesign::new`] for that mode.
+    pub fn also_block<B: Backend>(
+        &self,
+        backend: &B,
+        p: usize,
+        params: &DesignParams,
+    ) -> Result<BlockedMode, DesignError> {
+        if p >= self.spectrum.len() {
+            return Err(DesignError::NoSuchMode {
+                index: p + 1,
+                modes: self.spectrum.len(),
+            });
+        }
+        let (blocking, step) = plan(backend, &self.plant, &self.spectrum, p, params)?;
+        Ok(BlockedMode {
+            index: p,
+            lambda: self.spectrum.values[p],
+            gap: self.spectrum.gap(p),
+            blocking,
+            step,
+            candidates: Vec::new(),
+        })
+    }
+
+    /// The state feedback that blocks [`Self::mode`] and every mode of `also` at once
+    /// ([`several_modes_feedback`]), verified mode by mode: each `vhat_i` is an eigenvector of
+    /// the closed loop unseen at the compromised nodes, and every other eigenpair is kept.
+    ///
+    /// # Errors
+    /// As [`several_modes_feedback`], or a failed verification step.
+    pub fn state_feedback_several<B: Backend>(
+        &self,
+        backend: &B,
+        also: &[BlockedMode],
+        params: &DesignParams,
+    ) -> Result<SeveralModesDesign, DesignError> {
+        let modes: Vec<&BlockedMode> = std::iter::once(&self.mode).chain(also).collect();
+        let steps: Vec<ModeStep<'_>> = modes
+            .iter()
+            .map(|m| ModeStep {
+                index: m.index,
+                step: &m.step,
+            })
+            .collect();
+        let feedback = several_modes_feedback(backend, &self.spectrum, &steps)?;
+        let blocked: Vec<usize> = modes
+            .iter()
+            .flat_map(|m| std::iter::once(m.index).chain(self.spectrum.conjugate_of(m.index)))
+            .collect();
+        let kept: Vec<usize> = (0..self.spectrum.len())
+            .filter(|i| !blocked.contains(i))
+            .collect();
+        let gain = &feedback.gain;
+        let verifications = modes
+            .iter()
+            .map(|m| {
+                let closed_loop = ClosedLoop {
+                    gain: &gain.f2,
+                    gain_norm: gain.gain_norm(),
+                    lambda_p: m.step.lambda,
+                    vhat: &m.step.vhat,
+                    v_p: &self.spectrum.right_vector(m.index),
+                    kept_values: kept.iter().map(|&i| self.spectrum.values[i]).collect(),
+                    kept_vectors: self.spectrum.right.select_columns(kept.iter()),
+                    also_blocked: modes
+                        .iter()
+                        .filter(|o| o.index != m.index)
+                        .map(|o| o.lambda)
+                        .collect(),
+                };
+                Verification::compute(backend, &self.plant, &closed_loop, &params.verify)
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(SeveralModesDesign {
+            feedback,
+            verifications,
+        })
     }
 
     /// The output-feedback gain `F1` by Algorithm 1, verified, or why none exists.

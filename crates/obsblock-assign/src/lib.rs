@@ -52,7 +52,9 @@ pub use blocking::{
     BlockingKind, BlockingRequest, BlockingRule, BlockingSet, actuators_needed,
     distance_to_spectrum, structure,
 };
-pub use design::{BlockedMode, BlockingDesign, DesignParams, StateFeedbackDesign};
+pub use design::{
+    BlockedMode, BlockingDesign, DesignParams, SeveralModesDesign, StateFeedbackDesign,
+};
 pub use error::DesignError;
 pub use modes::{
     LAMBDA_D_EXTRA, LambdaDSearch, Modes, Unit, candidate_units, lambda_d_window, search_lambda_d,

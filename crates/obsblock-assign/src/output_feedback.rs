@@ -282,6 +282,7 @@ impl OutputFeedbackOutcome {
                     v_p: &spectrum.right_vector(p),
                     kept_values: kept_cols.iter().map(|&c| lambda_d[c]).collect(),
                     kept_vectors: v_h.select_columns(kept_cols.iter()),
+                    also_blocked: Vec::new(),
                 };
                 let verification = Verification::compute(backend, plant, &closed_loop, verify)?;
                 let of = OutputFeedback {

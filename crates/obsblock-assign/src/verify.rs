@@ -165,6 +165,9 @@ pub struct ClosedLoop<'a> {
     pub kept_values: Vec<C64>,
     /// Their eigenvectors, as columns.
     pub kept_vectors: DMatrix<C64>,
+    /// The other eigenvalues the same gain blocks (several modes at once; empty for one): the
+    /// PBH test of the other closed-loop modes skips them, as it skips `lambda_p`.
+    pub also_blocked: Vec<C64>,
 }
 
 impl Verification {
@@ -261,10 +264,16 @@ impl Verification {
         let pbh_other_modes = match &closed {
             Some(values) if params.pbh_all_modes.wanted(n, params.all_modes_limit) => {
                 let mut worst: Option<(f64, C64)> = None;
+                let blocked = |mu: C64| {
+                    std::iter::once(cl.lambda_p)
+                        .chain(cl.also_blocked.iter().copied())
+                        .any(|z| {
+                            (mu - z).norm() <= 1e-8 * scale
+                                || (mu - z.conj()).norm() <= 1e-8 * scale
+                        })
+                };
                 for &mu in values {
-                    if (mu - cl.lambda_p).norm() <= 1e-8 * scale
-                        || (mu - cl.lambda_p.conj()).norm() <= 1e-8 * scale
-                    {
+                    if blocked(mu) {
                         continue;
                     }
                     let m = pbh_margin(backend, plant, &l_cl_c, mu)?;

@@ -249,3 +249,80 @@ fn a_mode_listed_twice_or_none_is_refused() {
     let none = several_modes_feedback(&Faer, &blocked.spectrum, &[]).unwrap_err();
     assert!(none.to_string().contains("no mode to block"), "{none}");
 }
+
+/// The whole design of `BlockingDesign`: the first mode by the usual choice, the others by
+/// `also_block`, one gain, one verification per mode against the certificate tolerance.
+fn whole_design<B: Backend>(backend: &B, directed: bool) {
+    use obsblock_assign::{BlockingDesign, DesignParams, ModeChoice};
+    let (n, q, m) = (30, 4, 2);
+    let plant = plant(if directed { 23 } else { 21 }, n, directed, q, m);
+    let spectrum = Spectrum::compute(backend, &plant).unwrap();
+    let modes = if directed {
+        pair_and_real(&spectrum)
+    } else {
+        vec![1, 2, 4]
+    };
+    let params = DesignParams {
+        mode: ModeChoice::Index(modes[0]),
+        ..DesignParams::default()
+    };
+    let design = BlockingDesign::new(backend, plant, &params).unwrap();
+    let also: Vec<_> = modes[1..]
+        .iter()
+        .map(|&p| design.also_block(backend, p, &params).unwrap())
+        .collect();
+    let several = design
+        .state_feedback_several(backend, &also, &params)
+        .unwrap();
+    assert_eq!(several.verifications.len(), modes.len());
+    let blocked = several.feedback.blocked.clone();
+    for (v, &p) in several.verifications.iter().zip(&modes) {
+        let lambda = design.spectrum.values[p];
+        assert!(
+            v.adversary_residual <= v.tolerance,
+            "C_A vhat {:e} at {lambda}",
+            v.adversary_residual
+        );
+        assert!(
+            v.blocked_residual <= v.tolerance,
+            "{:e}",
+            v.blocked_residual
+        );
+        assert!(
+            v.max_kept_residual <= v.tolerance,
+            "{:e}",
+            v.max_kept_residual
+        );
+        assert!(v.max_eigenvalue_error.unwrap() < 1e-8);
+        assert!(v.pbh_blocked.unwrap() < 1e-10, "{:?}", v.pbh_blocked);
+        assert_eq!(v.blocked_multiplicity, Some(1));
+        // Every closed-loop mode that is not blocked stays visible: exactly the blocked
+        // eigenvalues are hidden.
+        let (margin, at) = v.pbh_other_modes.unwrap();
+        assert!(margin > 1e-8, "mode {at} hidden too ({margin:e})");
+        assert_eq!(v.kept.len(), n - blocked.len());
+    }
+}
+
+/// A complex mode (positive imaginary part) and a real nonzero simple mode of `spectrum`.
+fn pair_and_real(spectrum: &Spectrum) -> Vec<usize> {
+    let pair = (0..spectrum.len())
+        .find(|&i| spectrum.values[i].im > 1e-6)
+        .unwrap();
+    let real = (1..spectrum.len())
+        .find(|&i| spectrum.values[i].im == 0.0 && spectrum.gap(i) > 1e-6)
+        .unwrap();
+    vec![pair, real]
+}
+
+#[test]
+fn the_whole_design_verifies_every_mode_nalgebra() {
+    whole_design(&Nalgebra, false);
+    whole_design(&Nalgebra, true);
+}
+
+#[test]
+fn the_whole_design_verifies_every_mode_faer() {
+    whole_design(&Faer, false);
+    whole_design(&Faer, true);
+}

@@ -215,6 +215,7 @@ impl Run<'_> {
             v_p: &design.modes.right_vector(design.index),
             kept_vectors: kept_vectors(design, &kept),
             kept_values: kept,
+            also_blocked: Vec::new(),
         };
         let v = Verification::compute(&Faer, dense, &cl, &VerifyParams::default())?;
         let closed = v
