@@ -123,15 +123,23 @@ def check(
     *,
     backend: Optional[str] = None,
     dense_flop_limit: Optional[float] = None,
+    modes: Optional[int] = None,
 ) -> dict:
     """What a scenario allows before designing: the report of ``obsblock check
     --json`` (spectrum and gaps, PBH controllability and observability margins,
-    actuators needed, the minimum cutset), with arrays as in :func:`design`.
-    ``dense_flop_limit`` as for :func:`design` (a check is one dense
-    eigendecomposition)."""
+    actuators needed, the minimum cutset, and the feasibility map ``feasibility``:
+    per mode, the gain of blocking it alone at the compromised nodes and at a
+    cutset, how visible it is today, and whether output feedback may block it),
+    with arrays as in :func:`design`. ``dense_flop_limit`` as for :func:`design`;
+    ``modes``: the feasibility map covers the ``modes`` slowest modes (default:
+    every mode up to 200 nodes, none above)."""
     text, is_json = source(scenario)
     out = _obsblock.check(
-        text, is_json, backend=backend, dense_flop_limit=_limit(dense_flop_limit)
+        text,
+        is_json,
+        backend=backend,
+        dense_flop_limit=_limit(dense_flop_limit),
+        modes=modes,
     )
     return convert(json.loads(out))
 

@@ -30,6 +30,7 @@ def check(
     *,
     backend: Optional[str] = None,
     dense_flop_limit: Optional[float] = None,
+    modes: Optional[int] = None,
 ) -> str: ...
 def simulate(
     scenario_text: str,

@@ -65,19 +65,21 @@ pub fn design(
 
 /// What a scenario allows before designing: the report of `obsblock check --json`, as JSON text.
 #[pyfunction]
-#[pyo3(signature = (scenario_text, is_json, *, backend=None, dense_flop_limit=None))]
+#[pyo3(signature = (scenario_text, is_json, *, backend=None, dense_flop_limit=None, modes=None))]
 pub fn check(
     py: Python<'_>,
     scenario_text: &str,
     is_json: bool,
     backend: Option<&str>,
     dense_flop_limit: Option<f64>,
+    modes: Option<usize>,
 ) -> PyResult<String> {
     detached(py, || {
         let (scenario, label) = scenario(scenario_text, is_json)?;
         let options = pipeline::CheckOptions {
             backend: choice("backend", backend)?.unwrap_or_default(),
             dense_flop_limit: dense_flop_limit.unwrap_or(pipeline::DENSE_FLOP_LIMIT),
+            modes,
         };
         to_json(&pipeline::check_with(&scenario, &options, &label)?)
     })

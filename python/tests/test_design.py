@@ -141,3 +141,29 @@ def test_weighted_directed_edges_reach_the_design():
     assert report["directed"] is True
     assert abs(report["blocked_mode"]["lambda_p"].imag) > 0
     assert report["verification"]["state_feedback"]["passed"]
+
+
+def test_feasibility_map_of_the_paper(cli):
+    report = obsblock.check("paper")
+    rows = report["feasibility"]
+    assert [r["index"] for r in rows] == list(range(1, 12))
+    slowest = rows[1]
+    assert abs(slowest["lambda"] - 0.198316) < 1e-6
+    # 2 actuators cannot block at the 4 compromised nodes; the cutset {6} can.
+    assert slowest["gain_at_compromised"] is None
+    assert "actuator" in slowest["compromised_reason"]
+    assert slowest["gain_at_cutset"] > 0
+    assert slowest["output_feedback_possible"] is True
+    assert len(obsblock.check("paper", modes=3)["feasibility"]) == 3
+
+
+def test_several_modes_from_the_scenario_dict():
+    data = obsblock.Scenario.load("paper").to_dict()
+    data["design"] = {"block": [0.1983, 0.6616]}
+    report = obsblock.design(data, approach="state")
+    assert [m["index"] for m in report["blocked_modes"]] == [2, 3]
+    assert report["state_feedback"]["rank"] == 2
+    for v, mode in zip(report["verification"]["state_feedback_per_mode"], report["blocked_modes"]):
+        assert v["passed"]
+        for node in report["compromised"]:
+            assert abs(mode["v_hat"][node - 1]) < 1e-12

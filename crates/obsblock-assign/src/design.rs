@@ -237,7 +237,7 @@ impl BlockingDesign {
 }
 
 /// Mode, blocking set and null-space step for one candidate index.
-fn plan<B: Backend>(
+pub(crate) fn plan<B: Backend>(
     backend: &B,
     plant: &Plant,
     spectrum: &Spectrum,

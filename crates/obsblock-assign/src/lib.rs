@@ -38,6 +38,7 @@
 mod blocking;
 mod design;
 mod error;
+mod feasibility;
 mod modes;
 mod null_space;
 mod output_feedback;
@@ -56,6 +57,7 @@ pub use design::{
     BlockedMode, BlockingDesign, DesignParams, SeveralModesDesign, StateFeedbackDesign,
 };
 pub use error::DesignError;
+pub use feasibility::{ModeFeasibility, feasibility_map};
 pub use modes::{
     LAMBDA_D_EXTRA, LambdaDSearch, Modes, Unit, candidate_units, lambda_d_window, search_lambda_d,
     slowest_nontrivial,

@@ -101,6 +101,24 @@ fn parse_word<T: clap::ValueEnum>(v: &Value, default: T) -> T {
         .unwrap_or(default)
 }
 
+/// One entry of `block` in a corpus file: `{"index": k}` or `{"value": [re, im]}`.
+fn mode_json(m: &ModeRequest) -> Value {
+    match m {
+        ModeRequest::Index(k) => json!({ "index": k }),
+        ModeRequest::Value(z) => json!({ "value": [z.re, z.im] }),
+    }
+}
+
+fn mode_from_json(v: &Value) -> ModeRequest {
+    match v["index"].as_u64() {
+        Some(k) => ModeRequest::Index(k as usize),
+        None => ModeRequest::Value(C64::new(
+            v["value"][0].as_f64().unwrap(),
+            v["value"][1].as_f64().unwrap(),
+        )),
+    }
+}
+
 impl Case {
     fn to_json(&self) -> Value {
         match self {
@@ -113,6 +131,7 @@ impl Case {
                 "mode_index": match options.mode { Some(ModeRequest::Index(k)) => Some(k), _ => None },
                 "lambda_p": match options.mode { Some(ModeRequest::Value(z)) => Some([z.re, z.im]), _ => None },
                 "sensors": options.sensors,
+                "block": options.block.as_ref().map(|list| list.iter().map(mode_json).collect::<Vec<_>>()),
             }),
             Case::Place {
                 a,
@@ -163,6 +182,9 @@ impl Case {
                         _ => None,
                     },
                     sensors: serde_json::from_value(v["sensors"].clone()).unwrap_or(None),
+                    block: v["block"]
+                        .as_array()
+                        .map(|list| list.iter().map(mode_from_json).collect()),
                     ..Default::default()
                 },
             },
@@ -213,6 +235,12 @@ fn check_report(r: &DesignReport) -> Result<(), String> {
             }
         }
         finite("||F2||", s.gain_norm.unwrap_or(f64::NAN))?;
+        if let Some(bad) = v.state_feedback_per_mode.iter().find(|c| !c.passed) {
+            return Err(format!(
+                "state feedback ok but a blocked mode's verification failed: {:?}",
+                bad.failure()
+            ));
+        }
     }
     if let Some(o) = &r.output_feedback
         && o.status == Status::Ok

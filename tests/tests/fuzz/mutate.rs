@@ -167,8 +167,18 @@ pub fn options(rng: &mut Rng, n: usize) -> obsblock::pipeline::DesignOptions {
         1 => Some(ModeRequest::Value(C64::new(extreme(rng), 0.0))),
         _ => None,
     };
+    // Several modes at once: indices in and out of range, repeats, extreme values.
+    let block = rng.chance(0.15).then(|| {
+        (0..rng.index(5))
+            .map(|_| match rng.index(3) {
+                0 => ModeRequest::Value(C64::new(extreme(rng), 0.0)),
+                _ => ModeRequest::Index(rng.index(n + 3)),
+            })
+            .collect()
+    });
     obsblock::pipeline::DesignOptions {
         approach: approaches[rng.index(approaches.len())],
+        block,
         engine: engines[rng.index(engines.len())],
         backend: if rng.chance(0.5) {
             BackendChoice::Faer

@@ -55,6 +55,8 @@ pub(crate) struct RawDesign {
     #[serde(default)]
     pub mode_index: Option<u64>,
     #[serde(default)]
+    pub block: Option<Vec<RawComplex>>,
+    #[serde(default)]
     pub lambda_d: Option<Vec<RawComplex>>,
     #[serde(default)]
     pub observer_poles: Option<Vec<RawComplex>>,

@@ -8,6 +8,7 @@
 //!   "actuators": [1, 2], "sensors": [4, 5, 6, 7, 8], "compromised": [7, 9, 10, 11],
 //!   "design": {
 //!     "lambda_p": 0.1983,            // or "mode_index": 2 (1-based, ascending spectrum)
+//!                                    // or "block": [0.1983, [0.5, 0.25]] (several at once)
 //!     "lambda_d": [0, 0.1983, [0.5, 0.25]],
 //!     "observer_poles": [-1, -2],    // one per node
 //!     "local_sensors": {"1": [1, 4], "2": [2, 3]},
@@ -86,6 +87,9 @@ pub enum ModeChoice {
 pub struct DesignSpec {
     /// The mode to block (`lambda_p` or `mode_index`).
     pub mode: Option<ModeChoice>,
+    /// Several eigenvalues of `L` to block at once (`block`), each matched to the nearest
+    /// eigenvalue; a complex value stands for its conjugate pair. Exclusive with `mode`.
+    pub block: Option<Vec<C64>>,
     /// `Lambda_D`: the eigenvalues output feedback preserves (Algorithm 1).
     pub lambda_d: Option<Vec<C64>>,
     /// Observer poles, one per node (eigenvalues of `-(L + K C_O)`).

@@ -93,6 +93,12 @@ pub(crate) fn from_raw(raw: RawScenario) -> Result<Scenario, ScenarioError> {
 }
 
 fn design_from_raw(raw: RawDesign, n: usize) -> Result<DesignSpec, ScenarioError> {
+    if raw.block.is_some() && (raw.lambda_p.is_some() || raw.mode_index.is_some()) {
+        return Err(ScenarioError::field(
+            "design",
+            "give block (several modes) or lambda_p / mode_index (one), not both",
+        ));
+    }
     let mode = match (raw.lambda_p, raw.mode_index) {
         (Some(_), Some(_)) => {
             return Err(ScenarioError::field(
@@ -149,6 +155,7 @@ fn design_from_raw(raw: RawDesign, n: usize) -> Result<DesignSpec, ScenarioError
     };
     Ok(DesignSpec {
         mode,
+        block: raw.block.map(|v| v.into_iter().map(complex).collect()),
         lambda_d: raw.lambda_d.map(|v| v.into_iter().map(complex).collect()),
         observer_poles: raw
             .observer_poles
@@ -199,6 +206,21 @@ pub(crate) fn check_design(
         Some(ModeChoice::Eigenvalue(l)) => check_finite("design.lambda_p", &[l])
             .map_err(|_| ScenarioError::field("design.lambda_p", "not a finite number"))?,
         _ => {}
+    }
+    if let Some(block) = &design.block {
+        if block.is_empty() {
+            return Err(ScenarioError::field(
+                "design.block",
+                "empty; give the eigenvalues to block, or leave block out for the default mode",
+            ));
+        }
+        if design.mode.is_some() {
+            return Err(ScenarioError::field(
+                "design",
+                "give block (several modes) or lambda_p / mode_index (one), not both",
+            ));
+        }
+        check_finite("design.block", block)?;
     }
     if let Some(ld) = &design.lambda_d {
         if ld.is_empty() {

@@ -86,6 +86,9 @@ pub(crate) fn to_json(s: &Scenario) -> String {
             Some(ModeChoice::Index(i)) => fields.push(format!("\"mode_index\": {}", i + 1)),
             None => {}
         }
+        if let Some(block) = &d.block {
+            fields.push(format!("\"block\": {}", complex_list(block)));
+        }
         if let Some(ld) = &d.lambda_d {
             fields.push(format!("\"lambda_d\": {}", complex_list(ld)));
         }

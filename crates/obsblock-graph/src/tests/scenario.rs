@@ -97,6 +97,7 @@ fn full_scenario() -> Scenario {
         .with_description("line\nbreak");
     let design = DesignSpec {
         mode: Some(ModeChoice::Index(1)),
+        block: None,
         lambda_d: Some(vec![
             C64::new(0.0, 0.0),
             C64::new(0.25, 1e-7),
@@ -118,10 +119,54 @@ fn full_scenario() -> Scenario {
     s.with_design(design).unwrap().with_simulation(sim).unwrap()
 }
 
+/// The paper's network asked to block two real modes and a complex value (a pair).
+fn several_modes() -> Scenario {
+    let design = DesignSpec {
+        block: Some(vec![
+            C64::new(0.1983, 0.0),
+            C64::new(0.5, 0.25),
+            C64::new(3.0, 0.0),
+        ]),
+        ..DesignSpec::default()
+    };
+    Scenario::builtin("paper")
+        .unwrap()
+        .with_design(design)
+        .unwrap()
+}
+
+#[test]
+fn several_modes_are_one_list_exclusive_with_one_mode() {
+    let paper = Scenario::builtin("paper")
+        .unwrap()
+        .with_design(DesignSpec::default())
+        .unwrap()
+        .to_json_string_pretty();
+    let body = paper.trim_end().strip_suffix('}').unwrap().trim_end();
+    let with = |design: &str| format!("{body},\n  \"design\": {{{design}}}\n}}");
+    let s = Scenario::from_json_str(&with("\"block\": [0.2, [0.5, 1]]")).unwrap();
+    let block = s.design().block.clone().unwrap();
+    assert_eq!(block, vec![C64::new(0.2, 0.0), C64::new(0.5, 1.0)]);
+    for (design, want) in [
+        ("\"block\": []", "design.block: empty"),
+        ("\"block\": [0.2], \"mode_index\": 2", "not both"),
+        (
+            "\"block\": [0.2, [1e300, 1e300]], \"lambda_d\": []",
+            "design.lambda_d: empty",
+        ),
+    ] {
+        let e = Scenario::from_json_str(&with(design))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(want), "{design}: {e}");
+    }
+}
+
 #[test]
 fn json_round_trip_is_exact() {
     for s in [
         full_scenario(),
+        several_modes(),
         Scenario::builtin("paper-distributed").unwrap(),
         Scenario::from_json_str(MINIMAL).unwrap(),
     ] {

@@ -23,6 +23,10 @@ pub struct Args {
     /// minute here: a 6000-node undirected or 4000-node directed network).
     #[arg(long, value_name = "OPS", default_value_t = obsblock::pipeline::DENSE_FLOP_LIMIT, value_parser = finite)]
     pub dense_flop_limit: f64,
+    /// The feasibility map covers the K slowest modes (default: every mode up to 200 nodes,
+    /// none above; each mode costs two n^3 solves, counted in the budget).
+    #[arg(long, value_name = "K")]
+    pub modes: Option<usize>,
 }
 
 /// Run `obsblock check`.
@@ -31,6 +35,7 @@ pub fn run(args: Args) -> CliResult {
     let options = CheckOptions {
         backend: args.backend,
         dense_flop_limit: args.dense_flop_limit,
+        modes: args.modes,
     };
     let report = check_with(&scenario, &options, &args.scenario)
         .map_err(|e| CliError::pipeline(&e).print_json_if(args.json))?;
@@ -143,5 +148,55 @@ fn text(r: &CheckReport, edges: usize) -> String {
             );
         }
     }
+    feasibility_text(&mut out, r);
     out
+}
+
+/// The feasibility map as a table: one row per mode (a conjugate pair once), the gain of
+/// blocking it alone where it can be blocked, and a footnote per reason it cannot.
+fn feasibility_text(out: &mut String, r: &CheckReport) {
+    if r.feasibility.is_empty() {
+        return;
+    }
+    let _ = writeln!(
+        out,
+        "\nBlocking each mode alone (||F2||_F of the state feedback; visible = ||C_A v|| / ||v|| today):"
+    );
+    let _ = writeln!(
+        out,
+        "  {:>5}  {:>20}  {:>10}  {:>14}  {:>14}  output feedback",
+        "mode", "lambda", "visible", "at compromised", "at cutset"
+    );
+    let mut notes: Vec<String> = Vec::new();
+    let mut cell = |gain: Option<f64>, why: &Option<String>| match (gain, why) {
+        (Some(g), _) => format!("{g:.4}"),
+        (None, Some(why)) => {
+            let k = notes.iter().position(|n| n == why).unwrap_or_else(|| {
+                notes.push(why.clone());
+                notes.len() - 1
+            });
+            format!("no [{}]", k + 1)
+        }
+        (None, None) => "no".into(),
+    };
+    for f in &r.feasibility {
+        let compromised = cell(f.gain_at_compromised, &f.compromised_reason);
+        let cutset = cell(f.gain_at_cutset, &f.cutset_reason);
+        let output = match f.output_feedback_possible {
+            true => "may (needs Lambda_D)".to_string(),
+            false => cell(None, &f.output_feedback_reason),
+        };
+        let _ = writeln!(
+            out,
+            "  {:>5}  {:>20}  {:>10.3e}  {:>14}  {:>14}  {output}",
+            f.index,
+            fmt_c(f.lambda.into()),
+            f.visibility,
+            compromised,
+            cutset
+        );
+    }
+    for (k, why) in notes.iter().enumerate() {
+        let _ = writeln!(out, "  [{}] {why}", k + 1);
+    }
 }

@@ -43,13 +43,21 @@ pub enum BlockingArg {
 #[derive(Debug, Clone, clap::Args)]
 pub struct ChoiceArgs {
     /// Block the eigenvalue of L nearest to this value (overrides the scenario). A value farther
-    /// than 1e-4 * ||L|| from every eigenvalue is snapped to the nearest with a warning.
-    #[arg(long, conflicts_with = "mode_index", allow_negative_numbers = true, value_parser = finite)]
-    pub lambda_p: Option<f64>,
+    /// than 1e-4 * ||L|| from every eigenvalue is snapped to the nearest with a warning. Several,
+    /// comma separated, are blocked at once by one state feedback.
+    #[arg(
+        long,
+        conflicts_with = "mode_index",
+        allow_negative_numbers = true,
+        value_parser = finite,
+        value_delimiter = ','
+    )]
+    pub lambda_p: Option<Vec<f64>>,
     /// Block the k-th eigenvalue of L, 1-based, ascending by real part (overrides the
-    /// scenario). Default: the slowest simple eigenvalue other than the consensus mode 0.
-    #[arg(long)]
-    pub mode_index: Option<usize>,
+    /// scenario); several, comma separated (2,5), are blocked at once by one state feedback.
+    /// Default: the slowest simple eigenvalue other than the consensus mode 0.
+    #[arg(long, value_delimiter = ',')]
+    pub mode_index: Option<Vec<usize>>,
     /// Where to block (overrides the scenario).
     #[arg(long, value_enum)]
     pub blocking: Option<BlockingArg>,
@@ -68,13 +76,23 @@ pub struct ChoiceArgs {
 impl ChoiceArgs {
     /// These flags as pipeline options (the rest at their defaults).
     pub fn options(&self, label: &str) -> DesignOptions {
+        let modes: Option<Vec<ModeRequest>> = match (&self.mode_index, &self.lambda_p) {
+            (Some(k), _) => Some(k.iter().map(|&k| ModeRequest::Index(k)).collect()),
+            (None, Some(x)) => Some(
+                x.iter()
+                    .map(|&x| ModeRequest::Value(C64::new(x, 0.0)))
+                    .collect(),
+            ),
+            (None, None) => None,
+        };
+        let (mode, block) = match modes {
+            Some(list) if list.len() == 1 => (Some(list[0]), None),
+            several => (None, several),
+        };
         DesignOptions {
             backend: self.backend,
-            mode: match (self.mode_index, self.lambda_p) {
-                (Some(k), _) => Some(ModeRequest::Index(k)),
-                (None, Some(x)) => Some(ModeRequest::Value(C64::new(x, 0.0))),
-                (None, None) => None,
-            },
+            mode,
+            block,
             blocking: self.blocking.map(|b| match b {
                 BlockingArg::Auto => Blocking::Auto,
                 BlockingArg::Compromised => Blocking::Compromised,

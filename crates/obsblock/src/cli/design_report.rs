@@ -101,6 +101,19 @@ pub fn report_text(r: &DesignReport, scenario: &Scenario, full: bool) -> String 
         let entries: Vec<String> = v.iter().map(|&z| fmt_c(c(z))).collect();
         let _ = writeln!(out, "  vhat = [{}]", entries.join(", "));
     }
+    for m in r.blocked_modes.iter().skip(1) {
+        let _ = writeln!(
+            out,
+            "Also blocked: lambda = {} (eigenvalue {} of {n}, gap {:.3e}), at {} ({}); null-space residual {:.1e}, freedom {}",
+            fmt_c(c(m.lambda_p)),
+            m.index,
+            m.gap,
+            fmt_ids(&m.blocking_set),
+            m.blocking,
+            m.null_space_residual,
+            m.freedom
+        );
+    }
     let all: Vec<usize> = (1..=n).collect();
     let cols = labels(&all);
     let rows = labels(&r.actuators);
@@ -125,8 +138,22 @@ pub fn report_text(r: &DesignReport, scenario: &Scenario, full: bool) -> String 
                     );
                 }
             }
-            if let Some(v) = &r.verification.state_feedback {
+            if let Some(k) = s.coupling_condition {
+                let _ = writeln!(
+                    out,
+                    "  one gain for {} modes: F2 = G (W^T Vhat)^-1 W^T, coupling condition {k:.3e}",
+                    r.blocked_modes.len()
+                );
+            }
+            let per_mode = &r.verification.state_feedback_per_mode;
+            if per_mode.is_empty()
+                && let Some(v) = &r.verification.state_feedback
+            {
                 verification_text(&mut out, v, "every other eigenpair", n);
+            }
+            for (v, m) in per_mode.iter().zip(&r.blocked_modes) {
+                let _ = writeln!(out, "  at lambda = {}:", fmt_c(c(m.lambda_p)));
+                verification_text(&mut out, v, "every eigenpair not blocked", n);
             }
         } else {
             status_line(&mut out, s.status, s.reason.as_ref());

@@ -3,7 +3,7 @@
 //! observability of `(C_O, -L)` and `(C_A, -L)` by PBH tests with margins, the actuators needed at
 //! the compromised nodes, and the minimum vertex cutset.
 
-use obsblock_assign::{Modes, Spectrum, actuators_needed};
+use obsblock_assign::{DesignParams, Modes, Plant, Spectrum, actuators_needed, feasibility_map};
 use obsblock_graph::{Scenario, minimum_vertex_cutset};
 use obsblock_linalg::Backend;
 use obsblock_observer::pbh::{
@@ -50,7 +50,42 @@ pub struct CheckReport {
     pub observability_sensors: Option<PbhCheck>,
     /// PBH observability of `(C_A, -L)`: what the adversary can see without a controller.
     pub observability_compromised: PbhCheck,
+    /// The feasibility map: for each mode (every one up to [`FEASIBILITY_ALL_LIMIT`] nodes,
+    /// else the [`CheckOptions::modes`] slowest; one entry per conjugate pair), what blocking it
+    /// alone would take.
+    pub feasibility: Vec<ModeFeasibilityReport>,
 }
+
+/// What blocking one mode would take (one row of the feasibility map).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModeFeasibilityReport {
+    /// 1-based index in the ascending spectrum.
+    pub index: usize,
+    /// The eigenvalue.
+    pub lambda: Complex,
+    /// Distance to the nearest other eigenvalue.
+    pub gap: f64,
+    /// `||C_A v|| / ||v||`: how much of the mode the adversary sees today (0: already hidden).
+    pub visibility: f64,
+    /// `||F2||_F` of blocking it alone at the compromised nodes; `null` when impossible.
+    pub gain_at_compromised: Option<f64>,
+    /// Why it cannot be blocked at the compromised nodes (`null` when it can).
+    pub compromised_reason: Option<String>,
+    /// `||F2||_F` of blocking it alone at a minimum vertex cutset; `null` when impossible.
+    pub gain_at_cutset: Option<f64>,
+    /// Why it cannot be blocked at a cutset (`null` when it can).
+    pub cutset_reason: Option<String>,
+    /// Whether output feedback with the scenario's sensors passes the conditions no `Lambda_D`
+    /// repairs (sensor count, Corollary 2); a `Lambda_D` must still be found.
+    pub output_feedback_possible: bool,
+    /// Why output feedback cannot block it (`null` when it may).
+    pub output_feedback_reason: Option<String>,
+}
+
+/// Up to this many nodes the feasibility map covers every mode by default; above, only the
+/// number of slowest modes asked for ([`CheckOptions::modes`]), since each costs two `n^3` solves.
+pub const FEASIBILITY_ALL_LIMIT: usize = 200;
 
 /// The cutset, or why there is none.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -106,6 +141,9 @@ pub struct CheckOptions {
     /// Refuse a check estimated to cost more than this many operations
     /// ([`super::DENSE_FLOP_LIMIT`]).
     pub dense_flop_limit: f64,
+    /// How many of the slowest modes the feasibility map covers; `None`: every mode up to
+    /// [`FEASIBILITY_ALL_LIMIT`] nodes, none above.
+    pub modes: Option<usize>,
 }
 
 impl Default for CheckOptions {
@@ -113,6 +151,7 @@ impl Default for CheckOptions {
         Self {
             backend: BackendChoice::Faer,
             dense_flop_limit: super::DENSE_FLOP_LIMIT,
+            modes: None,
         }
     }
 }
@@ -141,14 +180,19 @@ pub fn check_with(
 ) -> Result<CheckReport, PipelineError> {
     super::cost::validate_limit(options.dense_flop_limit)?;
     let n = scenario.network().node_count();
+    let modes = match options.modes {
+        Some(k) => k.min(n),
+        None if n <= FEASIBILITY_ALL_LIMIT => n,
+        None => 0,
+    };
     if n <= obsblock_sparse::DENSE_LIMIT {
         // (Above, `plant_of` refuses with the dense limit's reason.)
-        super::cost::check_cost(n, !scenario.network().is_directed())
+        super::cost::check_cost(n, !scenario.network().is_directed(), modes)
             .within(options.dense_flop_limit)?;
     }
     match options.backend {
-        BackendChoice::Nalgebra => check_on(&obsblock_linalg::Nalgebra, scenario, label),
-        BackendChoice::Faer => check_on(&obsblock_linalg::Faer, scenario, label),
+        BackendChoice::Nalgebra => check_on(&obsblock_linalg::Nalgebra, scenario, label, modes),
+        BackendChoice::Faer => check_on(&obsblock_linalg::Faer, scenario, label, modes),
     }
 }
 
@@ -156,6 +200,7 @@ fn check_on<B: Backend>(
     backend: &B,
     scenario: &Scenario,
     label: &str,
+    feasibility_modes: usize,
 ) -> Result<CheckReport, PipelineError> {
     let plant = crate::plant_of(scenario)?;
     let spectrum = Spectrum::compute(backend, &plant)?;
@@ -226,5 +271,36 @@ fn check_on<B: Backend>(
         controllability_actuators: actuators,
         observability_sensors: sensors,
         observability_compromised: adversary,
+        feasibility: feasibility(backend, &plant, &spectrum, feasibility_modes),
     })
+}
+
+/// The feasibility map of the `count` slowest modes (one entry per conjugate pair), by the
+/// dense engine's default rules.
+fn feasibility<B: Backend>(
+    backend: &B,
+    plant: &Plant,
+    spectrum: &Spectrum,
+    count: usize,
+) -> Vec<ModeFeasibilityReport> {
+    let modes: Vec<usize> = (0..count.min(spectrum.len()))
+        .filter(|&i| spectrum.values[i].im >= 0.0)
+        .collect();
+    let reason =
+        |r: &Result<f64, obsblock_assign::DesignError>| r.as_ref().err().map(|e| e.to_string());
+    feasibility_map(backend, plant, spectrum, &modes, &DesignParams::default())
+        .into_iter()
+        .map(|f| ModeFeasibilityReport {
+            index: f.index + 1,
+            lambda: complex(f.lambda),
+            gap: f.gap,
+            visibility: f.visibility,
+            gain_at_compromised: f.at_compromised.as_ref().ok().copied(),
+            compromised_reason: reason(&f.at_compromised),
+            gain_at_cutset: f.at_cutset.as_ref().ok().copied(),
+            cutset_reason: reason(&f.at_cutset),
+            output_feedback_possible: f.output_feedback.is_none(),
+            output_feedback_reason: f.output_feedback,
+        })
+        .collect()
 }

@@ -79,14 +79,17 @@ fn spectrum(symmetric: bool) -> f64 {
 
 /// `obsblock check` of `n` nodes: the spectrum, and below the SVD limit its three PBH tests of
 /// one `n x (n + m)` SVD per mode (`4 n^3` each).
-pub(crate) fn check_cost(n: usize, symmetric: bool) -> DenseCost {
+pub(crate) fn check_cost(n: usize, symmetric: bool, feasibility_modes: usize) -> DenseCost {
     let svd_tests = if n <= SVD_PBH_LIMIT {
         3.0 * 4.0 * n as f64
     } else {
         0.0
     };
+    // The feasibility map: two bordered LUs (2/3 n^3 each, complex ones cost 4x) per mode.
+    let feasibility =
+        feasibility_modes as f64 * 2.0 * (2.0 / 3.0) * if symmetric { 1.0 } else { 4.0 };
     DenseCost {
-        flops: (spectrum(symmetric) + svd_tests) * cube(n),
+        flops: (spectrum(symmetric) + svd_tests + feasibility) * cube(n),
         what: format!("the check of {n} nodes (a dense eigendecomposition)"),
     }
 }
@@ -150,15 +153,20 @@ mod tests {
 
     #[test]
     fn the_default_budget_admits_what_it_documents() {
-        assert!(check_cost(6000, true).flops <= DENSE_FLOP_LIMIT);
-        assert!(check_cost(4000, false).flops <= DENSE_FLOP_LIMIT);
-        assert!(check_cost(7999, true).flops > DENSE_FLOP_LIMIT);
-        assert!(check_cost(7999, false).within(DENSE_FLOP_LIMIT).is_err());
+        // Above 200 nodes the feasibility map is empty unless asked for.
+        assert!(check_cost(6000, true, 0).flops <= DENSE_FLOP_LIMIT);
+        assert!(check_cost(4000, false, 0).flops <= DENSE_FLOP_LIMIT);
+        assert!(check_cost(7999, true, 0).flops > DENSE_FLOP_LIMIT);
+        assert!(check_cost(7999, false, 0).within(DENSE_FLOP_LIMIT).is_err());
     }
 
     #[test]
-    fn small_checks_count_their_svd_tests() {
-        assert!(check_cost(200, false).flops > 100.0 * cube(200));
-        assert!(check_cost(201, false).flops < 100.0 * cube(201));
+    fn small_checks_count_their_svd_tests_and_feasibility_map() {
+        assert!(check_cost(200, false, 0).flops > 100.0 * cube(200));
+        assert!(check_cost(201, false, 0).flops < 100.0 * cube(201));
+        // Two bordered LUs per mode of the map.
+        let base = check_cost(1000, true, 0).flops;
+        let mapped = check_cost(1000, true, 30).flops;
+        assert!((mapped - base - 30.0 * 4.0 / 3.0 * cube(1000)).abs() < 1.0);
     }
 }

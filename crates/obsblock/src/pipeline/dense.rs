@@ -4,8 +4,8 @@
 
 use nalgebra::DMatrix;
 use obsblock_assign::{
-    BlockingDesign, BlockingRule, DesignParams, GainFormula, ModeChoice, OutputFeedbackOutcome,
-    OutputFeedbackParams, Plant,
+    BlockedMode, BlockingDesign, BlockingRule, DesignParams, GainFormula, ModeChoice, Modes,
+    OutputFeedbackOutcome, OutputFeedbackParams, Plant, StateFeedback, Verification,
 };
 use obsblock_graph::{Blocking, Scenario};
 use obsblock_linalg::{Backend, C64};
@@ -30,21 +30,50 @@ pub(crate) fn run<B: Backend>(
     let plant = crate::plant_of(scenario)?.with_sensors(request.sensors.clone())?;
     let params = params_of(scenario, request);
     let design = BlockingDesign::new(&backend, plant, &params)?;
+    let mut warnings = Vec::new();
+    if let Some(ModeRequest::Value(z)) = request.mode {
+        warnings.extend(rules::snap_warning(
+            z,
+            design.mode.lambda,
+            design.plant.scale(),
+        ));
+    }
+    let also = also_blocked(&backend, &design, &params, request, &mut warnings)?;
     let show = request.full || design.plant.node_count() <= super::FULL_MATRIX_LIMIT;
     let vhat = show.then(|| complex_vec(design.mode.step.vhat.iter()));
     let approach = request.approach;
     let mut verification = Verifications {
         state_feedback: None,
         output_feedback: None,
+        state_feedback_per_mode: Vec::new(),
     };
     let mut f2 = None;
     let state = approach.state().then(|| {
-        let (report, checked, gain) = state_section(&backend, &design, &params, show, &vhat);
+        let (report, checked, gain) = if also.is_empty() {
+            state_section(&backend, &design, &params, show, &vhat)
+        } else {
+            let (report, mut per_mode, gain) =
+                several_state_section(&backend, &design, &also, &params, show, &vhat);
+            verification.state_feedback_per_mode = per_mode.clone();
+            (
+                report,
+                (!per_mode.is_empty()).then(|| per_mode.remove(0)),
+                gain,
+            )
+        };
         verification.state_feedback = checked;
         f2 = gain;
         report
     });
     let output = approach.output().then(|| {
+        if !also.is_empty() {
+            return OutputFeedbackReport::failed(
+                Status::Skipped,
+                "output feedback blocks one mode at a time so far; the state feedback (and the \
+                 observers built on it) blocks every mode of the list"
+                    .into(),
+            );
+        }
         let (report, checked) = output_section(&backend, &design, &params, &vhat);
         verification.output_feedback = checked;
         report
@@ -66,10 +95,9 @@ pub(crate) fn run<B: Backend>(
             None => DistributedReport::failed(Status::Error, MISSING_F2.into()),
             Some(f2) => distributed_section(&backend, scenario, plant, f2, &place),
         });
-    let mut warnings = Vec::new();
-    if let Some(ModeRequest::Value(z)) = request.mode {
-        warnings.extend(rules::snap_warning(z, design.mode.lambda, plant.scale()));
-    }
+    let blocked_mode = blocked_mode_report(&design, &design.mode, show);
+    let mut blocked_modes = vec![blocked_mode.clone()];
+    blocked_modes.extend(also.iter().map(|m| blocked_mode_report(&design, m, show)));
     Ok(DesignReport {
         scenario: request.label.clone(),
         backend: request.backend.name().into(),
@@ -80,7 +108,8 @@ pub(crate) fn run<B: Backend>(
         sensors: nodes(plant.sensors()),
         compromised: nodes(plant.compromised()),
         eigenvalues: complex_vec(design.spectrum.values.iter()),
-        blocked_mode: blocked_mode_report(&design, show),
+        blocked_mode,
+        blocked_modes,
         output_feedback: output,
         state_feedback: state,
         observer,
@@ -128,27 +157,142 @@ fn state_section<B: Backend>(
         }
     };
     let v = verification_report(&sf.verification);
-    let report = StateFeedbackReport {
-        status: Status::Ok,
-        reason: None,
-        f2: show.then(|| rows(&sf.gain.f2)),
-        v_hat: vhat.clone(),
-        closed_loop_eigenvalues: sf
-            .verification
-            .closed_loop_eigenvalues
-            .as_ref()
-            .map(|e| complex_vec(e.iter())),
-        formula: Some(formula_name(sf.gain.formula).into()),
-        rank: Some(sf.gain.rank()),
-        factors: Some(Factors {
-            left: rows(&sf.gain.left),
-            right: rows(&sf.gain.right),
-        }),
-        gain_norm: Some(sf.gain.gain_norm()),
-    };
+    let report = gain_report(&sf.gain, &sf.verification, show, vhat);
     let report = rules::certified_state(report, &v);
     let proven = (report.status == Status::Ok).then_some(sf.gain.f2);
     (report, Some(v), proven)
+}
+
+/// The `ok` section of a state-feedback gain (before its certificate is judged).
+fn gain_report(
+    gain: &StateFeedback,
+    verification: &Verification,
+    show: bool,
+    vhat: &Option<Vec<Complex>>,
+) -> StateFeedbackReport {
+    StateFeedbackReport {
+        status: Status::Ok,
+        reason: None,
+        f2: show.then(|| rows(&gain.f2)),
+        v_hat: vhat.clone(),
+        closed_loop_eigenvalues: verification
+            .closed_loop_eigenvalues
+            .as_ref()
+            .map(|e| complex_vec(e.iter())),
+        formula: Some(formula_name(gain.formula).into()),
+        rank: Some(gain.rank()),
+        factors: Some(Factors {
+            left: rows(&gain.left),
+            right: rows(&gain.right),
+        }),
+        gain_norm: Some(gain.gain_norm()),
+        coupling_condition: None,
+    }
+}
+
+/// The further modes a request blocks beside the first (empty for one mode), each by the rules
+/// of the first: an index as given, a value snapped to the nearest eigenvalue (with a warning).
+fn also_blocked<B: Backend>(
+    backend: &B,
+    design: &BlockingDesign,
+    params: &DesignParams,
+    request: &Request,
+    warnings: &mut Vec<String>,
+) -> Result<Vec<BlockedMode>, PipelineError> {
+    let spectrum = &design.spectrum;
+    let scale = design.plant.scale();
+    let mut indices = vec![design.mode.index];
+    for &m in &request.more {
+        let p = match m {
+            ModeRequest::Index(k) => k - 1,
+            ModeRequest::Value(z) => {
+                let p = spectrum.nearest(z);
+                warnings.extend(rules::snap_warning(z, spectrum.values[p], scale));
+                p
+            }
+        };
+        if let Some(&q) = indices
+            .iter()
+            .find(|&&q| q == p || spectrum.conjugate_of(q) == Some(p))
+        {
+            return Err(PipelineError::bad_input(format!(
+                "mode {} (lambda = {}) is listed twice{}",
+                p + 1,
+                super::options::fmt_value(spectrum.values[p]),
+                if q == p {
+                    ""
+                } else {
+                    " (a complex mode stands for its conjugate pair)"
+                }
+            )));
+        }
+        indices.push(p);
+    }
+    let hidden: usize = indices
+        .iter()
+        .map(|&p| if spectrum.is_real(p) { 1 } else { 2 })
+        .sum();
+    let (n, m) = (design.plant.node_count(), design.mode.blocking.nodes.len());
+    if indices.len() > 1 && hidden > n - m {
+        return Err(PipelineError::bad_input(format!(
+            "{hidden} eigenvalues (conjugates counted) cannot all be blocked: their eigenvectors \
+             vanish on the blocking set of {m} node(s), so at most n - {m} = {} of them are \
+             independent; block fewer modes",
+            n - m
+        )));
+    }
+    let also = indices[1..]
+        .iter()
+        .map(|&p| design.also_block(backend, p, params))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(also)
+}
+
+/// One state feedback blocking the design's mode and every mode of `also`: its report, one
+/// verification per blocked mode, and `F2` when every one of them is proven.
+fn several_state_section<B: Backend>(
+    backend: &B,
+    design: &BlockingDesign,
+    also: &[BlockedMode],
+    params: &DesignParams,
+    show: bool,
+    vhat: &Option<Vec<Complex>>,
+) -> (
+    StateFeedbackReport,
+    Vec<VerificationReport>,
+    Option<DMatrix<f64>>,
+) {
+    let several = match design.state_feedback_several(backend, also, params) {
+        Ok(s) => s,
+        Err(e) => {
+            let failed = StateFeedbackReport::failed(Status::Error, e.to_string());
+            return (failed, Vec::new(), None);
+        }
+    };
+    let checked: Vec<VerificationReport> = several
+        .verifications
+        .iter()
+        .map(verification_report)
+        .collect();
+    let gain = &several.feedback.gain;
+    let mut report = StateFeedbackReport {
+        coupling_condition: Some(several.feedback.coupling_condition),
+        ..gain_report(gain, &several.verifications[0], show, vhat)
+    };
+    let modes = std::iter::once(&design.mode).chain(also);
+    for (v, mode) in checked.iter().zip(modes) {
+        report = rules::certified_state(report, v);
+        if let Some(why) = report.reason.as_mut() {
+            *why = format!(
+                "mode {} (lambda = {}): {why}",
+                mode.index + 1,
+                super::options::fmt_value(mode.lambda)
+            );
+            return (report, checked, None);
+        }
+    }
+    let proven = Some(gain.f2.clone());
+    (report, checked, proven)
 }
 
 /// Output feedback (Algorithm 1) and its verification.
@@ -255,8 +399,11 @@ fn formula_name(f: GainFormula) -> &'static str {
     }
 }
 
-fn blocked_mode_report(design: &BlockingDesign, show: bool) -> BlockedModeReport {
-    let mode = &design.mode;
+fn blocked_mode_report(
+    design: &BlockingDesign,
+    mode: &BlockedMode,
+    show: bool,
+) -> BlockedModeReport {
     let step = &mode.step;
     BlockedModeReport {
         lambda_p: complex(mode.lambda),
@@ -272,6 +419,7 @@ fn blocked_mode_report(design: &BlockingDesign, show: bool) -> BlockedModeReport
         g: complex_vec(step.g.iter()),
         v_p: show.then(|| complex_vec(design.spectrum.right.column(mode.index).iter())),
         cutset: cutset_report(&mode.blocking),
+        v_hat: show.then(|| complex_vec(step.vhat.iter())),
     }
 }
 

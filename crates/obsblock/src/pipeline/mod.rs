@@ -45,7 +45,10 @@ mod simulate;
 mod source;
 mod sparse;
 
-pub use check::{CheckOptions, CheckReport, CutsetCheck, PbhCheck, check, check_with};
+pub use check::{
+    CheckOptions, CheckReport, CutsetCheck, FEASIBILITY_ALL_LIMIT, ModeFeasibilityReport, PbhCheck,
+    check, check_with,
+};
 pub use convert::matrix;
 pub use cost::{DENSE_FLOP_LIMIT, OPERATIONS_PER_SECOND};
 pub use error::PipelineError;

@@ -127,6 +127,9 @@ pub struct DesignOptions {
     /// The mode to block; `None`: the scenario's, else the default rule (the slowest simple
     /// mode other than the consensus mode).
     pub mode: Option<ModeRequest>,
+    /// Several modes to block at once by one state feedback (a complex mode stands for its
+    /// conjugate pair); overrides `mode` and the scenario. `None`: as `mode` says.
+    pub block: Option<Vec<ModeRequest>>,
     /// Where to block; `None`: the scenario's (default automatic).
     pub blocking: Option<Blocking>,
     /// Sensor nodes (1-based) instead of the scenario's.
@@ -153,6 +156,7 @@ impl Default for DesignOptions {
             engine: Engine::Auto,
             backend: BackendChoice::Faer,
             mode: None,
+            block: None,
             blocking: None,
             sensors: None,
             formula: Formula::LowRank,
@@ -169,8 +173,10 @@ impl Default for DesignOptions {
 pub(crate) struct Request {
     pub approach: Approach,
     pub backend: BackendChoice,
-    /// `None`: the default rule.
+    /// `None`: the default rule. With several modes, the first of them.
     pub mode: Option<ModeRequest>,
+    /// The further modes blocked by the same state feedback (empty: one mode).
+    pub more: Vec<ModeRequest>,
     pub blocking: Blocking,
     /// 0-based.
     pub sensors: Vec<usize>,
@@ -204,46 +210,30 @@ impl DesignOptions {
             }
         };
         let spec = scenario.design();
-        let mode = match self.mode {
-            Some(ModeRequest::Index(0)) => {
-                return Err(bad(
-                    "the mode index is 1-based: 1 is the smallest eigenvalue (the consensus mode 0)"
-                        .into(),
-                ));
-            }
-            Some(ModeRequest::Index(k)) if k > n => {
-                return Err(bad(format!(
-                    "mode index {k} is out of range: L has {n} eigenvalues"
-                )));
-            }
-            Some(ModeRequest::Value(z)) if !(z.re.is_finite() && z.im.is_finite()) => {
-                return Err(bad(format!(
-                    "lambda_p must be a finite number, not {}",
-                    fmt_value(z)
-                )));
-            }
-            Some(m) => Some(m),
-            None => match spec.mode {
-                Some(obsblock_graph::ModeChoice::Eigenvalue(z)) => Some(ModeRequest::Value(z)),
-                Some(obsblock_graph::ModeChoice::Index(i)) => Some(ModeRequest::Index(i + 1)),
-                None => None,
-            },
+        let scale = scenario.network().laplacian_scale();
+        let from_spec = |m: obsblock_graph::ModeChoice| match m {
+            obsblock_graph::ModeChoice::Eigenvalue(z) => ModeRequest::Value(z),
+            obsblock_graph::ModeChoice::Index(i) => ModeRequest::Index(i + 1),
         };
-        if let Some(ModeRequest::Value(z)) = mode {
-            let scale = scenario.network().laplacian_scale();
-            if z.norm() > 2.0 * scale {
-                return Err(PipelineError::bad_input_with_hint(
-                    format!(
-                        "lambda_p = {} is far from every eigenvalue of L: they all lie within \
-                         ||L|| = max(||L||_1, ||L||_inf) = {} of 0 (Gershgorin), and it is more \
-                         than twice that away",
-                        fmt_value(z),
-                        fmt_value(C64::new(scale, 0.0))
-                    ),
-                    "give a value near an eigenvalue (`obsblock check` lists them), or a mode index",
-                ));
-            }
+        let modes: Vec<ModeRequest> = match (&self.block, self.mode, &spec.block) {
+            (Some(list), _, _) => list.clone(),
+            (None, Some(m), _) => vec![m],
+            (None, None, Some(values)) => values.iter().map(|&z| ModeRequest::Value(z)).collect(),
+            (None, None, None) => spec.mode.map(from_spec).into_iter().collect(),
+        };
+        if self.block.as_ref().is_some_and(Vec::is_empty) {
+            return Err(bad(
+                "no mode to block was given: list the modes, or leave the list out for the default mode"
+                    .into(),
+            ));
         }
+        for &m in &modes {
+            check_mode(m, n, scale)?;
+        }
+        let (mode, more) = match modes.split_first() {
+            Some((first, rest)) => (Some(*first), rest.to_vec()),
+            None => (None, Vec::new()),
+        };
         if let Some(poles) = &spec.observer_poles {
             check_self_conjugate(poles).map_err(|m| bad(format!("design.observer_poles: {m}")))?;
         }
@@ -263,6 +253,7 @@ impl DesignOptions {
             approach: self.approach,
             backend: self.backend,
             mode,
+            more,
             blocking: self.blocking.unwrap_or(spec.blocking),
             sensors,
             formula: self.formula,
@@ -271,6 +262,35 @@ impl DesignOptions {
             dense_flop_limit: self.dense_flop_limit,
             label,
         })
+    }
+}
+
+/// A mode request that can name an eigenvalue of `L`: a 1-based index in range, or a finite
+/// value within `2 ||L||` of 0 (every eigenvalue lies within `||L||`).
+fn check_mode(mode: ModeRequest, n: usize, scale: f64) -> Result<(), PipelineError> {
+    let bad = PipelineError::bad_input;
+    match mode {
+        ModeRequest::Index(0) => Err(bad(
+            "the mode index is 1-based: 1 is the smallest eigenvalue (the consensus mode 0)".into(),
+        )),
+        ModeRequest::Index(k) if k > n => Err(bad(format!(
+            "mode index {k} is out of range: L has {n} eigenvalues"
+        ))),
+        ModeRequest::Value(z) if !(z.re.is_finite() && z.im.is_finite()) => Err(bad(format!(
+            "lambda_p must be a finite number, not {}",
+            fmt_value(z)
+        ))),
+        ModeRequest::Value(z) if z.norm() > 2.0 * scale => Err(PipelineError::bad_input_with_hint(
+            format!(
+                "lambda_p = {} is far from every eigenvalue of L: they all lie within \
+                 ||L|| = max(||L||_1, ||L||_inf) = {} of 0 (Gershgorin), and it is more \
+                 than twice that away",
+                fmt_value(z),
+                fmt_value(C64::new(scale, 0.0))
+            ),
+            "give a value near an eigenvalue (`obsblock check` lists them), or a mode index",
+        )),
+        _ => Ok(()),
     }
 }
 

@@ -66,6 +66,9 @@ pub struct DesignReport {
     pub eigenvalues: Vec<Complex>,
     /// The blocked mode, where it is blocked, and the null-space step.
     pub blocked_mode: BlockedModeReport,
+    /// Every blocked mode, `blocked_mode` first: one entry for one mode, several when one state
+    /// feedback blocks several (`design.block`; a complex entry stands for its conjugate pair).
+    pub blocked_modes: Vec<BlockedModeReport>,
     /// Output feedback `u = -F1 y_O` (Algorithm 1); `null` when not asked for.
     pub output_feedback: Option<OutputFeedbackReport>,
     /// State feedback `u = -F2 x`; `null` when not asked for.
@@ -150,6 +153,7 @@ impl StateFeedbackReport {
             rank: None,
             factors: None,
             gain_norm: None,
+            coupling_condition: None,
         }
     }
 }
@@ -276,6 +280,9 @@ pub struct BlockedModeReport {
     pub v_p: Option<Vec<Complex>>,
     /// The minimum vertex cutset, when blocking there.
     pub cutset: Option<CutsetReport>,
+    /// `vhat`, the closed-loop eigenvector the adversary cannot see (zero on the blocking set);
+    /// up to the size limit of `F2`.
+    pub v_hat: Option<Vec<Complex>>,
 }
 
 /// A minimum vertex cutset and the two sides it separates.
@@ -316,6 +323,9 @@ pub struct StateFeedbackReport {
     pub factors: Option<Factors>,
     /// `||F2||_F`.
     pub gain_norm: Option<f64>,
+    /// Several modes: the 2-norm condition number of the coupling matrix `W^T Vhat` of
+    /// `F2 = G (W^T Vhat)^{-1} W^T` (`||F2||` grows with it); `null` for one mode.
+    pub coupling_condition: Option<f64>,
 }
 
 /// A low-rank factorization `F = left * right`.
@@ -439,6 +449,9 @@ pub struct Verifications {
     pub state_feedback: Option<VerificationReport>,
     /// Of `F1`.
     pub output_feedback: Option<VerificationReport>,
+    /// Of `F2` at every blocked mode when one gain blocks several (`blocked_modes` order; the
+    /// first is `state_feedback`); empty for one mode.
+    pub state_feedback_per_mode: Vec<VerificationReport>,
 }
 
 /// Independent checks of one closed loop, recomputed from the gain.

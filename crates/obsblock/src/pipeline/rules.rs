@@ -89,6 +89,12 @@ fn dense_only_reason(request: &Request) -> Option<String> {
     if request.formula == Formula::Full {
         return Some("the full F2 formula needs every eigenvector (dense engine)".into());
     }
+    if !request.more.is_empty() {
+        return Some(format!(
+            "blocking {} modes at once is built on the dense engine so far",
+            request.more.len() + 1
+        ));
+    }
     None
 }
 

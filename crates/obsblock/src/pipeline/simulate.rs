@@ -12,8 +12,8 @@ use obsblock_sim::{
 };
 
 use super::{
-    Approach, BackendChoice, DesignOptions, DesignReport, Engine, PipelineError, Status, design,
-    matrix,
+    Approach, BackendChoice, Complex, DesignOptions, DesignReport, Engine, PipelineError, Status,
+    design, matrix,
 };
 
 /// Which closed loop to simulate.
@@ -171,25 +171,43 @@ fn run<B: Backend>(
     let init = InitialState::new(x0);
     let trace = simulate_exact(backend, &cl, &init, &grid).map_err(sim_error)?;
     // The direction the adversary must not see: the vhat of the gain that closed the loop
-    // (F1's for output feedback, F2's for the observer-based loops), v_p in the open loop.
+    // (F1's for output feedback, F2's for the observer-based loops), v_p in the open loop; with
+    // several blocked modes, a combination of every vhat_i (weights 1, 1/2, 1/3, ...).
     let blocked = &report.blocked_mode;
-    let direction = match name {
+    let several: Vec<&Vec<Complex>> = report
+        .blocked_modes
+        .iter()
+        .filter_map(|m| m.v_hat.as_ref())
+        .collect();
+    let directions: Vec<&Vec<Complex>> = match name {
         "output" => report
             .output_feedback
             .as_ref()
-            .and_then(|o| o.v_hat.as_ref()),
-        "open" => blocked.v_p.as_ref(),
+            .and_then(|o| o.v_hat.as_ref())
+            .into_iter()
+            .collect(),
+        "open" => blocked.v_p.as_ref().into_iter().collect(),
+        _ if several.len() > 1 => several,
         _ => report
             .state_feedback
             .as_ref()
-            .and_then(|s| s.v_hat.as_ref()),
+            .and_then(|s| s.v_hat.as_ref())
+            .into_iter()
+            .collect(),
     };
-    let direction = direction
-        .ok_or_else(|| PipelineError::bad_input("the report holds no eigenvector of the mode"))?;
-    let direction = real_direction(&DVector::from_iterator(
-        direction.len(),
-        direction.iter().map(|&z| C64::from(z)),
-    ));
+    if directions.is_empty() {
+        return Err(PipelineError::bad_input(
+            "the report holds no eigenvector of the mode",
+        ));
+    }
+    let mut direction = DVector::<f64>::zeros(directions[0].len());
+    for (i, v) in directions.iter().enumerate() {
+        let v = real_direction(&DVector::from_iterator(
+            v.len(),
+            v.iter().map(|&z| C64::from(z)),
+        ));
+        direction += v.unscale(v.norm() * (i + 1) as f64);
+    }
     let check = adversary_check(backend, &cl, &init, &direction, &grid).map_err(sim_error)?;
     let eigenvalues = figures::loop_eigenvalues(backend, &cl).map_err(sim_error)?;
     Ok(Simulation {

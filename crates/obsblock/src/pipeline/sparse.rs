@@ -65,6 +65,7 @@ pub(crate) fn run(scenario: &Scenario, request: &Request) -> Result<DesignReport
     let mut verification = Verifications {
         state_feedback: None,
         output_feedback: None,
+        state_feedback_per_mode: Vec::new(),
     };
     let state = if request.approach.state() {
         Some(run.state(&mut verification.state_feedback)?)
@@ -120,6 +121,7 @@ impl Run<'_> {
                 right: rows(&sf.gain.right),
             }),
             gain_norm: Some(sf.gain.frobenius_norm()),
+            coupling_condition: None,
         };
         let report = rules::certified_state(report, &v);
         *checked = Some(v);
@@ -247,6 +249,22 @@ impl Run<'_> {
         if let Some(ModeRequest::Value(z)) = request.mode {
             warnings.extend(rules::snap_warning(z, design.lambda, plant.scale()));
         }
+        let blocked_mode = BlockedModeReport {
+            lambda_p: complex(design.lambda),
+            index: design.index + 1,
+            gap: design.gap,
+            blocking_set: nodes(&step.blocking_set),
+            blocking: blocking_name(&blocking).into(),
+            reason: blocking.reason.clone(),
+            freedom: step.freedom(),
+            null_space_method: "bordered".into(),
+            null_space_residual: step.residual,
+            blocking_residual: step.blocking_residual,
+            g: complex_vec(step.g.iter()),
+            v_p: show.then(|| complex_vec(modes.right.column(design.index).iter())),
+            cutset: cutset_report(&blocking),
+            v_hat: show.then(|| complex_vec(step.vhat.iter())),
+        };
         DesignReport {
             scenario: request.label.clone(),
             backend: request.backend.name().into(),
@@ -257,21 +275,8 @@ impl Run<'_> {
             sensors: nodes(plant.sensors()),
             compromised: nodes(plant.compromised()),
             eigenvalues: complex_vec(modes.values.iter()),
-            blocked_mode: BlockedModeReport {
-                lambda_p: complex(design.lambda),
-                index: design.index + 1,
-                gap: design.gap,
-                blocking_set: nodes(&step.blocking_set),
-                blocking: blocking_name(&blocking).into(),
-                reason: blocking.reason.clone(),
-                freedom: step.freedom(),
-                null_space_method: "bordered".into(),
-                null_space_residual: step.residual,
-                blocking_residual: step.blocking_residual,
-                g: complex_vec(step.g.iter()),
-                v_p: show.then(|| complex_vec(modes.right.column(design.index).iter())),
-                cutset: cutset_report(&blocking),
-            },
+            blocked_modes: vec![blocked_mode.clone()],
+            blocked_mode,
             output_feedback: output,
             state_feedback: state,
             observer: skipped

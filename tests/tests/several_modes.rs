@@ -1,0 +1,273 @@
+//! Several modes blocked at once through the one pipeline (issue 14): the scenario's
+//! `design.block`, the options' `block`, the report's `blocked_modes` and per-mode verification,
+//! on the paper's network (undirected, real modes) and a seeded directed network (a complex
+//! pair with a real mode), both backends; the engine rule and the refusals.
+
+#![allow(clippy::unwrap_used)]
+
+use obsblock::graph::{DesignSpec, Rng, Scenario};
+use obsblock::pipeline::{
+    self, Approach, BackendChoice, DesignOptions, Engine, ModeRequest, PipelineError, Status,
+};
+use obsblock_linalg::C64;
+
+fn options(backend: BackendChoice, block: Vec<ModeRequest>) -> DesignOptions {
+    DesignOptions {
+        approach: Approach::State,
+        backend,
+        block: Some(block),
+        ..DesignOptions::default()
+    }
+}
+
+/// Every blocked mode certified, the kept set the complement, and exactly the blocked modes
+/// hidden; returns the number of blocked eigenvalues (conjugates counted).
+fn check(report: &pipeline::DesignReport, modes: usize) -> usize {
+    assert_eq!(report.blocked_modes.len(), modes);
+    assert_eq!(report.blocked_modes[0], report.blocked_mode);
+    let state = report.state_feedback.as_ref().unwrap();
+    assert_eq!(state.status, Status::Ok, "{:?}", state.reason);
+    let coupling = state.coupling_condition.unwrap();
+    assert!((1.0..1e8).contains(&coupling), "{coupling}");
+    let per_mode = &report.verification.state_feedback_per_mode;
+    assert_eq!(per_mode.len(), modes);
+    assert_eq!(
+        report.verification.state_feedback.as_ref(),
+        Some(&per_mode[0])
+    );
+    let hidden: usize = report
+        .blocked_modes
+        .iter()
+        .map(|m| if m.lambda_p.1 == 0.0 { 1 } else { 2 })
+        .sum();
+    for (v, m) in per_mode.iter().zip(&report.blocked_modes) {
+        assert!(v.passed, "mode {}", m.index);
+        assert!(v.adversary_residual <= v.tolerance);
+        assert!(v.pbh_blocked.unwrap() <= v.tolerance);
+        assert_eq!(v.blocked_multiplicity, Some(1));
+        assert_eq!(v.kept.len(), report.nodes - hidden);
+        let other = v.pbh_other_modes_min.as_ref().unwrap();
+        assert!(
+            other.margin > 1e-8,
+            "a mode not blocked is hidden: {other:?}"
+        );
+        // v_hat vanishes on the compromised nodes.
+        let vhat = m.v_hat.as_ref().unwrap();
+        for &k in &report.compromised {
+            let pipeline::Complex(re, im) = vhat[k - 1];
+            assert!(re.hypot(im) < 1e-10, "vhat at node {k}");
+        }
+    }
+    assert_eq!(state.rank, Some(hidden));
+    hidden
+}
+
+#[test]
+fn the_paper_blocks_its_two_slowest_modes_from_the_scenario_or_the_options() {
+    let paper = Scenario::builtin("paper").unwrap();
+    let design = DesignSpec {
+        mode: None,
+        block: Some(vec![C64::new(0.1983, 0.0), C64::new(0.6616, 0.0)]),
+        ..paper.design().clone()
+    };
+    let from_file = paper.clone().with_design(design).unwrap();
+    for backend in [BackendChoice::Faer, BackendChoice::Nalgebra] {
+        let by_file = pipeline::design(
+            &from_file,
+            &DesignOptions {
+                approach: Approach::State,
+                backend,
+                ..DesignOptions::default()
+            },
+        )
+        .unwrap();
+        assert_eq!(check(&by_file, 2), 2);
+        let by_index = pipeline::design(
+            &paper,
+            &options(backend, vec![ModeRequest::Index(2), ModeRequest::Index(3)]),
+        )
+        .unwrap();
+        check(&by_index, 2);
+        let a = by_file.state_feedback.unwrap().f2.unwrap();
+        let b = by_index.state_feedback.unwrap().f2.unwrap();
+        for (ra, rb) in a.iter().zip(&b) {
+            for (x, y) in ra.iter().zip(rb) {
+                assert!((x - y).abs() < 1e-10, "{x} vs {y}");
+            }
+        }
+        // Output feedback blocks one mode at a time: skipped, saying so.
+        let all = pipeline::design(
+            &paper,
+            &DesignOptions {
+                approach: Approach::All,
+                ..options(backend, vec![ModeRequest::Index(2), ModeRequest::Index(3)])
+            },
+        )
+        .unwrap();
+        let output = all.output_feedback.unwrap();
+        assert_eq!(output.status, Status::Skipped);
+        assert!(output.reason.unwrap().contains("one mode at a time"));
+    }
+}
+
+#[test]
+fn a_complex_pair_and_a_real_mode_of_a_directed_network() {
+    let mut rng = Rng::seed_from_u64(5);
+    let mut found = 0;
+    for _ in 0..20 {
+        let net = obsblock::graph::generate::erdos_renyi(&mut rng, 24, 72, true, true).unwrap();
+        let roles = obsblock::graph::Roles::new(&net, &[0, 1, 2, 3], &[], &[22, 23]).unwrap();
+        let scenario = Scenario::new(net, roles).unwrap();
+        let check_report = pipeline::check(&scenario, BackendChoice::Faer, "er").unwrap();
+        let values: Vec<(f64, f64)> = check_report
+            .eigenvalues
+            .iter()
+            .map(|z| (z.0, z.1))
+            .collect();
+        let pair = values.iter().position(|z| z.1 > 1e-6);
+        let real = (1..values.len()).find(|&i| values[i].1 == 0.0);
+        let (Some(pair), Some(real)) = (pair, real) else {
+            continue;
+        };
+        let block = vec![ModeRequest::Index(pair + 1), ModeRequest::Index(real + 1)];
+        for backend in [BackendChoice::Faer, BackendChoice::Nalgebra] {
+            match pipeline::design(&scenario, &options(backend, block.clone())) {
+                Ok(report) => assert_eq!(check(&report, 2), 3),
+                Err(e) => panic!("{e}"),
+            }
+        }
+        found += 1;
+    }
+    assert!(
+        found >= 5,
+        "only {found} networks had a complex pair and a real mode"
+    );
+}
+
+#[test]
+fn several_modes_choose_the_dense_engine_and_the_sparse_one_says_why_not() {
+    let paper = Scenario::builtin("paper").unwrap();
+    let block = vec![ModeRequest::Index(2), ModeRequest::Index(3)];
+    let report = pipeline::design(&paper, &options(BackendChoice::Faer, block.clone())).unwrap();
+    assert_eq!(report.engine.name, "dense");
+    let sparse = DesignOptions {
+        engine: Engine::Sparse,
+        ..options(BackendChoice::Faer, block)
+    };
+    let err = pipeline::design(&paper, &sparse).unwrap_err();
+    assert!(matches!(err, PipelineError::BadInput { .. }));
+    assert!(
+        err.to_string().contains("blocking 2 modes at once"),
+        "{err}"
+    );
+}
+
+#[test]
+fn too_many_modes_for_the_blocking_set_and_an_empty_list_are_refused() {
+    let paper = Scenario::builtin("paper").unwrap();
+    // The cutset {6}: at most 10 of the 11 eigenvalues.
+    let all: Vec<ModeRequest> = (1..=11).map(ModeRequest::Index).collect();
+    let err = pipeline::design(&paper, &options(BackendChoice::Faer, all)).unwrap_err();
+    assert!(err.to_string().contains("cannot all be blocked"), "{err}");
+    let err = pipeline::design(&paper, &options(BackendChoice::Faer, Vec::new())).unwrap_err();
+    assert!(err.to_string().contains("no mode to block"), "{err}");
+    let twice = vec![ModeRequest::Index(2), ModeRequest::Index(2)];
+    let report = pipeline::design(&paper, &options(BackendChoice::Faer, twice));
+    let err = report.unwrap_err();
+    assert!(err.to_string().contains("listed twice"), "{err}");
+}
+
+#[test]
+fn the_observer_loop_hides_a_combination_of_every_blocked_eigenvector() {
+    use obsblock::pipeline::{Loop, SimulateOptions, Start, simulate};
+    let paper = Scenario::builtin("paper-observer").unwrap();
+    let run = |block: Vec<ModeRequest>| {
+        let options = SimulateOptions {
+            approach: Loop::Observer,
+            design: DesignOptions {
+                block: Some(block),
+                ..DesignOptions::default()
+            },
+            t_end: Some(20.0),
+            dt: Some(0.05),
+            start: Start::Ramp,
+        };
+        simulate(&paper, &options).unwrap()
+    };
+    let both = run(vec![ModeRequest::Index(2), ModeRequest::Index(3)]);
+    assert_eq!(both.report.blocked_modes.len(), 2);
+    let check = &both.check;
+    assert!(
+        check.adversary_difference < 1e-9,
+        "{:e}",
+        check.adversary_difference
+    );
+    assert!(
+        check.state_difference > 1e-3,
+        "{:e}",
+        check.state_difference
+    );
+    assert!(
+        check.open_loop_difference > 1e-3,
+        "{:e}",
+        check.open_loop_difference
+    );
+}
+
+#[test]
+fn the_feasibility_map_agrees_with_the_designs_it_predicts() {
+    use obsblock::graph::Blocking;
+    use obsblock::pipeline::{CheckOptions, check_with};
+    let paper = Scenario::builtin("paper").unwrap();
+    for backend in [BackendChoice::Faer, BackendChoice::Nalgebra] {
+        let options = CheckOptions {
+            backend,
+            ..CheckOptions::default()
+        };
+        let map = check_with(&paper, &options, "paper").unwrap().feasibility;
+        assert_eq!(map.len(), 11);
+        for row in &map {
+            // Two actuators never block at the four compromised nodes (Theorem 1).
+            assert!(row.gain_at_compromised.is_none());
+            assert!(
+                row.compromised_reason
+                    .as_ref()
+                    .unwrap()
+                    .contains("q >= m + 1 = 5")
+            );
+            let design = pipeline::design(
+                &paper,
+                &DesignOptions {
+                    approach: Approach::State,
+                    backend,
+                    mode: Some(ModeRequest::Index(row.index)),
+                    blocking: Some(Blocking::Cutset),
+                    ..DesignOptions::default()
+                },
+            );
+            match (row.gain_at_cutset, design) {
+                (Some(gain), Ok(report)) => {
+                    let norm = report.state_feedback.unwrap().gain_norm.unwrap();
+                    assert!(
+                        (gain - norm).abs() <= 1e-9 * norm,
+                        "mode {}: {gain} vs {norm}",
+                        row.index
+                    );
+                }
+                (None, Err(_)) => {}
+                (gain, design) => panic!("mode {}: map {gain:?}, design {design:?}", row.index),
+            }
+        }
+        let three = CheckOptions {
+            modes: Some(3),
+            ..options.clone()
+        };
+        assert_eq!(
+            check_with(&paper, &three, "paper")
+                .unwrap()
+                .feasibility
+                .len(),
+            3
+        );
+    }
+}
