@@ -165,10 +165,11 @@ fn several_modes_choose_the_dense_engine_and_the_sparse_one_says_why_not() {
 #[test]
 fn too_many_modes_for_the_blocking_set_and_an_empty_list_are_refused() {
     let paper = Scenario::builtin("paper").unwrap();
-    // The cutset {6}: at most 10 of the 11 eigenvalues.
-    let all: Vec<ModeRequest> = (1..=11).map(ModeRequest::Index).collect();
-    let err = pipeline::design(&paper, &options(BackendChoice::Faer, all)).unwrap_err();
+    // At the cutset {6} every vhat also vanishes on V_2 = {7, ..., 11}: at most 11 - 6 = 5.
+    let six: Vec<ModeRequest> = (2..=7).map(ModeRequest::Index).collect();
+    let err = pipeline::design(&paper, &options(BackendChoice::Faer, six)).unwrap_err();
     assert!(err.to_string().contains("cannot all be blocked"), "{err}");
+    assert!(err.to_string().contains("at most n - 6 = 5"), "{err}");
     let err = pipeline::design(&paper, &options(BackendChoice::Faer, Vec::new())).unwrap_err();
     assert!(err.to_string().contains("no mode to block"), "{err}");
     let twice = vec![ModeRequest::Index(2), ModeRequest::Index(2)];

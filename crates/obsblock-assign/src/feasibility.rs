@@ -27,20 +27,30 @@ pub struct ModeFeasibility {
     /// Blocking at a minimum vertex cutset: the same, or why not.
     pub at_cutset: Result<f64, DesignError>,
     /// Output feedback with the plant's sensors: `None` when it may exist (a `Lambda_D` still has
-    /// to be found), else why it cannot. Judged at the blocking set the default rule takes.
+    /// to be found), else why it cannot. Judged at the compromised nodes when the mode can be
+    /// blocked there, else at the cutset.
     pub output_feedback: Option<String>,
 }
 
 /// The feasibility of blocking each mode of `modes` (indices into `spectrum`; a complex mode
 /// stands for its pair), by the rules and tolerances of `params`.
+///
+/// # Errors
+/// [`DesignError::NoSuchMode`] for an index outside the spectrum.
 pub fn feasibility_map<B: Backend>(
     backend: &B,
     plant: &Plant,
     spectrum: &Spectrum,
     modes: &[usize],
     params: &DesignParams,
-) -> Vec<ModeFeasibility> {
-    modes
+) -> Result<Vec<ModeFeasibility>, DesignError> {
+    if let Some(&p) = modes.iter().find(|&&p| p >= spectrum.len()) {
+        return Err(DesignError::NoSuchMode {
+            index: p + 1,
+            modes: spectrum.len(),
+        });
+    }
+    Ok(modes
         .iter()
         .map(|&p| {
             let at = |rule| {
@@ -64,7 +74,10 @@ pub fn feasibility_map<B: Backend>(
                     set,
                 )
                 .map(|why| why.explanation),
-                Err(e) => Some(format!("no state feedback blocks it either: {e}")),
+                Err(e) => Some(format!(
+                    "no state feedback blocks it either (at the compromised nodes: {}; at a cutset: {e})",
+                    compromised.as_ref().err().map(ToString::to_string).unwrap_or_default()
+                )),
             };
             let v = spectrum.right_vector(p);
             ModeFeasibility {
@@ -77,5 +90,5 @@ pub fn feasibility_map<B: Backend>(
                 output_feedback,
             }
         })
-        .collect()
+        .collect())
 }

@@ -13,8 +13,9 @@
 //! conjugate columns contributes `u w^T + conj(u w^T) = 2 Re(u w^T)` with `u = G X^{-1} e_c`, so
 //! the real factors are built from the first member of each pair only and `F2` is real exactly.
 //!
-//! At most `n - |blocking set|` modes can be blocked: every `vhat_i` vanishes on the blocking set,
-//! and they must be independent. The adversary's unobservable subspace is `span(vhat_i)`.
+//! At most `n - |Z|` eigenvalues can be blocked, `Z` the nodes where every `vhat_i` vanishes (the
+//! blocking sets; at a cutset also its compromised side `V_2`): the `vhat_i` must be independent.
+//! The adversary's unobservable subspace is `span(vhat_i)`.
 
 use nalgebra::{DMatrix, DVector};
 use obsblock_linalg::{Backend, C64};
@@ -92,6 +93,14 @@ pub fn several_modes_feedback<B: Backend>(
         seen.extend(pair);
         let w = spectrum.left_vector(m.index);
         let w = &w / C64::new(w.norm(), 0.0);
+        if m.step.vhat.len() != w.len() {
+            return Err(invalid(format!(
+                "the null-space step of mode {} is for {} nodes, the spectrum for {}",
+                m.index + 1,
+                m.step.vhat.len(),
+                w.len()
+            )));
+        }
         let (vhat, g) = (m.step.vhat.clone(), m.step.g.clone());
         let column = |w: DVector<C64>, vhat, g, pair_head| Column {
             w,
@@ -135,10 +144,18 @@ pub fn several_modes_feedback<B: Backend>(
     let g = DMatrix::from_fn(q, k, |j, c| columns[c].g[j]);
     let ut = backend.lu_complex(&x.transpose())?.solve(&g.transpose())?;
     // A real mode's column of U is real in exact arithmetic; what is dropped is measured.
-    let dropped = (0..k)
+    // (So is a real mode's unit left eigenvector, which the factors take the real part of.)
+    let real: Vec<usize> = (0..k)
         .filter(|&c| !columns[c].pair_head && (c == 0 || !columns[c - 1].pair_head))
-        .flat_map(|c| (0..q).map(move |j| (c, j)))
+        .collect();
+    let dropped = real
+        .iter()
+        .flat_map(|&c| (0..q).map(move |j| (c, j)))
         .map(|(c, j)| ut[(c, j)].im.abs())
+        .fold(0.0, f64::max);
+    let w_imaginary = real
+        .iter()
+        .flat_map(|&c| columns[c].w.iter().map(|z| z.im.abs()))
         .fold(0.0, f64::max);
     let scale = ut
         .iter()
@@ -176,7 +193,7 @@ pub fn several_modes_feedback<B: Backend>(
             left,
             right,
             formula: GainFormula::LowRank,
-            imaginary_residual: dropped / scale,
+            imaginary_residual: (dropped / scale).max(w_imaginary),
             off_actuator_residual: 0.0,
         },
         blocked,

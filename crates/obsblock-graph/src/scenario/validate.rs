@@ -93,12 +93,6 @@ pub(crate) fn from_raw(raw: RawScenario) -> Result<Scenario, ScenarioError> {
 }
 
 fn design_from_raw(raw: RawDesign, n: usize) -> Result<DesignSpec, ScenarioError> {
-    if raw.block.is_some() && (raw.lambda_p.is_some() || raw.mode_index.is_some()) {
-        return Err(ScenarioError::field(
-            "design",
-            "give block (several modes) or lambda_p / mode_index (one), not both",
-        ));
-    }
     let mode = match (raw.lambda_p, raw.mode_index) {
         (Some(_), Some(_)) => {
             return Err(ScenarioError::field(

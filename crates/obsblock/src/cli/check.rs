@@ -23,8 +23,9 @@ pub struct Args {
     /// minute here: a 6000-node undirected or 4000-node directed network).
     #[arg(long, value_name = "OPS", default_value_t = obsblock::pipeline::DENSE_FLOP_LIMIT, value_parser = finite)]
     pub dense_flop_limit: f64,
-    /// The feasibility map covers the K slowest modes (default: every mode up to 200 nodes,
-    /// none above; each mode costs two n^3 solves, counted in the budget).
+    /// The feasibility map covers the K slowest eigenvalues, a conjugate pair in one row
+    /// (default: every mode up to 200 nodes, none above; each row costs two bordered n^3
+    /// solves, counted in the budget).
     #[arg(long, value_name = "K")]
     pub modes: Option<usize>,
 }

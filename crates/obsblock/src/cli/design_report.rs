@@ -141,7 +141,7 @@ pub fn report_text(r: &DesignReport, scenario: &Scenario, full: bool) -> String 
             if let Some(k) = s.coupling_condition {
                 let _ = writeln!(
                     out,
-                    "  one gain for {} modes: F2 = G (W^T Vhat)^-1 W^T, coupling condition {k:.3e}",
+                    "  one gain for the {} listed modes (a complex one with its conjugate): F2 = G (W^T Vhat)^-1 W^T, coupling condition {k:.3e}",
                     r.blocked_modes.len()
                 );
             }

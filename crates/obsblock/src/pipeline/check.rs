@@ -141,8 +141,8 @@ pub struct CheckOptions {
     /// Refuse a check estimated to cost more than this many operations
     /// ([`super::DENSE_FLOP_LIMIT`]).
     pub dense_flop_limit: f64,
-    /// How many of the slowest modes the feasibility map covers; `None`: every mode up to
-    /// [`FEASIBILITY_ALL_LIMIT`] nodes, none above.
+    /// How many of the slowest eigenvalues the feasibility map covers (a conjugate pair in one
+    /// row); `None`: every mode up to [`FEASIBILITY_ALL_LIMIT`] nodes, none above.
     pub modes: Option<usize>,
 }
 
@@ -271,7 +271,7 @@ fn check_on<B: Backend>(
         controllability_actuators: actuators,
         observability_sensors: sensors,
         observability_compromised: adversary,
-        feasibility: feasibility(backend, &plant, &spectrum, feasibility_modes),
+        feasibility: feasibility(backend, &plant, &spectrum, feasibility_modes)?,
     })
 }
 
@@ -282,25 +282,27 @@ fn feasibility<B: Backend>(
     plant: &Plant,
     spectrum: &Spectrum,
     count: usize,
-) -> Vec<ModeFeasibilityReport> {
+) -> Result<Vec<ModeFeasibilityReport>, PipelineError> {
     let modes: Vec<usize> = (0..count.min(spectrum.len()))
         .filter(|&i| spectrum.values[i].im >= 0.0)
         .collect();
     let reason =
         |r: &Result<f64, obsblock_assign::DesignError>| r.as_ref().err().map(|e| e.to_string());
-    feasibility_map(backend, plant, spectrum, &modes, &DesignParams::default())
-        .into_iter()
-        .map(|f| ModeFeasibilityReport {
-            index: f.index + 1,
-            lambda: complex(f.lambda),
-            gap: f.gap,
-            visibility: f.visibility,
-            gain_at_compromised: f.at_compromised.as_ref().ok().copied(),
-            compromised_reason: reason(&f.at_compromised),
-            gain_at_cutset: f.at_cutset.as_ref().ok().copied(),
-            cutset_reason: reason(&f.at_cutset),
-            output_feedback_possible: f.output_feedback.is_none(),
-            output_feedback_reason: f.output_feedback,
-        })
-        .collect()
+    Ok(
+        feasibility_map(backend, plant, spectrum, &modes, &DesignParams::default())?
+            .into_iter()
+            .map(|f| ModeFeasibilityReport {
+                index: f.index + 1,
+                lambda: complex(f.lambda),
+                gap: f.gap,
+                visibility: f.visibility,
+                gain_at_compromised: f.at_compromised.as_ref().ok().copied(),
+                compromised_reason: reason(&f.at_compromised),
+                gain_at_cutset: f.at_cutset.as_ref().ok().copied(),
+                cutset_reason: reason(&f.at_cutset),
+                output_feedback_possible: f.output_feedback.is_none(),
+                output_feedback_reason: f.output_feedback,
+            })
+            .collect(),
+    )
 }

@@ -102,8 +102,12 @@ pub(crate) fn design_cost(
     approach: Approach,
     with_observer: bool,
     observers: usize,
+    further_modes: usize,
 ) -> DenseCost {
     let mut c = spectrum(symmetric);
+    // Each further blocked mode: a bordered LU (2/3 n^3) and its own verification (a
+    // closed-loop spectrum).
+    c += further_modes as f64 * (2.0 / 3.0 + EIGENVALUES);
     if approach.state() {
         c += EIGENVALUES;
     }

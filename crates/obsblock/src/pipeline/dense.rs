@@ -4,8 +4,8 @@
 
 use nalgebra::DMatrix;
 use obsblock_assign::{
-    BlockedMode, BlockingDesign, BlockingRule, DesignParams, GainFormula, ModeChoice, Modes,
-    OutputFeedbackOutcome, OutputFeedbackParams, Plant, StateFeedback, Verification,
+    BlockedMode, BlockingDesign, BlockingKind, BlockingRule, DesignParams, GainFormula, ModeChoice,
+    Modes, OutputFeedbackOutcome, OutputFeedbackParams, Plant, StateFeedback, Verification,
 };
 use obsblock_graph::{Blocking, Scenario};
 use obsblock_linalg::{Backend, C64};
@@ -228,23 +228,39 @@ fn also_blocked<B: Backend>(
         }
         indices.push(p);
     }
-    let hidden: usize = indices
-        .iter()
-        .map(|&p| if spectrum.is_real(p) { 1 } else { 2 })
-        .sum();
-    let (n, m) = (design.plant.node_count(), design.mode.blocking.nodes.len());
-    if indices.len() > 1 && hidden > n - m {
-        return Err(PipelineError::bad_input(format!(
-            "{hidden} eigenvalues (conjugates counted) cannot all be blocked: their eigenvectors \
-             vanish on the blocking set of {m} node(s), so at most n - {m} = {} of them are \
-             independent; block fewer modes",
-            n - m
-        )));
-    }
     let also = indices[1..]
         .iter()
         .map(|&p| design.also_block(backend, p, params))
         .collect::<Result<Vec<_>, _>>()?;
+    // Every vhat_i vanishes where its mode is blocked, and for a cutset on the compromised side
+    // V_2 too (L[V_2, V_2] - lambda I is nonsingular there and V_2 holds no actuator): the
+    // vhat_i live in the vectors that vanish on the intersection Z of those sets.
+    let zero_set = |m: &BlockedMode| -> std::collections::BTreeSet<usize> {
+        let mut z: std::collections::BTreeSet<usize> = m.blocking.nodes.iter().copied().collect();
+        if let BlockingKind::Cutset {
+            compromised_side, ..
+        } = &m.blocking.kind
+        {
+            z.extend(compromised_side.iter().copied());
+        }
+        z
+    };
+    let common = also.iter().fold(zero_set(&design.mode), |z, m| {
+        z.intersection(&zero_set(m)).copied().collect()
+    });
+    let hidden: usize = indices
+        .iter()
+        .map(|&p| if spectrum.is_real(p) { 1 } else { 2 })
+        .sum();
+    let (n, z) = (design.plant.node_count(), common.len());
+    if !also.is_empty() && hidden > n - z {
+        return Err(PipelineError::bad_input(format!(
+            "{hidden} eigenvalues (conjugates counted) cannot all be blocked: every blocked \
+             eigenvector vanishes on the same {z} node(s) (the blocking sets, and a cutset's \
+             compromised side), so at most n - {z} = {} of them are independent; block fewer modes",
+            n - z
+        )));
+    }
     Ok(also)
 }
 

@@ -86,6 +86,7 @@ pub fn design(scenario: &Scenario, options: &DesignOptions) -> Result<DesignRepo
             approach,
             approach.observer(!request.sensors.is_empty()),
             observers,
+            request.more.len(),
         )
         .within(request.dense_flop_limit)?;
     }

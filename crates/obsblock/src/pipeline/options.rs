@@ -227,8 +227,12 @@ impl DesignOptions {
                     .into(),
             ));
         }
-        for &m in &modes {
-            check_mode(m, n, scale)?;
+        for (i, &m) in modes.iter().enumerate() {
+            let what = match modes.len() {
+                1 => "lambda_p".to_string(),
+                _ => format!("the modes to block, entry {}: lambda", i + 1),
+            };
+            check_mode(m, n, scale, &what)?;
         }
         let (mode, more) = match modes.split_first() {
             Some((first, rest)) => (Some(*first), rest.to_vec()),
@@ -267,7 +271,7 @@ impl DesignOptions {
 
 /// A mode request that can name an eigenvalue of `L`: a 1-based index in range, or a finite
 /// value within `2 ||L||` of 0 (every eigenvalue lies within `||L||`).
-fn check_mode(mode: ModeRequest, n: usize, scale: f64) -> Result<(), PipelineError> {
+fn check_mode(mode: ModeRequest, n: usize, scale: f64, what: &str) -> Result<(), PipelineError> {
     let bad = PipelineError::bad_input;
     match mode {
         ModeRequest::Index(0) => Err(bad(
@@ -277,12 +281,12 @@ fn check_mode(mode: ModeRequest, n: usize, scale: f64) -> Result<(), PipelineErr
             "mode index {k} is out of range: L has {n} eigenvalues"
         ))),
         ModeRequest::Value(z) if !(z.re.is_finite() && z.im.is_finite()) => Err(bad(format!(
-            "lambda_p must be a finite number, not {}",
+            "{what} must be a finite number, not {}",
             fmt_value(z)
         ))),
         ModeRequest::Value(z) if z.norm() > 2.0 * scale => Err(PipelineError::bad_input_with_hint(
             format!(
-                "lambda_p = {} is far from every eigenvalue of L: they all lie within \
+                "{what} = {} is far from every eigenvalue of L: they all lie within \
                  ||L|| = max(||L||_1, ||L||_inf) = {} of 0 (Gershgorin), and it is more \
                  than twice that away",
                 fmt_value(z),
