@@ -52,14 +52,11 @@ pub(crate) fn run<B: Backend>(
         let (report, checked, gain) = if also.is_empty() {
             state_section(&backend, &design, &params, show, &vhat)
         } else {
-            let (report, mut per_mode, gain) =
+            let (report, per_mode, gain) =
                 several_state_section(&backend, &design, &also, &params, show, &vhat);
-            verification.state_feedback_per_mode = per_mode.clone();
-            (
-                report,
-                (!per_mode.is_empty()).then(|| per_mode.remove(0)),
-                gain,
-            )
+            let first = per_mode.first().cloned();
+            verification.state_feedback_per_mode = per_mode;
+            (report, first, gain)
         };
         verification.state_feedback = checked;
         f2 = gain;
