@@ -4,6 +4,9 @@
 //! * `sparse_state_feedback`: Lanczos modes, null-space step by deflated CG, low-rank F2 and its
 //!   certificates, criterion-sampled at n = 10^4 and 10^5 (quick: 10^4);
 //! * `sparse_output_feedback`: the same plus Algorithm 1 with 10 sensors, at n = 10^5 (quick: 10^4);
+//! * `sparse_several_modes`: one state feedback blocking the five slowest nonzero modes
+//!   (`lambda_2..lambda_6`, issue 14) against the one-mode design of the same network, at
+//!   n = 10^5 (quick: 10^4);
 //! * a one-shot scaling report on stderr for every size (default 10^4, 10^5, 10^6; quick 10^4):
 //!   wall time of one design, peak resident memory (VmHWM), the certificate, and the growth
 //!   exponent `log(t2/t1) / log(n2/n1)` between consecutive sizes. Sizes of 5e5 and more are only
@@ -18,7 +21,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use obsblock_benches::{Family, bench_id, configure, group_settings, quick, sizes};
 use obsblock_graph::generate::{RoleOverlap, random_roles, watts_strogatz};
 use obsblock_graph::{Network, Rng, Roles};
-use obsblock_sparse::{SparseDesign, SparseParams, SparsePlant};
+use obsblock_sparse::{SparseDesign, SparseModeChoice, SparseParams, SparsePlant};
 
 const FULL: [usize; 3] = [10_000, 100_000, 1_000_000];
 const QUICK: [usize; 1] = [10_000];
@@ -117,9 +120,32 @@ fn sparse_output_feedback(c: &mut Criterion) {
     group.finish();
 }
 
+fn sparse_several_modes(c: &mut Criterion) {
+    let mut group = c.benchmark_group("sparse_several_modes");
+    let n = if quick() { 10_000 } else { 100_000 };
+    group_settings(&mut group, n);
+    let (net, roles) = network(n, 0);
+    for (name, also_block) in [("one-mode", vec![]), ("five-modes", vec![2, 3, 4, 5])] {
+        let params = SparseParams {
+            mode: SparseModeChoice::Index(1),
+            also_block,
+            ..SparseParams::default()
+        };
+        group.bench_function(bench_id(name, Some(Family::WattsStrogatz), n), |b| {
+            b.iter(|| {
+                let design = SparseDesign::new(plant(&net, &roles), &params).expect("design");
+                let sf = design.state_feedback().expect("state feedback");
+                assert!(sf.certificate.passes(1e-9), "{:?}", sf.certificate);
+                black_box(sf)
+            })
+        });
+    }
+    group.finish();
+}
+
 criterion_group!(
     name = benches;
     config = configure(Criterion::default());
-    targets = sparse_state_feedback, sparse_output_feedback
+    targets = sparse_state_feedback, sparse_output_feedback, sparse_several_modes
 );
 criterion_main!(benches);

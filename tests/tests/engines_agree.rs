@@ -7,9 +7,12 @@
 // Fixtures outside #[test] functions unwrap too: a failed unwrap is a failed test.
 #![allow(clippy::unwrap_used)]
 
+#[path = "rows_common.rs"]
+mod rows_common;
+use rows_common::rel;
 use std::collections::BTreeSet;
 
-use obsblock::pipeline::{Approach, DesignOptions, DesignReport, Engine, Rows, Status, design};
+use obsblock::pipeline::{Approach, DesignOptions, DesignReport, Engine, Status, design};
 use obsblock_graph::generate::{RoleOverlap, erdos_renyi, random_roles, watts_strogatz};
 use obsblock_graph::{Network, Rng, Scenario};
 use serde_json::Value;
@@ -60,17 +63,6 @@ fn keys(v: &Value, path: &str, out: &mut BTreeSet<String>) {
         }
         _ => {}
     }
-}
-
-fn rel(a: &Rows, b: &Rows) -> f64 {
-    let diff: f64 = a
-        .iter()
-        .flatten()
-        .zip(b.iter().flatten())
-        .map(|(x, y)| (x - y) * (x - y))
-        .sum();
-    let norm: f64 = b.iter().flatten().map(|y| y * y).sum();
-    (diff / norm.max(f64::MIN_POSITIVE)).sqrt()
 }
 
 /// Same choices, same key set, gains within the tolerances.

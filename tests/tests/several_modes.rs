@@ -5,11 +5,14 @@
 
 #![allow(clippy::unwrap_used)]
 
+#[path = "rows_common.rs"]
+mod rows_common;
 use obsblock::graph::{DesignSpec, Rng, Scenario};
 use obsblock::pipeline::{
     self, Approach, BackendChoice, DesignOptions, Engine, ModeRequest, PipelineError, Status,
 };
 use obsblock_linalg::C64;
+use rows_common::rel;
 
 fn options(backend: BackendChoice, block: Vec<ModeRequest>) -> DesignOptions {
     DesignOptions {
@@ -20,8 +23,8 @@ fn options(backend: BackendChoice, block: Vec<ModeRequest>) -> DesignOptions {
     }
 }
 
-/// Every blocked mode certified, the kept set the complement, and exactly the blocked modes
-/// hidden; returns the number of blocked eigenvalues (conjugates counted).
+/// Every blocked mode certified, the kept set the complement of the blocked modes among those
+/// the engine holds, and exactly the blocked modes hidden; returns the number of blocked eigenvalues (conjugates counted).
 fn check(report: &pipeline::DesignReport, modes: usize) -> usize {
     assert_eq!(report.blocked_modes.len(), modes);
     assert_eq!(report.blocked_modes[0], report.blocked_mode);
@@ -45,8 +48,14 @@ fn check(report: &pipeline::DesignReport, modes: usize) -> usize {
         assert!(v.adversary_residual <= v.tolerance);
         assert!(v.pbh_blocked.unwrap() <= v.tolerance);
         assert_eq!(v.blocked_multiplicity, Some(1));
-        assert_eq!(v.kept.len(), report.nodes - hidden);
-        let other = v.pbh_other_modes_min.as_ref().unwrap();
+        // The dense engine keeps every other eigenpair, the sparse one those it computed.
+        let held = report.engine.accurate_modes.unwrap_or(report.nodes);
+        assert_eq!(v.kept.len(), held - hidden);
+        // The PBH sweep over every other closed-loop mode runs up to 60 nodes.
+        let Some(other) = v.pbh_other_modes_min.as_ref() else {
+            assert!(report.nodes > 60);
+            continue;
+        };
         assert!(
             other.margin > 1e-8,
             "a mode not blocked is hidden: {other:?}"
@@ -145,20 +154,89 @@ fn a_complex_pair_and_a_real_mode_of_a_directed_network() {
 }
 
 #[test]
-fn several_modes_choose_the_dense_engine_and_the_sparse_one_says_why_not() {
+fn several_modes_by_value_need_the_dense_engine_and_auto_keeps_small_networks_dense() {
     let paper = Scenario::builtin("paper").unwrap();
     let block = vec![ModeRequest::Index(2), ModeRequest::Index(3)];
-    let report = pipeline::design(&paper, &options(BackendChoice::Faer, block.clone())).unwrap();
+    let report = pipeline::design(&paper, &options(BackendChoice::Faer, block)).unwrap();
     assert_eq!(report.engine.name, "dense");
+    let by_value = vec![
+        ModeRequest::Value(C64::new(0.1983, 0.0)),
+        ModeRequest::Value(C64::new(0.6616, 0.0)),
+    ];
     let sparse = DesignOptions {
         engine: Engine::Sparse,
-        ..options(BackendChoice::Faer, block)
+        ..options(BackendChoice::Faer, by_value)
     };
     let err = pipeline::design(&paper, &sparse).unwrap_err();
     assert!(matches!(err, PipelineError::BadInput { .. }));
+    assert!(err.to_string().contains("given by value"), "{err}");
+}
+
+/// Both engines, one request: every check of [`check`] on each, the same blocked modes and
+/// blocking sets, `F2` within 1e-8 relative.
+fn engines_agree(scenario: &Scenario, block: &[usize]) -> usize {
+    let block: Vec<ModeRequest> = block.iter().map(|&k| ModeRequest::Index(k)).collect();
+    let run = |engine| {
+        let o = DesignOptions {
+            engine,
+            full: true,
+            ..options(BackendChoice::Faer, block.clone())
+        };
+        pipeline::design(scenario, &o).unwrap_or_else(|e| panic!("{engine:?}: {e}"))
+    };
+    let (dense, sparse) = (run(Engine::Dense), run(Engine::Sparse));
+    assert_eq!(sparse.engine.name, "sparse");
+    let hidden = check(&dense, block.len());
+    assert_eq!(check(&sparse, block.len()), hidden);
+    for (d, s) in dense.blocked_modes.iter().zip(&sparse.blocked_modes) {
+        assert_eq!(d.index, s.index);
+        assert_eq!(d.blocking_set, s.blocking_set);
+        assert!((d.lambda_p.0 - s.lambda_p.0).abs() < 1e-10 * (1.0 + d.lambda_p.0.abs()));
+    }
+    let (d, s) = (
+        dense.state_feedback.unwrap(),
+        sparse.state_feedback.unwrap(),
+    );
+    let e = rel(s.f2.as_ref().unwrap(), d.f2.as_ref().unwrap());
+    assert!(e < 1e-8, "F2 differs by {e:e} relative");
+    let (cd, cs) = (d.coupling_condition.unwrap(), s.coupling_condition.unwrap());
+    assert!((cd - cs).abs() < 1e-6 * cd, "{cd} vs {cs}");
+    hidden
+}
+
+#[test]
+fn the_engines_agree_on_several_modes_undirected_and_directed() {
+    let paper = Scenario::builtin("paper").unwrap();
+    assert_eq!(engines_agree(&paper, &[2, 3]), 2);
+    // The five slowest nonzero modes of a small-world network at two compromised nodes.
+    for n in [60, 400] {
+        let mut rng = Rng::seed_from_u64(3);
+        let net = obsblock::graph::generate::watts_strogatz(&mut rng, n, 6, 0.1).unwrap();
+        let (a, c) = ([0, n / 3, 2 * n / 3], [n / 6, n - 7]);
+        let roles = obsblock::graph::Roles::new(&net, &a, &[], &c).unwrap();
+        let ws = Scenario::new(net, roles).unwrap();
+        assert_eq!(engines_agree(&ws, &[2, 3, 4, 5, 6]), 5);
+    }
+    // A complex pair and a real mode of a directed network (the LU path).
+    let mut rng = Rng::seed_from_u64(5);
+    let mut found = 0;
+    for _ in 0..10 {
+        let net = obsblock::graph::generate::erdos_renyi(&mut rng, 24, 72, true, true).unwrap();
+        let roles = obsblock::graph::Roles::new(&net, &[0, 1, 2, 3], &[], &[22, 23]).unwrap();
+        let scenario = Scenario::new(net, roles).unwrap();
+        let values = pipeline::check(&scenario, BackendChoice::Faer, "er")
+            .unwrap()
+            .eigenvalues;
+        let pair = (1..6).find(|&i| values[i].1 > 1e-6);
+        let real = (1..6).find(|&i| values[i].1 == 0.0);
+        if let (Some(pair), Some(real)) = (pair, real) {
+            assert_eq!(engines_agree(&scenario, &[pair + 1, real + 1]), 3);
+            found += 1;
+        }
+    }
     assert!(
-        err.to_string().contains("blocking 2 modes at once"),
-        "{err}"
+        found >= 3,
+        "only {found} networks had both kinds of slow mode"
     );
 }
 

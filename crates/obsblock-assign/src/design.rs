@@ -179,7 +179,8 @@ impl BlockingDesign {
             .iter()
             .map(|m| ModeStep {
                 index: m.index,
-                step: &m.step,
+                vhat: &m.step.vhat,
+                g: &m.step.g,
             })
             .collect();
         let feedback = several_modes_feedback(backend, &self.spectrum, &steps)?;

@@ -96,6 +96,12 @@ pub enum DesignError {
         /// Its 2-norm condition number (infinite when singular).
         condition: f64,
     },
+    /// The list of modes to block cannot be used as given (empty, a mode twice, more modes than
+    /// can be independent).
+    InvalidModes {
+        /// What is wrong.
+        reason: String,
+    },
     /// `Lambda_D` as given cannot be used.
     InvalidLambdaD {
         /// What is wrong.
@@ -116,6 +122,7 @@ impl fmt::Display for DesignError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Self::InvalidPlant { reason } => write!(f, "invalid plant: {reason}"),
+            Self::InvalidModes { reason } => write!(f, "{reason}"),
             Self::Linalg(e) => write!(f, "linear algebra failed: {e}"),
             Self::NoSuchMode { index, modes } => {
                 write!(

@@ -71,7 +71,8 @@ pub use output_feedback::{
 };
 pub use plant::{Plant, check_roles};
 pub use several::{
-    COUPLING_CONDITION_LIMIT, ModeStep, SeveralModesFeedback, several_modes_feedback,
+    COUPLING_CONDITION_LIMIT, ModeStep, SeveralModesFactors, SeveralModesFeedback, blockable_count,
+    distinct_modes, several_modes_factors, several_modes_feedback,
 };
 pub use spectrum::{ModeChoice, Spectrum};
 pub use state_feedback::{GainFormula, StateFeedback, low_rank_factors};

@@ -20,16 +20,34 @@
 use nalgebra::{DMatrix, DVector};
 use obsblock_linalg::{Backend, C64};
 
-use crate::{DesignError, GainFormula, Modes, NullSpaceStep, StateFeedback};
+use crate::{BlockingKind, BlockingSet, DesignError, GainFormula, Modes, StateFeedback};
 
-/// One mode to block: its index in the spectrum and its null-space step. A complex mode stands
-/// for its conjugate pair.
+/// One mode to block: its index in the spectrum and its null-space step's `vhat_i` and `g_i`
+/// (either engine's step). A complex mode stands for its conjugate pair.
 #[derive(Debug, Clone, Copy)]
 pub struct ModeStep<'a> {
     /// Index of `lambda_i` in the spectrum.
     pub index: usize,
-    /// Its null-space step.
-    pub step: &'a NullSpaceStep,
+    /// `vhat_i`: zero on the blocking set, `(L - lambda_i I) vhat_i + B g_i = 0`.
+    pub vhat: &'a DVector<C64>,
+    /// `g_i`.
+    pub g: &'a DVector<C64>,
+}
+
+/// The real factors of a several-mode gain, `F2 = left * right` (q x k times k x n), never
+/// formed as a dense `q x n` matrix (the sparse engine keeps them as they are).
+#[derive(Debug, Clone)]
+pub struct SeveralModesFactors {
+    /// q x k.
+    pub left: DMatrix<f64>,
+    /// k x n: the real and imaginary parts of the unit left eigenvectors.
+    pub right: DMatrix<f64>,
+    /// Imaginary parts dropped forming real factors (relative), see [`StateFeedback`].
+    pub imaginary_residual: f64,
+    /// The blocked eigenvalues, conjugates included (`k` of them), in the order of the factors.
+    pub blocked: Vec<C64>,
+    /// 2-norm condition number of the coupling matrix `W^T Vhat` (unit `w_i` and `vhat_i`).
+    pub coupling_condition: f64,
 }
 
 /// A gain blocking several modes, and how well-posed it was.
@@ -56,52 +74,139 @@ struct Column {
 /// by rounding (`1 / sqrt(eps)`, the point where half the digits are gone).
 pub const COUPLING_CONDITION_LIMIT: f64 = 1e8;
 
-/// The gain that blocks every mode of `modes` (each complex one with its conjugate) and keeps
-/// every other eigenpair of `spectrum`.
+/// Checks that `indices` (0-based, into `modes`) name each eigenvalue at most once, a complex
+/// one standing for its conjugate pair, and that the list is not empty.
 ///
 /// # Errors
-/// [`DesignError::InvalidPlant`] for an empty list, a mode listed twice (or with its conjugate),
-/// or steps for different numbers of actuators; [`DesignError::CouplingSingular`] when the
-/// coupling matrix' condition number exceeds [`COUPLING_CONDITION_LIMIT`].
+/// [`DesignError::InvalidModes`] naming the first repeated mode (1-based).
+pub fn distinct_modes(modes: &dyn Modes, indices: &[usize]) -> Result<(), DesignError> {
+    if indices.is_empty() {
+        return Err(DesignError::InvalidModes {
+            reason: "no mode to block was given".into(),
+        });
+    }
+    for (a, &p) in indices.iter().enumerate() {
+        if let Some(&q) = indices[..a]
+            .iter()
+            .find(|&&q| q == p || modes.conjugate_of(q) == Some(p))
+        {
+            return Err(DesignError::InvalidModes {
+                reason: format!(
+                    "mode {} (lambda = {}) is listed twice{}",
+                    p + 1,
+                    obsblock_linalg::format::complex(modes.value(p)),
+                    if q == p {
+                        ""
+                    } else {
+                        " (a complex mode stands for its conjugate pair)"
+                    }
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Checks the count bound: `hidden` eigenvalues (conjugates counted) can be blocked only if
+/// `hidden <= n - |Z|`, `Z` the nodes where every `vhat_i` vanishes. Each `vhat_i` vanishes on
+/// its blocking set, and at a cutset on the compromised side `V_2` too (`L[V_2, V_2] - lambda I`
+/// is nonsingular there and `V_2` holds no actuator); `Z` is the intersection of those sets.
+/// Both engines call it before forming the gain.
+///
+/// # Errors
+/// [`DesignError::InvalidModes`] with the bound.
+pub fn blockable_count(n: usize, sets: &[&BlockingSet], hidden: usize) -> Result<(), DesignError> {
+    let zero_set = |b: &BlockingSet| -> std::collections::BTreeSet<usize> {
+        let mut z: std::collections::BTreeSet<usize> = b.nodes.iter().copied().collect();
+        if let BlockingKind::Cutset {
+            compromised_side, ..
+        } = &b.kind
+        {
+            z.extend(compromised_side.iter().copied());
+        }
+        z
+    };
+    let Some((first, rest)) = sets.split_first() else {
+        return Ok(());
+    };
+    let common = rest.iter().fold(zero_set(first), |z, b| {
+        z.intersection(&zero_set(b)).copied().collect()
+    });
+    let z = common.len();
+    if hidden > n.saturating_sub(z) {
+        return Err(DesignError::InvalidModes {
+            reason: format!(
+                "{hidden} eigenvalues (conjugates counted) cannot all be blocked: every blocked \
+                 eigenvector vanishes on the same {z} node(s) (the blocking sets, and a cutset's \
+                 compromised side), so at most n - {z} = {} of them are independent; block fewer modes",
+                n.saturating_sub(z)
+            ),
+        });
+    }
+    Ok(())
+}
+
+/// The gain that blocks every mode of `modes` (each complex one with its conjugate) and keeps
+/// every other eigenpair of `spectrum`, with `F2` formed (q x n).
+///
+/// # Errors
+/// As [`several_modes_factors`].
 pub fn several_modes_feedback<B: Backend>(
     backend: &B,
     spectrum: &dyn Modes,
     modes: &[ModeStep<'_>],
 ) -> Result<SeveralModesFeedback, DesignError> {
+    let factors = several_modes_factors(backend, spectrum, modes)?;
+    Ok(SeveralModesFeedback {
+        gain: StateFeedback {
+            f2: &factors.left * &factors.right,
+            left: factors.left,
+            right: factors.right,
+            formula: GainFormula::LowRank,
+            imaginary_residual: factors.imaginary_residual,
+            off_actuator_residual: 0.0,
+        },
+        blocked: factors.blocked,
+        coupling_condition: factors.coupling_condition,
+    })
+}
+
+/// The real factors of the gain that blocks every mode of `modes` and keeps every other
+/// eigenpair of `spectrum`, in `O(k^2 n)`.
+///
+/// # Errors
+/// [`DesignError::InvalidModes`] for an empty list or a mode listed twice (or with its
+/// conjugate), [`DesignError::InvalidPlant`] for steps of different sizes;
+/// [`DesignError::CouplingSingular`] when the coupling matrix' condition number exceeds
+/// [`COUPLING_CONDITION_LIMIT`].
+pub fn several_modes_factors<B: Backend>(
+    backend: &B,
+    spectrum: &dyn Modes,
+    modes: &[ModeStep<'_>],
+) -> Result<SeveralModesFactors, DesignError> {
     let invalid = |reason: String| DesignError::InvalidPlant { reason };
-    let first = modes
-        .first()
-        .ok_or_else(|| invalid("no mode to block was given".into()))?;
-    let q = first.step.g.len();
-    let mut seen: Vec<usize> = Vec::new();
+    let indices: Vec<usize> = modes.iter().map(|m| m.index).collect();
+    distinct_modes(spectrum, &indices)?;
+    let q = modes[0].g.len();
     let mut columns: Vec<Column> = Vec::new();
     for m in modes {
         let pair = spectrum.conjugate_of(m.index);
-        if seen.contains(&m.index) || pair.is_some_and(|c| seen.contains(&c)) {
-            return Err(invalid(format!(
-                "mode {} (lambda = {}) is listed twice (a complex mode stands for its conjugate pair)",
-                m.index + 1,
-                obsblock_linalg::format::complex(spectrum.value(m.index))
-            )));
-        }
-        if m.step.g.len() != q {
+        if m.g.len() != q {
             return Err(invalid(
                 "the null-space steps are for different numbers of actuators".into(),
             ));
         }
-        seen.push(m.index);
-        seen.extend(pair);
         let w = spectrum.left_vector(m.index);
         let w = &w / C64::new(w.norm(), 0.0);
-        if m.step.vhat.len() != w.len() {
+        if m.vhat.len() != w.len() {
             return Err(invalid(format!(
                 "the null-space step of mode {} is for {} nodes, the spectrum for {}",
                 m.index + 1,
-                m.step.vhat.len(),
+                m.vhat.len(),
                 w.len()
             )));
         }
-        let (vhat, g) = (m.step.vhat.clone(), m.step.g.clone());
+        let (vhat, g) = (m.vhat.clone(), m.g.clone());
         let column = |w: DVector<C64>, vhat, g, pair_head| Column {
             w,
             vhat,
@@ -187,15 +292,10 @@ pub fn several_modes_feedback<B: Backend>(
             c += 1;
         }
     }
-    Ok(SeveralModesFeedback {
-        gain: StateFeedback {
-            f2: &left * &right,
-            left,
-            right,
-            formula: GainFormula::LowRank,
-            imaginary_residual: (dropped / scale).max(w_imaginary),
-            off_actuator_residual: 0.0,
-        },
+    Ok(SeveralModesFactors {
+        left,
+        right,
+        imaginary_residual: (dropped / scale).max(w_imaginary),
         blocked,
         coupling_condition,
     })

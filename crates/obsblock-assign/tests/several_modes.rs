@@ -69,7 +69,8 @@ fn mode_steps(b: &Blocked) -> Vec<ModeStep<'_>> {
         .iter()
         .map(|(index, step)| ModeStep {
             index: *index,
-            step,
+            vhat: &step.vhat,
+            g: &step.g,
         })
         .collect()
 }
@@ -244,7 +245,7 @@ fn a_mode_listed_twice_or_none_is_refused() {
     let plant = plant(1, 14, false, 3, 2);
     let blocked = steps(&Faer, &plant, &[1, 1]);
     let err = several_modes_feedback(&Faer, &blocked.spectrum, &mode_steps(&blocked)).unwrap_err();
-    assert!(matches!(err, DesignError::InvalidPlant { .. }));
+    assert!(matches!(err, DesignError::InvalidModes { .. }));
     assert!(err.to_string().contains("mode 2"), "{err}");
     let none = several_modes_feedback(&Faer, &blocked.spectrum, &[]).unwrap_err();
     assert!(none.to_string().contains("no mode to block"), "{none}");

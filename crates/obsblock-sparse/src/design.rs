@@ -12,8 +12,8 @@
 
 use nalgebra::DMatrix;
 use obsblock_assign::DesignError;
-use obsblock_assign::Modes;
-use obsblock_linalg::C64;
+use obsblock_assign::{ModeStep, Modes};
+use obsblock_linalg::{C64, Faer};
 
 use crate::bordered::BorderedLu;
 use crate::certificate::ClosedLoopOperator;
@@ -70,6 +70,10 @@ pub enum SolverPath {
 pub struct SparseParams {
     /// Which mode to block.
     pub mode: SparseModeChoice,
+    /// Further modes to block with the same gain (issue 14), 0-based indices from the low end as
+    /// in [`SparseModeChoice::Index`] (not with [`SparseModeChoice::Nearest`]). Their eigenpairs
+    /// come from the same window; each gets its own blocking set and null-space step.
+    pub also_block: Vec<usize>,
     /// Modes computed beyond those needed, to show that `lambda_p` is simple. Without sensors
     /// they are a window computed only to [`crate::LanczosParams::window_tolerance`] (they
     /// enter no gain); with sensors they widen the choice of `Lambda_D` and are computed to full
@@ -102,6 +106,7 @@ impl Default for SparseParams {
     fn default() -> Self {
         Self {
             mode: SparseModeChoice::default(),
+            also_block: Vec::new(),
             extra_modes: 1,
             min_modes: 0,
             path: SolverPath::Auto,
@@ -132,6 +137,21 @@ pub struct SparseDesign {
     pub path: SolverPath,
     /// The null-space step (blocking at the compromised nodes).
     pub step: SparseNullSpace,
+    /// The further modes blocked with the same gain ([`SparseParams::also_block`]), in order.
+    pub also: Vec<SparseBlockedMode>,
+}
+
+/// A further blocked mode: its place among the computed modes and its null-space step.
+#[derive(Debug, Clone)]
+pub struct SparseBlockedMode {
+    /// Index among the computed modes (the dense index).
+    pub index: usize,
+    /// The eigenvalue.
+    pub lambda: C64,
+    /// Distance to the nearest other computed mode.
+    pub gap: f64,
+    /// Its null-space step at its own blocking set.
+    pub step: SparseNullSpace,
 }
 
 /// A state-feedback gain in low-rank form with its certificates.
@@ -139,8 +159,13 @@ pub struct SparseDesign {
 pub struct SparseStateFeedback {
     /// `F2 = left * right`.
     pub gain: LowRankGain,
-    /// Residual certificates.
+    /// Residual certificates (of the first blocked mode).
     pub certificate: Certificate,
+    /// The certificates of the further blocked modes, in the order of [`SparseDesign::also`].
+    pub also_certificates: Vec<Certificate>,
+    /// With several modes, the condition number of the coupling matrix `W^T Vhat`
+    /// ([`obsblock_assign::several_modes_factors`]).
+    pub coupling_condition: Option<f64>,
 }
 
 /// An output-feedback gain (Algorithm 1) with its certificates.
@@ -170,14 +195,14 @@ impl SparseDesign {
 
     /// As [`SparseDesign::new`], blocking at the set `choose(plant, lambda_p, complex)` returns
     /// (the pipeline passes `obsblock_assign::BlockingSet::decide`: the compromised nodes or a
-    /// minimum cutset, by the rule both engines share).
+    /// minimum cutset, by the rule both engines share), called once per blocked mode, the first
+    /// one first, then [`SparseParams::also_block`] in order.
     pub fn with_blocking(
         plant: SparsePlant,
         params: &SparseParams,
         choose: &mut BlockingChoice<'_>,
     ) -> Result<Self, SparseError> {
         let n = plant.node_count();
-        let q = plant.actuators().len();
         let krylov = match params.path {
             SolverPath::Krylov => {
                 if !plant.is_symmetric() || matches!(params.mode, SparseModeChoice::Nearest(_)) {
@@ -217,127 +242,142 @@ impl SparseDesign {
         } else {
             EigenMethod::ShiftInvert
         };
-        let (mut modes, p, window) = choose_mode(&plant, params, eigen)?;
+        if !params.also_block.is_empty() && matches!(params.mode, SparseModeChoice::Nearest(_)) {
+            return Err(SparseError::Unsupported {
+                reason:
+                    "further modes to block are given by index; give the first one by index too"
+                        .into(),
+            });
+        }
+        if let Some(&i) = params.also_block.iter().find(|&&i| i >= n) {
+            return Err(SparseError::NoSuchMode {
+                index: i + 1,
+                modes: n,
+            });
+        }
+        // Every blocked mode is computed to full accuracy.
+        let min_modes = params
+            .also_block
+            .iter()
+            .map(|&i| i + 1)
+            .fold(params.min_modes, usize::max);
+        let window_params = SparseParams {
+            min_modes,
+            ..params.clone()
+        };
+        let (mut modes, p, window) = choose_mode(&plant, &window_params, eigen)?;
+        let blocked: Vec<usize> = std::iter::once(p)
+            .chain(params.also_block.iter().copied())
+            .collect();
+        if let Some(&i) = blocked.iter().find(|&&i| i >= modes.len()) {
+            return Err(SparseError::NoSuchMode {
+                index: i + 1,
+                modes: modes.len(),
+            });
+        }
         let tolerance = params.gap_tolerance * plant.scale();
-        if modes.separation(p, plant.scale()) < tolerance
-            && modes.gap(p) >= tolerance
-            && modes.accurate < modes.len()
-        {
+        let close = |modes: &SparseModes, i: usize| {
+            modes.separation(i, plant.scale()) < tolerance && modes.gap(i) >= tolerance
+        };
+        if modes.accurate < modes.len() && blocked.iter().any(|&i| close(&modes, i)) {
             // A close neighbour within the window's residual bound: compute it accurately.
             eigen.lanczos.accurate = None;
             modes = SparseModes::compute(&plant, window, &eigen)?;
         }
-        let lambda = modes.values[p];
-        let gap = modes.gap(p);
-        let separation = modes.separation(p, plant.scale());
-        if separation < tolerance {
-            return Err(DesignError::ModeNotSimple {
-                lambda,
-                gap: separation,
-                tolerance,
-                role: "lambda_p",
-            }
-            .into());
+        obsblock_assign::distinct_modes(&modes, &blocked)?;
+        let mut steps = Vec::with_capacity(blocked.len());
+        for &i in &blocked {
+            let gap = modes.gap(i);
+            let step = block_mode(&plant, &mut modes, i, krylov, params, choose)?;
+            steps.push(SparseBlockedMode {
+                index: i,
+                lambda: step.lambda,
+                gap,
+                step,
+            });
         }
-        let real = modes.is_real(p);
-        let blocking_set = choose(&plant, lambda, !real)?;
-        let need = obsblock_assign::actuators_needed(blocking_set.len(), !real);
-        if q < need {
-            return Err(DesignError::TooFewActuators {
-                have: q,
-                need,
-                blocking_set: blocking_set.len(),
-                complex: !real,
-                cutset_would_need: None,
-            }
-            .into());
-        }
-        // The LU path refines lambda_p's eigenpair with the bordered factors it solves with.
-        let bordered = if krylov {
-            None
-        } else {
-            let lu = BorderedLu::new(
-                &plant,
-                lambda,
-                &modes.right_vector(p),
-                &modes.left_vector(p),
-            )?;
-            lu.refine_mode(&plant, &mut modes, p)?;
-            Some(lu)
-        };
-        let lambda = modes.values[p];
-        let v = modes.right_vector(p);
-        let w = modes.left_vector(p);
-        let margin = controllability_margin(&plant, &w);
-        if margin <= params.null_space.controllability_tolerance {
-            return Err(DesignError::Uncontrollable {
-                lambda,
-                margin,
-                tolerance: params.null_space.controllability_tolerance,
-            }
-            .into());
-        }
-        let inputs = input_basis(&plant, &w);
-        let (xs, solve_residual, solve_iterations) = match &bordered {
-            None => deflated_solves(&plant, &modes, p, &inputs, &params.cg)?,
-            Some(lu) => lu.null_solves(&plant, lambda, &v, &w, &inputs)?,
-        };
-        let step = SparseNullSpace::assemble(
-            &plant,
-            lambda,
-            &v,
-            &inputs,
-            xs,
-            &blocking_set,
-            &params.null_space,
-            solve_residual,
-            solve_iterations,
-        )?;
+        let first = steps.remove(0);
         Ok(Self {
             plant,
             modes,
             index: p,
-            lambda,
-            gap,
+            lambda: first.lambda,
+            gap: first.gap,
             path: if krylov {
                 SolverPath::Krylov
             } else {
                 SolverPath::Lu
             },
-            step,
+            step: first.step,
+            also: steps,
         })
     }
 
-    /// Indices of the accurately computed modes other than `lambda_p` (and its conjugate).
+    /// Every blocked mode, the first one first: index, `lambda`, null-space step.
+    pub fn blocked(&self) -> impl Iterator<Item = (usize, C64, &SparseNullSpace)> {
+        std::iter::once((self.index, self.lambda, &self.step))
+            .chain(self.also.iter().map(|m| (m.index, m.lambda, &m.step)))
+    }
+
+    /// Indices of the accurately computed modes other than the blocked ones (and their conjugates).
     fn kept_indices(&self) -> Vec<usize> {
-        let pair = self.modes.conjugate_of(self.index);
+        let blocked: Vec<usize> = self
+            .blocked()
+            .flat_map(|(i, _, _)| std::iter::once(i).chain(self.modes.conjugate_of(i)))
+            .collect();
         (0..self.modes.accurate)
-            .filter(|&i| i != self.index && Some(i) != pair)
+            .filter(|i| !blocked.contains(i))
             .collect()
     }
 
-    /// The low-rank state-feedback gain `F2` and its certificates (kept = every other accurately computed mode).
+    /// The low-rank state-feedback gain `F2` and its certificates, one per blocked mode (kept =
+    /// every other accurately computed mode). One mode: the rank-one (rank-two for a pair) gain;
+    /// several: `F2 = G (W^T Vhat)^{-1} W^T` ([`obsblock_assign::several_modes_factors`]).
     pub fn state_feedback(&self) -> Result<SparseStateFeedback, SparseError> {
-        let w = self.modes.left_vector(self.index);
-        let gain = LowRankGain::new(&w, &self.step, self.modes.is_real(self.index))?;
+        let (gain, coupling_condition) = if self.also.is_empty() {
+            let w = self.modes.left_vector(self.index);
+            let real = self.modes.is_real(self.index);
+            (LowRankGain::new(&w, &self.step, real)?, None)
+        } else {
+            let steps: Vec<ModeStep<'_>> = self
+                .blocked()
+                .map(|(index, _, step)| ModeStep {
+                    index,
+                    vhat: &step.vhat,
+                    g: &step.g,
+                })
+                .collect();
+            let f = obsblock_assign::several_modes_factors(&Faer, &self.modes, &steps)?;
+            let gain = LowRankGain {
+                left: f.left,
+                right: f.right,
+                imaginary_residual: f.imaginary_residual,
+            };
+            (gain, Some(f.coupling_condition))
+        };
         let kept = self.kept_indices();
+        let kept_values: Vec<C64> = kept.iter().map(|&i| self.modes.values[i]).collect();
+        let kept_vectors = self.modes.right.select_columns(kept.iter());
         let apply = |x: &[C64]| gain.apply_complex(x);
         let op = ClosedLoopOperator {
             plant: &self.plant,
             state_gain: &apply,
         };
-        let certificate = op.certify(
-            self.lambda,
-            &self.step.vhat,
-            &self.modes.right_vector(self.index),
-            &kept
-                .iter()
-                .map(|&i| self.modes.values[i])
-                .collect::<Vec<_>>(),
-            &self.modes.right.select_columns(kept.iter()),
-            gain.frobenius_norm(),
-        );
-        Ok(SparseStateFeedback { gain, certificate })
+        let norm = gain.frobenius_norm();
+        let mut certificates: Vec<Certificate> = self
+            .blocked()
+            .map(|(index, lambda, step)| {
+                let v = self.modes.right_vector(index);
+                op.certify(lambda, &step.vhat, &v, &kept_values, &kept_vectors, norm)
+            })
+            .collect();
+        let certificate = certificates.remove(0);
+        Ok(SparseStateFeedback {
+            gain,
+            certificate,
+            also_certificates: certificates,
+            coupling_condition,
+        })
     }
 
     /// Output feedback by Algorithm 1 with `Lambda_D` given (matched to the nearest computed
@@ -354,6 +394,85 @@ impl SparseDesign {
 /// Chooses the blocking set from the plant, `lambda_p` and whether it is complex.
 pub type BlockingChoice<'a> =
     dyn FnMut(&SparsePlant, C64, bool) -> Result<Vec<usize>, SparseError> + 'a;
+
+/// The null-space step of mode `p` of `modes` at the blocking set `choose` returns: the
+/// conditions of Theorems 1-3 for that mode (simple, enough actuators, controllable), then the
+/// `q - 1` bordered solves. On the LU path one factorization of the bordered matrix first refines
+/// the mode's eigenpair in `modes`.
+fn block_mode(
+    plant: &SparsePlant,
+    modes: &mut SparseModes,
+    p: usize,
+    krylov: bool,
+    params: &SparseParams,
+    choose: &mut BlockingChoice<'_>,
+) -> Result<SparseNullSpace, SparseError> {
+    let tolerance = params.gap_tolerance * plant.scale();
+    let separation = modes.separation(p, plant.scale());
+    if separation < tolerance {
+        return Err(DesignError::ModeNotSimple {
+            lambda: modes.values[p],
+            gap: separation,
+            tolerance,
+            role: "lambda_p",
+        }
+        .into());
+    }
+    let real = modes.is_real(p);
+    let blocking_set = choose(plant, modes.values[p], !real)?;
+    let q = plant.actuators().len();
+    let need = obsblock_assign::actuators_needed(blocking_set.len(), !real);
+    if q < need {
+        return Err(DesignError::TooFewActuators {
+            have: q,
+            need,
+            blocking_set: blocking_set.len(),
+            complex: !real,
+            cutset_would_need: None,
+        }
+        .into());
+    }
+    let bordered = if krylov {
+        None
+    } else {
+        let lu = BorderedLu::new(
+            plant,
+            modes.values[p],
+            &modes.right_vector(p),
+            &modes.left_vector(p),
+        )?;
+        lu.refine_mode(plant, modes, p)?;
+        Some(lu)
+    };
+    let lambda = modes.values[p];
+    let v = modes.right_vector(p);
+    let w = modes.left_vector(p);
+    let margin = controllability_margin(plant, &w);
+    if margin <= params.null_space.controllability_tolerance {
+        return Err(DesignError::Uncontrollable {
+            lambda,
+            margin,
+            tolerance: params.null_space.controllability_tolerance,
+        }
+        .into());
+    }
+    let inputs = input_basis(plant, &w);
+    let (xs, solve_residual, solve_iterations) = match &bordered {
+        None => deflated_solves(plant, modes, p, &inputs, &params.cg)?,
+        Some(lu) => lu.null_solves(plant, lambda, &v, &w, &inputs)?,
+    };
+    SparseNullSpace::assemble(
+        plant,
+        lambda,
+        &v,
+        &inputs,
+        xs,
+        &blocking_set,
+        &params.null_space,
+        solve_residual,
+        solve_iterations,
+    )
+}
 
 /// Modes enough for `lambda_p` (and, with sensors, for the automatic `Lambda_D` window
 /// [`obsblock_assign::lambda_d_window`]), and the index of `lambda_p` among them.

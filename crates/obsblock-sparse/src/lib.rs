@@ -56,8 +56,8 @@ pub use certificate::Certificate;
 pub use deflated::CgParams;
 pub use dense::{DENSE_LIMIT, closed_loop_spectrum, dense_laplacian};
 pub use design::{
-    BlockingChoice, GAP_TOLERANCE, LU_FLOP_LIMIT, LU_NODE_LIMIT, SolverPath, SparseDesign,
-    SparseModeChoice, SparseOutputFeedback, SparseParams, SparseStateFeedback,
+    BlockingChoice, GAP_TOLERANCE, LU_FLOP_LIMIT, LU_NODE_LIMIT, SolverPath, SparseBlockedMode,
+    SparseDesign, SparseModeChoice, SparseOutputFeedback, SparseParams, SparseStateFeedback,
 };
 pub use error::SparseError;
 pub use gain::LowRankGain;

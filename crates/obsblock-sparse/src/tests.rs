@@ -245,3 +245,47 @@ fn lockstep_bordered_solves_match_one_at_a_time_and_solve_the_system() {
         assert!(s.iterations > 10);
     }
 }
+
+#[test]
+fn further_modes_are_blocked_with_one_gain_and_bad_lists_are_refused() {
+    use crate::{SparseDesign, SparseError, SparseModeChoice, SparseParams};
+    use obsblock_assign::DesignError;
+    let params = |mode, also_block: Vec<usize>| SparseParams {
+        mode,
+        also_block,
+        ..SparseParams::default()
+    };
+    let n = 3000;
+    let design = SparseDesign::new(
+        ws_plant(n, 4),
+        &params(SparseModeChoice::Index(1), vec![2, 3]),
+    )
+    .unwrap();
+    assert_eq!(design.also.len(), 2);
+    let sf = design.state_feedback().unwrap();
+    assert_eq!(sf.gain.rank(), 3);
+    assert!(sf.coupling_condition.unwrap() >= 1.0);
+    for c in std::iter::once(&sf.certificate).chain(&sf.also_certificates) {
+        assert!(c.passes(1e-10), "{c:?}");
+        // Only the consensus mode is computed accurately besides the blocked ones.
+        assert_eq!(c.kept.len(), 1);
+    }
+    for (_, _, step) in design.blocked() {
+        assert!(step.vhat[n / 4].norm() < 1e-12);
+    }
+    let nearest = SparseModeChoice::Nearest(C64::new(0.1, 0.0));
+    let refused = |mode, also| SparseDesign::new(ws_plant(n, 4), &params(mode, also)).unwrap_err();
+    assert!(matches!(
+        refused(nearest, vec![2]),
+        SparseError::Unsupported { .. }
+    ));
+    assert!(matches!(
+        refused(SparseModeChoice::Index(1), vec![n]),
+        SparseError::NoSuchMode { .. }
+    ));
+    let twice = refused(SparseModeChoice::Index(1), vec![1]);
+    assert!(
+        matches!(twice, SparseError::Design(DesignError::InvalidModes { .. })),
+        "{twice}"
+    );
+}

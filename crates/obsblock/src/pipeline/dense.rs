@@ -4,7 +4,7 @@
 
 use nalgebra::DMatrix;
 use obsblock_assign::{
-    BlockedMode, BlockingDesign, BlockingKind, BlockingRule, DesignParams, GainFormula, ModeChoice,
+    BlockedMode, BlockingDesign, BlockingRule, BlockingSet, DesignParams, GainFormula, ModeChoice,
     Modes, OutputFeedbackOutcome, OutputFeedbackParams, Plant, StateFeedback, Verification,
 };
 use obsblock_graph::{Blocking, Scenario};
@@ -66,9 +66,7 @@ pub(crate) fn run<B: Backend>(
         if !also.is_empty() {
             return OutputFeedbackReport::failed(
                 Status::Skipped,
-                "output feedback blocks one mode at a time so far; the state feedback (and the \
-                 observers built on it) blocks every mode of the list"
-                    .into(),
+                rules::SEVERAL_MODES_OUTPUT.into(),
             );
         }
         let (report, checked) = output_section(&backend, &design, &params, &vhat);
@@ -200,63 +198,30 @@ fn also_blocked<B: Backend>(
     let scale = design.plant.scale();
     let mut indices = vec![design.mode.index];
     for &m in &request.more {
-        let p = match m {
+        indices.push(match m {
             ModeRequest::Index(k) => k - 1,
             ModeRequest::Value(z) => {
                 let p = spectrum.nearest(z);
                 warnings.extend(rules::snap_warning(z, spectrum.values[p], scale));
                 p
             }
-        };
-        if let Some(&q) = indices
-            .iter()
-            .find(|&&q| q == p || spectrum.conjugate_of(q) == Some(p))
-        {
-            return Err(PipelineError::bad_input(format!(
-                "mode {} (lambda = {}) is listed twice{}",
-                p + 1,
-                super::options::fmt_value(spectrum.values[p]),
-                if q == p {
-                    ""
-                } else {
-                    " (a complex mode stands for its conjugate pair)"
-                }
-            )));
-        }
-        indices.push(p);
+        });
     }
+    obsblock_assign::distinct_modes(spectrum, &indices)?;
     let also = indices[1..]
         .iter()
         .map(|&p| design.also_block(backend, p, params))
         .collect::<Result<Vec<_>, _>>()?;
-    // Every vhat_i vanishes where its mode is blocked, and for a cutset on the compromised side
-    // V_2 too (L[V_2, V_2] - lambda I is nonsingular there and V_2 holds no actuator): the
-    // vhat_i live in the vectors that vanish on the intersection Z of those sets.
-    let zero_set = |m: &BlockedMode| -> std::collections::BTreeSet<usize> {
-        let mut z: std::collections::BTreeSet<usize> = m.blocking.nodes.iter().copied().collect();
-        if let BlockingKind::Cutset {
-            compromised_side, ..
-        } = &m.blocking.kind
-        {
-            z.extend(compromised_side.iter().copied());
-        }
-        z
-    };
-    let common = also.iter().fold(zero_set(&design.mode), |z, m| {
-        z.intersection(&zero_set(m)).copied().collect()
-    });
-    let hidden: usize = indices
-        .iter()
-        .map(|&p| if spectrum.is_real(p) { 1 } else { 2 })
-        .sum();
-    let (n, z) = (design.plant.node_count(), common.len());
-    if !also.is_empty() && hidden > n - z {
-        return Err(PipelineError::bad_input(format!(
-            "{hidden} eigenvalues (conjugates counted) cannot all be blocked: every blocked \
-             eigenvector vanishes on the same {z} node(s) (the blocking sets, and a cutset's \
-             compromised side), so at most n - {z} = {} of them are independent; block fewer modes",
-            n - z
-        )));
+    if !also.is_empty() {
+        let sets: Vec<&BlockingSet> = std::iter::once(&design.mode)
+            .chain(&also)
+            .map(|m| &m.blocking)
+            .collect();
+        let hidden = indices
+            .iter()
+            .map(|&p| if spectrum.is_real(p) { 1 } else { 2 })
+            .sum();
+        obsblock_assign::blockable_count(design.plant.node_count(), &sets, hidden)?;
     }
     Ok(also)
 }
@@ -288,23 +253,16 @@ fn several_state_section<B: Backend>(
         .map(verification_report)
         .collect();
     let gain = &several.feedback.gain;
-    let mut report = StateFeedbackReport {
+    let report = StateFeedbackReport {
         coupling_condition: Some(several.feedback.coupling_condition),
         ..gain_report(gain, &several.verifications[0], show, vhat)
     };
-    let modes = std::iter::once(&design.mode).chain(also);
-    for (v, mode) in checked.iter().zip(modes) {
-        report = rules::certified_state(report, v);
-        if let Some(why) = report.reason.as_mut() {
-            *why = format!(
-                "mode {} (lambda = {}): {why}",
-                mode.index + 1,
-                super::options::fmt_value(mode.lambda)
-            );
-            return (report, checked, None);
-        }
-    }
-    let proven = Some(gain.f2.clone());
+    let modes: Vec<(usize, C64)> = std::iter::once(&design.mode)
+        .chain(also)
+        .map(|m| (m.index, m.lambda))
+        .collect();
+    let report = rules::certified_modes(report, &checked, &modes);
+    let proven = (report.status == Status::Ok).then(|| gain.f2.clone());
     (report, checked, proven)
 }
 

@@ -45,7 +45,8 @@ impl PipelineError {
         match self {
             Self::BadInput { .. } => "bad_input",
             Self::TooCostly { .. } => "too_costly",
-            Self::Dense(DesignError::InvalidPlant { .. }) => "bad_input",
+            Self::Dense(DesignError::InvalidPlant { .. } | DesignError::InvalidModes { .. })
+            | Self::Sparse(SparseError::Design(DesignError::InvalidModes { .. })) => "bad_input",
             Self::Sparse(
                 SparseError::FactorsTooCostly { .. }
                 | SparseError::DenseTooLarge { .. }

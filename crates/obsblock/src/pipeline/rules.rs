@@ -6,7 +6,7 @@
 //!   sparse engine serves the request, dense otherwise;
 //! * **snapping** ([`snap_warning`]): a `lambda_p` that is not an eigenvalue blocks the nearest
 //!   one, with a warning naming both when they differ by more than [`SNAP_TOLERANCE`];
-//! * **certificates** ([`certified_state`], [`certified_output`]): a design whose verification
+//! * **certificates** ([`certified_state`], [`certified_modes`], [`certified_output`]): a design whose verification
 //!   fails its tolerance is an error, never a result.
 
 use obsblock_assign::InfeasibilityKind;
@@ -14,7 +14,7 @@ use obsblock_graph::Scenario;
 use obsblock_linalg::C64;
 
 use super::PipelineError;
-use super::options::{Approach, Engine, Formula, Request, fmt_value};
+use super::options::{Approach, Engine, Formula, ModeRequest, Request, fmt_value};
 use super::report::{OutputFeedbackReport, StateFeedbackReport, Status, VerificationReport};
 
 /// `--path auto` takes the sparse engine from this many nodes on (for requests it serves).
@@ -89,13 +89,42 @@ fn dense_only_reason(request: &Request) -> Option<String> {
     if request.formula == Formula::Full {
         return Some("the full F2 formula needs every eigenvector (dense engine)".into());
     }
-    if !request.more.is_empty() {
+    let by_value = |m: &Option<ModeRequest>| matches!(m, Some(ModeRequest::Value(_)));
+    if !request.more.is_empty()
+        && (by_value(&request.mode) || request.more.iter().any(|m| by_value(&Some(*m))))
+    {
         return Some(format!(
-            "blocking {} modes at once is built on the dense engine so far",
+            "blocking {} modes given by value needs the dense engine (the sparse engine takes \
+             several modes by index, --mode-index)",
             request.more.len() + 1
         ));
     }
     None
+}
+
+/// Why output feedback is skipped when several modes are blocked (both engines).
+pub(crate) const SEVERAL_MODES_OUTPUT: &str = "output feedback blocks one mode at a time so far; \
+     the state feedback (and the observers built on it) blocks every mode of the list";
+
+/// `report` unless the verification of some blocked mode fails (`checked[i]` of `modes[i]`,
+/// index and eigenvalue), else an error naming the mode and the certificate.
+pub(crate) fn certified_modes(
+    report: StateFeedbackReport,
+    checked: &[VerificationReport],
+    modes: &[(usize, C64)],
+) -> StateFeedbackReport {
+    let several = modes.len() > 1;
+    for (v, &(index, lambda)) in checked.iter().zip(modes) {
+        if let Some(why) = failed_certificate(v) {
+            let why = if several {
+                format!("mode {} (lambda = {}): {why}", index + 1, fmt_value(lambda))
+            } else {
+                why
+            };
+            return StateFeedbackReport::failed(Status::Error, why);
+        }
+    }
+    report
 }
 
 /// Whether the sparse engine leaves out parts of an `all` request (the observers), and why.

@@ -32,25 +32,44 @@ pub(crate) fn run(scenario: &Scenario, request: &Request) -> Result<DesignReport
         &request.sensors,
         roles.compromised(),
     )?;
+    let index = |m: &ModeRequest| match m {
+        ModeRequest::Index(k) => Ok(k - 1),
+        ModeRequest::Value(_) => Err(PipelineError::bad_input(
+            "the sparse engine takes further modes to block by index (--mode-index 2,3)",
+        )),
+    };
+    let also_block = request.more.iter().map(index).collect::<Result<_, _>>()?;
     let params = SparseParams {
         mode: match request.mode {
             None => SparseModeChoice::SlowestNontrivial,
             Some(ModeRequest::Index(k)) => SparseModeChoice::Index(k - 1),
             Some(ModeRequest::Value(z)) => SparseModeChoice::Nearest(z),
         },
+        also_block,
         lu_flop_limit: request.lu_flop_limit,
         ..Default::default()
     };
-    let mut blocking: Option<BlockingSet> = None;
+    // One blocking set per blocked mode, in the order the design asks for them.
+    let mut blocking: Vec<BlockingSet> = Vec::new();
     let design = SparseDesign::with_blocking(plant, &params, &mut |plant, lambda, complex| {
         let set = choose_blocking(plant, request.blocking, lambda, complex)?;
         let nodes = set.nodes.clone();
-        blocking = Some(set);
+        blocking.push(set);
         Ok(nodes)
     })?;
-    let blocking = blocking
-        .ok_or_else(|| PipelineError::bad_input("the sparse engine chose no blocking set"))?;
+    if blocking.len() != 1 + design.also.len() {
+        return Err(PipelineError::bad_input(
+            "the sparse engine chose no blocking set for some blocked mode",
+        ));
+    }
     let n = design.plant.node_count();
+    if !design.also.is_empty() {
+        let hidden = design
+            .blocked()
+            .map(|(i, _, _)| if design.modes.is_real(i) { 1 } else { 2 })
+            .sum();
+        obsblock_assign::blockable_count(n, &blocking.iter().collect::<Vec<_>>(), hidden)?;
+    }
     let small = (n <= VerifyParams::default().dense_limit)
         .then(|| crate::plant_of(scenario).and_then(|p| p.with_sensors(request.sensors.clone())))
         .transpose()?;
@@ -68,7 +87,7 @@ pub(crate) fn run(scenario: &Scenario, request: &Request) -> Result<DesignReport
         state_feedback_per_mode: Vec::new(),
     };
     let state = if request.approach.state() {
-        Some(run.state(&mut verification.state_feedback)?)
+        Some(run.state(&mut verification)?)
     } else {
         None
     };
@@ -87,7 +106,8 @@ struct Run<'a> {
     /// Give vectors and full matrices (size limit or `--full`).
     show: bool,
     design: SparseDesign,
-    blocking: BlockingSet,
+    /// The blocking set of each blocked mode, in the order of [`SparseDesign::blocked`].
+    blocking: Vec<BlockingSet>,
     /// The dense plant, for the dense engine's verification of a small design.
     small: Option<obsblock_assign::Plant>,
 }
@@ -97,17 +117,31 @@ impl Run<'_> {
         self.show.then(|| complex_vec(self.design.step.vhat.iter()))
     }
 
-    /// State feedback: the low-rank `F2` and its verification.
-    fn state(
-        &self,
-        checked: &mut Option<VerificationReport>,
-    ) -> Result<StateFeedbackReport, PipelineError> {
+    /// State feedback: the low-rank `F2` and its verification, mode by mode.
+    fn state(&self, checked: &mut Verifications) -> Result<StateFeedbackReport, PipelineError> {
         let sf = match self.design.state_feedback() {
             Ok(sf) => sf,
             Err(e) => return Ok(StateFeedbackReport::failed(Status::Error, e.to_string())),
         };
         let f2 = (self.show || self.small.is_some()).then(|| sf.gain.to_dense());
-        let (v, closed) = self.verify(f2.as_ref(), &sf.certificate)?;
+        let blocked: Vec<(usize, C64, &DVector<C64>)> = self
+            .design
+            .blocked()
+            .map(|(i, lambda, step)| (i, lambda, &step.vhat))
+            .collect();
+        let certificates = std::iter::once(&sf.certificate).chain(&sf.also_certificates);
+        let mut per_mode = Vec::with_capacity(blocked.len());
+        let mut closed = None;
+        for (&mode, certificate) in blocked.iter().zip(certificates) {
+            let others = blocked
+                .iter()
+                .filter(|o| o.0 != mode.0)
+                .map(|o| o.1)
+                .collect();
+            let (v, eigenvalues) = self.verify(f2.as_ref(), certificate, mode, others)?;
+            closed = closed.or(eigenvalues);
+            per_mode.push(v);
+        }
         let report = StateFeedbackReport {
             status: Status::Ok,
             reason: None,
@@ -121,10 +155,14 @@ impl Run<'_> {
                 right: rows(&sf.gain.right),
             }),
             gain_norm: Some(sf.gain.frobenius_norm()),
-            coupling_condition: None,
+            coupling_condition: sf.coupling_condition,
         };
-        let report = rules::certified_state(report, &v);
-        *checked = Some(v);
+        let modes: Vec<(usize, C64)> = blocked.iter().map(|m| (m.0, m.1)).collect();
+        let report = rules::certified_modes(report, &per_mode, &modes);
+        checked.state_feedback = per_mode.first().cloned();
+        if per_mode.len() > 1 {
+            checked.state_feedback_per_mode = per_mode;
+        }
         Ok(report)
     }
 
@@ -134,6 +172,12 @@ impl Run<'_> {
         checked: &mut Option<VerificationReport>,
     ) -> Result<OutputFeedbackReport, PipelineError> {
         let design = &self.design;
+        if !design.also.is_empty() {
+            return Ok(OutputFeedbackReport::failed(
+                Status::Skipped,
+                rules::SEVERAL_MODES_OUTPUT.into(),
+            ));
+        }
         let complex = !design.modes.is_real(design.index);
         let sensors = design.plant.sensors();
         let precheck = obsblock_assign::precheck(
@@ -141,7 +185,7 @@ impl Run<'_> {
             design.lambda,
             complex,
             &design.step.vhat,
-            &self.blocking,
+            &self.blocking[0],
         );
         if let Some(why) = precheck {
             return Ok(OutputFeedbackReport {
@@ -166,7 +210,8 @@ impl Run<'_> {
             Err(e) => return Ok(OutputFeedbackReport::failed(Status::Error, e.to_string())),
         };
         let gain = self.small.as_ref().map(|p| &of.f1 * p.sensor_matrix());
-        let (v, closed) = self.verify(gain.as_ref(), &of.certificate)?;
+        let first = (design.index, design.lambda, &design.step.vhat);
+        let (v, closed) = self.verify(gain.as_ref(), &of.certificate, first, Vec::new())?;
         let v = VerificationReport {
             gain_norm: of.f1.norm(),
             ..v
@@ -192,13 +237,16 @@ impl Run<'_> {
         Ok(report)
     }
 
-    /// The verification of a sparse gain (`F` as a dense q x n matrix): the dense engine's on
+    /// The verification of a sparse gain (`F` as a dense q x n matrix) for one blocked mode
+    /// (index, `lambda`, `vhat`; `others` the other blocked eigenvalues): the dense engine's on
     /// a small plant, the `O(nnz)` certificate otherwise; and the closed-loop eigenvalues,
     /// where computed.
     fn verify(
         &self,
         gain: Option<&DMatrix<f64>>,
         certificate: &Certificate,
+        (index, lambda, vhat): (usize, C64, &DVector<C64>),
+        others: Vec<C64>,
     ) -> Result<(VerificationReport, Option<Vec<Complex>>), PipelineError> {
         let design = &self.design;
         let plant = &design.plant;
@@ -212,12 +260,12 @@ impl Run<'_> {
         let cl = ClosedLoop {
             gain,
             gain_norm: certificate.gain_norm,
-            lambda_p: design.lambda,
-            vhat: &design.step.vhat,
-            v_p: &design.modes.right_vector(design.index),
+            lambda_p: lambda,
+            vhat,
+            v_p: &design.modes.right_vector(index),
             kept_vectors: kept_vectors(design, &kept),
             kept_values: kept,
-            also_blocked: Vec::new(),
+            also_blocked: others,
         };
         let v = Verification::compute(&Faer, dense, &cl, &VerifyParams::default())?;
         let closed = v
@@ -243,28 +291,36 @@ impl Run<'_> {
             ..
         } = self;
         let plant = &design.plant;
-        let (step, modes) = (&design.step, &design.modes);
+        let modes = &design.modes;
         let skipped = rules::sparse_skips(request);
         let mut warnings = Vec::new();
         if let Some(ModeRequest::Value(z)) = request.mode {
             warnings.extend(rules::snap_warning(z, design.lambda, plant.scale()));
         }
-        let blocked_mode = BlockedModeReport {
-            lambda_p: complex(design.lambda),
-            index: design.index + 1,
-            gap: design.gap,
-            blocking_set: nodes(&step.blocking_set),
-            blocking: blocking_name(&blocking).into(),
-            reason: blocking.reason.clone(),
-            freedom: step.freedom(),
-            null_space_method: "bordered".into(),
-            null_space_residual: step.residual,
-            blocking_residual: step.blocking_residual,
-            g: complex_vec(step.g.iter()),
-            v_p: show.then(|| complex_vec(modes.right.column(design.index).iter())),
-            cutset: cutset_report(&blocking),
-            v_hat: show.then(|| complex_vec(step.vhat.iter())),
-        };
+        let gaps = std::iter::once(design.gap).chain(design.also.iter().map(|m| m.gap));
+        let blocked_modes: Vec<BlockedModeReport> = design
+            .blocked()
+            .zip(&blocking)
+            .zip(gaps)
+            .map(
+                |(((index, lambda, step), blocking), gap)| BlockedModeReport {
+                    lambda_p: complex(lambda),
+                    index: index + 1,
+                    gap,
+                    blocking_set: nodes(&step.blocking_set),
+                    blocking: blocking_name(blocking).into(),
+                    reason: blocking.reason.clone(),
+                    freedom: step.freedom(),
+                    null_space_method: "bordered".into(),
+                    null_space_residual: step.residual,
+                    blocking_residual: step.blocking_residual,
+                    g: complex_vec(step.g.iter()),
+                    v_p: show.then(|| complex_vec(modes.right.column(index).iter())),
+                    cutset: cutset_report(blocking),
+                    v_hat: show.then(|| complex_vec(step.vhat.iter())),
+                },
+            )
+            .collect();
         DesignReport {
             scenario: request.label.clone(),
             backend: request.backend.name().into(),
@@ -275,8 +331,8 @@ impl Run<'_> {
             sensors: nodes(plant.sensors()),
             compromised: nodes(plant.compromised()),
             eigenvalues: complex_vec(modes.values.iter()),
-            blocked_modes: vec![blocked_mode.clone()],
-            blocked_mode,
+            blocked_mode: blocked_modes[0].clone(),
+            blocked_modes,
             output_feedback: output,
             state_feedback: state,
             observer: skipped
@@ -300,7 +356,7 @@ impl Run<'_> {
                 accurate_modes: Some(modes.accurate),
                 work: Some(Work {
                     eigen: modes.work,
-                    cg_iterations: step.solve_iterations,
+                    cg_iterations: design.blocked().map(|(_, _, s)| s.solve_iterations).sum(),
                 }),
             },
             error: None,
