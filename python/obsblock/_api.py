@@ -40,6 +40,14 @@ def _ids(values: Optional[Sequence[int]]) -> Optional[list]:
     return out
 
 
+def _indices(values: Optional[Sequence[int]]) -> Optional[list]:
+    if values is None:
+        return None
+    if isinstance(values, (str, bytes)) or not hasattr(values, "__iter__"):
+        raise ObsblockError(f"block must be a list of 1-based mode indices, not {values!r}")
+    return [_index(v, "block") for v in values]
+
+
 def _index(value: Optional[int], name: str) -> Optional[int]:
     if value is None:
         return None
@@ -57,8 +65,10 @@ def design(
     backend: Optional[str] = None,
     mode_index: Optional[int] = None,
     lambda_p: Optional[Number] = None,
+    block: Optional[Sequence[int]] = None,
     blocking: Optional[str] = None,
     sensors: Optional[Sequence[int]] = None,
+    direction: Optional[str] = None,
     formula: Optional[str] = None,
     full: bool = False,
     lu_flop_limit: Optional[float] = None,
@@ -78,8 +88,15 @@ def design(
         mode_index: block the k-th eigenvalue of L (1-based, ascending by real
             part). Default: the slowest simple mode other than 0.
         lambda_p: block the eigenvalue nearest this number (complex allowed).
+        block: several modes blocked at once by one state feedback, as 1-based
+            indices (``[2, 3]``; the CLI's ``--mode-index 2,3``). By value: the
+            scenario's ``design.block``.
         blocking: ``"auto"``, ``"compromised"`` or ``"cutset"``.
         sensors: sensor nodes (1-based) instead of the scenario's.
+        direction: how to choose the blocked eigenvector when there is freedom
+            (``dim null(N4) > 1``): ``"closest"`` (default, nearest the open-loop
+            eigenvector) or ``"least-gain"`` (least ``||F2||_F``); each mode's
+            ``gain_by_direction`` gives both gains.
         formula: ``"low-rank"`` (default) or ``"full"``.
         full: give gains and vectors in full above 10000 nodes too.
         lu_flop_limit: sparse engine, directed networks: refuse an LU that would
@@ -108,8 +125,10 @@ def design(
         backend=backend,
         mode_index=_index(mode_index, "mode_index"),
         lambda_p=_lambda(lambda_p),
+        block=_indices(block),
         blocking=blocking,
         sensors=_ids(sensors),
+        direction=direction,
         formula=formula,
         full=bool(full),
         lu_flop_limit=_limit(lu_flop_limit),
@@ -151,8 +170,10 @@ def simulate(
     backend: Optional[str] = None,
     mode_index: Optional[int] = None,
     lambda_p: Optional[Number] = None,
+    block: Optional[Sequence[int]] = None,
     blocking: Optional[str] = None,
     sensors: Optional[Sequence[int]] = None,
+    direction: Optional[str] = None,
     t_end: Optional[float] = None,
     dt: Optional[float] = None,
     x0: Any = None,
@@ -170,7 +191,8 @@ def simulate(
         x0: the initial state: an array of n values, or ``"ramp"`` (1..n, the
             paper's), ``"ones"``, ``"random"`` (seeded); default the
             scenario's, else the ramp.
-        backend, mode_index, lambda_p, blocking, sensors, dense_flop_limit: as
+        backend, mode_index, lambda_p, block, blocking, sensors, direction,
+            dense_flop_limit: as
             for :func:`design` (the design runs on the dense engine, with full
             gains, for the approach the loop needs; the budget also bounds the
             exact propagation).
@@ -203,8 +225,10 @@ def simulate(
         backend=backend,
         mode_index=_index(mode_index, "mode_index"),
         lambda_p=_lambda(lambda_p),
+        block=_indices(block),
         blocking=blocking,
         sensors=_ids(sensors),
+        direction=direction,
         t_end=None if t_end is None else float(t_end),
         dt=None if dt is None else float(dt),
         x0=start,

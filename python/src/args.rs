@@ -1,5 +1,5 @@
 //! Keyword arguments as the library's options. Names and values are the CLI's (`approach`,
-//! `engine`, `backend`, `blocking`, `formula` take the same words as the flags), validated here
+//! `engine`, `backend`, `blocking`, `direction`, `formula` take the same words as the flags), validated here
 //! with the library's messages; node ids and mode indices are 1-based as in scenario files.
 
 use clap::ValueEnum;
@@ -69,19 +69,32 @@ pub struct Choices<'a> {
     pub backend: Option<&'a str>,
     pub mode_index: Option<usize>,
     pub lambda_p: Option<(f64, f64)>,
+    /// Several modes by 1-based index (the CLI's `--mode-index 2,3`).
+    pub block: Option<Vec<usize>>,
     pub blocking: Option<&'a str>,
     pub sensors: Option<Vec<usize>>,
+    pub direction: Option<&'a str>,
     pub dense_flop_limit: Option<f64>,
 }
 
 impl Choices<'_> {
     /// As design options (the rest at their defaults).
     pub fn options(self, label: &str) -> Result<DesignOptions, Failure> {
+        let mode = mode(self.mode_index, self.lambda_p)?;
+        if self.block.is_some() && mode.is_some() {
+            return Err(bad(
+                "give block (several modes) or mode_index / lambda_p (one mode), not both",
+            ));
+        }
         Ok(DesignOptions {
             backend: choice("backend", self.backend)?.unwrap_or_default(),
-            mode: mode(self.mode_index, self.lambda_p)?,
+            mode,
+            block: self
+                .block
+                .map(|list| list.into_iter().map(ModeRequest::Index).collect()),
             blocking: blocking(self.blocking)?,
             sensors: self.sensors,
+            direction: choice("direction", self.direction)?.unwrap_or_default(),
             dense_flop_limit: self.dense_flop_limit.unwrap_or(pipeline::DENSE_FLOP_LIMIT),
             label: Some(label.to_string()),
             ..Default::default()

@@ -20,8 +20,8 @@ fn to_json<T: serde::Serialize>(value: &T) -> Result<String, Failure> {
 #[pyfunction]
 #[pyo3(signature = (
     scenario_text, is_json, *, approach=None, engine=None, backend=None, mode_index=None,
-    lambda_p=None, blocking=None, sensors=None, formula=None, full=false, lu_flop_limit=None,
-    dense_flop_limit=None
+    lambda_p=None, block=None, blocking=None, sensors=None, direction=None, formula=None,
+    full=false, lu_flop_limit=None, dense_flop_limit=None
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn design(
@@ -33,8 +33,10 @@ pub fn design(
     backend: Option<&str>,
     mode_index: Option<usize>,
     lambda_p: Option<(f64, f64)>,
+    block: Option<Vec<usize>>,
     blocking: Option<&str>,
     sensors: Option<Vec<usize>>,
+    direction: Option<&str>,
     formula: Option<&str>,
     full: bool,
     lu_flop_limit: Option<f64>,
@@ -44,8 +46,10 @@ pub fn design(
         backend,
         mode_index,
         lambda_p,
+        block,
         blocking,
         sensors,
+        direction,
         dense_flop_limit,
     };
     detached(py, || {
@@ -90,8 +94,8 @@ pub fn check(
 #[pyfunction]
 #[pyo3(signature = (
     scenario_text, is_json, *, approach=None, backend=None, mode_index=None, lambda_p=None,
-    blocking=None, sensors=None, t_end=None, dt=None, x0=None, x0_values=None,
-    dense_flop_limit=None
+    block=None, blocking=None, sensors=None, direction=None, t_end=None, dt=None, x0=None,
+    x0_values=None, dense_flop_limit=None
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate<'py>(
@@ -102,8 +106,10 @@ pub fn simulate<'py>(
     backend: Option<&str>,
     mode_index: Option<usize>,
     lambda_p: Option<(f64, f64)>,
+    block: Option<Vec<usize>>,
     blocking: Option<&str>,
     sensors: Option<Vec<usize>>,
+    direction: Option<&str>,
     t_end: Option<f64>,
     dt: Option<f64>,
     x0: Option<&str>,
@@ -114,8 +120,10 @@ pub fn simulate<'py>(
         backend,
         mode_index,
         lambda_p,
+        block,
         blocking,
         sensors,
+        direction,
         dense_flop_limit,
     };
     let outcome = detached(py, || {

@@ -34,16 +34,21 @@ CASES = [
     ("paper", ["--approach", "state", "--path", "sparse"]),
     ("paper", ["--mode-index", "3", "--backend", "nalgebra"]),
     ("paper", ["--lambda-p", "0.66", "--formula", "full", "--approach", "state"]),
+    ("paper", ["--mode-index", "2,3", "--approach", "state", "--direction", "least-gain"]),
 ]
 
 
 def options_of(flags):
     names = {"--approach": "approach", "--path": "engine", "--backend": "backend",
-             "--mode-index": "mode_index", "--lambda-p": "lambda_p", "--formula": "formula"}
+             "--mode-index": "mode_index", "--lambda-p": "lambda_p", "--formula": "formula",
+             "--direction": "direction"}
     out = {}
     for flag, value in zip(flags[::2], flags[1::2]):
         key = names[flag]
-        out[key] = int(value) if key == "mode_index" else float(value) if key == "lambda_p" else value
+        if key == "mode_index" and "," in value:
+            out["block"] = [int(k) for k in value.split(",")]
+        else:
+            out[key] = int(value) if key == "mode_index" else float(value) if key == "lambda_p" else value
     return out
 
 
@@ -167,3 +172,31 @@ def test_several_modes_from_the_scenario_dict():
         assert v["passed"]
         for node in report["compromised"]:
             assert abs(mode["v_hat"][node - 1]) < 1e-12
+
+
+def test_block_and_direction_keywords():
+    # A weighted path of 12 nodes: 4 actuators, 2 compromised, so dim null(N4) = 2.
+    edges = np.array([[k, k + 1] for k in range(1, 12)])
+    weights = np.linspace(0.5, 2.0, 11)
+    scenario = obsblock.Scenario.from_edges(12, edges, weights=weights, actuators=[1, 4, 7, 10],
+                                            compromised=[6, 12])
+    gains = {}
+    for direction in ["closest", "least-gain"]:
+        report = obsblock.design(scenario, approach="state", block=[2, 3], direction=direction)
+        assert [m["index"] for m in report["blocked_modes"]] == [2, 3]
+        for mode in report["blocked_modes"]:
+            assert mode["freedom"] == 2
+            assert mode["direction"] == direction.replace("closest", "closest_to_v_p").replace("-", "_")
+            g = mode["gain_by_direction"]
+            assert g["least_gain"] <= g["closest_to_v_p"] * (1 + 1e-12)
+        gains[direction] = report["blocked_modes"][0]["gain_by_direction"]
+        one = obsblock.design(scenario, approach="state", mode_index=2, direction=direction)
+        assert np.isclose(one["state_feedback"]["gain_norm"],
+                          gains[direction]["least_gain" if direction != "closest" else "closest_to_v_p"])
+    assert gains["closest"] == gains["least-gain"]
+    with pytest.raises(obsblock.ObsblockError, match="direction must be one of closest, least-gain"):
+        obsblock.design(scenario, direction="smallest")
+    with pytest.raises(obsblock.ObsblockError, match="not both"):
+        obsblock.design(scenario, block=[2, 3], mode_index=2)
+    with pytest.raises(obsblock.ObsblockError, match="1-based mode indices"):
+        obsblock.design(scenario, block=2)

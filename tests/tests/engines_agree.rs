@@ -12,7 +12,9 @@ mod rows_common;
 use rows_common::rel;
 use std::collections::BTreeSet;
 
-use obsblock::pipeline::{Approach, DesignOptions, DesignReport, Engine, Status, design};
+use obsblock::pipeline::{
+    Approach, DesignOptions, DesignReport, DirectionChoice, Engine, Status, design,
+};
 use obsblock_graph::generate::{RoleOverlap, erdos_renyi, random_roles, watts_strogatz};
 use obsblock_graph::{Network, Rng, Scenario};
 use serde_json::Value;
@@ -34,9 +36,19 @@ fn er_directed(n: usize, seed: u64, sensors: usize) -> Scenario {
 }
 
 fn run(s: &Scenario, engine: Engine, approach: Approach) -> DesignReport {
+    run_with(s, engine, approach, DirectionChoice::Closest)
+}
+
+fn run_with(
+    s: &Scenario,
+    engine: Engine,
+    approach: Approach,
+    direction: DirectionChoice,
+) -> DesignReport {
     let options = DesignOptions {
         engine,
         approach,
+        direction,
         full: true,
         ..Default::default()
     };
@@ -67,9 +79,26 @@ fn keys(v: &Value, path: &str, out: &mut BTreeSet<String>) {
 
 /// Same choices, same key set, gains within the tolerances.
 fn assert_agree(s: &Scenario, approach: Approach) {
-    let dense = run(s, Engine::Dense, approach);
-    let sparse = run(s, Engine::Sparse, approach);
+    assert_agree_with(s, approach, DirectionChoice::Closest);
+}
+
+fn assert_agree_with(s: &Scenario, approach: Approach, direction: DirectionChoice) {
+    let dense = run_with(s, Engine::Dense, approach, direction);
+    let sparse = run_with(s, Engine::Sparse, approach, direction);
     let (d, p) = (&dense.blocked_mode, &sparse.blocked_mode);
+    assert_eq!(d.direction, p.direction);
+    match (&d.gain_by_direction, &p.gain_by_direction) {
+        (Some(a), Some(b)) => {
+            for (x, y) in [
+                (a.closest_to_v_p, b.closest_to_v_p),
+                (a.least_gain, b.least_gain),
+            ] {
+                assert!((x - y).abs() <= 1e-8 * x, "gain by rule {x} vs {y}");
+            }
+            assert!(a.least_gain <= a.closest_to_v_p * (1.0 + 1e-12));
+        }
+        (a, b) => assert_eq!(a, b),
+    }
     assert_eq!(d.index, p.index, "blocked mode");
     assert_eq!(d.blocking_set, p.blocking_set, "blocking set");
     assert!((d.lambda_p.0 - p.lambda_p.0).abs() + (d.lambda_p.1 - p.lambda_p.1).abs() < 1e-10);
@@ -125,6 +154,28 @@ fn directed_random_600_nodes_state_and_output() {
     let s = er_directed(600, 5, 4);
     assert_agree(&s, Approach::State);
     assert_agree(&s, Approach::Output);
+}
+
+/// With more actuators than the blocking set needs, both rules for `h` on both engines: the
+/// same `vhat`, and under the least-gain rule `||F2||_F` is the reported least gain.
+#[test]
+fn the_least_gain_direction_agrees_on_both_engines() {
+    for s in [ws(500, 3, 0), er_directed(600, 5, 0)] {
+        assert_agree_with(&s, Approach::State, DirectionChoice::LeastGain);
+        let r = run_with(
+            &s,
+            Engine::Sparse,
+            Approach::State,
+            DirectionChoice::LeastGain,
+        );
+        assert_eq!(r.blocked_mode.direction, "least_gain");
+        let gains = r.blocked_mode.gain_by_direction.unwrap();
+        let norm = r.state_feedback.unwrap().gain_norm.unwrap();
+        assert!(
+            (norm - gains.least_gain).abs() <= 1e-9 * norm,
+            "{norm} vs {gains:?}"
+        );
+    }
 }
 
 #[test]

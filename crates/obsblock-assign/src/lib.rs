@@ -37,6 +37,7 @@
 
 mod blocking;
 mod design;
+mod direction;
 mod error;
 mod feasibility;
 mod modes;
@@ -56,15 +57,16 @@ pub use blocking::{
 pub use design::{
     BlockedMode, BlockingDesign, DesignParams, SeveralModesDesign, StateFeedbackDesign,
 };
+pub use direction::{
+    Direction, DirectionProblem, DirectionRule, RuleGains, factors_norm, normalized_direction,
+};
 pub use error::DesignError;
 pub use feasibility::{ModeFeasibility, feasibility_map};
 pub use modes::{
     LAMBDA_D_EXTRA, LambdaDSearch, Modes, Unit, candidate_units, lambda_d_window, search_lambda_d,
     slowest_nontrivial,
 };
-pub use null_space::{
-    NullSpaceMethod, NullSpaceParams, NullSpaceStep, blocking_direction, normalized_direction,
-};
+pub use null_space::{NullSpaceMethod, NullSpaceParams, NullSpaceStep};
 pub use output_feedback::{
     Infeasibility, InfeasibilityKind, LambdaDChoice, OutputFeedback, OutputFeedbackOutcome,
     OutputFeedbackParams, precheck, real_gain, sensing_condition, solve_f1,

@@ -6,7 +6,7 @@ use nalgebra::{DMatrix, DVector};
 use obsblock_linalg::{Backend, C64, LinalgError, RankTolerance};
 
 use crate::scalar::{Field, to_c64_matrix};
-use crate::{DesignError, Modes, Plant, Spectrum};
+use crate::{DesignError, DirectionProblem, DirectionRule, Modes, Plant, RuleGains, Spectrum};
 
 /// How to compute the basis of `null([L - lambda_p I, B])`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -61,6 +61,8 @@ pub struct NullSpaceStep {
     pub blocking_residual: f64,
     /// How the basis was computed.
     pub method: NullSpaceMethod,
+    /// `||F2||_F` of the one-mode state feedback under each `h` rule, when `dim null(N4) > 1`.
+    pub rule_gains: Option<RuleGains>,
 }
 
 /// Tolerances of the null-space step.
@@ -73,6 +75,8 @@ pub struct NullSpaceParams {
     pub controllability_tolerance: f64,
     /// Rank decision for `N4`: singular values below `rank_tolerance * sigma_max` count as zero.
     pub rank_tolerance: f64,
+    /// How to choose `h` when `dim null(N4) > 1`.
+    pub direction: DirectionRule,
 }
 
 impl Default for NullSpaceParams {
@@ -81,6 +85,7 @@ impl Default for NullSpaceParams {
             method: NullSpaceMethod::Bordered,
             controllability_tolerance: 1e-10,
             rank_tolerance: 1e-10,
+            direction: DirectionRule::ClosestToMode,
         }
     }
 }
@@ -88,10 +93,8 @@ impl Default for NullSpaceParams {
 impl NullSpaceStep {
     /// Run the step for eigenvalue `p` of `spectrum` and the given blocking set.
     ///
-    /// `h` rule: when `null(N4)` has dimension `k > 1`, `vhat` is the vector of the admissible
-    /// subspace `N1 null(N4)` closest (in least squares) to the open-loop `v_p`, so the closed loop
-    /// changes the blocked eigenvector as little as possible. When `v_p` is orthogonal to that
-    /// subspace, the first basis direction is used.
+    /// `h` rule: when `null(N4)` has dimension `k > 1`, [`NullSpaceParams::direction`] chooses
+    /// (see [`DirectionRule`]; by default `vhat` closest to the open-loop `v_p`).
     pub fn compute<B: Backend>(
         backend: &B,
         plant: &Plant,
@@ -162,7 +165,16 @@ impl NullSpaceStep {
             });
         }
         let blocking_basis = svd.v.columns(rank, q - rank).into_owned();
-        let (h, vhat) = blocking_direction(&n1, &blocking_basis, &v);
+        let direction = DirectionProblem {
+            n1: &n1,
+            n2: &n2,
+            blocking_basis: &blocking_basis,
+            lambda,
+            v_p: &v,
+            w_p: &w,
+            real: spectrum.is_real(p),
+        }
+        .choose(params.direction)?;
         let mut step = Self {
             lambda,
             n1,
@@ -170,12 +182,13 @@ impl NullSpaceStep {
             blocking_set: blocking_set.to_vec(),
             n4,
             blocking_basis,
-            h,
-            vhat,
+            h: direction.h,
+            vhat: direction.vhat,
             g: DVector::zeros(q),
             residual: 0.0,
             blocking_residual: 0.0,
             method,
+            rule_gains: direction.gains,
         };
         step.certify(plant);
         Ok(step)
@@ -201,75 +214,6 @@ impl NullSpaceStep {
             .map(|&k| self.vhat[k].norm())
             .fold(0.0, f64::max);
     }
-}
-
-/// The rule for `h` when `dim null(N4) > 1`, shared by both engines: with `K` an orthonormal
-/// basis of `null(N4)`, `h = K y` for `y = argmin ||N1 K y - v_p||` (`vhat` closest to the
-/// open-loop eigenvector, so the closed loop moves the mode's shape least), normalised by
-/// [`normalized_direction`]. Returns `(h, vhat)`.
-pub fn blocking_direction(
-    n1: &DMatrix<C64>,
-    blocking_basis: &DMatrix<C64>,
-    v_p: &DVector<C64>,
-) -> (DVector<C64>, DVector<C64>) {
-    let y = closest_direction(&(n1 * blocking_basis), v_p);
-    normalized_direction(n1, &(blocking_basis * y))
-}
-
-/// `(h, vhat = N1 h)` scaled so that `vhat` has unit norm and its first significant entry
-/// (above `1e-8` of the largest) is real and positive: the one normalisation of both engines.
-pub fn normalized_direction(n1: &DMatrix<C64>, h: &DVector<C64>) -> (DVector<C64>, DVector<C64>) {
-    let vhat = n1 * h;
-    let norm = vhat.norm();
-    let big = vhat.iter().map(|z| z.norm()).fold(0.0, f64::max);
-    let pivot = vhat
-        .iter()
-        .find(|z| z.norm() > 1e-8 * big)
-        .copied()
-        .unwrap_or(C64::new(1.0, 0.0));
-    let alpha = pivot / pivot.norm() * norm;
-    (h.map(|z| z / alpha), vhat.map(|z| z / alpha))
-}
-
-/// `argmin_y ||M y - v||` by modified Gram-Schmidt (twice) on the few columns of `M`; `e_1` when
-/// `v` has no component in `span(M)`.
-fn closest_direction(m: &DMatrix<C64>, v: &DVector<C64>) -> DVector<C64> {
-    let k = m.ncols();
-    let mut y = DVector::zeros(k);
-    if k == 1 {
-        y[0] = C64::new(1.0, 0.0);
-        return y;
-    }
-    let mut q = m.clone();
-    let mut r = DMatrix::<C64>::zeros(k, k);
-    for j in 0..k {
-        for _pass in 0..2 {
-            for i in 0..j {
-                let proj = q.column(i).dotc(&q.column(j));
-                r[(i, j)] += proj;
-                let qi = q.column(i).into_owned();
-                q.column_mut(j).axpy(-proj, &qi, C64::new(1.0, 0.0));
-            }
-        }
-        let nrm = q.column(j).norm();
-        r[(j, j)] = C64::new(nrm, 0.0);
-        if nrm > 0.0 {
-            q.column_mut(j).unscale_mut(nrm);
-        }
-    }
-    let c = q.adjoint() * v;
-    if c.norm() <= 1e-12 * v.norm() || r[(k - 1, k - 1)].norm() == 0.0 {
-        y[0] = C64::new(1.0, 0.0);
-        return y;
-    }
-    for i in (0..k).rev() {
-        let mut s = c[i];
-        for j in i + 1..k {
-            s -= r[(i, j)] * y[j];
-        }
-        y[i] = s / r[(i, i)];
-    }
-    y
 }
 
 /// Bordered-system basis: `N1 = [v_p, x_1..x_{q-1}]`, `N2 = [0, u_1..u_{q-1}]` where the `u_j`

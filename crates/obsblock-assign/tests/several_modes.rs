@@ -12,31 +12,17 @@ use obsblock_assign::{
     DesignError, ModeStep, Modes, NullSpaceParams, NullSpaceStep, Plant, Spectrum, StateFeedback,
     several_modes_feedback,
 };
-use obsblock_graph::Rng;
-use obsblock_graph::generate::{erdos_renyi, random_weights, watts_strogatz};
 use obsblock_linalg::{Backend, C64, Faer, Nalgebra};
 
 fn complex(m: &DMatrix<f64>) -> DMatrix<C64> {
     m.map(|x| C64::new(x, 0.0))
 }
 
-/// A weighted network of `n` nodes: Watts–Strogatz (undirected) or a strongly connected
-/// Erdős–Rényi digraph; actuators `0..q`, compromised the last `m` nodes.
+mod common;
+
+/// Actuators `0..q`, compromised the last `m` nodes.
 fn plant(seed: u64, n: usize, directed: bool, q: usize, m: usize) -> Plant {
-    let mut rng = Rng::seed_from_u64(seed);
-    let net = if directed {
-        erdos_renyi(&mut rng, n, 3 * n, true, true).unwrap()
-    } else {
-        watts_strogatz(&mut rng, n, 4, 0.3).unwrap()
-    };
-    let net = random_weights(&mut rng, &net, 0.5, 2.0).unwrap();
-    Plant::new(
-        net.laplacian(),
-        (0..q).collect(),
-        Vec::new(),
-        (n - m..n).collect(),
-    )
-    .unwrap()
+    common::seeded_plant(seed, n, directed, (0..q).collect(), m)
 }
 
 struct Blocked {

@@ -464,7 +464,7 @@ fn block_mode(
     SparseNullSpace::assemble(
         plant,
         lambda,
-        &v,
+        (&v, &w),
         &inputs,
         xs,
         &blocking_set,

@@ -100,9 +100,7 @@ impl LowRankGain {
 
     /// Frobenius norm `sqrt(trace(left^T left right right^T))`, `O(r^2 n)`.
     pub fn frobenius_norm(&self) -> f64 {
-        let a = self.left.transpose() * &self.left;
-        let b = &self.right * self.right.transpose();
-        a.component_mul(&b).sum().max(0.0).sqrt()
+        obsblock_assign::factors_norm(&self.left, &self.right)
     }
 
     /// The dense `F2` (q x n): for reports of small networks and for tests.

@@ -5,7 +5,7 @@
 //! bordered system `(L - lambda I) x_j + conj(w_p) mu = -B u_j`, `v_p^H x_j = 0` (by deflated
 //! conjugate gradients for symmetric `L`, by a sparse LU of the bordered matrix otherwise).
 //! Then `N4` = rows of `N1` at the blocking set, and `h` in `null(N4)` by the rule both engines
-//! share, [`obsblock_assign::blocking_direction`].
+//! share, [`obsblock_assign::DirectionProblem::choose`].
 
 use nalgebra::{DMatrix, DVector};
 use obsblock_linalg::{Backend, C64, Faer, RankTolerance};
@@ -20,6 +20,8 @@ pub struct SparseNullSpaceParams {
     pub controllability_tolerance: f64,
     /// Singular values of `N4` below `rank_tolerance * sigma_max` count as zero.
     pub rank_tolerance: f64,
+    /// How to choose `h` when `dim null(N4) > 1` (the rule both engines share).
+    pub direction: obsblock_assign::DirectionRule,
 }
 
 impl Default for SparseNullSpaceParams {
@@ -27,6 +29,7 @@ impl Default for SparseNullSpaceParams {
         Self {
             controllability_tolerance: 1e-10,
             rank_tolerance: 1e-10,
+            direction: obsblock_assign::DirectionRule::ClosestToMode,
         }
     }
 }
@@ -60,6 +63,8 @@ pub struct SparseNullSpace {
     pub solve_residual: f64,
     /// Krylov iterations spent on the bordered solves (0 for the LU path).
     pub solve_iterations: usize,
+    /// `||F2||_F` of the one-mode state feedback under each `h` rule, when `dim null(N4) > 1`.
+    pub rule_gains: Option<obsblock_assign::RuleGains>,
 }
 
 /// `||B^T w|| / ||w||`, the PBH controllability margin at a simple eigenvalue.
@@ -110,7 +115,7 @@ impl SparseNullSpace {
     pub(crate) fn assemble(
         plant: &SparsePlant,
         lambda: C64,
-        v: &DVector<C64>,
+        (v, w): (&DVector<C64>, &DVector<C64>),
         inputs: &DMatrix<C64>,
         xs: DMatrix<C64>,
         blocking_set: &[usize],
@@ -145,7 +150,17 @@ impl SparseNullSpace {
             .into());
         }
         let blocking_basis = svd.v.columns(rank, q - rank).into_owned();
-        let (h, vhat) = obsblock_assign::blocking_direction(&n1, &blocking_basis, v);
+        let direction = obsblock_assign::DirectionProblem {
+            n1: &n1,
+            n2: &n2,
+            blocking_basis: &blocking_basis,
+            lambda,
+            v_p: v,
+            w_p: w,
+            real: lambda.im == 0.0,
+        }
+        .choose(params.direction)?;
+        let (h, vhat) = (direction.h, direction.vhat);
         let g = &n2 * &h;
         let mut r = vec![C64::new(0.0, 0.0); n];
         plant.apply_complex(vhat.as_slice(), &mut r);
@@ -175,6 +190,7 @@ impl SparseNullSpace {
             blocking_residual,
             solve_residual,
             solve_iterations,
+            rule_gains: direction.gains,
         })
     }
 

@@ -3,7 +3,8 @@
 //! `docs/design-report.md`). No mathematics here.
 
 use obsblock::pipeline::{
-    Approach, BackendChoice, DesignOptions, Engine, Formula, ModeRequest, PipelineError, design,
+    Approach, BackendChoice, DesignOptions, DirectionChoice, Engine, Formula, ModeRequest,
+    PipelineError, design,
 };
 use obsblock_graph::Blocking;
 use obsblock_linalg::C64;
@@ -64,6 +65,10 @@ pub struct ChoiceArgs {
     /// Use these sensor nodes instead of the scenario's (1-based, comma separated).
     #[arg(long, value_delimiter = ',')]
     pub sensors: Option<Vec<usize>>,
+    /// How to choose the blocked eigenvector vhat when dim null(N4) > 1 (more actuators than the
+    /// blocking set needs): closest to the open-loop eigenvector, or least ||F2||_F.
+    #[arg(long, value_enum, default_value_t)]
+    pub direction: DirectionChoice,
     /// Linear-algebra backend of the dense steps.
     #[arg(long, value_enum, default_value_t)]
     pub backend: BackendChoice,
@@ -99,6 +104,7 @@ impl ChoiceArgs {
                 BlockingArg::Cutset => Blocking::Cutset,
             }),
             sensors: self.sensors.clone(),
+            direction: self.direction,
             dense_flop_limit: self.dense_flop_limit,
             label: Some(label.to_string()),
             ..Default::default()

@@ -92,6 +92,15 @@ pub fn report_text(r: &DesignReport, scenario: &Scenario, full: bool) -> String 
         "  null-space step ({}): residual {:.1e}, vhat on the blocking set {:.1e}, freedom dim null(N4) = {}",
         b.null_space_method, b.null_space_residual, b.blocking_residual, b.freedom
     );
+    for m in &r.blocked_modes {
+        if let Some(g) = &m.gain_by_direction {
+            let _ = writeln!(
+                out,
+                "  h for mode {} by {} (--direction): ||F2||_F alone {:.4} closest to v_p, {:.4} least gain",
+                m.index, m.direction, g.closest_to_v_p, g.least_gain
+            );
+        }
+    }
     let vhat = r
         .state_feedback
         .as_ref()

@@ -150,6 +150,7 @@ fn simulations(args: &Args) -> CliResult {
                 mode_index: None,
                 blocking: None,
                 sensors: None,
+                direction: Default::default(),
                 backend: args.backend,
                 dense_flop_limit: obsblock::pipeline::DENSE_FLOP_LIMIT,
             },

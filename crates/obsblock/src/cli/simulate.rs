@@ -232,6 +232,7 @@ mod tests {
                 mode_index: None,
                 blocking: None,
                 sensors: None,
+                direction: Default::default(),
                 backend: obsblock::pipeline::BackendChoice::Nalgebra,
                 dense_flop_limit: obsblock::pipeline::DENSE_FLOP_LIMIT,
             },

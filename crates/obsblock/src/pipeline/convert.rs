@@ -127,3 +127,17 @@ pub(crate) fn cutset_report(set: &BlockingSet) -> Option<CutsetReport> {
         }),
     }
 }
+
+/// The report's `direction` and `gain_by_direction` of a null-space step.
+pub(crate) fn direction_report(
+    request: &super::options::Request,
+    gains: Option<obsblock_assign::RuleGains>,
+) -> (String, Option<super::report::DirectionGains>) {
+    (
+        request.direction.rule().name().into(),
+        gains.map(|g| super::report::DirectionGains {
+            closest_to_v_p: g.closest_to_mode,
+            least_gain: g.least_gain,
+        }),
+    )
+}

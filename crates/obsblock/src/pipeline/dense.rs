@@ -5,7 +5,8 @@
 use nalgebra::DMatrix;
 use obsblock_assign::{
     BlockedMode, BlockingDesign, BlockingRule, BlockingSet, DesignParams, GainFormula, ModeChoice,
-    Modes, OutputFeedbackOutcome, OutputFeedbackParams, Plant, StateFeedback, Verification,
+    Modes, NullSpaceParams, OutputFeedbackOutcome, OutputFeedbackParams, Plant, StateFeedback,
+    Verification,
 };
 use obsblock_graph::{Blocking, Scenario};
 use obsblock_linalg::{Backend, C64};
@@ -15,7 +16,8 @@ use obsblock_observer::{
 };
 
 use super::convert::{
-    blocking_name, complex, complex_vec, cutset_report, nodes, rows, verification_report,
+    blocking_name, complex, complex_vec, cutset_report, direction_report, nodes, rows,
+    verification_report,
 };
 use super::options::{Formula, ModeRequest, Request};
 use super::report::*;
@@ -90,9 +92,12 @@ pub(crate) fn run<B: Backend>(
             None => DistributedReport::failed(Status::Error, MISSING_F2.into()),
             Some(f2) => distributed_section(&backend, scenario, plant, f2, &place),
         });
-    let blocked_mode = blocked_mode_report(&design, &design.mode, show);
+    let blocked_mode = blocked_mode_report(&design, &design.mode, request, show);
     let mut blocked_modes = vec![blocked_mode.clone()];
-    blocked_modes.extend(also.iter().map(|m| blocked_mode_report(&design, m, show)));
+    blocked_modes.extend(
+        also.iter()
+            .map(|m| blocked_mode_report(&design, m, request, show)),
+    );
     Ok(DesignReport {
         scenario: request.label.clone(),
         backend: request.backend.name().into(),
@@ -359,6 +364,10 @@ fn params_of(scenario: &Scenario, request: &Request) -> DesignParams {
             Formula::LowRank => GainFormula::LowRank,
             Formula::Full => GainFormula::Full,
         },
+        null_space: NullSpaceParams {
+            direction: request.direction.rule(),
+            ..Default::default()
+        },
         ..Default::default()
     }
 }
@@ -373,9 +382,11 @@ fn formula_name(f: GainFormula) -> &'static str {
 fn blocked_mode_report(
     design: &BlockingDesign,
     mode: &BlockedMode,
+    request: &Request,
     show: bool,
 ) -> BlockedModeReport {
     let step = &mode.step;
+    let (direction, gain_by_direction) = direction_report(request, step.rule_gains);
     BlockedModeReport {
         lambda_p: complex(mode.lambda),
         index: mode.index + 1,
@@ -384,6 +395,8 @@ fn blocked_mode_report(
         blocking: blocking_name(&mode.blocking).into(),
         reason: mode.blocking.reason.clone(),
         freedom: step.freedom(),
+        direction,
+        gain_by_direction,
         null_space_method: step.method.name().into(),
         null_space_residual: step.residual,
         blocking_residual: step.blocking_residual,

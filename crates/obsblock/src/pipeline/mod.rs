@@ -12,7 +12,7 @@
 //! |---|---|---|
 //! | blocked mode | the slowest simple eigenvalue other than the consensus mode 0 (for a conjugate pair, the member with positive imaginary part) | [`obsblock_assign::slowest_nontrivial`] |
 //! | `lambda_p` by value | the nearest eigenvalue; a warning names both when farther than [`SNAP_TOLERANCE`]` * scale` | [`rules`] |
-//! | `h` when `dim null(N4) > 1` | `vhat` closest to the open-loop `v_p` in least squares | [`obsblock_assign::blocking_direction`] |
+//! | `h` when `dim null(N4) > 1` | `vhat` closest to the open-loop `v_p` in least squares, or (`--direction least-gain`) the least `\|\|F2\|\|_F` of blocking the mode alone | [`obsblock_assign::DirectionProblem::choose`] |
 //! | `Lambda_D` | the best-conditioned admissible set among the [`obsblock_assign::lambda_d_window`] slowest modes, skipping sets whose closed loop repeats `lambda_p` | [`obsblock_assign::search_lambda_d`] |
 //! | blocking set | the compromised nodes when there are enough actuators (Theorem 1), else a minimum vertex cutset (dense engine) | [`obsblock_assign::BlockingSet`] |
 //! | engine | sparse from [`AUTO_SPARSE_FROM`] nodes when it serves the request | [`rules`] |
@@ -53,7 +53,9 @@ pub use convert::matrix;
 pub use cost::{DENSE_FLOP_LIMIT, OPERATIONS_PER_SECOND};
 pub use error::PipelineError;
 pub use obsblock_observer::pbh::SVD_PBH_LIMIT;
-pub use options::{Approach, BackendChoice, DesignOptions, Engine, Formula, ModeRequest};
+pub use options::{
+    Approach, BackendChoice, DesignOptions, DirectionChoice, Engine, Formula, ModeRequest,
+};
 pub use place::{PartialReport, PlaceOptions, PlaceReport, place};
 pub use report::*;
 pub use rules::{AUTO_SPARSE_FROM, SNAP_TOLERANCE};

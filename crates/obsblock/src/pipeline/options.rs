@@ -106,6 +106,28 @@ pub enum Formula {
     Full,
 }
 
+/// How to choose the blocked eigenvector when `dim null(N4) > 1` (`--direction`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum DirectionChoice {
+    /// `vhat` closest to the open-loop eigenvector `v_p` (the closed loop changes the mode's
+    /// shape least).
+    #[default]
+    Closest,
+    /// The least `||F2||_F` of blocking the mode alone (a generalised Rayleigh quotient on
+    /// `null(N4)`).
+    LeastGain,
+}
+
+impl DirectionChoice {
+    /// The rule of obsblock-assign both engines evaluate.
+    pub(crate) fn rule(self) -> obsblock_assign::DirectionRule {
+        match self {
+            Self::Closest => obsblock_assign::DirectionRule::ClosestToMode,
+            Self::LeastGain => obsblock_assign::DirectionRule::LeastGain,
+        }
+    }
+}
+
 /// Which mode to block, overriding the scenario.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum ModeRequest {
@@ -136,6 +158,8 @@ pub struct DesignOptions {
     pub sensors: Option<Vec<usize>>,
     /// State-feedback formula.
     pub formula: Formula,
+    /// How to choose `h` (so `vhat`) when `dim null(N4) > 1`.
+    pub direction: DirectionChoice,
     /// Give full gain matrices and vectors at every size (else up to
     /// [`super::FULL_MATRIX_LIMIT`] nodes).
     pub full: bool,
@@ -160,6 +184,7 @@ impl Default for DesignOptions {
             blocking: None,
             sensors: None,
             formula: Formula::LowRank,
+            direction: DirectionChoice::Closest,
             full: false,
             lu_flop_limit: obsblock_sparse::LU_FLOP_LIMIT,
             dense_flop_limit: super::DENSE_FLOP_LIMIT,
@@ -181,6 +206,7 @@ pub(crate) struct Request {
     /// 0-based.
     pub sensors: Vec<usize>,
     pub formula: Formula,
+    pub direction: DirectionChoice,
     pub full: bool,
     pub lu_flop_limit: f64,
     pub dense_flop_limit: f64,
@@ -261,6 +287,7 @@ impl DesignOptions {
             blocking: self.blocking.unwrap_or(spec.blocking),
             sensors,
             formula: self.formula,
+            direction: self.direction,
             full: self.full,
             lu_flop_limit: self.lu_flop_limit,
             dense_flop_limit: self.dense_flop_limit,

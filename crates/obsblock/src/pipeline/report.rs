@@ -267,6 +267,10 @@ pub struct BlockedModeReport {
     pub reason: String,
     /// `dim null(N4)`: how many directions `h` were possible.
     pub freedom: usize,
+    /// The rule that chose `h` (`closest_to_v_p` or `least_gain`; `--direction`).
+    pub direction: String,
+    /// `||F2||_F` of blocking this mode alone under each rule, when `freedom > 1` (else null).
+    pub gain_by_direction: Option<DirectionGains>,
     /// How the null-space basis was computed (`bordered` or `svd`).
     pub null_space_method: String,
     /// `||(L - lambda_p I) vhat + B g|| / (scale ||vhat||)`.
@@ -283,6 +287,16 @@ pub struct BlockedModeReport {
     /// `vhat`, the closed-loop eigenvector the adversary cannot see (zero on the blocking set);
     /// up to the size limit of `F2`.
     pub v_hat: Option<Vec<Complex>>,
+}
+
+/// `||F2||_F` of the one-mode state feedback under each rule for `h`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DirectionGains {
+    /// With `vhat` closest to the open-loop `v_p`.
+    pub closest_to_v_p: f64,
+    /// With the least-gain `h`.
+    pub least_gain: f64,
 }
 
 /// A minimum vertex cutset and the two sides it separates.

@@ -16,8 +16,8 @@ use obsblock_sparse::{
 };
 
 use super::convert::{
-    blocking_name, certificate_report, complex, complex_vec, cutset_report, nodes, rows,
-    verification_report,
+    blocking_name, certificate_report, complex, complex_vec, cutset_report, direction_report,
+    nodes, rows, verification_report,
 };
 use super::options::{ModeRequest, Request};
 use super::report::*;
@@ -47,6 +47,10 @@ pub(crate) fn run(scenario: &Scenario, request: &Request) -> Result<DesignReport
         },
         also_block,
         lu_flop_limit: request.lu_flop_limit,
+        null_space: obsblock_sparse::SparseNullSpaceParams {
+            direction: request.direction.rule(),
+            ..Default::default()
+        },
         ..Default::default()
     };
     // One blocking set per blocked mode, in the order the design asks for them.
@@ -302,8 +306,9 @@ impl Run<'_> {
             .blocked()
             .zip(&blocking)
             .zip(gaps)
-            .map(
-                |(((index, lambda, step), blocking), gap)| BlockedModeReport {
+            .map(|(((index, lambda, step), blocking), gap)| {
+                let (direction, gain_by_direction) = direction_report(request, step.rule_gains);
+                BlockedModeReport {
                     lambda_p: complex(lambda),
                     index: index + 1,
                     gap,
@@ -311,6 +316,8 @@ impl Run<'_> {
                     blocking: blocking_name(blocking).into(),
                     reason: blocking.reason.clone(),
                     freedom: step.freedom(),
+                    direction,
+                    gain_by_direction,
                     null_space_method: "bordered".into(),
                     null_space_residual: step.residual,
                     blocking_residual: step.blocking_residual,
@@ -318,8 +325,8 @@ impl Run<'_> {
                     v_p: show.then(|| complex_vec(modes.right.column(index).iter())),
                     cutset: cutset_report(blocking),
                     v_hat: show.then(|| complex_vec(step.vhat.iter())),
-                },
-            )
+                }
+            })
             .collect();
         DesignReport {
             scenario: request.label.clone(),
