@@ -1,6 +1,7 @@
 //! The figures a user wants to look at: estimation errors per state and per observer (the paper's
-//! Figures 2 and 3), node states, the adversary's indistinguishable outputs, and eigenvalues in
-//! the complex plane before and after closing the loop.
+//! Figures 2 and 3), node states, the adversary's indistinguishable outputs, eigenvalues in
+//! the complex plane before and after closing the loop, and the feasibility map (which modes can
+//! be blocked, at what gain).
 
 use obsblock_linalg::{Backend, C64, EigenVectors};
 
@@ -270,4 +271,71 @@ pub fn loop_eigenvalues<B: Backend, M: LinearOperator>(
         open.values.iter().copied().collect(),
         closed.values.iter().copied().collect(),
     ))
+}
+
+/// One mode of the feasibility map, as [`feasibility_figure`] draws it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ModeFeasibilityPoint {
+    /// 1-based mode index.
+    pub index: usize,
+    /// `||C_A v|| / ||v||` today.
+    pub visibility: f64,
+    /// `||F2||_F` of blocking it alone at the compromised nodes, if possible.
+    pub at_compromised: Option<f64>,
+    /// The same at a minimum vertex cutset, if possible.
+    pub at_cutset: Option<f64>,
+}
+
+/// The feasibility map over the mode index: the gain of blocking each mode alone (log scale;
+/// circles at the compromised nodes, crosses at a cutset), and how visible each mode is today,
+/// blockable modes as dots and the others as crosses.
+pub fn feasibility_figure(modes: &[ModeFeasibilityPoint]) -> Figure {
+    let x = |m: &ModeFeasibilityPoint| m.index as f64;
+    let gains = |f: fn(&ModeFeasibilityPoint) -> Option<f64>| {
+        modes
+            .iter()
+            .filter_map(|m| f(m).map(|g| (x(m), g)))
+            .collect::<Vec<_>>()
+    };
+    let blockable = |m: &&ModeFeasibilityPoint| m.at_compromised.or(m.at_cutset).is_some();
+    let visible = |keep: bool| {
+        modes
+            .iter()
+            .filter(|m| blockable(m) == keep)
+            .map(|m| (x(m), m.visibility))
+            .collect::<Vec<_>>()
+    };
+    let mut fig = Figure::new("Which modes can be blocked", WIDTH, PANEL_HEIGHT);
+    fig.panels.push(Panel {
+        title: "Gain of blocking each mode alone".into(),
+        x_label: "mode index (ascending eigenvalue of L)".into(),
+        y_label: "||F2||_F".into(),
+        y_scale: Scale::Log10,
+        series: vec![
+            Series::markers(
+                "at the compromised nodes",
+                gains(|m| m.at_compromised),
+                Color::palette(0),
+                Marker::Circle,
+            ),
+            Series::markers(
+                "at a minimum cutset",
+                gains(|m| m.at_cutset),
+                Color::palette(3),
+                Marker::Cross,
+            ),
+        ],
+        ..Panel::default()
+    });
+    fig.panels.push(Panel {
+        title: "How much of each mode the adversary sees today".into(),
+        x_label: "mode index (ascending eigenvalue of L)".into(),
+        y_label: "||C_A v|| / ||v||".into(),
+        series: vec![
+            Series::markers("blockable", visible(true), Color::palette(2), Marker::Dot),
+            Series::markers("not blockable", visible(false), Color::BLACK, Marker::Cross),
+        ],
+        ..Panel::default()
+    });
+    fig
 }

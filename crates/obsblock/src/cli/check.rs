@@ -4,6 +4,7 @@
 use std::fmt::Write as _;
 
 use obsblock::pipeline::{CheckOptions, CheckReport, PbhCheck, check_with};
+use obsblock::sim::figures::{ModeFeasibilityPoint, feasibility_figure};
 
 use super::common::{finite, fmt_c, fmt_ids, load_scenario, print_json};
 use super::{BackendChoice, CliError, CliResult};
@@ -28,6 +29,10 @@ pub struct Args {
     /// solves, counted in the budget).
     #[arg(long, value_name = "K")]
     pub modes: Option<usize>,
+    /// Write the feasibility map's figure (feasibility.svg and feasibility.png: the gain of
+    /// blocking each mode alone, and how visible each mode is today) into this folder.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<std::path::PathBuf>,
 }
 
 /// Run `obsblock check`.
@@ -40,11 +45,44 @@ pub fn run(args: Args) -> CliResult {
     };
     let report = check_with(&scenario, &options, &args.scenario)
         .map_err(|e| CliError::pipeline(&e).print_json_if(args.json))?;
+    if let Some(dir) = &args.out {
+        write_figure(&report, dir).map_err(|e| e.print_json_if(args.json))?;
+    }
     if args.json {
         return print_json(&report);
     }
     print!("{}", text(&report, scenario.network().edge_count()));
+    if let Some(dir) = &args.out {
+        println!(
+            "\nThe feasibility figure is {}",
+            dir.join("feasibility.svg").display()
+        );
+    }
     Ok(())
+}
+
+/// The feasibility map as a figure in `dir` (SVG and PNG).
+fn write_figure(report: &CheckReport, dir: &std::path::Path) -> Result<(), CliError> {
+    if report.feasibility.is_empty() {
+        return Err(CliError::new(
+            "the feasibility map is empty (above 200 nodes give --modes K), so there is no figure to write",
+        ));
+    }
+    let points: Vec<ModeFeasibilityPoint> = report
+        .feasibility
+        .iter()
+        .map(|m| ModeFeasibilityPoint {
+            index: m.index,
+            visibility: m.visibility,
+            at_compromised: m.gain_at_compromised,
+            at_cutset: m.gain_at_cutset,
+        })
+        .collect();
+    std::fs::create_dir_all(dir)
+        .map_err(|e| CliError::new(format!("cannot create {}: {e}", dir.display())))?;
+    feasibility_figure(&points)
+        .write(dir, "feasibility")
+        .map_err(|e| CliError::new(format!("cannot write the feasibility figure: {e}")))
 }
 
 fn test_line(out: &mut String, name: &str, t: &PbhCheck, controllability: bool) {
@@ -199,5 +237,26 @@ fn feasibility_text(out: &mut String, r: &CheckReport) {
     }
     for (k, why) in notes.iter().enumerate() {
         let _ = writeln!(out, "  [{}] {why}", k + 1);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_feasibility_figure_is_written_or_refused_when_empty() {
+        let paper = obsblock::graph::Scenario::builtin("paper").expect("built-in");
+        let options = CheckOptions::default();
+        let mut report = check_with(&paper, &options, "paper").expect("check");
+        let dir = std::env::temp_dir().join("obsblock-check-figure-test");
+        write_figure(&report, &dir).expect("figure");
+        let png = std::fs::read(dir.join("feasibility.png")).expect("png");
+        assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+        let svg = std::fs::read_to_string(dir.join("feasibility.svg")).expect("svg");
+        assert!(svg.contains("at a minimum cutset") && svg.trim_end().ends_with("</svg>"));
+        report.feasibility.clear();
+        let err = write_figure(&report, &dir).expect_err("empty map");
+        assert!(err.to_string().contains("--modes K"), "{err}");
     }
 }
