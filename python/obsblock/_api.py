@@ -66,6 +66,8 @@ def design(
     mode_index: Optional[int] = None,
     lambda_p: Optional[Number] = None,
     block: Optional[Sequence[int]] = None,
+    block_count: Optional[int] = None,
+    block_among: Optional[int] = None,
     blocking: Optional[str] = None,
     sensors: Optional[Sequence[int]] = None,
     direction: Optional[str] = None,
@@ -91,6 +93,10 @@ def design(
         block: several modes blocked at once by one state feedback, as 1-based
             indices (``[2, 3]``; the CLI's ``--mode-index 2,3``). By value: the
             scenario's ``design.block``.
+        block_count, block_among: block ``block_count`` modes chosen for the
+            least joint ``||F2||_F`` among the slowest ``block_among`` (default
+            twice as many) simple nonzero modes; ``report["mode_selection"]``
+            ranks the best sets. Dense engine.
         blocking: ``"auto"``, ``"compromised"`` or ``"cutset"``.
         sensors: sensor nodes (1-based) instead of the scenario's.
         direction: how to choose the blocked eigenvector when there is freedom
@@ -126,6 +132,8 @@ def design(
         mode_index=_index(mode_index, "mode_index"),
         lambda_p=_lambda(lambda_p),
         block=_indices(block),
+        block_count=_index(block_count, "block_count"),
+        block_among=_index(block_among, "block_among"),
         blocking=blocking,
         sensors=_ids(sensors),
         direction=direction,
@@ -171,6 +179,8 @@ def simulate(
     mode_index: Optional[int] = None,
     lambda_p: Optional[Number] = None,
     block: Optional[Sequence[int]] = None,
+    block_count: Optional[int] = None,
+    block_among: Optional[int] = None,
     blocking: Optional[str] = None,
     sensors: Optional[Sequence[int]] = None,
     direction: Optional[str] = None,
@@ -191,8 +201,8 @@ def simulate(
         x0: the initial state: an array of n values, or ``"ramp"`` (1..n, the
             paper's), ``"ones"``, ``"random"`` (seeded); default the
             scenario's, else the ramp.
-        backend, mode_index, lambda_p, block, blocking, sensors, direction,
-            dense_flop_limit: as
+        backend, mode_index, lambda_p, block, block_count, block_among, blocking,
+            sensors, direction, dense_flop_limit: as
             for :func:`design` (the design runs on the dense engine, with full
             gains, for the approach the loop needs; the budget also bounds the
             exact propagation).
@@ -226,6 +236,8 @@ def simulate(
         mode_index=_index(mode_index, "mode_index"),
         lambda_p=_lambda(lambda_p),
         block=_indices(block),
+        block_count=_index(block_count, "block_count"),
+        block_among=_index(block_among, "block_among"),
         blocking=blocking,
         sensors=_ids(sensors),
         direction=direction,

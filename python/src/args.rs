@@ -71,6 +71,9 @@ pub struct Choices<'a> {
     pub lambda_p: Option<(f64, f64)>,
     /// Several modes by 1-based index (the CLI's `--mode-index 2,3`).
     pub block: Option<Vec<usize>>,
+    /// `--block-count K --block-among M`.
+    pub block_count: Option<usize>,
+    pub block_among: Option<usize>,
     pub blocking: Option<&'a str>,
     pub sensors: Option<Vec<usize>>,
     pub direction: Option<&'a str>,
@@ -92,6 +95,8 @@ impl Choices<'_> {
             block: self
                 .block
                 .map(|list| list.into_iter().map(ModeRequest::Index).collect()),
+            block_count: self.block_count,
+            block_among: self.block_among,
             blocking: blocking(self.blocking)?,
             sensors: self.sensors,
             direction: choice("direction", self.direction)?.unwrap_or_default(),

@@ -20,8 +20,8 @@ fn to_json<T: serde::Serialize>(value: &T) -> Result<String, Failure> {
 #[pyfunction]
 #[pyo3(signature = (
     scenario_text, is_json, *, approach=None, engine=None, backend=None, mode_index=None,
-    lambda_p=None, block=None, blocking=None, sensors=None, direction=None, formula=None,
-    full=false, lu_flop_limit=None, dense_flop_limit=None
+    lambda_p=None, block=None, block_count=None, block_among=None, blocking=None, sensors=None,
+    direction=None, formula=None, full=false, lu_flop_limit=None, dense_flop_limit=None
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn design(
@@ -34,6 +34,8 @@ pub fn design(
     mode_index: Option<usize>,
     lambda_p: Option<(f64, f64)>,
     block: Option<Vec<usize>>,
+    block_count: Option<usize>,
+    block_among: Option<usize>,
     blocking: Option<&str>,
     sensors: Option<Vec<usize>>,
     direction: Option<&str>,
@@ -47,6 +49,8 @@ pub fn design(
         mode_index,
         lambda_p,
         block,
+        block_count,
+        block_among,
         blocking,
         sensors,
         direction,
@@ -94,8 +98,8 @@ pub fn check(
 #[pyfunction]
 #[pyo3(signature = (
     scenario_text, is_json, *, approach=None, backend=None, mode_index=None, lambda_p=None,
-    block=None, blocking=None, sensors=None, direction=None, t_end=None, dt=None, x0=None,
-    x0_values=None, dense_flop_limit=None
+    block=None, block_count=None, block_among=None, blocking=None, sensors=None, direction=None,
+    t_end=None, dt=None, x0=None, x0_values=None, dense_flop_limit=None
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate<'py>(
@@ -107,6 +111,8 @@ pub fn simulate<'py>(
     mode_index: Option<usize>,
     lambda_p: Option<(f64, f64)>,
     block: Option<Vec<usize>>,
+    block_count: Option<usize>,
+    block_among: Option<usize>,
     blocking: Option<&str>,
     sensors: Option<Vec<usize>>,
     direction: Option<&str>,
@@ -121,6 +127,8 @@ pub fn simulate<'py>(
         mode_index,
         lambda_p,
         block,
+        block_count,
+        block_among,
         blocking,
         sensors,
         direction,

@@ -200,3 +200,15 @@ def test_block_and_direction_keywords():
         obsblock.design(scenario, block=[2, 3], mode_index=2)
     with pytest.raises(obsblock.ObsblockError, match="1-based mode indices"):
         obsblock.design(scenario, block=2)
+
+
+def test_block_count_chooses_the_least_gain_set(cli):
+    report = obsblock.design("paper", approach="state", block_count=2, block_among=5)
+    assert to_json_values(report) == cli_json(cli, "design", "paper", "--approach", "state",
+                                              "--block-count", "2", "--block-among", "5")
+    selection = report["mode_selection"]
+    assert selection["method"] == "exact" and selection["sets_evaluated"] == 10
+    assert [m["index"] for m in report["blocked_modes"]] == selection["ranked"][0]["modes"]
+    assert np.isclose(report["state_feedback"]["gain_norm"], selection["ranked"][0]["gain"])
+    with pytest.raises(obsblock.ObsblockError, match="not both"):
+        obsblock.design("paper", block_count=2, mode_index=2)

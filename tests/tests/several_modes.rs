@@ -350,3 +350,79 @@ fn the_feasibility_map_agrees_with_the_designs_it_predicts() {
         );
     }
 }
+
+fn selection_options(count: usize, among: usize) -> DesignOptions {
+    DesignOptions {
+        approach: Approach::State,
+        block_count: Some(count),
+        block_among: Some(among),
+        ..DesignOptions::default()
+    }
+}
+
+/// The designed set is the ranked first, its gain is the design's, and (exact search) no other
+/// pair of the candidates, designed one by one, costs less.
+#[test]
+fn the_least_gain_set_of_the_paper_beats_every_other_pair() {
+    let paper = Scenario::builtin("paper").unwrap();
+    let report = pipeline::design(&paper, &selection_options(2, 5)).unwrap();
+    let sel = report.mode_selection.as_ref().unwrap();
+    assert_eq!((sel.method.as_str(), sel.sets_evaluated), ("exact", 10));
+    assert_eq!(sel.candidates, vec![2, 3, 4, 5, 6]);
+    let best = &sel.ranked[0];
+    let designed: Vec<usize> = report.blocked_modes.iter().map(|m| m.index).collect();
+    assert_eq!(designed, best.modes);
+    check(&report, 2);
+    let norm = report.state_feedback.as_ref().unwrap().gain_norm.unwrap();
+    assert!(
+        (norm - best.gain).abs() <= 1e-10 * norm,
+        "{norm} vs {}",
+        best.gain
+    );
+    for w in sel.ranked.windows(2) {
+        assert!(w[0].gain <= w[1].gain);
+    }
+    for a in 2..=6 {
+        for b in a + 1..=6 {
+            let o = options(
+                BackendChoice::Faer,
+                vec![ModeRequest::Index(a), ModeRequest::Index(b)],
+            );
+            let gain = pipeline::design(&paper, &o)
+                .unwrap()
+                .state_feedback
+                .unwrap()
+                .gain_norm;
+            assert!(gain.unwrap() >= best.gain * (1.0 - 1e-12), "modes {a}, {b}");
+        }
+    }
+}
+
+#[test]
+fn a_large_candidate_list_is_searched_greedily_and_bad_requests_are_refused() {
+    let mut rng = Rng::seed_from_u64(8);
+    let net = obsblock::graph::generate::watts_strogatz(&mut rng, 60, 6, 0.2).unwrap();
+    let roles = obsblock::graph::Roles::new(&net, &[0, 20, 40], &[], &[10, 50]).unwrap();
+    let ws = Scenario::new(net, roles).unwrap();
+    // C(40, 4) = 91390 sets: above the exact limit.
+    let report = pipeline::design(&ws, &selection_options(4, 40)).unwrap();
+    let sel = report.mode_selection.as_ref().unwrap();
+    assert_eq!(sel.method, "greedy");
+    assert!(sel.sets_evaluated <= 4 * 40);
+    check(&report, 4);
+    let norm = report.state_feedback.as_ref().unwrap().gain_norm.unwrap();
+    assert!((norm - sel.ranked[0].gain).abs() <= 1e-10 * norm);
+    let paper = Scenario::builtin("paper").unwrap();
+    let refused = |o: DesignOptions| pipeline::design(&paper, &o).unwrap_err().to_string();
+    let with_mode = DesignOptions {
+        mode: Some(ModeRequest::Index(2)),
+        ..selection_options(2, 5)
+    };
+    assert!(refused(with_mode).contains("not both"));
+    assert!(refused(selection_options(3, 2)).contains("count <= among"));
+    let sparse = DesignOptions {
+        engine: Engine::Sparse,
+        ..selection_options(2, 5)
+    };
+    assert!(refused(sparse).contains("dense engine"));
+}

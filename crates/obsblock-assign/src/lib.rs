@@ -45,6 +45,7 @@ mod null_space;
 mod output_feedback;
 mod plant;
 mod scalar;
+mod selection;
 mod several;
 mod spectrum;
 mod state_feedback;
@@ -72,6 +73,9 @@ pub use output_feedback::{
     OutputFeedbackParams, precheck, real_gain, sensing_condition, solve_f1,
 };
 pub use plant::{Plant, check_roles};
+pub use selection::{
+    EXACT_SEARCH_LIMIT, LeastGainSets, RANKED_SETS, SearchMethod, SetGain, least_gain_sets, subsets,
+};
 pub use several::{
     COUPLING_CONDITION_LIMIT, ModeStep, SeveralModesFactors, SeveralModesFeedback, blockable_count,
     distinct_modes, several_modes_factors, several_modes_feedback,

@@ -59,6 +59,15 @@ pub struct ChoiceArgs {
     /// Default: the slowest simple eigenvalue other than the consensus mode 0.
     #[arg(long, value_delimiter = ',')]
     pub mode_index: Option<Vec<usize>>,
+    /// Block this many modes, chosen for the least joint ||F2||_F among the slowest
+    /// --block-among simple nonzero modes (every set when there are at most 20000, else
+    /// greedily); the report ranks the best sets. Dense engine.
+    #[arg(long, value_name = "K", conflicts_with_all = ["mode_index", "lambda_p"])]
+    pub block_count: Option<usize>,
+    /// The candidates of --block-count: the slowest M simple nonzero modes, a conjugate pair
+    /// counted once (default: twice --block-count).
+    #[arg(long, value_name = "M", requires = "block_count")]
+    pub block_among: Option<usize>,
     /// Where to block (overrides the scenario).
     #[arg(long, value_enum)]
     pub blocking: Option<BlockingArg>,
@@ -98,6 +107,8 @@ impl ChoiceArgs {
             backend: self.backend,
             mode,
             block,
+            block_count: self.block_count,
+            block_among: self.block_among,
             blocking: self.blocking.map(|b| match b {
                 BlockingArg::Auto => Blocking::Auto,
                 BlockingArg::Compromised => Blocking::Compromised,

@@ -78,6 +78,30 @@ pub fn report_text(r: &DesignReport, scenario: &Scenario, full: bool) -> String 
             r.engine.accurate_modes.unwrap_or(r.eigenvalues.len())
         );
     }
+    if let Some(sel) = &r.mode_selection {
+        let _ = writeln!(
+            out,
+            "Modes chosen for the least joint ||F2||_F: {} of candidates {} ({} search, {} sets)",
+            sel.count,
+            fmt_ids(&sel.candidates),
+            sel.method,
+            sel.sets_evaluated
+        );
+        for (rank, set) in sel.ranked.iter().enumerate() {
+            let _ = writeln!(
+                out,
+                "  {:>2}. modes {:<20} ||F2||_F = {:<10.4} coupling condition {:.3e}{}",
+                rank + 1,
+                fmt_ids(&set.modes),
+                set.gain,
+                set.coupling_condition,
+                if rank == 0 { "  (designed)" } else { "" }
+            );
+        }
+        for e in &sel.excluded {
+            let _ = writeln!(out, "  left out: mode {}: {}", e.index, e.reason);
+        }
+    }
     let b = &r.blocked_mode;
     let _ = writeln!(
         out,

@@ -148,6 +148,8 @@ fn simulations(args: &Args) -> CliResult {
             choice: super::design::ChoiceArgs {
                 lambda_p: None,
                 mode_index: None,
+                block_count: None,
+                block_among: None,
                 blocking: None,
                 sensors: None,
                 direction: Default::default(),

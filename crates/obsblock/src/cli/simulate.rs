@@ -230,6 +230,8 @@ mod tests {
             choice: ChoiceArgs {
                 lambda_p: None,
                 mode_index: None,
+                block_count: None,
+                block_among: None,
                 blocking: None,
                 sensors: None,
                 direction: Default::default(),

@@ -31,7 +31,7 @@ pub(crate) fn run<B: Backend>(
     let backend = B::default();
     let plant = crate::plant_of(scenario)?.with_sensors(request.sensors.clone())?;
     let params = params_of(scenario, request);
-    let design = BlockingDesign::new(&backend, plant, &params)?;
+    let mut design = BlockingDesign::new(&backend, plant, &params)?;
     let mut warnings = Vec::new();
     if let Some(ModeRequest::Value(z)) = request.mode {
         warnings.extend(rules::snap_warning(
@@ -40,7 +40,16 @@ pub(crate) fn run<B: Backend>(
             design.plant.scale(),
         ));
     }
-    let also = also_blocked(&backend, &design, &params, request, &mut warnings)?;
+    let (also, mode_selection) = match request.select {
+        Some((count, among)) => {
+            let (also, report) = selected(&backend, &mut design, &params, count, among)?;
+            (also, Some(report))
+        }
+        None => (
+            also_blocked(&backend, &design, &params, request, &mut warnings)?,
+            None,
+        ),
+    };
     let show = request.full || design.plant.node_count() <= super::FULL_MATRIX_LIMIT;
     let vhat = show.then(|| complex_vec(design.mode.step.vhat.iter()));
     let approach = request.approach;
@@ -110,6 +119,7 @@ pub(crate) fn run<B: Backend>(
         eigenvalues: complex_vec(design.spectrum.values.iter()),
         blocked_mode,
         blocked_modes,
+        mode_selection,
         output_feedback: output,
         state_feedback: state,
         observer,
@@ -217,18 +227,90 @@ fn also_blocked<B: Backend>(
         .iter()
         .map(|&p| design.also_block(backend, p, params))
         .collect::<Result<Vec<_>, _>>()?;
-    if !also.is_empty() {
-        let sets: Vec<&BlockingSet> = std::iter::once(&design.mode)
-            .chain(&also)
-            .map(|m| &m.blocking)
-            .collect();
-        let hidden = indices
-            .iter()
-            .map(|&p| if spectrum.is_real(p) { 1 } else { 2 })
-            .sum();
-        obsblock_assign::blockable_count(design.plant.node_count(), &sets, hidden)?;
-    }
+    check_count(design, &also)?;
     Ok(also)
+}
+
+/// The count bound of several modes ([`obsblock_assign::blockable_count`]).
+fn check_count(design: &BlockingDesign, also: &[BlockedMode]) -> Result<(), PipelineError> {
+    if also.is_empty() {
+        return Ok(());
+    }
+    let modes: Vec<&BlockedMode> = std::iter::once(&design.mode).chain(also).collect();
+    let sets: Vec<&BlockingSet> = modes.iter().map(|m| &m.blocking).collect();
+    let spectrum = &design.spectrum;
+    let hidden = modes
+        .iter()
+        .map(|m| if spectrum.is_real(m.index) { 1 } else { 2 })
+        .sum();
+    obsblock_assign::blockable_count(design.plant.node_count(), &sets, hidden)?;
+    Ok(())
+}
+
+/// `--block-count`: the `count` modes of least joint gain among the `among` slowest simple
+/// nonzero modes (a pair once, by its member of positive imaginary part). Each candidate gets
+/// its step by the usual rules; those that cannot be blocked alone are left out, with why. The
+/// design's mode becomes the chosen set's first; the others are returned.
+fn selected<B: Backend>(
+    backend: &B,
+    design: &mut BlockingDesign,
+    params: &DesignParams,
+    count: usize,
+    among: usize,
+) -> Result<(Vec<BlockedMode>, ModeSelectionReport), PipelineError> {
+    let spectrum = &design.spectrum;
+    let tolerance = params.gap_tolerance() * design.plant.scale();
+    let candidates: Vec<usize> = (0..spectrum.len())
+        .filter(|&i| spectrum.values[i].norm() >= tolerance && spectrum.gap(i) >= tolerance)
+        .filter(|&i| spectrum.values[i].im >= 0.0)
+        .take(among)
+        .collect();
+    let mut blockable = Vec::new();
+    let mut excluded = Vec::new();
+    for &i in &candidates {
+        match design.also_block(backend, i, params) {
+            Ok(m) => blockable.push(m),
+            Err(e) => excluded.push(ExcludedMode {
+                index: i + 1,
+                reason: e.to_string(),
+            }),
+        }
+    }
+    let steps: Vec<obsblock_assign::ModeStep<'_>> = blockable
+        .iter()
+        .map(|m| obsblock_assign::ModeStep {
+            index: m.index,
+            vhat: &m.step.vhat,
+            g: &m.step.g,
+        })
+        .collect();
+    let search = obsblock_assign::least_gain_sets(backend, spectrum, &steps, count)?;
+    let report = ModeSelectionReport {
+        count,
+        candidates: candidates.iter().map(|i| i + 1).collect(),
+        excluded,
+        method: search.method.name().into(),
+        sets_evaluated: search.evaluated,
+        ranked: search
+            .ranked
+            .iter()
+            .map(|s| RankedSet {
+                modes: s.members.iter().map(|&c| blockable[c].index + 1).collect(),
+                gain: s.gain,
+                coupling_condition: s.coupling_condition,
+            })
+            .collect(),
+    };
+    let chosen = &search.ranked[0].members;
+    let mut picked: Vec<BlockedMode> = Vec::with_capacity(chosen.len());
+    for (c, m) in blockable.into_iter().enumerate() {
+        if chosen.contains(&c) {
+            picked.push(m);
+        }
+    }
+    design.mode = picked.remove(0);
+    check_count(design, &picked)?;
+    Ok((picked, report))
 }
 
 /// One state feedback blocking the design's mode and every mode of `also`: its report, one

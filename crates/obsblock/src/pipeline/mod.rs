@@ -88,7 +88,7 @@ pub fn design(scenario: &Scenario, options: &DesignOptions) -> Result<DesignRepo
             approach,
             approach.observer(!request.sensors.is_empty()),
             observers,
-            request.more.len(),
+            request.more.len() + request.select.map_or(0, |(_, among)| among),
         )
         .within(request.dense_flop_limit)?;
     }

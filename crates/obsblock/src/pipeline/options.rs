@@ -152,6 +152,13 @@ pub struct DesignOptions {
     /// Several modes to block at once by one state feedback (a complex mode stands for its
     /// conjugate pair); overrides `mode` and the scenario. `None`: as `mode` says.
     pub block: Option<Vec<ModeRequest>>,
+    /// Block this many modes, chosen among the slowest [`DesignOptions::block_among`] for the
+    /// least joint `||F2||_F` (exhaustively up to [`obsblock_assign::EXACT_SEARCH_LIMIT`] sets,
+    /// greedily beyond); excludes `mode` and `block`. Dense engine.
+    pub block_count: Option<usize>,
+    /// The candidates of `block_count`: the slowest this many simple nonzero modes (a conjugate
+    /// pair counts once). `None`: twice `block_count`.
+    pub block_among: Option<usize>,
     /// Where to block; `None`: the scenario's (default automatic).
     pub blocking: Option<Blocking>,
     /// Sensor nodes (1-based) instead of the scenario's.
@@ -181,6 +188,8 @@ impl Default for DesignOptions {
             backend: BackendChoice::Faer,
             mode: None,
             block: None,
+            block_count: None,
+            block_among: None,
             blocking: None,
             sensors: None,
             formula: Formula::LowRank,
@@ -202,6 +211,8 @@ pub(crate) struct Request {
     pub mode: Option<ModeRequest>,
     /// The further modes blocked by the same state feedback (empty: one mode).
     pub more: Vec<ModeRequest>,
+    /// `--block-count K --block-among M`: choose `K` modes among `M` candidates.
+    pub select: Option<(usize, usize)>,
     pub blocking: Blocking,
     /// 0-based.
     pub sensors: Vec<usize>,
@@ -214,6 +225,32 @@ pub(crate) struct Request {
 }
 
 impl DesignOptions {
+    /// `block_count` and `block_among`, checked against the network size.
+    fn selection(&self, n: usize) -> Result<Option<(usize, usize)>, PipelineError> {
+        let Some(k) = self.block_count else {
+            return match self.block_among {
+                Some(_) => Err(PipelineError::bad_input(
+                    "block_among chooses the candidates of block_count; give both",
+                )),
+                None => Ok(None),
+            };
+        };
+        if self.mode.is_some() || self.block.is_some() {
+            return Err(PipelineError::bad_input(
+                "block_count chooses the modes itself; give it or the modes (mode, block), not both",
+            ));
+        }
+        let among = self.block_among.unwrap_or(2 * k);
+        if k == 0 || among < k || among >= n {
+            return Err(PipelineError::bad_input(format!(
+                "block_count = {k} among {among} candidates: need 1 <= count <= among <= n - 1 = {} \
+                 (the candidates are the slowest nonzero modes)",
+                n.saturating_sub(1)
+            )));
+        }
+        Ok(Some((k, among)))
+    }
+
     /// Check every option against the scenario, before anything is computed.
     pub(crate) fn validate(&self, scenario: &Scenario) -> Result<Request, PipelineError> {
         let n = scenario.network().node_count();
@@ -264,6 +301,7 @@ impl DesignOptions {
             Some((first, rest)) => (Some(*first), rest.to_vec()),
             None => (None, Vec::new()),
         };
+        let select = self.selection(n)?;
         if let Some(poles) = &spec.observer_poles {
             check_self_conjugate(poles).map_err(|m| bad(format!("design.observer_poles: {m}")))?;
         }
@@ -282,8 +320,9 @@ impl DesignOptions {
         Ok(Request {
             approach: self.approach,
             backend: self.backend,
-            mode,
-            more,
+            mode: if select.is_some() { None } else { mode },
+            more: if select.is_some() { Vec::new() } else { more },
+            select,
             blocking: self.blocking.unwrap_or(spec.blocking),
             sensors,
             formula: self.formula,

@@ -69,6 +69,8 @@ pub struct DesignReport {
     /// Every blocked mode, `blocked_mode` first: one entry for one mode, several when one state
     /// feedback blocks several (`design.block`; a complex entry stands for its conjugate pair).
     pub blocked_modes: Vec<BlockedModeReport>,
+    /// How the blocked modes were chosen by `--block-count` (null when they were given).
+    pub mode_selection: Option<ModeSelectionReport>,
     /// Output feedback `u = -F1 y_O` (Algorithm 1); `null` when not asked for.
     pub output_feedback: Option<OutputFeedbackReport>,
     /// State feedback `u = -F2 x`; `null` when not asked for.
@@ -287,6 +289,46 @@ pub struct BlockedModeReport {
     /// `vhat`, the closed-loop eigenvector the adversary cannot see (zero on the blocking set);
     /// up to the size limit of `F2`.
     pub v_hat: Option<Vec<Complex>>,
+}
+
+/// The least-gain choice of the blocked modes (`--block-count K --block-among M`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModeSelectionReport {
+    /// How many modes were to be blocked.
+    pub count: usize,
+    /// The candidates: the slowest simple nonzero modes (1-based indices; a pair once).
+    pub candidates: Vec<usize>,
+    /// Candidates that cannot be blocked alone, with why (left out of the search).
+    pub excluded: Vec<ExcludedMode>,
+    /// `exact` (every set) or `greedy` (one mode at a time).
+    pub method: String,
+    /// How many sets were evaluated.
+    pub sets_evaluated: usize,
+    /// The best sets, least joint gain first; the first is the one designed.
+    pub ranked: Vec<RankedSet>,
+}
+
+/// A candidate mode left out of the search.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExcludedMode {
+    /// 1-based index.
+    pub index: usize,
+    /// Why it cannot be blocked.
+    pub reason: String,
+}
+
+/// One set of modes and the gain of blocking them together.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RankedSet {
+    /// 1-based mode indices.
+    pub modes: Vec<usize>,
+    /// `||F2||_F` of the one gain blocking them all.
+    pub gain: f64,
+    /// Condition number of `W^T Vhat`.
+    pub coupling_condition: f64,
 }
 
 /// `||F2||_F` of the one-mode state feedback under each rule for `h`.

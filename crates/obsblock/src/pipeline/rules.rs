@@ -89,6 +89,12 @@ fn dense_only_reason(request: &Request) -> Option<String> {
     if request.formula == Formula::Full {
         return Some("the full F2 formula needs every eigenvector (dense engine)".into());
     }
+    if request.select.is_some() {
+        return Some(
+            "choosing the least-gain set of modes (block_count) runs on the dense engine so far"
+                .into(),
+        );
+    }
     let by_value = |m: &Option<ModeRequest>| matches!(m, Some(ModeRequest::Value(_)));
     if !request.more.is_empty()
         && (by_value(&request.mode) || request.more.iter().any(|m| by_value(&Some(*m))))

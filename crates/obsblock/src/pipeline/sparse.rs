@@ -340,6 +340,7 @@ impl Run<'_> {
             eigenvalues: complex_vec(modes.values.iter()),
             blocked_mode: blocked_modes[0].clone(),
             blocked_modes,
+            mode_selection: None,
             output_feedback: output,
             state_feedback: state,
             observer: skipped
