@@ -121,36 +121,43 @@ fn the_paper_blocks_its_two_slowest_modes_from_the_scenario_or_the_options() {
 
 #[test]
 fn a_complex_pair_and_a_real_mode_of_a_directed_network() {
-    let mut rng = Rng::seed_from_u64(5);
-    let mut found = 0;
-    for _ in 0..20 {
-        let net = obsblock::graph::generate::erdos_renyi(&mut rng, 24, 72, true, true).unwrap();
-        let roles = obsblock::graph::Roles::new(&net, &[0, 1, 2, 3], &[], &[22, 23]).unwrap();
-        let scenario = Scenario::new(net, roles).unwrap();
-        let check_report = pipeline::check(&scenario, BackendChoice::Faer, "er").unwrap();
-        let values: Vec<(f64, f64)> = check_report
-            .eigenvalues
-            .iter()
-            .map(|z| (z.0, z.1))
-            .collect();
-        let pair = values.iter().position(|z| z.1 > 1e-6);
-        let real = (1..values.len()).find(|&i| values[i].1 == 0.0);
-        let (Some(pair), Some(real)) = (pair, real) else {
-            continue;
-        };
-        let block = vec![ModeRequest::Index(pair + 1), ModeRequest::Index(real + 1)];
+    let found = directed_with_pair_and_real(20, 24);
+    for (scenario, [pair, real]) in &found {
+        let block = vec![ModeRequest::Index(*pair), ModeRequest::Index(*real)];
         for backend in [BackendChoice::Faer, BackendChoice::Nalgebra] {
-            match pipeline::design(&scenario, &options(backend, block.clone())) {
+            match pipeline::design(scenario, &options(backend, block.clone())) {
                 Ok(report) => assert_eq!(check(&report, 2), 3),
                 Err(e) => panic!("{e}"),
             }
         }
-        found += 1;
     }
     assert!(
-        found >= 5,
-        "only {found} networks had a complex pair and a real mode"
+        found.len() >= 5,
+        "only {} networks had a complex pair and a real mode",
+        found.len()
     );
+}
+
+/// Of `draws` seeded directed Erdős–Rényi networks (24 nodes, 72 arcs, actuators 1-4,
+/// compromised 23 and 24), those with a complex pair (its positive member) and a nonzero real
+/// eigenvalue among the `within` slowest, with their 1-based indices.
+fn directed_with_pair_and_real(draws: usize, within: usize) -> Vec<(Scenario, [usize; 2])> {
+    let mut rng = Rng::seed_from_u64(5);
+    let mut found = Vec::new();
+    for _ in 0..draws {
+        let net = obsblock::graph::generate::erdos_renyi(&mut rng, 24, 72, true, true).unwrap();
+        let roles = obsblock::graph::Roles::new(&net, &[0, 1, 2, 3], &[], &[22, 23]).unwrap();
+        let scenario = Scenario::new(net, roles).unwrap();
+        let values = pipeline::check(&scenario, BackendChoice::Faer, "er")
+            .unwrap()
+            .eigenvalues;
+        let pair = (0..within).find(|&i| values[i].1 > 1e-6);
+        let real = (1..within).find(|&i| values[i].1 == 0.0);
+        if let (Some(pair), Some(real)) = (pair, real) {
+            found.push((scenario, [pair + 1, real + 1]));
+        }
+    }
+    found
 }
 
 #[test]
@@ -218,25 +225,14 @@ fn the_engines_agree_on_several_modes_undirected_and_directed() {
         assert_eq!(engines_agree(&ws, &[2, 3, 4, 5, 6]), 5);
     }
     // A complex pair and a real mode of a directed network (the LU path).
-    let mut rng = Rng::seed_from_u64(5);
-    let mut found = 0;
-    for _ in 0..10 {
-        let net = obsblock::graph::generate::erdos_renyi(&mut rng, 24, 72, true, true).unwrap();
-        let roles = obsblock::graph::Roles::new(&net, &[0, 1, 2, 3], &[], &[22, 23]).unwrap();
-        let scenario = Scenario::new(net, roles).unwrap();
-        let values = pipeline::check(&scenario, BackendChoice::Faer, "er")
-            .unwrap()
-            .eigenvalues;
-        let pair = (1..6).find(|&i| values[i].1 > 1e-6);
-        let real = (1..6).find(|&i| values[i].1 == 0.0);
-        if let (Some(pair), Some(real)) = (pair, real) {
-            assert_eq!(engines_agree(&scenario, &[pair + 1, real + 1]), 3);
-            found += 1;
-        }
+    let found = directed_with_pair_and_real(10, 6);
+    for (scenario, modes) in &found {
+        assert_eq!(engines_agree(scenario, modes), 3);
     }
     assert!(
-        found >= 3,
-        "only {found} networks had both kinds of slow mode"
+        found.len() >= 3,
+        "only {} networks had both kinds of slow mode",
+        found.len()
     );
 }
 

@@ -87,7 +87,10 @@ impl DirectionProblem<'_> {
     /// `w_p` (no state feedback keeps the other eigenpairs with it).
     pub fn choose(&self, rule: DirectionRule) -> Result<Direction, DesignError> {
         let k = self.blocking_basis;
-        let closest = self.normalized(&closest_direction(&(self.n1 * k), self.v_p));
+        // `N1 K` and `N2 K`, formed once: every rule below works on them.
+        let (m1, m2) = (self.n1 * k, self.n2 * k);
+        let y_closest = closest_direction(&m1, self.v_p);
+        let closest = self.normalized(&y_closest);
         if k.ncols() == 1 {
             return Ok(Direction {
                 h: closest.0,
@@ -95,9 +98,9 @@ impl DirectionProblem<'_> {
                 gains: None,
             });
         }
-        let mut y = self.least_gain_y();
+        let mut y = self.least_gain_y(&m1, &m2);
         if !self.real {
-            y = PairGain::new(self).descend(&y, &closest_direction(&(self.n1 * k), self.v_p));
+            y = PairGain::new(self.w_p, &m1, &m2).descend(&y, &y_closest);
         }
         let least = self.normalized(&y);
         let (gain_closest, gain_least) = (self.gain(&closest)?, self.gain(&least)?);
@@ -127,14 +130,13 @@ impl DirectionProblem<'_> {
         normalized_direction(self.n1, &(self.blocking_basis * y))
     }
 
-    /// `y = A^{-1} conj(c)`, `A = (N2 K)^H (N2 K) = R^H R` by a Gram–Schmidt QR of `N2 K`
+    /// `y = A^{-1} conj(c)` for `m1 = N1 K`, `m2 = N2 K`: `A = m2^H m2 = R^H R` by a Gram–Schmidt QR of `m2`
     /// (`d` columns), then two triangular solves. Diagonal entries of `R` are floored at
     /// `eps * max |r_jj|`: a direction with no input at all (an open-loop eigenvector already
     /// zero on the blocking set) then dominates, as it should (its gain is zero).
-    fn least_gain_y(&self) -> DVector<C64> {
-        let k = self.blocking_basis;
-        let c = ((self.n1 * k).transpose() * self.w_p).conjugate();
-        let (_, mut r) = gram_schmidt(&(self.n2 * k));
+    fn least_gain_y(&self, m1: &DMatrix<C64>, m2: &DMatrix<C64>) -> DVector<C64> {
+        let c = (m1.transpose() * self.w_p).conjugate();
+        let (_, mut r) = gram_schmidt(m2);
         let d = r.ncols();
         let big = (0..d).map(|j| r[(j, j)].norm()).fold(0.0, f64::max);
         let floor = (f64::EPSILON * big).max(f64::MIN_POSITIVE);
@@ -180,8 +182,8 @@ struct PairGain {
 }
 
 impl PairGain {
-    fn new(p: &DirectionProblem<'_>) -> Self {
-        let k = p.blocking_basis;
+    /// From the left eigenvector `w` and `m1 = N1 K`, `m2 = N2 K`.
+    fn new(w: &DVector<C64>, m1: &DMatrix<C64>, m2: &DMatrix<C64>) -> Self {
         let split = |u: &DMatrix<C64>| {
             let (re, im) = (u.map(|z| z.re), u.map(|z| z.im));
             let d = u.ncols();
@@ -193,11 +195,9 @@ impl PairGain {
             b.columns_mut(d, d).copy_from(&re);
             (a, b)
         };
-        let ws = DMatrix::from_fn(p.w_p.len(), 2, |i, c| {
-            if c == 0 { p.w_p[i].re } else { p.w_p[i].im }
-        });
-        let (ua, ub) = split(&(p.n1 * k));
-        let (ga, gb) = split(&(p.n2 * k));
+        let ws = DMatrix::from_fn(w.len(), 2, |i, c| if c == 0 { w[i].re } else { w[i].im });
+        let (ua, ub) = split(m1);
+        let (ga, gb) = split(m2);
         let gram = ws.transpose() * &ws;
         Self {
             wa: ws.transpose() * ua,

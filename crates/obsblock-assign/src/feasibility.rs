@@ -79,12 +79,11 @@ pub fn feasibility_map<B: Backend>(
                     compromised.as_ref().err().map(ToString::to_string).unwrap_or_default()
                 )),
             };
-            let v = spectrum.right_vector(p);
             ModeFeasibility {
                 index: p,
                 lambda: spectrum.values[p],
                 gap: spectrum.gap(p),
-                visibility: v.select_rows(plant.compromised().iter()).norm() / v.norm(),
+                visibility: plant.visibility(&spectrum.right_vector(p)),
                 at_compromised: compromised.map(|(_, _, norm)| norm),
                 at_cutset: cutset.map(|(_, _, norm)| norm),
                 output_feedback,

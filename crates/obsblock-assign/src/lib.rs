@@ -64,8 +64,8 @@ pub use direction::{
 pub use error::DesignError;
 pub use feasibility::{ModeFeasibility, feasibility_map};
 pub use modes::{
-    LAMBDA_D_EXTRA, LambdaDSearch, Modes, Unit, candidate_units, lambda_d_window, search_lambda_d,
-    slowest_nontrivial,
+    LAMBDA_D_EXTRA, LambdaDSearch, Modes, Unit, candidate_units, is_simple_nontrivial,
+    lambda_d_window, search_lambda_d, slowest_nontrivial,
 };
 pub use null_space::{NullSpaceMethod, NullSpaceParams, NullSpaceStep};
 pub use output_feedback::{

@@ -83,10 +83,16 @@ pub fn slowest_nontrivial(
     tolerance: f64,
     scale: f64,
 ) -> Option<usize> {
-    (0..usable.min(modes.len())).find(|&i| {
-        let z = modes.value(i);
-        z.norm() >= tolerance && z.im >= 0.0 && modes.separation(i, scale) >= tolerance
-    })
+    (0..usable.min(modes.len())).find(|&i| is_simple_nontrivial(modes, i, tolerance, scale))
+}
+
+/// Whether mode `i` may be blocked by a default rule (the default mode, the candidates of the
+/// least-gain set): simple (separated from every other by at least `tolerance`), not the
+/// consensus mode (`|lambda| >= tolerance`), and, for a conjugate pair, the member with
+/// positive imaginary part.
+pub fn is_simple_nontrivial(modes: &dyn Modes, i: usize, tolerance: f64, scale: f64) -> bool {
+    let z = modes.value(i);
+    z.norm() >= tolerance && z.im >= 0.0 && modes.separation(i, scale) >= tolerance
 }
 
 /// Modes beyond those `Lambda_D` must hold that the automatic choice may use.

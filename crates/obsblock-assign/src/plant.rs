@@ -1,8 +1,9 @@
 //! The plant `x' = -L x + B u`, `y_O = C_O x`, `y_A = C_A x`, described by the matrix `L` and three
 //! node sets in general labelling (no relabelling to "actuators first, compromised last").
 
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, DVector};
 use obsblock_graph::selection_matrix;
+use obsblock_linalg::C64;
 
 use crate::DesignError;
 
@@ -82,6 +83,11 @@ impl Plant {
     /// Compromised nodes `s_1..s_m` (0-based), in the order of `y_A`.
     pub fn compromised(&self) -> &[usize] {
         &self.compromised
+    }
+
+    /// `||C_A v|| / ||v||`: how much of the direction `v` the adversary sees (0: hidden).
+    pub fn visibility(&self, v: &DVector<C64>) -> f64 {
+        v.select_rows(self.compromised.iter()).norm() / v.norm()
     }
 
     /// Whether `L` is exactly symmetric (an undirected network): real spectrum, `w_p = v_p`.

@@ -107,15 +107,27 @@ pub fn distinct_modes(modes: &dyn Modes, indices: &[usize]) -> Result<(), Design
     Ok(())
 }
 
-/// Checks the count bound: `hidden` eigenvalues (conjugates counted) can be blocked only if
-/// `hidden <= n - |Z|`, `Z` the nodes where every `vhat_i` vanishes. Each `vhat_i` vanishes on
+/// Checks the count bound of blocking the modes `blocked` (index into `modes`, blocking set) of
+/// a network of `n` nodes: their eigenvalues (conjugates counted) can be blocked only if there
+/// are at most `n - |Z|` of them, `Z` the nodes where every `vhat_i` vanishes. Each `vhat_i` vanishes on
 /// its blocking set, and at a cutset on the compromised side `V_2` too (`L[V_2, V_2] - lambda I`
 /// is nonsingular there and `V_2` holds no actuator); `Z` is the intersection of those sets.
 /// Both engines call it before forming the gain.
 ///
 /// # Errors
 /// [`DesignError::InvalidModes`] with the bound.
-pub fn blockable_count(n: usize, sets: &[&BlockingSet], hidden: usize) -> Result<(), DesignError> {
+pub fn blockable_count(
+    n: usize,
+    modes: &dyn Modes,
+    blocked: &[(usize, &BlockingSet)],
+) -> Result<(), DesignError> {
+    if blocked.len() < 2 {
+        return Ok(());
+    }
+    let hidden: usize = blocked
+        .iter()
+        .map(|&(i, _)| if modes.is_real(i) { 1 } else { 2 })
+        .sum();
     let zero_set = |b: &BlockingSet| -> std::collections::BTreeSet<usize> {
         let mut z: std::collections::BTreeSet<usize> = b.nodes.iter().copied().collect();
         if let BlockingKind::Cutset {
@@ -126,12 +138,11 @@ pub fn blockable_count(n: usize, sets: &[&BlockingSet], hidden: usize) -> Result
         }
         z
     };
-    let Some((first, rest)) = sets.split_first() else {
-        return Ok(());
-    };
-    let common = rest.iter().fold(zero_set(first), |z, b| {
-        z.intersection(&zero_set(b)).copied().collect()
-    });
+    let common = blocked[1..]
+        .iter()
+        .fold(zero_set(blocked[0].1), |z, &(_, b)| {
+            z.intersection(&zero_set(b)).copied().collect()
+        });
     let z = common.len();
     if hidden > n.saturating_sub(z) {
         return Err(DesignError::InvalidModes {

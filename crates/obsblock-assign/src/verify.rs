@@ -204,8 +204,7 @@ impl Verification {
         let adversary_residual = ca_vhat / vnorm;
         let pbh_certificate =
             (blocked_vec.norm_squared() + ca_vhat * ca_vhat).sqrt() / (scale * vnorm);
-        let open_loop_adversary_margin =
-            cl.v_p.select_rows(plant.compromised().iter()).norm() / cl.v_p.norm();
+        let open_loop_adversary_margin = plant.visibility(cl.v_p);
 
         let (closed, stability) = if params.closed_loop_spectrum.wanted(n, params.dense_limit) {
             let mut values: Vec<C64> = backend

@@ -168,7 +168,8 @@ fn state_section<B: Backend>(
     };
     let v = verification_report(&sf.verification);
     let report = gain_report(&sf.gain, &sf.verification, show, vhat);
-    let report = rules::certified_state(report, &v);
+    let mode = (design.mode.index, design.mode.lambda);
+    let report = rules::certified_modes(report, std::slice::from_ref(&v), &[mode]);
     let proven = (report.status == Status::Ok).then_some(sf.gain.f2);
     (report, Some(v), proven)
 }
@@ -233,17 +234,11 @@ fn also_blocked<B: Backend>(
 
 /// The count bound of several modes ([`obsblock_assign::blockable_count`]).
 fn check_count(design: &BlockingDesign, also: &[BlockedMode]) -> Result<(), PipelineError> {
-    if also.is_empty() {
-        return Ok(());
-    }
-    let modes: Vec<&BlockedMode> = std::iter::once(&design.mode).chain(also).collect();
-    let sets: Vec<&BlockingSet> = modes.iter().map(|m| &m.blocking).collect();
-    let spectrum = &design.spectrum;
-    let hidden = modes
-        .iter()
-        .map(|m| if spectrum.is_real(m.index) { 1 } else { 2 })
-        .sum();
-    obsblock_assign::blockable_count(design.plant.node_count(), &sets, hidden)?;
+    let blocked: Vec<(usize, &BlockingSet)> = std::iter::once(&design.mode)
+        .chain(also)
+        .map(|m| (m.index, &m.blocking))
+        .collect();
+    obsblock_assign::blockable_count(design.plant.node_count(), &design.spectrum, &blocked)?;
     Ok(())
 }
 
@@ -259,10 +254,10 @@ fn selected<B: Backend>(
     among: usize,
 ) -> Result<(Vec<BlockedMode>, ModeSelectionReport), PipelineError> {
     let spectrum = &design.spectrum;
-    let tolerance = params.gap_tolerance() * design.plant.scale();
+    let scale = design.plant.scale();
+    let tolerance = params.gap_tolerance() * scale;
     let candidates: Vec<usize> = (0..spectrum.len())
-        .filter(|&i| spectrum.values[i].norm() >= tolerance && spectrum.gap(i) >= tolerance)
-        .filter(|&i| spectrum.values[i].im >= 0.0)
+        .filter(|&i| obsblock_assign::is_simple_nontrivial(spectrum, i, tolerance, scale))
         .take(among)
         .collect();
     let mut blockable = Vec::new();

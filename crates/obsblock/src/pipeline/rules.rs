@@ -6,7 +6,7 @@
 //!   sparse engine serves the request, dense otherwise;
 //! * **snapping** ([`snap_warning`]): a `lambda_p` that is not an eigenvalue blocks the nearest
 //!   one, with a warning naming both when they differ by more than [`SNAP_TOLERANCE`];
-//! * **certificates** ([`certified_state`], [`certified_modes`], [`certified_output`]): a design whose verification
+//! * **certificates** ([`certified_modes`], [`certified_output`]): a design whose verification
 //!   fails its tolerance is an error, never a result.
 
 use obsblock_assign::InfeasibilityKind;
@@ -160,17 +160,6 @@ fn failed_certificate(v: &VerificationReport) -> Option<String> {
             v.tolerance
         )
     })
-}
-
-/// `report` unless its verification fails, else an error saying which certificate failed.
-pub(crate) fn certified_state(
-    report: StateFeedbackReport,
-    v: &VerificationReport,
-) -> StateFeedbackReport {
-    match failed_certificate(v) {
-        None => report,
-        Some(why) => StateFeedbackReport::failed(Status::Error, why),
-    }
 }
 
 /// `report` unless its verification fails, else an error saying which certificate failed.

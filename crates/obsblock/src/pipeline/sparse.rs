@@ -67,13 +67,9 @@ pub(crate) fn run(scenario: &Scenario, request: &Request) -> Result<DesignReport
         ));
     }
     let n = design.plant.node_count();
-    if !design.also.is_empty() {
-        let hidden = design
-            .blocked()
-            .map(|(i, _, _)| if design.modes.is_real(i) { 1 } else { 2 })
-            .sum();
-        obsblock_assign::blockable_count(n, &blocking.iter().collect::<Vec<_>>(), hidden)?;
-    }
+    let blocked: Vec<(usize, &BlockingSet)> =
+        design.blocked().map(|(i, _, _)| i).zip(&blocking).collect();
+    obsblock_assign::blockable_count(n, &design.modes, &blocked)?;
     let small = (n <= VerifyParams::default().dense_limit)
         .then(|| crate::plant_of(scenario).and_then(|p| p.with_sensors(request.sensors.clone())))
         .transpose()?;
