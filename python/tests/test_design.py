@@ -202,6 +202,37 @@ def test_block_and_direction_keywords():
         obsblock.design(scenario, block=2)
 
 
+def test_one_output_feedback_blocks_several_modes():
+    # The weighted path of 12 nodes with sensors 2, 3, 5, 8, 9: Lambda_D holds both blocked
+    # eigenvalues, and (L + B F1 C_O) vhat_i = lambda_i vhat_i, recomputed here with numpy.
+    edges = np.array([[k, k + 1] for k in range(1, 12)])
+    weights = np.linspace(0.5, 2.0, 11)
+    actuators, sensors, compromised = [1, 4, 7, 10], [2, 3, 5, 8, 9], [6, 12]
+    scenario = obsblock.Scenario.from_edges(12, edges, weights=weights, actuators=actuators,
+                                            sensors=sensors, compromised=compromised)
+    report = obsblock.design(scenario, approach="output", block=[2, 3], full=True)
+    output = report["output_feedback"]
+    assert output["status"] == "ok"
+    laplacian = np.zeros((12, 12))
+    for (i, k), w in zip(edges - 1, weights):
+        laplacian[[i, k], [k, i]] -= w
+        laplacian[[i, k], [i, k]] += w
+    b = np.zeros((12, 4))
+    b[np.array(actuators) - 1, range(4)] = 1
+    c_o = np.zeros((5, 12))
+    c_o[range(5), np.array(sensors) - 1] = 1
+    closed = laplacian + b @ output["F1"] @ c_o
+    checks = report["verification"]["output_feedback_per_mode"]
+    assert len(checks) == 2
+    for mode, check in zip(report["blocked_modes"], checks):
+        assert check["passed"]
+        lam, vhat = mode["lambda_p"], mode["v_hat"]
+        assert np.min(np.abs(output["lambda_d"] - lam)) < 1e-12
+        residual = np.linalg.norm(closed @ vhat - lam * vhat) / np.linalg.norm(vhat)
+        assert residual < 1e-12 * np.abs(laplacian).sum(axis=0).max()
+        assert np.all(np.abs(vhat[np.array(compromised) - 1]) < 1e-12)
+
+
 def test_block_count_chooses_the_least_gain_set(cli):
     report = obsblock.design("paper", approach="state", block_count=2, block_among=5)
     assert to_json_values(report) == cli_json(cli, "design", "paper", "--approach", "state",

@@ -7,12 +7,15 @@
 
 #[path = "rows_common.rs"]
 mod rows_common;
+#[path = "several_common.rs"]
+mod several_common;
 use obsblock::graph::{DesignSpec, Rng, Scenario};
 use obsblock::pipeline::{
     self, Approach, BackendChoice, DesignOptions, Engine, ModeRequest, PipelineError, Status,
 };
 use obsblock_linalg::C64;
 use rows_common::rel;
+use several_common::{directed_with_pair_and_real, small_world};
 
 fn options(backend: BackendChoice, block: Vec<ModeRequest>) -> DesignOptions {
     DesignOptions {
@@ -104,18 +107,31 @@ fn the_paper_blocks_its_two_slowest_modes_from_the_scenario_or_the_options() {
                 assert!((x - y).abs() < 1e-10, "{x} vs {y}");
             }
         }
-        // Output feedback blocks one mode at a time: skipped, saying so.
+        // Output feedback cannot: at the cutset {6} every blocked vhat, seen at the sensors
+        // {4, ..., 8}, is a multiple of e_4 - e_5 (rows 6 to 11 of vhat vanish, and row 6 of
+        // (L - lambda) vhat = 0 gives vhat_4 = -vhat_5), so the two are dependent there.
         let all = pipeline::design(
             &paper,
             &DesignOptions {
                 approach: Approach::All,
+                full: true,
                 ..options(backend, vec![ModeRequest::Index(2), ModeRequest::Index(3)])
             },
         )
         .unwrap();
         let output = all.output_feedback.unwrap();
-        assert_eq!(output.status, Status::Skipped);
-        assert!(output.reason.unwrap().contains("one mode at a time"));
+        assert_eq!(output.status, Status::Infeasible);
+        assert_eq!(
+            output.kind.as_deref(),
+            Some("blocked_eigenvectors_dependent_at_sensors")
+        );
+        for m in &all.blocked_modes {
+            let v = m.v_hat.as_ref().unwrap();
+            assert!((v[3].0 + v[4].0).abs() < 1e-12 && v[3].0.abs() > 1e-3);
+            assert!(v[5..].iter().all(|z| z.0.abs() < 1e-12));
+        }
+        // The state feedback and the observer on it still block both.
+        assert_eq!(all.state_feedback.unwrap().status, Status::Ok);
     }
 }
 
@@ -136,28 +152,6 @@ fn a_complex_pair_and_a_real_mode_of_a_directed_network() {
         "only {} networks had a complex pair and a real mode",
         found.len()
     );
-}
-
-/// Of `draws` seeded directed Erdős–Rényi networks (24 nodes, 72 arcs, actuators 1-4,
-/// compromised 23 and 24), those with a complex pair (its positive member) and a nonzero real
-/// eigenvalue among the `within` slowest, with their 1-based indices.
-fn directed_with_pair_and_real(draws: usize, within: usize) -> Vec<(Scenario, [usize; 2])> {
-    let mut rng = Rng::seed_from_u64(5);
-    let mut found = Vec::new();
-    for _ in 0..draws {
-        let net = obsblock::graph::generate::erdos_renyi(&mut rng, 24, 72, true, true).unwrap();
-        let roles = obsblock::graph::Roles::new(&net, &[0, 1, 2, 3], &[], &[22, 23]).unwrap();
-        let scenario = Scenario::new(net, roles).unwrap();
-        let values = pipeline::check(&scenario, BackendChoice::Faer, "er")
-            .unwrap()
-            .eigenvalues;
-        let pair = (0..within).find(|&i| values[i].1 > 1e-6);
-        let real = (1..within).find(|&i| values[i].1 == 0.0);
-        if let (Some(pair), Some(real)) = (pair, real) {
-            found.push((scenario, [pair + 1, real + 1]));
-        }
-    }
-    found
 }
 
 #[test]
@@ -217,12 +211,7 @@ fn the_engines_agree_on_several_modes_undirected_and_directed() {
     assert_eq!(engines_agree(&paper, &[2, 3]), 2);
     // The five slowest nonzero modes of a small-world network at two compromised nodes.
     for n in [60, 400] {
-        let mut rng = Rng::seed_from_u64(3);
-        let net = obsblock::graph::generate::watts_strogatz(&mut rng, n, 6, 0.1).unwrap();
-        let (a, c) = ([0, n / 3, 2 * n / 3], [n / 6, n - 7]);
-        let roles = obsblock::graph::Roles::new(&net, &a, &[], &c).unwrap();
-        let ws = Scenario::new(net, roles).unwrap();
-        assert_eq!(engines_agree(&ws, &[2, 3, 4, 5, 6]), 5);
+        assert_eq!(engines_agree(&small_world(n, &[]), &[2, 3, 4, 5, 6]), 5);
     }
     // A complex pair and a real mode of a directed network (the LU path).
     let found = directed_with_pair_and_real(10, 6);

@@ -235,7 +235,7 @@ fn output_feedback_with_given_lambda_d_agrees() {
     };
     let e = rel(&s.f1, &d.f1);
     assert!(e < AGREE, "F1 differs by {e:e}");
-    assert!(s.certificate.adversary_residual < 1e-12 && v.adversary_residual < 1e-12);
+    assert!(s.certificate.adversary_residual < 1e-12 && v[0].adversary_residual < 1e-12);
     assert!(s.certificate.blocked_residual < 1e-12);
     assert!(s.certificate.max_kept_residual < 1e-10);
     let ce = (s.condition - d.condition).abs() / d.condition;

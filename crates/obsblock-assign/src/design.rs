@@ -224,13 +224,23 @@ impl BlockingDesign {
         backend: &B,
         params: &DesignParams,
     ) -> Result<OutputFeedbackOutcome, DesignError> {
+        self.output_feedback_several(backend, &[], params)
+    }
+
+    /// The output feedback that blocks [`Self::mode`] and every mode of `also` at once
+    /// (`Lambda_D` holds them all), verified mode by mode, or why none exists.
+    pub fn output_feedback_several<B: Backend>(
+        &self,
+        backend: &B,
+        also: &[BlockedMode],
+        params: &DesignParams,
+    ) -> Result<OutputFeedbackOutcome, DesignError> {
+        let blocked: Vec<&BlockedMode> = std::iter::once(&self.mode).chain(also).collect();
         OutputFeedbackOutcome::design(
             backend,
             &self.plant,
             &self.spectrum,
-            self.mode.index,
-            &self.mode.step,
-            &self.mode.blocking,
+            &blocked,
             &params.output_feedback,
             &params.verify,
         )

@@ -8,7 +8,8 @@ use obsblock_linalg::{Backend, C64};
 
 use crate::design::plan;
 use crate::{
-    BlockingRule, DesignError, DesignParams, Modes, Plant, Spectrum, StateFeedback, precheck,
+    BlockingRule, DesignError, DesignParams, Modes, Plant, SensedMode, Spectrum, StateFeedback,
+    precheck,
 };
 
 /// What blocking one mode would take.
@@ -50,9 +51,9 @@ pub fn feasibility_map<B: Backend>(
             modes: spectrum.len(),
         });
     }
-    Ok(modes
+    modes
         .iter()
-        .map(|&p| {
+        .map(|&p| -> Result<ModeFeasibility, DesignError> {
             let at = |rule| {
                 let params = DesignParams {
                     blocking: rule,
@@ -66,20 +67,23 @@ pub fn feasibility_map<B: Backend>(
             let compromised = at(BlockingRule::Compromised);
             let cutset = at(BlockingRule::Cutset);
             let output_feedback = match compromised.as_ref().or(cutset.as_ref()) {
-                Ok((set, step, _)) => precheck(
-                    plant.sensors(),
-                    spectrum.values[p],
-                    !spectrum.is_real(p),
-                    &step.vhat,
-                    set,
-                )
-                .map(|why| why.explanation),
+                Ok((set, step, _)) => {
+                    let mode = SensedMode {
+                        lambda: spectrum.values[p],
+                        complex: !spectrum.is_real(p),
+                        vhat: &step.vhat,
+                        blocking: set,
+                    };
+                    let tolerance = params.output_feedback.singular_tolerance;
+                    precheck(backend, plant.sensors(), &[mode], tolerance)?
+                        .map(|why| why.explanation)
+                }
                 Err(e) => Some(format!(
                     "no state feedback blocks it either (at the compromised nodes: {}; at a cutset: {e})",
                     compromised.as_ref().err().map(ToString::to_string).unwrap_or_default()
                 )),
             };
-            ModeFeasibility {
+            Ok(ModeFeasibility {
                 index: p,
                 lambda: spectrum.values[p],
                 gap: spectrum.gap(p),
@@ -87,7 +91,7 @@ pub fn feasibility_map<B: Backend>(
                 at_compromised: compromised.map(|(_, _, norm)| norm),
                 at_cutset: cutset.map(|(_, _, norm)| norm),
                 output_feedback,
-            }
+            })
         })
-        .collect())
+        .collect()
 }

@@ -70,7 +70,8 @@ pub use modes::{
 pub use null_space::{NullSpaceMethod, NullSpaceParams, NullSpaceStep};
 pub use output_feedback::{
     Infeasibility, InfeasibilityKind, LambdaDChoice, OutputFeedback, OutputFeedbackOutcome,
-    OutputFeedbackParams, precheck, real_gain, sensing_condition, solve_f1,
+    OutputFeedbackParams, SensedMode, blocked_column, forced_members, precheck, real_gain,
+    sensing_condition, solve_f1,
 };
 pub use plant::{Plant, check_roles};
 pub use selection::{

@@ -99,8 +99,9 @@ pub fn is_simple_nontrivial(modes: &dyn Modes, i: usize, tolerance: f64, scale: 
 pub const LAMBDA_D_EXTRA: usize = 3;
 
 /// How many of the slowest modes the automatic `Lambda_D` chooses from, for blocked mode `p`
-/// (0-based) and `h` sensors: `max(p + 2, h) + LAMBDA_D_EXTRA` (`p + 2` leaves room for the
-/// conjugate of a complex `lambda_p`). Both engines choose from exactly these modes.
+/// (0-based; with several blocked modes the largest of their indices) and `h` sensors:
+/// `max(p + 2, h) + LAMBDA_D_EXTRA` (`p + 2` leaves room for the conjugate of a complex
+/// `lambda_p`). Both engines choose from exactly these modes.
 pub fn lambda_d_window(p: usize, h: usize) -> usize {
     (p + 2).max(h) + LAMBDA_D_EXTRA
 }

@@ -4,16 +4,21 @@
 //! and `L1` the actuator rows of `L`. Only the `h` eigenvalues of `Lambda_D` are kept; the other
 //! `n - h` move, possibly into the right half plane (see the verification's stability flag).
 //!
+//! Several modes at once: `Lambda_D` holds every blocked `lambda_i` (and conjugates), `V_h` has
+//! each `vhat_i` in place of `v_i`, and the same formula gives one `F1` for which every `vhat_i` is
+//! a closed-loop eigenvector: `(L + B F1 C_O) V_h = V_h Lambda_D` column by column. It needs as many
+//! sensors as blocked eigenvalues, and Corollary 2 applies to each `vhat_i` on its own.
+//!
 //! Infeasibility is an outcome, not an error: when `C_O V_h` is singular for every admissible
 //! `Lambda_D`, the result says why (Corollary 2), never a NaN gain.
 
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, DVector};
 use obsblock_linalg::{Backend, C64};
 
 use crate::error::{fmt_c, fmt_nodes};
 use crate::spectrum::Spectrum;
 use crate::verify::{ClosedLoop, Verification, VerifyParams};
-use crate::{BlockingSet, DesignError, Modes, NullSpaceStep, Plant};
+use crate::{BlockedMode, BlockingSet, DesignError, Modes, Plant};
 
 /// How `Lambda_D` was chosen.
 #[derive(Debug, Clone, PartialEq)]
@@ -89,6 +94,15 @@ pub enum InfeasibilityKind {
         /// The sensors (0-based).
         sensors: Vec<usize>,
     },
+    /// The blocked eigenvectors (with the conjugates of complex ones), seen at the sensors, are
+    /// linearly dependent: `C_O [vhat_1 .. vhat_k]` has reciprocal condition below the tolerance,
+    /// so `C_O V_h` is singular whatever the other members of `Lambda_D` are.
+    BlockedEigenvectorsDependentAtSensors {
+        /// How many blocked eigenvectors (conjugates counted).
+        blocked: usize,
+        /// The reciprocal condition of `C_O [vhat_1 .. vhat_k]` (unit columns).
+        reciprocal_condition: f64,
+    },
     /// `C_O V_h` is singular (to the tolerance) for every admissible `Lambda_D`.
     SingularForEveryChoice {
         /// The best reciprocal condition number found.
@@ -113,8 +127,8 @@ pub struct Infeasibility {
 /// The result of an output-feedback design.
 #[derive(Debug, Clone)]
 pub enum OutputFeedbackOutcome {
-    /// A gain was found, and checked.
-    Designed(Box<OutputFeedback>, Box<Verification>),
+    /// A gain was found, and checked: one verification per blocked mode, in the order given.
+    Designed(Box<OutputFeedback>, Vec<Verification>),
     /// No output feedback blocks the mode here.
     Infeasible(Infeasibility),
 }
@@ -152,45 +166,45 @@ impl Default for OutputFeedbackParams {
 }
 
 impl OutputFeedbackOutcome {
-    /// Run Algorithm 1 for eigenvalue `p` with the null-space step already done.
-    #[allow(clippy::too_many_arguments)]
+    /// Run Algorithm 1 for the blocked modes `blocked` (one or several, each with its
+    /// null-space step done): `Lambda_D` holds every blocked eigenvalue and its conjugate, and
+    /// `V_h` has each `vhat_i` in place of `v_i`. One verification per blocked mode, in order.
     pub fn design<B: Backend>(
         backend: &B,
         plant: &Plant,
         spectrum: &Spectrum,
-        p: usize,
-        step: &NullSpaceStep,
-        blocking: &BlockingSet,
+        blocked: &[&BlockedMode],
         params: &OutputFeedbackParams,
         verify: &VerifyParams,
     ) -> Result<Self, DesignError> {
+        if blocked.is_empty() {
+            return Err(DesignError::InvalidModes {
+                reason: "no mode to block: output feedback needs at least one blocked mode".into(),
+            });
+        }
         let h = plant.sensors().len();
-        let pair = spectrum.conjugate_of(p);
-        if let Some(why) = precheck(
-            plant.sensors(),
-            step.lambda,
-            pair.is_some(),
-            &step.vhat,
-            blocking,
-        ) {
+        let sensed: Vec<SensedMode<'_>> = blocked
+            .iter()
+            .map(|m| SensedMode {
+                lambda: m.lambda,
+                complex: !spectrum.is_real(m.index),
+                vhat: &m.step.vhat,
+                blocking: &m.blocking,
+            })
+            .collect();
+        if let Some(why) = precheck(backend, plant.sensors(), &sensed, params.singular_tolerance)? {
             return Ok(Self::Infeasible(why));
         }
         let infeasible =
             |kind, explanation| Ok(Self::Infeasible(Infeasibility { kind, explanation }));
-        let core: Vec<usize> = match pair {
-            Some(pc) => vec![p, pc],
-            None => vec![p],
-        };
+        let vhats: Vec<(usize, &DVector<C64>)> =
+            blocked.iter().map(|m| (m.index, &m.step.vhat)).collect();
+        let core = forced_members(spectrum, &vhats);
         let cols_for = |set: &[usize]| -> DMatrix<C64> {
             let mut v = DMatrix::zeros(plant.node_count(), set.len());
             for (c, &i) in set.iter().enumerate() {
-                let col = if i == p {
-                    step.vhat.clone()
-                } else if Some(i) == pair {
-                    step.vhat.conjugate()
-                } else {
-                    spectrum.right_vector(i)
-                };
+                let col =
+                    blocked_column(spectrum, &vhats, i).unwrap_or_else(|| spectrum.right_vector(i));
                 v.set_column(c, &col);
             }
             v
@@ -201,8 +215,7 @@ impl OutputFeedbackOutcome {
                 let set = match_lambda_d(
                     spectrum,
                     given,
-                    p,
-                    pair,
+                    &core,
                     h,
                     params.gap_tolerance,
                     plant.scale(),
@@ -222,9 +235,10 @@ impl OutputFeedbackOutcome {
                 (vec![(set, rcond)], LambdaDChoice::Given)
             }
             None => {
+                let top = vhats.iter().map(|&(i, _)| i).max().unwrap_or(0);
                 let window = params
                     .window
-                    .unwrap_or_else(|| crate::lambda_d_window(p, h));
+                    .unwrap_or_else(|| crate::lambda_d_window(top, h));
                 let tolerance = params.gap_tolerance * plant.scale();
                 let units =
                     crate::candidate_units(spectrum, &core, window, tolerance, plant.scale());
@@ -264,57 +278,99 @@ impl OutputFeedbackOutcome {
                 (ranked, choice)
             }
         };
-        // F1 for one Lambda_D and its verification.
-        let gain_for =
-            |set: Vec<usize>, rcond: f64| -> Result<(OutputFeedback, Verification), DesignError> {
-                let v_h = cols_for(&set);
-                let lambda_d: Vec<C64> = set.iter().map(|&i| spectrum.values[i]).collect();
-                let (f1, imaginary_residual) = real_gain(&gain(backend, plant, &v_h, &lambda_d)?);
-                let state_gain = &f1 * plant.sensor_matrix();
-                let kept_cols: Vec<usize> = (0..set.len())
-                    .filter(|&c| set[c] != p && Some(set[c]) != pair)
-                    .collect();
-                let closed_loop = ClosedLoop {
-                    gain: &state_gain,
-                    gain_norm: f1.norm(),
-                    lambda_p: step.lambda,
-                    vhat: &step.vhat,
-                    v_p: &spectrum.right_vector(p),
-                    kept_values: kept_cols.iter().map(|&c| lambda_d[c]).collect(),
-                    kept_vectors: v_h.select_columns(kept_cols.iter()),
-                    also_blocked: Vec::new(),
-                };
-                let verification = Verification::compute(backend, plant, &closed_loop, verify)?;
-                let of = OutputFeedback {
-                    lambda_d,
-                    lambda_d_indices: set,
-                    v_h,
-                    f1,
-                    condition: 1.0 / rcond,
-                    imaginary_residual,
-                    choice: choice.clone(),
-                };
-                Ok((of, verification))
+        // F1 for one Lambda_D and its verification at every blocked mode.
+        let gain_for = |set: Vec<usize>,
+                        rcond: f64|
+         -> Result<(OutputFeedback, Vec<Verification>), DesignError> {
+            let v_h = cols_for(&set);
+            let lambda_d: Vec<C64> = set.iter().map(|&i| spectrum.values[i]).collect();
+            let (f1, imaginary_residual) = real_gain(&gain(backend, plant, &v_h, &lambda_d)?);
+            let state_gain = &f1 * plant.sensor_matrix();
+            let kept_cols: Vec<usize> = (0..set.len())
+                .filter(|&c| !core.contains(&set[c]))
+                .collect();
+            let verifications = blocked
+                .iter()
+                .map(|m| {
+                    let closed_loop = ClosedLoop {
+                        gain: &state_gain,
+                        gain_norm: f1.norm(),
+                        lambda_p: m.step.lambda,
+                        vhat: &m.step.vhat,
+                        v_p: &spectrum.right_vector(m.index),
+                        kept_values: kept_cols.iter().map(|&c| lambda_d[c]).collect(),
+                        kept_vectors: v_h.select_columns(kept_cols.iter()),
+                        also_blocked: blocked
+                            .iter()
+                            .filter(|o| o.index != m.index)
+                            .map(|o| o.lambda)
+                            .collect(),
+                    };
+                    Verification::compute(backend, plant, &closed_loop, verify)
+                })
+                .collect::<Result<Vec<_>, _>>()?;
+            let of = OutputFeedback {
+                lambda_d,
+                lambda_d_indices: set,
+                v_h,
+                f1,
+                condition: 1.0 / rcond,
+                imaginary_residual,
+                choice: choice.clone(),
             };
-        // The best-conditioned set whose closed loop does not repeat lambda_p; the first when
-        // none avoids it (its verification then reports the failure) or the set was given.
+            Ok((of, verifications))
+        };
+        // The best-conditioned set whose closed loop repeats no blocked eigenvalue; the first
+        // when none avoids it (its verification then reports the failure) or the set was given.
         let mut first = None;
         for (set, rcond) in ranked {
-            let (of, verification) = gain_for(set, rcond)?;
-            let repeats = verification.blocked_multiplicity.is_some_and(|k| k > 1);
+            let (of, verifications) = gain_for(set, rcond)?;
+            let repeats = verifications
+                .iter()
+                .any(|v| v.blocked_multiplicity.is_some_and(|k| k > 1));
             if !repeats || given {
-                first = Some((of, verification));
+                first = Some((of, verifications));
                 break;
             }
-            first.get_or_insert((of, verification));
+            first.get_or_insert((of, verifications));
         }
-        let Some((of, verification)) = first else {
+        let Some((of, verifications)) = first else {
             return Err(DesignError::InvalidPlant {
                 reason: "no admissible Lambda_D".into(),
             });
         };
-        Ok(Self::Designed(Box::new(of), Box::new(verification)))
+        Ok(Self::Designed(Box::new(of), verifications))
     }
+}
+
+/// The members `Lambda_D` must hold (both engines): every blocked index (`vhats` pairs each
+/// with its `vhat`) and its conjugate, sorted.
+pub fn forced_members(modes: &dyn Modes, vhats: &[(usize, &DVector<C64>)]) -> Vec<usize> {
+    let mut core: Vec<usize> = vhats
+        .iter()
+        .flat_map(|&(i, _)| std::iter::once(i).chain(modes.conjugate_of(i)))
+        .collect();
+    core.sort_unstable();
+    core.dedup();
+    core
+}
+
+/// The column of `V_h` for mode `i` when it is blocked (its `vhat`) or the conjugate of a
+/// blocked mode (the conjugate `vhat`); `None` for a mode kept with its own eigenvector.
+pub fn blocked_column(
+    modes: &dyn Modes,
+    vhats: &[(usize, &DVector<C64>)],
+    i: usize,
+) -> Option<DVector<C64>> {
+    vhats.iter().find_map(|&(p, vhat)| {
+        if p == i {
+            Some(vhat.clone())
+        } else if modes.conjugate_of(p) == Some(i) {
+            Some(vhat.conjugate())
+        } else {
+            None
+        }
+    })
 }
 
 /// `F1 = (Z - L1 V_h) (C_O V_h)^{-1}`, via `(C_O V_h)^T F1^T = (Z - L1 V_h)^T`.
@@ -364,42 +420,101 @@ pub fn real_gain(f1c: &DMatrix<C64>) -> (DMatrix<f64>, f64) {
     (f1, imaginary)
 }
 
+/// A blocked mode as the output-feedback precheck sees it.
+#[derive(Debug, Clone, Copy)]
+pub struct SensedMode<'a> {
+    /// Its eigenvalue.
+    pub lambda: C64,
+    /// Whether it is complex (its conjugate is blocked with it and takes a sensor too).
+    pub complex: bool,
+    /// Its blocked eigenvector.
+    pub vhat: &'a DVector<C64>,
+    /// Where it is blocked.
+    pub blocking: &'a BlockingSet,
+}
+
 /// The conditions of Theorem 1 that no choice of `Lambda_D` can repair, checked before any
-/// search, by both engines: sensors exist, a complex `lambda_p` has two of them, and `vhat`
-/// does not vanish at every sensor (Corollary 2). `None` when output feedback may exist.
-pub fn precheck(
+/// search, by both engines, for one or several blocked modes: sensors exist, there are as many
+/// as blocked eigenvalues (conjugates counted), no `vhat_i` vanishes at every sensor (Corollary
+/// 2, mode by mode), and the blocked eigenvectors seen at the sensors are independent
+/// (reciprocal condition of `C_O [vhat_1 .. vhat_k]` at least `singular_tolerance`). `None` when
+/// output feedback may exist.
+pub fn precheck<B: Backend>(
+    backend: &B,
     sensors: &[usize],
-    lambda: C64,
-    complex: bool,
-    vhat: &nalgebra::DVector<C64>,
-    blocking: &BlockingSet,
-) -> Option<Infeasibility> {
+    blocked: &[SensedMode<'_>],
+    singular_tolerance: f64,
+) -> Result<Option<Infeasibility>, obsblock_linalg::LinalgError> {
     let h = sensors.len();
-    let need = if complex { 2 } else { 1 };
+    let need: usize = blocked.iter().map(|m| if m.complex { 2 } else { 1 }).sum();
+    let hidden = blocked
+        .iter()
+        .find(|m| m.vhat.select_rows(sensors.iter()).norm() <= 1e-10 * m.vhat.norm());
     let (kind, explanation) = if h == 0 {
         (
             InfeasibilityKind::NoSensors,
             "no sensors are given; output feedback needs at least one".to_string(),
         )
     } else if h < need {
+        let why = match blocked {
+            [one] => format!(
+                "lambda_p = {} is complex, so Lambda_D must hold it and its conjugate",
+                fmt_c(one.lambda)
+            ),
+            _ => format!(
+                "Lambda_D must hold every blocked eigenvalue ({}) and the conjugate of each complex one, {need} values",
+                blocked
+                    .iter()
+                    .map(|m| fmt_c(m.lambda))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        };
         (
             InfeasibilityKind::TooFewSensors { have: h, need },
             format!(
-                "lambda_p = {} is complex, so Lambda_D must hold it and its conjugate: at least 2 sensors, {h} given",
-                fmt_c(lambda)
+                "{why}: at least {need} sensors, {h} given (Algorithm 1 keeps one eigenvalue per sensor)"
             ),
         )
-    } else if vhat.select_rows(sensors.iter()).norm() <= 1e-10 * vhat.norm() {
+    } else if let Some(m) = hidden {
         (
             InfeasibilityKind::SensorsMissBlockedEigenvector {
                 sensors: sensors.to_vec(),
             },
-            corollary2_explanation(sensors, lambda, blocking),
+            corollary2_explanation(sensors, m.lambda, m.blocking),
         )
     } else {
-        return None;
+        let seen = blocked_at_sensors(sensors, blocked);
+        let rcond = sensing_condition(backend, seen)?;
+        if rcond >= singular_tolerance {
+            return Ok(None);
+        }
+        (
+            InfeasibilityKind::BlockedEigenvectorsDependentAtSensors {
+                blocked: need,
+                reciprocal_condition: rcond,
+            },
+            format!(
+                "the {need} blocked eigenvectors (conjugates counted), seen at the sensors {}, are linearly dependent \
+                 (C_O [vhat_1 .. vhat_{need}] has reciprocal condition {rcond:.2e}), so C_O V_h is singular for every \
+                 admissible Lambda_D (condition 3 of Theorem 1 fails). These sensors cannot tell the blocked modes apart; \
+                 block fewer modes by output feedback, move or add sensors, or use the observer-based design",
+                fmt_nodes(sensors)
+            ),
+        )
     };
-    Some(Infeasibility { kind, explanation })
+    Ok(Some(Infeasibility { kind, explanation }))
+}
+
+/// `C_O [vhat_1 .. vhat_k]`: the blocked eigenvectors (a complex one with its conjugate) at the
+/// sensors, one column each.
+fn blocked_at_sensors(sensors: &[usize], blocked: &[SensedMode<'_>]) -> DMatrix<C64> {
+    let cols: Vec<DVector<C64>> = blocked
+        .iter()
+        .flat_map(|m| std::iter::once(m.vhat.clone()).chain(m.complex.then(|| m.vhat.conjugate())))
+        .map(|v| v.select_rows(sensors.iter()))
+        .collect();
+    DMatrix::from_fn(sensors.len(), cols.len(), |r, c| cols[c][r])
 }
 
 /// Reciprocal 2-norm condition of `C_O V` with unit columns.
@@ -431,13 +546,12 @@ pub fn sensing_condition<B: Backend>(
     Ok(if hi > 0.0 { lo / hi } else { 0.0 })
 }
 
-/// Match user-given `Lambda_D` values to distinct simple eigenvalues; it must contain `lambda_p`
-/// (and its conjugate), be self-conjugate, and have exactly `h` members.
+/// Match user-given `Lambda_D` values to distinct simple eigenvalues; it must contain every
+/// blocked eigenvalue and its conjugate (`core`), be self-conjugate, and have exactly `h` members.
 fn match_lambda_d(
     spectrum: &Spectrum,
     given: &[C64],
-    p: usize,
-    pair: Option<usize>,
+    core: &[usize],
     h: usize,
     gap_tol: f64,
     scale: f64,
@@ -475,18 +589,11 @@ fn match_lambda_d(
         spectrum.require_simple(i, gap_tol, scale, "a member of Lambda_D")?;
         set.push(i);
     }
-    if !set.contains(&p) {
+    if let Some(&missing) = core.iter().find(|i| !set.contains(i)) {
         return Err(invalid(format!(
-            "must contain lambda_p = {}",
-            fmt_c(spectrum.values[p])
+            "must contain every blocked eigenvalue and its conjugate; {} is missing",
+            fmt_c(spectrum.values[missing])
         )));
-    }
-    if let Some(pc) = pair
-        && !set.contains(&pc)
-    {
-        return Err(invalid(
-            "must contain the conjugate of the complex lambda_p".into(),
-        ));
     }
     for &i in &set {
         if let Some(j) = spectrum.conjugate_of(i)

@@ -67,10 +67,13 @@ fn output_feedback_case<B: Backend>(backend: B) {
             design.mode.step.vhat[k]
         );
     }
-    let OutputFeedbackOutcome::Designed(of, verification) =
+    let OutputFeedbackOutcome::Designed(of, verifications) =
         design.output_feedback(&backend, &params).unwrap()
     else {
         panic!("output feedback must succeed with sensors {{4,5,6,7,8}}");
+    };
+    let [verification] = verifications.as_slice() else {
+        panic!("one blocked mode has one verification");
     };
     for (j, row) in F1.iter().enumerate() {
         for (c, &x) in row.iter().enumerate() {

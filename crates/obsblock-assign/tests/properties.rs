@@ -231,8 +231,11 @@ fn run_case<B: Backend>(
         }
     }
     match design.output_feedback(backend, &case.params).unwrap() {
-        OutputFeedbackOutcome::Designed(of, v) => {
+        OutputFeedbackOutcome::Designed(of, verifications) => {
             tally.designed_output += 1;
+            let [v] = verifications.as_slice() else {
+                panic!("seed {seed}: one blocked mode has one verification");
+            };
             assert!(of.f1.iter().all(|x| x.is_finite()));
             let gain = 1.0 + of.f1.norm() / scale;
             assert!(
@@ -254,6 +257,15 @@ fn run_case<B: Backend>(
                 InfeasibilityKind::SensorsMissBlockedEigenvector { .. } => {
                     let seen = step.vhat.select_rows(design.plant.sensors().iter()).norm();
                     assert!(seen <= 1e-10, "seed {seed}: sensors do see vhat ({seen})");
+                }
+                InfeasibilityKind::BlockedEigenvectorsDependentAtSensors { blocked, .. } => {
+                    // One mode: a complex vhat whose sensor rows x are parallel to conj(x),
+                    // that is |x^T x| = ||x||^2.
+                    assert_eq!(blocked, 2, "seed {seed}");
+                    let x = step.vhat.select_rows(design.plant.sensors().iter());
+                    let parallel = x.transpose() * &x;
+                    let gap = (parallel[(0, 0)].norm() - x.norm_squared()).abs();
+                    assert!(gap <= 1e-8 * x.norm_squared(), "seed {seed}: {gap:e}");
                 }
                 InfeasibilityKind::SingularForEveryChoice {
                     best_reciprocal_condition,

@@ -181,8 +181,11 @@ pub struct SparseOutputFeedback {
     pub condition: f64,
     /// Largest imaginary part dropped from `F1`, relative to `max |F1|`.
     pub imaginary_residual: f64,
-    /// Residual certificates (kept = the other members of `Lambda_D`).
+    /// Residual certificates of the first blocked mode (kept = the members of `Lambda_D` that
+    /// are not blocked).
     pub certificate: Certificate,
+    /// The certificates of the further blocked modes, in the order of [`SparseDesign::also`].
+    pub also_certificates: Vec<Certificate>,
 }
 
 impl SparseDesign {
@@ -364,13 +367,7 @@ impl SparseDesign {
             state_gain: &apply,
         };
         let norm = gain.frobenius_norm();
-        let mut certificates: Vec<Certificate> = self
-            .blocked()
-            .map(|(index, lambda, step)| {
-                let v = self.modes.right_vector(index);
-                op.certify(lambda, &step.vhat, &v, &kept_values, &kept_vectors, norm)
-            })
-            .collect();
+        let mut certificates = self.certify_blocked(&op, &kept_values, &kept_vectors, norm);
         let certificate = certificates.remove(0);
         Ok(SparseStateFeedback {
             gain,
@@ -380,7 +377,24 @@ impl SparseDesign {
         })
     }
 
-    /// Output feedback by Algorithm 1 with `Lambda_D` given (matched to the nearest computed
+    /// One certificate per blocked mode (the first first) of the closed loop `op` with gain norm
+    /// `norm`, each checking the same kept eigenpairs.
+    pub(crate) fn certify_blocked(
+        &self,
+        op: &ClosedLoopOperator<'_>,
+        kept_values: &[C64],
+        kept_vectors: &DMatrix<C64>,
+        norm: f64,
+    ) -> Vec<Certificate> {
+        self.blocked()
+            .map(|(index, lambda, step)| {
+                let v = self.modes.right_vector(index);
+                op.certify(lambda, &step.vhat, &v, kept_values, kept_vectors, norm)
+            })
+            .collect()
+    }
+
+    /// Output feedback by Algorithm 1 (every blocked mode in `Lambda_D`) with `Lambda_D` given (matched to the nearest computed
     /// modes) or chosen greedily among the computed modes to keep `C_O V_h` best conditioned.
     pub fn output_feedback(
         &self,
@@ -483,12 +497,13 @@ fn choose_mode(
 ) -> Result<(SparseModes, usize, ModeWindow), SparseError> {
     let n = plant.node_count();
     let h = plant.sensors().len();
-    // Modes the blocked mode at index p needs computed accurately.
+    // Modes the blocked mode at index p (and the further ones) need computed accurately.
     let needed_for = |p: usize| {
+        let top = params.also_block.iter().copied().fold(p, usize::max);
         let lambda_d = if h == 0 {
             0
         } else {
-            obsblock_assign::lambda_d_window(p, h)
+            obsblock_assign::lambda_d_window(top, h)
         };
         (p + 1).max(h).max(params.min_modes).max(lambda_d).min(n)
     };

@@ -3,16 +3,17 @@
 //! actuators' in-neighbourhoods, and `L1 V_h` (the actuator rows of `L` times `V_h`): `O(q d h)`
 //! work for mean degree `d` once the `h` eigenpairs of `Lambda_D` are known. `Lambda_D` is given
 //! (each value matched to the nearest computed mode) or chosen by the rule both engines share (`obsblock_assign::search_lambda_d` over
-//! the `obsblock_assign::lambda_d_window` slowest modes).
+//! the `obsblock_assign::lambda_d_window` slowest modes). Every blocked mode of the design is in
+//! `Lambda_D` (with its conjugate), its `vhat_i` in place of `v_i`, and gets its own certificate.
 
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, DVector};
 use obsblock_assign::Modes;
 use obsblock_linalg::{C64, Faer};
 
 use crate::certificate::ClosedLoopOperator;
 use crate::{SparseDesign, SparseError, SparseOutputFeedback};
 
-/// Algorithm 1 for the design's blocked mode.
+/// Algorithm 1 for the design's blocked modes (one or several, all in `Lambda_D`).
 pub(crate) fn design(
     design: &SparseDesign,
     lambda_d: Option<&[C64]>,
@@ -20,29 +21,26 @@ pub(crate) fn design(
 ) -> Result<SparseOutputFeedback, SparseError> {
     let plant = &design.plant;
     let modes = &design.modes;
-    let p = design.index;
     let sensors = plant.sensors();
     let h = sensors.len();
-    let pair = modes.conjugate_of(p);
-    let core: Vec<usize> = match pair {
-        Some(pc) => vec![p, pc],
-        None => vec![p],
-    };
+    let vhats: Vec<(usize, &DVector<C64>)> = design
+        .blocked()
+        .map(|(i, _, step)| (i, &step.vhat))
+        .collect();
+    let core = obsblock_assign::forced_members(modes, &vhats);
     if h < core.len() {
         return Err(SparseError::InvalidPlant {
             reason: format!(
-                "output feedback needs at least {} sensor(s) for this mode, {h} given",
+                "output feedback needs at least {} sensor(s) for the blocked mode(s), one per blocked \
+                 eigenvalue and conjugate; {h} given",
                 core.len()
             ),
         });
     }
     let column = |i: usize| -> Vec<C64> {
-        if i == p {
-            design.step.vhat.iter().copied().collect()
-        } else if Some(i) == pair {
-            design.step.vhat.iter().map(|z| z.conj()).collect()
-        } else {
-            modes.right.column(i).iter().copied().collect()
+        match obsblock_assign::blocked_column(modes, &vhats, i) {
+            Some(v) => v.iter().copied().collect(),
+            None => modes.right.column(i).iter().copied().collect(),
         }
     };
     // Rows of V_h at the sensors for a candidate set, conditioned as the dense engine does.
@@ -68,14 +66,16 @@ pub(crate) fn design(
             if set.len() != h || core.iter().any(|c| !set.contains(c)) {
                 return Err(SparseError::InvalidPlant {
                     reason: format!(
-                        "Lambda_D must have {h} values (one per sensor) and contain lambda_p (and its conjugate)"
+                        "Lambda_D must have {h} values (one per sensor) and contain every blocked eigenvalue \
+                         (and its conjugate)"
                     ),
                 });
             }
             set
         }
         None => {
-            let window = obsblock_assign::lambda_d_window(p, h);
+            let top = vhats.iter().map(|&(i, _)| i).max().unwrap_or(0);
+            let window = obsblock_assign::lambda_d_window(top, h);
             // The dense engine's tolerances, so both engines admit the same candidates.
             let defaults = obsblock_assign::OutputFeedbackParams::default();
             let tolerance = defaults.gap_tolerance * plant.scale();
@@ -134,17 +134,13 @@ pub(crate) fn design(
         state_gain: &apply,
     };
     let kept: Vec<usize> = (0..set.len())
-        .filter(|&c| set[c] != p && Some(set[c]) != pair)
+        .filter(|&c| !core.contains(&set[c]))
         .collect();
+    let kept_values: Vec<C64> = kept.iter().map(|&c| values[c]).collect();
     let kept_vectors = DMatrix::from_fn(plant.node_count(), kept.len(), |r, c| cols[kept[c]][r]);
-    let certificate = op.certify(
-        design.lambda,
-        &design.step.vhat,
-        &modes.right_vector(p),
-        &kept.iter().map(|&c| values[c]).collect::<Vec<_>>(),
-        &kept_vectors,
-        f1.norm(),
-    );
+    let norm = f1.norm();
+    let mut certificates = design.certify_blocked(&op, &kept_values, &kept_vectors, norm);
+    let certificate = certificates.remove(0);
     Ok(SparseOutputFeedback {
         lambda_d: values,
         lambda_d_indices: set,
@@ -152,5 +148,6 @@ pub(crate) fn design(
         condition: 1.0 / rc,
         imaginary_residual,
         certificate,
+        also_certificates: certificates,
     })
 }

@@ -304,17 +304,26 @@ fn output_text(
         );
         table(out, f1, rows, &labels(&r.sensors), max_cols);
     }
-    if let Some(v) = &r.verification.output_feedback {
+    let per_mode = &r.verification.output_feedback_per_mode;
+    if per_mode.is_empty()
+        && let Some(v) = &r.verification.output_feedback
+    {
         verification_text(out, v, "the other members of Lambda_D", r.nodes);
-        if v.stable == Some(false) {
-            let _ = writeln!(
-                out,
-                "  WARNING: THE OUTPUT-FEEDBACK CLOSED LOOP IS UNSTABLE (a mode has real part {:.4e}).\n  \
-                 Only Lambda_D is preserved; the other {} eigenvalues moved. Use the observer-based design.",
-                v.max_mode_real_part.unwrap_or(0.0),
-                r.nodes - lambda_d.len()
-            );
-        }
+    }
+    for (v, m) in per_mode.iter().zip(&r.blocked_modes) {
+        let _ = writeln!(out, "  at lambda = {}:", fmt_c(c(m.lambda_p)));
+        verification_text(out, v, "the members of Lambda_D not blocked", r.nodes);
+    }
+    if let Some(v) = &r.verification.output_feedback
+        && v.stable == Some(false)
+    {
+        let _ = writeln!(
+            out,
+            "  WARNING: THE OUTPUT-FEEDBACK CLOSED LOOP IS UNSTABLE (a mode has real part {:.4e}).\n  \
+             Only Lambda_D is preserved; the other {} eigenvalues moved. Use the observer-based design.",
+            v.max_mode_real_part.unwrap_or(0.0),
+            r.nodes - lambda_d.len()
+        );
     }
 }
 

@@ -57,6 +57,7 @@ pub(crate) fn run<B: Backend>(
         state_feedback: None,
         output_feedback: None,
         state_feedback_per_mode: Vec::new(),
+        output_feedback_per_mode: Vec::new(),
     };
     let mut f2 = None;
     let state = approach.state().then(|| {
@@ -74,14 +75,11 @@ pub(crate) fn run<B: Backend>(
         report
     });
     let output = approach.output().then(|| {
-        if !also.is_empty() {
-            return OutputFeedbackReport::failed(
-                Status::Skipped,
-                rules::SEVERAL_MODES_OUTPUT.into(),
-            );
+        let (report, mut checked) = output_section(&backend, &design, &also, &params, &vhat);
+        verification.output_feedback = checked.first().cloned();
+        if checked.len() > 1 {
+            verification.output_feedback_per_mode = std::mem::take(&mut checked);
         }
-        let (report, checked) = output_section(&backend, &design, &params, &vhat);
-        verification.output_feedback = checked;
         report
     });
     let plant = &design.plant;
@@ -339,25 +337,32 @@ fn several_state_section<B: Backend>(
         coupling_condition: Some(several.feedback.coupling_condition),
         ..gain_report(gain, &several.verifications[0], show, vhat)
     };
-    let modes: Vec<(usize, C64)> = std::iter::once(&design.mode)
-        .chain(also)
-        .map(|m| (m.index, m.lambda))
-        .collect();
-    let report = rules::certified_modes(report, &checked, &modes);
+    let report = rules::certified_modes(report, &checked, &blocked_modes(design, also));
     let proven = (report.status == Status::Ok).then(|| gain.f2.clone());
     (report, checked, proven)
 }
 
-/// Output feedback (Algorithm 1) and its verification.
+/// Every blocked mode, the design's first: index and eigenvalue.
+fn blocked_modes(design: &BlockingDesign, also: &[BlockedMode]) -> Vec<(usize, C64)> {
+    std::iter::once(&design.mode)
+        .chain(also)
+        .map(|m| (m.index, m.lambda))
+        .collect()
+}
+
+/// Output feedback (Algorithm 1) blocking the design's mode and every mode of `also`, and its
+/// verification at each blocked mode.
 fn output_section<B: Backend>(
     backend: &B,
     design: &BlockingDesign,
+    also: &[BlockedMode],
     params: &DesignParams,
     vhat: &Option<Vec<Complex>>,
-) -> (OutputFeedbackReport, Option<VerificationReport>) {
-    match design.output_feedback(backend, params) {
-        Ok(OutputFeedbackOutcome::Designed(of, checked)) => {
-            let v = verification_report(&checked);
+) -> (OutputFeedbackReport, Vec<VerificationReport>) {
+    match design.output_feedback_several(backend, also, params) {
+        Ok(OutputFeedbackOutcome::Designed(of, verified)) => {
+            let checked: Vec<VerificationReport> =
+                verified.iter().map(verification_report).collect();
             let report = OutputFeedbackReport {
                 status: Status::Ok,
                 reason: None,
@@ -365,26 +370,27 @@ fn output_section<B: Backend>(
                 lambda_d: Some(complex_vec(of.lambda_d.iter())),
                 f1: Some(rows(&of.f1)),
                 v_hat: vhat.clone(),
-                closed_loop_eigenvalues: checked
+                closed_loop_eigenvalues: verified[0]
                     .closed_loop_eigenvalues
                     .as_ref()
                     .map(|e| complex_vec(e.iter())),
                 condition_co_vh: Some(of.condition),
                 lambda_d_choice: Some(of.choice.to_string()),
-                stable: v.stable,
+                stable: checked[0].stable,
             };
-            (rules::certified_output(report, &v), Some(v))
+            let modes = blocked_modes(design, also);
+            (rules::certified_output(report, &checked, &modes), checked)
         }
         Ok(OutputFeedbackOutcome::Infeasible(why)) => (
             OutputFeedbackReport {
                 kind: Some(rules::infeasibility_kind(&why.kind).into()),
                 ..OutputFeedbackReport::failed(Status::Infeasible, why.explanation)
             },
-            None,
+            Vec::new(),
         ),
         Err(e) => (
             OutputFeedbackReport::failed(Status::Error, e.to_string()),
-            None,
+            Vec::new(),
         ),
     }
 }

@@ -403,8 +403,8 @@ pub struct OutputFeedbackReport {
     /// Why not, unless `ok`.
     pub reason: Option<String>,
     /// For `infeasible`: which condition fails (`no_sensors`, `too_few_sensors`,
-    /// `sensors_miss_blocked_eigenvector`, `singular_for_every_choice`,
-    /// `singular_for_given_lambda_d`).
+    /// `sensors_miss_blocked_eigenvector`, `blocked_eigenvectors_dependent_at_sensors`,
+    /// `singular_for_every_choice`, `singular_for_given_lambda_d`).
     pub kind: Option<String>,
     /// The preserved eigenvalues, one per sensor.
     pub lambda_d: Option<Vec<Complex>>,
@@ -508,6 +508,10 @@ pub struct Verifications {
     /// Of `F2` at every blocked mode when one gain blocks several (`blocked_modes` order; the
     /// first is `state_feedback`); empty for one mode.
     pub state_feedback_per_mode: Vec<VerificationReport>,
+    /// Of `F1` at every blocked mode when one gain blocks several (`blocked_modes` order; the
+    /// first is `output_feedback`); empty for one mode.
+    #[serde(default)]
+    pub output_feedback_per_mode: Vec<VerificationReport>,
 }
 
 /// Independent checks of one closed loop, recomputed from the gain.

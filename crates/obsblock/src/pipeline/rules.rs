@@ -7,7 +7,7 @@
 //! * **snapping** ([`snap_warning`]): a `lambda_p` that is not an eigenvalue blocks the nearest
 //!   one, with a warning naming both when they differ by more than [`SNAP_TOLERANCE`];
 //! * **certificates** ([`certified_modes`], [`certified_output`]): a design whose verification
-//!   fails its tolerance is an error, never a result.
+//!   fails its tolerance at any blocked mode is an error, never a result.
 
 use obsblock_assign::InfeasibilityKind;
 use obsblock_graph::Scenario;
@@ -108,10 +108,6 @@ fn dense_only_reason(request: &Request) -> Option<String> {
     None
 }
 
-/// Why output feedback is skipped when several modes are blocked (both engines).
-pub(crate) const SEVERAL_MODES_OUTPUT: &str = "output feedback blocks one mode at a time so far; \
-     the state feedback (and the observers built on it) blocks every mode of the list";
-
 /// `report` unless the verification of some blocked mode fails (`checked[i]` of `modes[i]`,
 /// index and eigenvalue), else an error naming the mode and the certificate.
 pub(crate) fn certified_modes(
@@ -119,18 +115,36 @@ pub(crate) fn certified_modes(
     checked: &[VerificationReport],
     modes: &[(usize, C64)],
 ) -> StateFeedbackReport {
+    match first_failure(checked, modes) {
+        None => report,
+        Some(why) => StateFeedbackReport::failed(Status::Error, why),
+    }
+}
+
+/// [`certified_modes`] for an output-feedback gain.
+pub(crate) fn certified_output(
+    report: OutputFeedbackReport,
+    checked: &[VerificationReport],
+    modes: &[(usize, C64)],
+) -> OutputFeedbackReport {
+    match first_failure(checked, modes) {
+        None => report,
+        Some(why) => OutputFeedbackReport::failed(Status::Error, why),
+    }
+}
+
+/// The first failed certificate among the blocked modes, naming the mode when there are several.
+fn first_failure(checked: &[VerificationReport], modes: &[(usize, C64)]) -> Option<String> {
     let several = modes.len() > 1;
-    for (v, &(index, lambda)) in checked.iter().zip(modes) {
-        if let Some(why) = failed_certificate(v) {
-            let why = if several {
+    checked.iter().zip(modes).find_map(|(v, &(index, lambda))| {
+        failed_certificate(v).map(|why| {
+            if several {
                 format!("mode {} (lambda = {}): {why}", index + 1, fmt_value(lambda))
             } else {
                 why
-            };
-            return StateFeedbackReport::failed(Status::Error, why);
-        }
-    }
-    report
+            }
+        })
+    })
 }
 
 /// Whether the sparse engine leaves out parts of an `all` request (the observers), and why.
@@ -162,17 +176,6 @@ fn failed_certificate(v: &VerificationReport) -> Option<String> {
     })
 }
 
-/// `report` unless its verification fails, else an error saying which certificate failed.
-pub(crate) fn certified_output(
-    report: OutputFeedbackReport,
-    v: &VerificationReport,
-) -> OutputFeedbackReport {
-    match failed_certificate(v) {
-        None => report,
-        Some(why) => OutputFeedbackReport::failed(Status::Error, why),
-    }
-}
-
 /// The report's name of an infeasibility.
 pub(crate) fn infeasibility_kind(kind: &InfeasibilityKind) -> &'static str {
     match kind {
@@ -180,6 +183,9 @@ pub(crate) fn infeasibility_kind(kind: &InfeasibilityKind) -> &'static str {
         InfeasibilityKind::TooFewSensors { .. } => "too_few_sensors",
         InfeasibilityKind::SensorsMissBlockedEigenvector { .. } => {
             "sensors_miss_blocked_eigenvector"
+        }
+        InfeasibilityKind::BlockedEigenvectorsDependentAtSensors { .. } => {
+            "blocked_eigenvectors_dependent_at_sensors"
         }
         InfeasibilityKind::SingularForEveryChoice { .. } => "singular_for_every_choice",
         InfeasibilityKind::SingularForGivenLambdaD { .. } => "singular_for_given_lambda_d",

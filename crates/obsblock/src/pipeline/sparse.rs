@@ -85,6 +85,7 @@ pub(crate) fn run(scenario: &Scenario, request: &Request) -> Result<DesignReport
         state_feedback: None,
         output_feedback: None,
         state_feedback_per_mode: Vec::new(),
+        output_feedback_per_mode: Vec::new(),
     };
     let state = if request.approach.state() {
         Some(run.state(&mut verification)?)
@@ -92,7 +93,7 @@ pub(crate) fn run(scenario: &Scenario, request: &Request) -> Result<DesignReport
         None
     };
     let output = if request.approach.output() {
-        Some(run.output(&mut verification.output_feedback)?)
+        Some(run.output(&mut verification)?)
     } else {
         None
     };
@@ -124,24 +125,8 @@ impl Run<'_> {
             Err(e) => return Ok(StateFeedbackReport::failed(Status::Error, e.to_string())),
         };
         let f2 = (self.show || self.small.is_some()).then(|| sf.gain.to_dense());
-        let blocked: Vec<(usize, C64, &DVector<C64>)> = self
-            .design
-            .blocked()
-            .map(|(i, lambda, step)| (i, lambda, &step.vhat))
-            .collect();
         let certificates = std::iter::once(&sf.certificate).chain(&sf.also_certificates);
-        let mut per_mode = Vec::with_capacity(blocked.len());
-        let mut closed = None;
-        for (&mode, certificate) in blocked.iter().zip(certificates) {
-            let others = blocked
-                .iter()
-                .filter(|o| o.0 != mode.0)
-                .map(|o| o.1)
-                .collect();
-            let (v, eigenvalues) = self.verify(f2.as_ref(), certificate, mode, others)?;
-            closed = closed.or(eigenvalues);
-            per_mode.push(v);
-        }
+        let (per_mode, closed) = self.verify_each(f2.as_ref(), certificates)?;
         let report = StateFeedbackReport {
             status: Status::Ok,
             reason: None,
@@ -157,8 +142,7 @@ impl Run<'_> {
             gain_norm: Some(sf.gain.frobenius_norm()),
             coupling_condition: sf.coupling_condition,
         };
-        let modes: Vec<(usize, C64)> = blocked.iter().map(|m| (m.0, m.1)).collect();
-        let report = rules::certified_modes(report, &per_mode, &modes);
+        let report = rules::certified_modes(report, &per_mode, &self.blocked_modes());
         checked.state_feedback = per_mode.first().cloned();
         if per_mode.len() > 1 {
             checked.state_feedback_per_mode = per_mode;
@@ -166,27 +150,25 @@ impl Run<'_> {
         Ok(report)
     }
 
-    /// Output feedback: the shared precheck, Algorithm 1 over the computed modes, verification.
-    fn output(
-        &self,
-        checked: &mut Option<VerificationReport>,
-    ) -> Result<OutputFeedbackReport, PipelineError> {
+    /// Output feedback: the shared precheck, Algorithm 1 over the computed modes (every blocked
+    /// mode in `Lambda_D`), verification mode by mode.
+    fn output(&self, checked: &mut Verifications) -> Result<OutputFeedbackReport, PipelineError> {
         let design = &self.design;
-        if !design.also.is_empty() {
-            return Ok(OutputFeedbackReport::failed(
-                Status::Skipped,
-                rules::SEVERAL_MODES_OUTPUT.into(),
-            ));
-        }
-        let complex = !design.modes.is_real(design.index);
-        let sensors = design.plant.sensors();
-        let precheck = obsblock_assign::precheck(
-            sensors,
-            design.lambda,
-            complex,
-            &design.step.vhat,
-            &self.blocking[0],
-        );
+        let sensed: Vec<obsblock_assign::SensedMode<'_>> = design
+            .blocked()
+            .zip(&self.blocking)
+            .map(
+                |((index, lambda, step), blocking)| obsblock_assign::SensedMode {
+                    lambda,
+                    complex: !design.modes.is_real(index),
+                    vhat: &step.vhat,
+                    blocking,
+                },
+            )
+            .collect();
+        let tolerance = obsblock_assign::OutputFeedbackParams::default().singular_tolerance;
+        let precheck = obsblock_assign::precheck(&Faer, design.plant.sensors(), &sensed, tolerance)
+            .map_err(obsblock_assign::DesignError::from)?;
         if let Some(why) = precheck {
             return Ok(OutputFeedbackReport {
                 kind: Some(rules::infeasibility_kind(&why.kind).into()),
@@ -194,7 +176,7 @@ impl Run<'_> {
             });
         }
         let lambda_d = self.scenario.design().lambda_d.clone();
-        let of = match design.output_feedback(lambda_d.as_deref(), 1e-10) {
+        let of = match design.output_feedback(lambda_d.as_deref(), tolerance) {
             Ok(of) => of,
             Err(e @ obsblock_sparse::SparseError::SingularSensing { .. }) => {
                 // Condition 3 of Theorem 1 fails for every admissible (or the given) Lambda_D.
@@ -210,12 +192,11 @@ impl Run<'_> {
             Err(e) => return Ok(OutputFeedbackReport::failed(Status::Error, e.to_string())),
         };
         let gain = self.small.as_ref().map(|p| &of.f1 * p.sensor_matrix());
-        let first = (design.index, design.lambda, &design.step.vhat);
-        let (v, closed) = self.verify(gain.as_ref(), &of.certificate, first, Vec::new())?;
-        let v = VerificationReport {
-            gain_norm: of.f1.norm(),
-            ..v
-        };
+        let certificates = std::iter::once(&of.certificate).chain(&of.also_certificates);
+        let (mut per_mode, closed) = self.verify_each(gain.as_ref(), certificates)?;
+        for v in &mut per_mode {
+            v.gain_norm = of.f1.norm();
+        }
         let choice = match lambda_d {
             Some(_) => "given",
             None => "best conditioned among the slowest modes",
@@ -230,11 +211,50 @@ impl Run<'_> {
             closed_loop_eigenvalues: closed,
             condition_co_vh: Some(of.condition),
             lambda_d_choice: Some(choice.into()),
-            stable: v.stable,
+            stable: per_mode[0].stable,
         };
-        let report = rules::certified_output(report, &v);
-        *checked = Some(v);
+        let report = rules::certified_output(report, &per_mode, &self.blocked_modes());
+        checked.output_feedback = per_mode.first().cloned();
+        if per_mode.len() > 1 {
+            checked.output_feedback_per_mode = per_mode;
+        }
         Ok(report)
+    }
+
+    /// Every blocked mode, the first first: index and eigenvalue.
+    fn blocked_modes(&self) -> Vec<(usize, C64)> {
+        self.design
+            .blocked()
+            .map(|(i, lambda, _)| (i, lambda))
+            .collect()
+    }
+
+    /// The verification of one gain at every blocked mode ([`Self::verify`] with that mode's
+    /// certificate, `certificates` in [`SparseDesign::blocked`] order), and the closed-loop
+    /// eigenvalues where computed.
+    fn verify_each<'c>(
+        &self,
+        gain: Option<&DMatrix<f64>>,
+        certificates: impl Iterator<Item = &'c Certificate>,
+    ) -> Result<(Vec<VerificationReport>, Option<Vec<Complex>>), PipelineError> {
+        let blocked: Vec<(usize, C64, &DVector<C64>)> = self
+            .design
+            .blocked()
+            .map(|(i, lambda, step)| (i, lambda, &step.vhat))
+            .collect();
+        let mut per_mode = Vec::with_capacity(blocked.len());
+        let mut closed = None;
+        for (&mode, certificate) in blocked.iter().zip(certificates) {
+            let others = blocked
+                .iter()
+                .filter(|o| o.0 != mode.0)
+                .map(|o| o.1)
+                .collect();
+            let (v, eigenvalues) = self.verify(gain, certificate, mode, others)?;
+            closed = closed.or(eigenvalues);
+            per_mode.push(v);
+        }
+        Ok((per_mode, closed))
     }
 
     /// The verification of a sparse gain (`F` as a dense q x n matrix) for one blocked mode
