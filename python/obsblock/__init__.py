@@ -19,7 +19,7 @@ Node ids and mode indices are 1-based, as in scenario files. Errors are
 :class:`ObsblockError` (a ``ValueError``) and its subclasses.
 """
 
-from ._api import builtin_names, check, design, place, placement, simulate
+from ._api import builtin_names, check, design, place, placement, robustness, simulate
 from ._errors import InfeasibleError, InternalError, ObsblockError, TooCostlyError
 from ._obsblock import __version__
 from ._scenario import Scenario
@@ -36,5 +36,6 @@ __all__ = [
     "design",
     "place",
     "placement",
+    "robustness",
     "simulate",
 ]

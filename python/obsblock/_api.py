@@ -73,6 +73,7 @@ def design(
     direction: Optional[str] = None,
     formula: Optional[str] = None,
     full: bool = False,
+    robustness: bool = False,
     lu_flop_limit: Optional[float] = None,
     dense_flop_limit: Optional[float] = None,
 ) -> dict:
@@ -105,6 +106,10 @@ def design(
             ``gain_by_direction`` gives both gains.
         formula: ``"low-rank"`` (default) or ``"full"``.
         full: give gains and vectors in full above 10000 nodes too.
+        robustness: add each gain's leak under edge-weight error
+            (``report["state_feedback"]["robustness"]``: the leak Jacobian, its
+            worst case, the critical edges; first order, controller fixed).
+            Dense engine.
         lu_flop_limit: sparse engine, directed networks: refuse an LU that would
             cost more operations than this.
         dense_flop_limit: dense engine: refuse a design estimated to cost more
@@ -139,6 +144,7 @@ def design(
         direction=direction,
         formula=formula,
         full=bool(full),
+        robustness=bool(robustness),
         lu_flop_limit=_limit(lu_flop_limit),
         dense_flop_limit=_limit(dense_flop_limit),
     )
@@ -249,6 +255,74 @@ def simulate(
     )
     out["design"] = convert(json.loads(out["design"]))
     return out
+
+
+def robustness(
+    scenario: Any,
+    *,
+    approach: Optional[str] = None,
+    backend: Optional[str] = None,
+    mode_index: Optional[int] = None,
+    lambda_p: Optional[Number] = None,
+    block: Optional[Sequence[int]] = None,
+    blocking: Optional[str] = None,
+    sensors: Optional[Sequence[int]] = None,
+    direction: Optional[str] = None,
+    relative_error: Optional[float] = None,
+    samples: Optional[int] = None,
+    seed: Optional[int] = None,
+    dense_flop_limit: Optional[float] = None,
+) -> dict:
+    """How fast the blocking leaks when the true edge weights differ from the model's.
+
+    Designs the gain (as :func:`design` with ``robustness=True``, dense engine), then
+    perturbs every weight to ``w (1 + relative_error u)``, ``u`` uniform in ``[-1, 1]``,
+    ``samples`` times, and measures how much of the blocked mode the compromised nodes see.
+
+    Args:
+        scenario: as for :func:`design`.
+        approach: ``"state"`` (default) or ``"output"``: whose gain is held fixed.
+        relative_error: in ``(0, 1)``; default ``0.01``.
+        samples: perturbed networks (default 200), one dense eigendecomposition each.
+        seed: seed of the draws (default 1).
+        backend, mode_index, lambda_p, block, blocking, sensors, direction,
+        dense_flop_limit: as for :func:`design`.
+
+    Returns:
+        ``{"design": <design report>, "monte_carlo": {"first_order_bound", "max",
+        "median", "max_over_bound", "above_bound", "observed", ...}}`` (the JSON of
+        ``obsblock robustness --json``), ``observed`` as a numpy array.
+    """
+    text, is_json = source(scenario)
+    out = json.loads(_obsblock.robustness(
+        text,
+        is_json,
+        approach=approach,
+        backend=backend,
+        mode_index=_index(mode_index, "mode_index"),
+        lambda_p=_lambda(lambda_p),
+        block=_indices(block),
+        blocking=blocking,
+        sensors=_ids(sensors),
+        direction=direction,
+        relative_error=None if relative_error is None else float(relative_error),
+        samples=_count(samples),
+        seed=None if seed is None else int(seed),
+        dense_flop_limit=_limit(dense_flop_limit),
+    ))
+    out["design"] = convert(out["design"])
+    mc = out["monte_carlo"]
+    mc["observed"] = np.asarray(mc["observed"], dtype=np.float64)
+    mc["worst_weights"] = np.asarray(mc["worst_weights"], dtype=np.float64)
+    return out
+
+
+def _count(samples: Optional[int]) -> Optional[int]:
+    if samples is None:
+        return None
+    if isinstance(samples, bool) or int(samples) != samples or samples < 1:
+        raise ObsblockError(f"samples must be a positive whole number, not {samples!r}")
+    return int(samples)
 
 
 def _limit(value: Optional[float]) -> Optional[float]:

@@ -9,6 +9,8 @@ The JSON schema (``docs/design-report.md``) writes complex numbers as
   ``complex``;
 * real matrices (``F2``, ``F1``, ``K``, factors, ``gain``) become 2-D
   ``float64`` arrays, real vectors 1-D ``float64`` arrays;
+* ``leak_jacobian`` becomes a 2-D ``float64`` array for a real mode and a 2-D
+  ``complex128`` array for a complex one;
 * node-id lists (``actuators``, ``blocking_set``, ``cut``, ...) stay lists of
   1-based ``int``;
 * ``None`` stays ``None``; everything else is as in the JSON.
@@ -46,6 +48,9 @@ def _convert_value(key: str, value: Any) -> Any:
         return matrix if matrix.ndim == 2 else matrix.reshape(0, 0)
     if key in REAL_VECTORS and isinstance(value, list):
         return np.asarray(value, dtype=np.float64)
+    if key == "leak_jacobian" and isinstance(value, list):
+        entries = np.asarray(value, dtype=np.float64)
+        return entries[..., 0] + 1j * entries[..., 1] if entries.ndim == 3 else entries
     return convert(value)
 
 

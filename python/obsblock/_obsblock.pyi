@@ -25,6 +25,7 @@ def design(
     direction: Optional[str] = None,
     formula: Optional[str] = None,
     full: bool = False,
+    robustness: bool = False,
     lu_flop_limit: Optional[float] = None,
     dense_flop_limit: Optional[float] = None,
 ) -> str: ...
@@ -56,6 +57,23 @@ def simulate(
     x0_values: Optional[list[float]] = None,
     dense_flop_limit: Optional[float] = None,
 ) -> dict: ...
+def robustness(
+    scenario_text: str,
+    is_json: bool,
+    *,
+    approach: Optional[str] = None,
+    backend: Optional[str] = None,
+    mode_index: Optional[int] = None,
+    lambda_p: Optional[tuple[float, float]] = None,
+    block: Optional[list[int]] = None,
+    blocking: Optional[str] = None,
+    sensors: Optional[list[int]] = None,
+    direction: Optional[str] = None,
+    relative_error: Optional[float] = None,
+    samples: Optional[int] = None,
+    seed: Optional[int] = None,
+    dense_flop_limit: Optional[float] = None,
+) -> str: ...
 def place(
     a: npt.NDArray[np.float64],
     b: npt.NDArray[np.float64],

@@ -21,7 +21,8 @@ fn to_json<T: serde::Serialize>(value: &T) -> Result<String, Failure> {
 #[pyo3(signature = (
     scenario_text, is_json, *, approach=None, engine=None, backend=None, mode_index=None,
     lambda_p=None, block=None, block_count=None, block_among=None, blocking=None, sensors=None,
-    direction=None, formula=None, full=false, lu_flop_limit=None, dense_flop_limit=None
+    direction=None, formula=None, full=false, robustness=false, lu_flop_limit=None,
+    dense_flop_limit=None
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn design(
@@ -41,6 +42,7 @@ pub fn design(
     direction: Option<&str>,
     formula: Option<&str>,
     full: bool,
+    robustness: bool,
     lu_flop_limit: Option<f64>,
     dense_flop_limit: Option<f64>,
 ) -> PyResult<String> {
@@ -64,10 +66,76 @@ pub fn design(
             engine: choice("engine", engine)?.unwrap_or(defaults.engine),
             formula: choice("formula", formula)?.unwrap_or(defaults.formula),
             full,
+            robustness,
             lu_flop_limit: lu_flop_limit.unwrap_or(defaults.lu_flop_limit),
             ..choices.options(&label)?
         };
         to_json(&pipeline::design(&scenario, &options)?)
+    })
+}
+
+/// Design a gain with its leak Jacobian, then sample perturbed edge weights: the JSON of
+/// `obsblock robustness --json`, `{"design", "monte_carlo"}`.
+#[pyfunction]
+#[pyo3(signature = (
+    scenario_text, is_json, *, approach=None, backend=None, mode_index=None, lambda_p=None,
+    block=None, blocking=None, sensors=None, direction=None, relative_error=None, samples=None,
+    seed=None, dense_flop_limit=None
+))]
+#[allow(clippy::too_many_arguments)]
+pub fn robustness(
+    py: Python<'_>,
+    scenario_text: &str,
+    is_json: bool,
+    approach: Option<&str>,
+    backend: Option<&str>,
+    mode_index: Option<usize>,
+    lambda_p: Option<(f64, f64)>,
+    block: Option<Vec<usize>>,
+    blocking: Option<&str>,
+    sensors: Option<Vec<usize>>,
+    direction: Option<&str>,
+    relative_error: Option<f64>,
+    samples: Option<usize>,
+    seed: Option<u64>,
+    dense_flop_limit: Option<f64>,
+) -> PyResult<String> {
+    let choices = Choices {
+        backend,
+        mode_index,
+        lambda_p,
+        block,
+        block_count: None,
+        block_among: None,
+        blocking,
+        sensors,
+        direction,
+        dense_flop_limit,
+    };
+    detached(py, || {
+        let (scenario, label) = scenario(scenario_text, is_json)?;
+        let defaults = pipeline::RobustnessOptions::default();
+        let approach = match approach {
+            None | Some("state") => pipeline::Approach::State,
+            Some("output") => pipeline::Approach::Output,
+            Some(other) => {
+                return Err(bad(format!(
+                    "approach must be state or output (the gain held fixed), not `{other}`"
+                )));
+            }
+        };
+        let options = pipeline::RobustnessOptions {
+            design: DesignOptions {
+                approach,
+                ..choices.options(&label)?
+            },
+            monte_carlo: pipeline::MonteCarloParams {
+                relative_error: relative_error.unwrap_or(defaults.monte_carlo.relative_error),
+                samples: samples.unwrap_or(defaults.monte_carlo.samples),
+                seed: seed.unwrap_or(defaults.monte_carlo.seed),
+            },
+        };
+        to_json(&pipeline::robustness(&scenario, &options, &|_| {})?)
     })
 }
 

@@ -20,6 +20,7 @@ fn _obsblock(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(functions::design, m)?)?;
     m.add_function(wrap_pyfunction!(functions::check, m)?)?;
     m.add_function(wrap_pyfunction!(functions::simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(functions::robustness, m)?)?;
     m.add_function(wrap_pyfunction!(functions::place, m)?)?;
     m.add_function(wrap_pyfunction!(functions::scenario_json, m)?)?;
     m.add_function(wrap_pyfunction!(functions::builtin_names, m)?)?;

@@ -243,3 +243,58 @@ def test_block_count_chooses_the_least_gain_set(cli):
     assert np.isclose(report["state_feedback"]["gain_norm"], selection["ranked"][0]["gain"])
     with pytest.raises(obsblock.ObsblockError, match="not both"):
         obsblock.design("paper", block_count=2, mode_index=2)
+
+
+def test_robustness_leak_jacobian_of_the_paper():
+    # The first-order leak of the paper's design under edge-weight error, against a central
+    # difference of the closed loop's eigenvector computed here with numpy.
+    report = obsblock.design("paper", approach="state", robustness=True)
+    state = report["state_feedback"]
+    rb = state["robustness"]
+    assert rb["mode"] == 2 and rb["worst_node"] in report["compromised"]
+    jac = rb["leak_jacobian"]
+    edges = np.array(rb["edges"]) - 1
+    assert jac.shape == (len(report["compromised"]), len(edges)) and jac.dtype == np.float64
+    n, compromised = report["nodes"], np.array(report["compromised"]) - 1
+    b = np.zeros((n, len(report["actuators"])))
+    b[np.array(report["actuators"]) - 1, range(b.shape[1])] = 1
+    vhat = report["blocked_mode"]["v_hat"]
+    v = vhat / np.linalg.norm(vhat)
+    lam = report["blocked_mode"]["lambda_p"]
+
+    def leak(weights):
+        laplacian = np.zeros((n, n))
+        for (i, k), w in zip(edges, weights):
+            laplacian[[i, k], [k, i]] -= w
+            laplacian[[i, k], [i, k]] += w
+        values, vectors = np.linalg.eig(laplacian + b @ state["F2"])
+        moved = vectors[:, np.argmin(np.abs(values - lam))]
+        return (moved / np.vdot(v, moved))[compromised]
+
+    ones = np.ones(len(edges))
+    for e in range(len(edges)):
+        step = np.zeros(len(edges))
+        step[e] = 1e-6
+        fd = (leak(ones + step) - leak(ones - step)) / 2e-6
+        assert np.allclose(fd, jac[:, e], atol=1e-6 * np.abs(jac).max())
+    assert np.isclose(rb["worst_case_leak"], np.abs(jac).sum(axis=1).max())
+    top = rb["critical_edges"][0]
+    assert np.isclose(top["sensitivity"], np.abs(jac[:, top["edge"] - 1]).max())
+    with pytest.raises(obsblock.ObsblockError, match="dense engine"):
+        obsblock.design("paper", approach="state", robustness=True, engine="sparse")
+
+
+def test_robustness_monte_carlo_against_the_cli(cli):
+    run = obsblock.robustness("paper", relative_error=1e-3, samples=20, seed=5)
+    assert to_json_values(run["monte_carlo"]) == cli_json(
+        cli, "robustness", "paper", "--relative-error", "1e-3", "--samples", "20", "--seed", "5"
+    )["monte_carlo"]
+    mc = run["monte_carlo"]
+    assert mc["observed"].shape == (20,) and mc["max"] == mc["observed"].max()
+    rb = run["design"]["state_feedback"]["robustness"]
+    assert np.isclose(mc["first_order_bound"], 1e-3 * rb["worst_case_leak"])
+    assert mc["max"] <= mc["first_order_bound"] * 1.01
+    with pytest.raises(obsblock.ObsblockError, match="state or output"):
+        obsblock.robustness("paper", approach="all", samples=5)
+    with pytest.raises(obsblock.ObsblockError, match="positive whole number"):
+        obsblock.robustness("paper", samples=0)

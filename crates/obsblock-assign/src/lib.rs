@@ -13,7 +13,9 @@
 //!   `Lambda_D`, or says why no output feedback can (Corollary 2);
 //! * [`BlockingSet`]: block at the compromised nodes, or at a minimum vertex cutset (Corollaries 1
 //!   and 3) when there are too few actuators;
-//! * [`Verification`]: independent residuals, PBH margins, closed-loop spectrum and stability.
+//! * [`Verification`]: independent residuals, PBH margins, closed-loop spectrum and stability;
+//! * [`Leak`]: how fast the blocking leaks when the true edge weights differ from the model's
+//!   (the first-order leak Jacobian and its worst case).
 //!
 //! Everything is generic over the linear-algebra [`Backend`](obsblock_linalg::Backend). Node
 //! indices are 0-based in this API and 1-based in messages.
@@ -44,6 +46,7 @@ mod modes;
 mod null_space;
 mod output_feedback;
 mod plant;
+mod robustness;
 mod scalar;
 mod selection;
 mod several;
@@ -74,6 +77,10 @@ pub use output_feedback::{
     sensing_condition, solve_f1,
 };
 pub use plant::{Plant, check_roles};
+pub use robustness::{
+    CRITICAL_EDGES, EdgeSensitivity, Leak, MonteCarloLeak, MonteCarloParams,
+    NEGLIGIBLE_SENSITIVITY, monte_carlo_leak, perturbed_eigenvector,
+};
 pub use selection::{
     EXACT_SEARCH_LIMIT, LeastGainSets, RANKED_SETS, SearchMethod, SetGain, least_gain_sets, subsets,
 };

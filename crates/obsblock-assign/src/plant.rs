@@ -60,6 +60,17 @@ impl Plant {
         })
     }
 
+    /// `L + B F`, the closed loop of the state-space gain `gain` (q x n, rows in actuator order;
+    /// the state matrix is its negative).
+    pub fn closed_loop(&self, gain: &DMatrix<f64>) -> DMatrix<f64> {
+        let mut l_cl = self.laplacian.clone();
+        for (j, &r) in self.actuators.iter().enumerate() {
+            let mut row = l_cl.row_mut(r);
+            row += gain.row(j);
+        }
+        l_cl
+    }
+
     /// The matrix `L` (the state matrix is `-L`).
     pub fn laplacian(&self) -> &DMatrix<f64> {
         &self.laplacian

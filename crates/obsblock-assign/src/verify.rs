@@ -181,11 +181,7 @@ impl Verification {
     ) -> Result<Self, crate::DesignError> {
         let n = plant.node_count();
         let scale = plant.scale().max(f64::MIN_POSITIVE);
-        let mut l_cl = plant.laplacian().clone();
-        for (j, &r) in plant.actuators().iter().enumerate() {
-            let mut row = l_cl.row_mut(r);
-            row += cl.gain.row(j);
-        }
+        let l_cl = plant.closed_loop(cl.gain);
         // Kept pairs: ||L_cl v - lambda v|| column by column.
         let product = ClosedLoopProduct::new(plant, cl.gain);
         let applied = product.apply(&cl.kept_vectors);

@@ -261,6 +261,11 @@ impl Network {
         &self.edges
     }
 
+    /// The weights of [`Network::edges`], in the same order.
+    pub fn weights(&self) -> Vec<f64> {
+        self.edges.iter().map(|e| e.weight).collect()
+    }
+
     /// Number of edges as given (an undirected edge counts once).
     pub fn edge_count(&self) -> usize {
         self.edges.len()

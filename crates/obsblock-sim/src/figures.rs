@@ -339,3 +339,68 @@ pub fn feasibility_figure(modes: &[ModeFeasibilityPoint]) -> Figure {
     });
     fig
 }
+
+/// The leak of a design under edge-weight error, as [`robustness_figure`] draws it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LeakFigureData {
+    /// Per edge (1-based position, scenario order): `max_s w_e |J[s][e]|`.
+    pub edge_sensitivity: Vec<(usize, f64)>,
+    /// The Monte Carlo's observed leak, one per sample.
+    pub observed: Vec<f64>,
+    /// `relative_error * worst_case_leak`.
+    pub first_order_bound: f64,
+    /// The relative weight error of the samples.
+    pub relative_error: f64,
+}
+
+/// Two panels: the first-order leak each edge's weight error causes (`w_e |J|` at its worst
+/// compromised node, over the edge's position in the scenario), and the Monte Carlo's observed
+/// leaks, sorted, under the first-order bound (dashed).
+pub fn robustness_figure(data: &LeakFigureData) -> Figure {
+    let mut fig = Figure::new(
+        "How fast the blocking leaks under edge-weight error",
+        WIDTH,
+        PANEL_HEIGHT,
+    );
+    let per_edge = data
+        .edge_sensitivity
+        .iter()
+        .map(|&(e, s)| (e as f64, s))
+        .collect();
+    fig.panels.push(Panel {
+        title: "First-order leak per unit relative error of each edge's weight".into(),
+        x_label: "edge (position in the scenario)".into(),
+        y_label: "w_e |J[s][e]| (worst s)".into(),
+        series: vec![Series::markers(
+            "edge",
+            per_edge,
+            Color::palette(0),
+            Marker::Dot,
+        )],
+        ..Panel::default()
+    });
+    let mut sorted = data.observed.clone();
+    sorted.sort_by(f64::total_cmp);
+    let k = sorted.len().max(1) as f64;
+    let observed = sorted
+        .iter()
+        .enumerate()
+        .map(|(i, &x)| ((i + 1) as f64 / k, x))
+        .collect();
+    let bound = vec![(0.0, data.first_order_bound), (1.0, data.first_order_bound)];
+    fig.panels.push(Panel {
+        title: format!(
+            "Monte Carlo: every weight within {:.1e} relative ({} samples)",
+            data.relative_error,
+            data.observed.len()
+        ),
+        x_label: "fraction of samples (sorted by leak)".into(),
+        y_label: "max_s |(C_A v)_s| / ||v||".into(),
+        series: vec![
+            Series::markers("observed", observed, Color::palette(2), Marker::Dot),
+            Series::line("first-order bound", bound, Color::palette(3)).dashed(),
+        ],
+        ..Panel::default()
+    });
+    fig
+}

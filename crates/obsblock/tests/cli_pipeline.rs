@@ -376,3 +376,47 @@ fn both_engines_pick_the_same_cutset_among_several() {
     assert_eq!(dense["blocking_set"], sparse["blocking_set"]);
     assert_eq!(dense["cutset"]["v2"], sparse["cutset"]["v2"]);
 }
+
+#[test]
+fn robustness_prints_the_monte_carlo_beside_the_design_it_perturbs() {
+    let o = obsblock(&[
+        "robustness",
+        "paper",
+        "--relative-error",
+        "1e-4",
+        "--samples",
+        "20",
+        "--seed",
+        "2",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let run: obsblock::pipeline::RobustnessRun = serde_json::from_str(&stdout(&o)).unwrap();
+    let mc = &run.monte_carlo;
+    assert_eq!((mc.samples, mc.seed, mc.observed.len()), (20, 2, 20));
+    let rb = run
+        .design
+        .state_feedback
+        .as_ref()
+        .unwrap()
+        .robustness
+        .as_ref()
+        .unwrap();
+    assert!((mc.first_order_bound - 1e-4 * rb.worst_case_leak).abs() <= 1e-15);
+    assert!(mc.max <= mc.first_order_bound && mc.above_bound == 0);
+    let text = stdout(&obsblock(&["robustness", "paper", "--samples", "10"]));
+    assert!(
+        text.contains("worst-case leak") && text.contains("max / bound"),
+        "{text}"
+    );
+    let refused = obsblock(&[
+        "robustness",
+        "paper",
+        "--relative-error",
+        "2",
+        "--samples",
+        "10",
+    ]);
+    assert!(!refused.status.success());
+    assert!(stderr(&refused).contains("(0, 1)"), "{}", stderr(&refused));
+}

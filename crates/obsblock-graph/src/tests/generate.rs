@@ -98,7 +98,7 @@ fn reference_networks_for_seed_1() {
     ];
     assert_eq!(pairs(&ba), expected);
     let w = random_weights(&mut rng(), &ring(4, false).unwrap(), 0.5, 2.0).unwrap();
-    let weights: Vec<f64> = w.edges().iter().map(|e| e.weight).collect();
+    let weights = w.weights();
     assert_eq!(
         weights,
         [

@@ -143,6 +143,10 @@ pub struct Args {
     /// are otherwise null and the low-rank factors carry the gain; text: all columns).
     #[arg(long)]
     pub full: bool,
+    /// Add how fast each gain's blocking leaks when the true edge weights differ from the model's:
+    /// the leak Jacobian, its worst case and the critical edges (first order; dense engine).
+    #[arg(long)]
+    pub robustness: bool,
     /// Engine: dense (full eigendecomposition), sparse (Krylov; state and output feedback at any
     /// size), auto (sparse from 500 nodes when it serves the whole request). Same answer, other speed.
     #[arg(long, visible_alias = "engine", value_enum, default_value_t)]
@@ -161,6 +165,7 @@ pub fn run(args: Args) -> CliResult {
         engine: args.path,
         formula: args.formula,
         full: args.full,
+        robustness: args.robustness,
         lu_flop_limit: args.lu_flop_limit,
         ..args.choice.options(&args.scenario)
     };

@@ -5,7 +5,8 @@
 use std::fmt::Write as _;
 
 use obsblock::pipeline::{
-    Complex, DesignReport, OutputFeedbackReport, Rows, Status, VerificationReport, matrix,
+    Complex, DesignReport, OutputFeedbackReport, RobustnessReport, Rows, Status,
+    VerificationReport, matrix,
 };
 use obsblock_graph::Scenario;
 use obsblock_linalg::C64;
@@ -188,6 +189,9 @@ pub fn report_text(r: &DesignReport, scenario: &Scenario, full: bool) -> String 
                 let _ = writeln!(out, "  at lambda = {}:", fmt_c(c(m.lambda_p)));
                 verification_text(&mut out, v, "every eigenpair not blocked", n);
             }
+            if let Some(rb) = &s.robustness {
+                robustness_text(&mut out, rb);
+            }
         } else {
             status_line(&mut out, s.status, s.reason.as_ref());
         }
@@ -314,6 +318,9 @@ fn output_text(
         let _ = writeln!(out, "  at lambda = {}:", fmt_c(c(m.lambda_p)));
         verification_text(out, v, "the members of Lambda_D not blocked", r.nodes);
     }
+    if let Some(rb) = &o.robustness {
+        robustness_text(out, rb);
+    }
     if let Some(v) = &r.verification.output_feedback
         && v.stable == Some(false)
     {
@@ -323,6 +330,37 @@ fn output_text(
              Only Lambda_D is preserved; the other {} eigenvalues moved. Use the observer-based design.",
             v.max_mode_real_part.unwrap_or(0.0),
             r.nodes - lambda_d.len()
+        );
+    }
+}
+
+/// The leak under edge-weight error, mode by mode, with the most critical edges.
+fn robustness_text(out: &mut String, rb: &RobustnessReport) {
+    for m in std::iter::once(rb).chain(&rb.also) {
+        let _ = writeln!(
+            out,
+            "  robustness at lambda = {} (controller fixed, first order): worst-case leak {:.4e} at node {}: \
+             weights known to 1% let the compromised nodes see up to {:.2e} of the blocked mode's amplitude",
+            fmt_c(c(m.lambda)),
+            m.worst_case_leak,
+            m.worst_node,
+            0.01 * m.worst_case_leak
+        );
+        let shown: Vec<String> = m
+            .critical_edges
+            .iter()
+            .take(5)
+            .map(|e| {
+                format!(
+                    "{}-{} ({:.3e} at node {})",
+                    e.from, e.to, e.sensitivity, e.node
+                )
+            })
+            .collect();
+        let _ = writeln!(
+            out,
+            "    critical edges (w_e |J|, leak per unit relative error of that weight): {}",
+            shown.join(", ")
         );
     }
 }

@@ -15,6 +15,7 @@ mod design_report;
 mod generate;
 mod paper;
 mod place;
+mod robustness;
 mod simulate;
 
 /// Observability-blocking control design for network synchronization dynamics.
@@ -38,6 +39,9 @@ enum Command {
     Place(place::Args),
     /// Simulate a closed loop and the adversary's view.
     Simulate(simulate::Args),
+    /// How fast the blocking leaks when the true edge weights differ from the model's: the leak
+    /// Jacobian and a Monte Carlo of perturbed networks.
+    Robustness(robustness::Args),
     /// Write a seeded random scenario.
     Generate(generate::Args),
 }
@@ -147,6 +151,7 @@ pub fn main() -> ExitCode {
         Command::Design(a) => design::run(a),
         Command::Place(a) => place::run(a),
         Command::Simulate(a) => simulate::run(a),
+        Command::Robustness(a) => robustness::run(a),
         Command::Generate(a) => generate::run(a),
     };
     match result {

@@ -103,8 +103,11 @@ pub(crate) fn design_cost(
     with_observer: bool,
     observers: usize,
     further_modes: usize,
+    leak_jacobians: usize,
 ) -> DenseCost {
     let mut c = spectrum(symmetric);
+    // Each leak Jacobian: a complex LU of the bordered closed loop (4 x 2/3 (n + 1)^3).
+    c += leak_jacobians as f64 * 8.0 / 3.0;
     // Each further blocked mode: a bordered LU (2/3 n^3) and its own verification (a
     // closed-loop spectrum).
     c += further_modes as f64 * (2.0 / 3.0 + EIGENVALUES);
@@ -127,6 +130,15 @@ pub(crate) fn design_cost(
     DenseCost {
         flops: c * cube(n),
         what: format!("the dense design of {n} nodes"),
+    }
+}
+
+/// The Monte Carlo of `samples` perturbed closed loops of `n` nodes, each a general
+/// eigendecomposition with right vectors, after the design.
+pub(crate) fn monte_carlo_cost(n: usize, samples: usize) -> DenseCost {
+    DenseCost {
+        flops: GENERAL_EIGEN * samples as f64 * cube(n),
+        what: format!("the Monte Carlo of {samples} perturbed closed loops of {n} nodes"),
     }
 }
 

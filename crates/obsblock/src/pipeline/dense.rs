@@ -60,6 +60,20 @@ pub(crate) fn run<B: Backend>(
         output_feedback_per_mode: Vec::new(),
     };
     let mut f2 = None;
+    // `--robustness`: the leak section of a proven state-space gain, or a warning saying why not.
+    let blocked: Vec<(usize, C64, &nalgebra::DVector<C64>)> = std::iter::once(&design.mode)
+        .chain(&also)
+        .map(|m| (m.index, m.lambda, &m.step.vhat))
+        .collect();
+    let robust = |gain: &Option<DMatrix<f64>>, what: &str, warnings: &mut Vec<String>| {
+        let gain = gain.as_ref().filter(|_| request.robustness)?;
+        let network = scenario.network();
+        super::robustness::section(&backend, network, &design.plant, gain, &blocked, show)
+            .map_err(|e| {
+                warnings.push(format!("the robustness of the {what} is not computed: {e}"))
+            })
+            .ok()
+    };
     let state = approach.state().then(|| {
         let (report, checked, gain) = if also.is_empty() {
             state_section(&backend, &design, &params, show, &vhat)
@@ -71,16 +85,23 @@ pub(crate) fn run<B: Backend>(
             (report, first, gain)
         };
         verification.state_feedback = checked;
+        let robustness = robust(&gain, "state feedback", &mut warnings);
         f2 = gain;
-        report
+        StateFeedbackReport {
+            robustness,
+            ..report
+        }
     });
     let output = approach.output().then(|| {
-        let (report, mut checked) = output_section(&backend, &design, &also, &params, &vhat);
+        let (report, mut checked, gain) = output_section(&backend, &design, &also, &params, &vhat);
         verification.output_feedback = checked.first().cloned();
         if checked.len() > 1 {
             verification.output_feedback_per_mode = std::mem::take(&mut checked);
         }
-        report
+        OutputFeedbackReport {
+            robustness: robust(&gain, "output feedback", &mut warnings),
+            ..report
+        }
     });
     let plant = &design.plant;
     let spec = scenario.design();
@@ -196,6 +217,7 @@ fn gain_report(
         }),
         gain_norm: Some(gain.gain_norm()),
         coupling_condition: None,
+        robustness: None,
     }
 }
 
@@ -350,15 +372,19 @@ fn blocked_modes(design: &BlockingDesign, also: &[BlockedMode]) -> Vec<(usize, C
         .collect()
 }
 
-/// Output feedback (Algorithm 1) blocking the design's mode and every mode of `also`, and its
-/// verification at each blocked mode.
+/// Output feedback (Algorithm 1) blocking the design's mode and every mode of `also`, its
+/// verification at each blocked mode, and its state-space gain `F1 C_O` when it is proven.
 fn output_section<B: Backend>(
     backend: &B,
     design: &BlockingDesign,
     also: &[BlockedMode],
     params: &DesignParams,
     vhat: &Option<Vec<Complex>>,
-) -> (OutputFeedbackReport, Vec<VerificationReport>) {
+) -> (
+    OutputFeedbackReport,
+    Vec<VerificationReport>,
+    Option<DMatrix<f64>>,
+) {
     match design.output_feedback_several(backend, also, params) {
         Ok(OutputFeedbackOutcome::Designed(of, verified)) => {
             let checked: Vec<VerificationReport> =
@@ -377,9 +403,13 @@ fn output_section<B: Backend>(
                 condition_co_vh: Some(of.condition),
                 lambda_d_choice: Some(of.choice.to_string()),
                 stable: checked[0].stable,
+                robustness: None,
             };
             let modes = blocked_modes(design, also);
-            (rules::certified_output(report, &checked, &modes), checked)
+            let report = rules::certified_output(report, &checked, &modes);
+            let proven =
+                (report.status == Status::Ok).then(|| &of.f1 * design.plant.sensor_matrix());
+            (report, checked, proven)
         }
         Ok(OutputFeedbackOutcome::Infeasible(why)) => (
             OutputFeedbackReport {
@@ -387,10 +417,12 @@ fn output_section<B: Backend>(
                 ..OutputFeedbackReport::failed(Status::Infeasible, why.explanation)
             },
             Vec::new(),
+            None,
         ),
         Err(e) => (
             OutputFeedbackReport::failed(Status::Error, e.to_string()),
             Vec::new(),
+            None,
         ),
     }
 }

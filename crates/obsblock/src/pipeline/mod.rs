@@ -40,6 +40,8 @@ mod error;
 mod options;
 mod place;
 mod report;
+mod robustness;
+mod robustness_run;
 pub mod rules;
 mod simulate;
 mod source;
@@ -52,12 +54,14 @@ pub use check::{
 pub use convert::matrix;
 pub use cost::{DENSE_FLOP_LIMIT, OPERATIONS_PER_SECOND};
 pub use error::PipelineError;
+pub use obsblock_assign::MonteCarloParams;
 pub use obsblock_observer::pbh::SVD_PBH_LIMIT;
 pub use options::{
     Approach, BackendChoice, DesignOptions, DirectionChoice, Engine, Formula, ModeRequest,
 };
 pub use place::{PartialReport, PlaceOptions, PlaceReport, place};
 pub use report::*;
+pub use robustness_run::{MonteCarloReport, RobustnessOptions, RobustnessRun, robustness};
 pub use rules::{AUTO_SPARSE_FROM, SNAP_TOLERANCE};
 pub use simulate::{CONVERGED, Loop, MAX_EXACT_DIM, SimulateOptions, Simulation, Start, simulate};
 pub use source::load_scenario;
@@ -89,6 +93,7 @@ pub fn design(scenario: &Scenario, options: &DesignOptions) -> Result<DesignRepo
             approach.observer(!request.sensors.is_empty()),
             observers,
             request.more.len() + request.select.map_or(0, |(_, among)| among),
+            leak_jacobians(&request),
         )
         .within(request.dense_flop_limit)?;
     }
@@ -113,6 +118,19 @@ pub fn design(scenario: &Scenario, options: &DesignOptions) -> Result<DesignRepo
         report.error = Some(summary);
     }
     Err(error)
+}
+
+/// How many leak Jacobians a request computes: one per blocked mode and feedback gain asked for.
+fn leak_jacobians(request: &options::Request) -> usize {
+    if !request.robustness {
+        return 0;
+    }
+    let modes = match request.select {
+        Some((count, _)) => count,
+        None => 1 + request.more.len(),
+    };
+    let gains = usize::from(request.approach.state()) + usize::from(request.approach.output());
+    modes * gains
 }
 
 impl PipelineError {

@@ -170,6 +170,9 @@ pub struct DesignOptions {
     /// Give full gain matrices and vectors at every size (else up to
     /// [`super::FULL_MATRIX_LIMIT`] nodes).
     pub full: bool,
+    /// Add each gain's leak under edge-weight error (`robustness`: the leak Jacobian, its worst
+    /// case, the critical edges; [`obsblock_assign::Leak`]). Dense engine.
+    pub robustness: bool,
     /// Sparse engine, directed networks: refuse when one LU factorization would cost more than
     /// this many operations (estimated before factoring).
     pub lu_flop_limit: f64,
@@ -195,6 +198,7 @@ impl Default for DesignOptions {
             formula: Formula::LowRank,
             direction: DirectionChoice::Closest,
             full: false,
+            robustness: false,
             lu_flop_limit: obsblock_sparse::LU_FLOP_LIMIT,
             dense_flop_limit: super::DENSE_FLOP_LIMIT,
             label: None,
@@ -219,6 +223,7 @@ pub(crate) struct Request {
     pub formula: Formula,
     pub direction: DirectionChoice,
     pub full: bool,
+    pub robustness: bool,
     pub lu_flop_limit: f64,
     pub dense_flop_limit: f64,
     pub label: String,
@@ -328,6 +333,7 @@ impl DesignOptions {
             formula: self.formula,
             direction: self.direction,
             full: self.full,
+            robustness: self.robustness,
             lu_flop_limit: self.lu_flop_limit,
             dense_flop_limit: self.dense_flop_limit,
             label,

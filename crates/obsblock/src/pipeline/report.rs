@@ -156,6 +156,7 @@ impl StateFeedbackReport {
             factors: None,
             gain_norm: None,
             coupling_condition: None,
+            robustness: None,
         }
     }
 }
@@ -174,6 +175,7 @@ impl OutputFeedbackReport {
             condition_co_vh: None,
             lambda_d_choice: None,
             stable: None,
+            robustness: None,
         }
     }
 }
@@ -382,6 +384,64 @@ pub struct StateFeedbackReport {
     /// Several modes: the 2-norm condition number of the coupling matrix `W^T Vhat` of
     /// `F2 = G (W^T Vhat)^{-1} W^T` (`||F2||` grows with it); `null` for one mode.
     pub coupling_condition: Option<f64>,
+    /// With `--robustness`: how fast the blocking leaks under edge-weight error; else `null`.
+    #[serde(default)]
+    pub robustness: Option<RobustnessReport>,
+}
+
+/// How fast the blocking leaks when the true edge weights differ from the model's, the
+/// designed controller fixed (first order; `obsblock_assign::Leak`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobustnessReport {
+    /// The blocked mode (1-based index).
+    pub mode: usize,
+    /// Its eigenvalue.
+    pub lambda: Complex,
+    /// The edges in the scenario's order, `[from, to]` (1-based): the columns of
+    /// `leak_jacobian`; up to the full-matrix size limit or with `--full`.
+    pub edges: Option<Vec<[usize; 2]>>,
+    /// `J[s][e] = d (C_A v)_s / d w_e` (`v` the unit closed-loop eigenvector): one row per
+    /// compromised node (report order), one column per edge; real numbers for a real mode,
+    /// `[re, im]` for a complex one; same size limit as `edges`.
+    pub leak_jacobian: Option<LeakJacobian>,
+    /// `max_s sum_e w_e |J[s][e]|`: weights off by at most `eps w_e` let the compromised nodes see
+    /// at most `eps * worst_case_leak` of the blocked mode's amplitude (first order).
+    pub worst_case_leak: f64,
+    /// The compromised node (1-based) attaining it.
+    pub worst_node: usize,
+    /// The most sensitive edges, largest first.
+    pub critical_edges: Vec<CriticalEdge>,
+    /// Several blocked modes: the same for each further one (its own `also` empty).
+    pub also: Vec<RobustnessReport>,
+}
+
+/// The leak Jacobian's entries: real for a real blocked mode, complex for a pair.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum LeakJacobian {
+    /// Real entries.
+    Real(Rows),
+    /// `[re, im]` entries.
+    Complex(Vec<Vec<Complex>>),
+}
+
+/// An edge whose weight must be known best.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CriticalEdge {
+    /// Its position in the scenario's edge list (1-based).
+    pub edge: usize,
+    /// Tail (1-based).
+    pub from: usize,
+    /// Head (1-based).
+    pub to: usize,
+    /// Its weight.
+    pub weight: f64,
+    /// The compromised node (1-based) where its error leaks most.
+    pub node: usize,
+    /// `w_e |J[node][e]|`: the leak there per unit relative error of this weight alone.
+    pub sensitivity: f64,
 }
 
 /// A low-rank factorization `F = left * right`.
@@ -421,6 +481,9 @@ pub struct OutputFeedbackReport {
     pub lambda_d_choice: Option<String>,
     /// Whether the closed loop is stable (`null` where its spectrum was not computed).
     pub stable: Option<bool>,
+    /// With `--robustness`: how fast the blocking leaks under edge-weight error; else `null`.
+    #[serde(default)]
+    pub robustness: Option<RobustnessReport>,
 }
 
 /// The Luenberger observer.

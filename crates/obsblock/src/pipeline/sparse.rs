@@ -141,6 +141,7 @@ impl Run<'_> {
             }),
             gain_norm: Some(sf.gain.frobenius_norm()),
             coupling_condition: sf.coupling_condition,
+            robustness: None,
         };
         let report = rules::certified_modes(report, &per_mode, &self.blocked_modes());
         checked.state_feedback = per_mode.first().cloned();
@@ -212,6 +213,7 @@ impl Run<'_> {
             condition_co_vh: Some(of.condition),
             lambda_d_choice: Some(choice.into()),
             stable: per_mode[0].stable,
+            robustness: None,
         };
         let report = rules::certified_output(report, &per_mode, &self.blocked_modes());
         checked.output_feedback = per_mode.first().cloned();

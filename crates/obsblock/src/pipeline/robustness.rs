@@ -1,0 +1,84 @@
+//! `--robustness`: the leak Jacobian of every blocked mode of a designed gain
+//! ([`obsblock_assign::Leak`], dense engine), as a gain section's `robustness`.
+
+use nalgebra::{DMatrix, DVector};
+use obsblock_assign::{CRITICAL_EDGES, DesignError, Leak, Plant};
+use obsblock_graph::Network;
+use obsblock_linalg::{Backend, C64};
+
+use super::report::{Complex, CriticalEdge, LeakJacobian, RobustnessReport};
+
+/// The section for the state-space gain `gain` (q x n) blocking `blocked` (index, eigenvalue,
+/// `vhat`; the first first); the Jacobian itself only when `show`.
+pub(crate) fn section<B: Backend>(
+    backend: &B,
+    network: &Network,
+    plant: &Plant,
+    gain: &DMatrix<f64>,
+    blocked: &[(usize, C64, &DVector<C64>)],
+    show: bool,
+) -> Result<RobustnessReport, DesignError> {
+    let mut reports = blocked
+        .iter()
+        .map(|&(index, lambda, vhat)| {
+            let leak = Leak::compute(
+                backend,
+                network,
+                plant,
+                gain,
+                (lambda, vhat),
+                CRITICAL_EDGES,
+            )?;
+            Ok(mode_report(network, plant, index, lambda, &leak, show))
+        })
+        .collect::<Result<Vec<_>, DesignError>>()?;
+    let mut first = reports.remove(0);
+    first.also = reports;
+    Ok(first)
+}
+
+fn mode_report(
+    network: &Network,
+    plant: &Plant,
+    index: usize,
+    lambda: C64,
+    leak: &Leak,
+    show: bool,
+) -> RobustnessReport {
+    let edges = network.edges();
+    let node = |row: usize| plant.compromised()[row] + 1;
+    let j = &leak.jacobian;
+    let jacobian = show.then(|| match lambda.im == 0.0 {
+        true => LeakJacobian::Real(
+            j.row_iter()
+                .map(|r| r.iter().map(|z| z.re).collect())
+                .collect(),
+        ),
+        false => LeakJacobian::Complex(
+            j.row_iter()
+                .map(|r| r.iter().map(|&z| Complex::from(z)).collect())
+                .collect(),
+        ),
+    });
+    RobustnessReport {
+        mode: index + 1,
+        lambda: lambda.into(),
+        edges: show.then(|| edges.iter().map(|e| [e.from + 1, e.to + 1]).collect()),
+        leak_jacobian: jacobian,
+        worst_case_leak: leak.worst_case_leak,
+        worst_node: node(leak.worst_row),
+        critical_edges: leak
+            .critical_edges
+            .iter()
+            .map(|c| CriticalEdge {
+                edge: c.edge + 1,
+                from: edges[c.edge].from + 1,
+                to: edges[c.edge].to + 1,
+                weight: edges[c.edge].weight,
+                node: node(c.row),
+                sensitivity: c.sensitivity,
+            })
+            .collect(),
+        also: Vec::new(),
+    }
+}
