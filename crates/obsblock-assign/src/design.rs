@@ -119,6 +119,7 @@ impl BlockingDesign {
         let kept: Vec<usize> = (0..self.spectrum.len())
             .filter(|&i| i != p && Some(i) != pair)
             .collect();
+        let kept_vectors = self.spectrum.right.select_columns(kept.iter());
         let closed_loop = ClosedLoop {
             gain: &gain.f2,
             gain_norm: gain.gain_norm(),
@@ -126,7 +127,7 @@ impl BlockingDesign {
             vhat: &step.vhat,
             v_p: &self.spectrum.right_vector(p),
             kept_values: kept.iter().map(|&i| self.spectrum.values[i]).collect(),
-            kept_vectors: self.spectrum.right.select_columns(kept.iter()),
+            kept_vectors: &kept_vectors,
             also_blocked: Vec::new(),
         };
         let verification =
@@ -192,26 +193,31 @@ impl BlockingDesign {
             .filter(|i| !blocked.contains(i))
             .collect();
         let gain = &feedback.gain;
-        let verifications = modes
+        let kept_vectors = self.spectrum.right.select_columns(kept.iter());
+        let v_ps: Vec<_> = modes
             .iter()
-            .map(|m| {
-                let closed_loop = ClosedLoop {
-                    gain: &gain.f2,
-                    gain_norm: gain.gain_norm(),
-                    lambda_p: m.step.lambda,
-                    vhat: &m.step.vhat,
-                    v_p: &self.spectrum.right_vector(m.index),
-                    kept_values: kept.iter().map(|&i| self.spectrum.values[i]).collect(),
-                    kept_vectors: self.spectrum.right.select_columns(kept.iter()),
-                    also_blocked: modes
-                        .iter()
-                        .filter(|o| o.index != m.index)
-                        .map(|o| o.lambda)
-                        .collect(),
-                };
-                Verification::compute(backend, &self.plant, &closed_loop, &params.verify)
+            .map(|m| self.spectrum.right_vector(m.index))
+            .collect();
+        let loops: Vec<ClosedLoop<'_>> = modes
+            .iter()
+            .zip(&v_ps)
+            .map(|(m, v_p)| ClosedLoop {
+                gain: &gain.f2,
+                gain_norm: gain.gain_norm(),
+                lambda_p: m.step.lambda,
+                vhat: &m.step.vhat,
+                v_p,
+                kept_values: kept.iter().map(|&i| self.spectrum.values[i]).collect(),
+                kept_vectors: &kept_vectors,
+                also_blocked: modes
+                    .iter()
+                    .filter(|o| o.index != m.index)
+                    .map(|o| o.lambda)
+                    .collect(),
             })
-            .collect::<Result<Vec<_>, _>>()?;
+            .collect();
+        let verifications =
+            Verification::compute_each(backend, &self.plant, &loops, &params.verify)?;
         Ok(SeveralModesDesign {
             feedback,
             verifications,

@@ -289,26 +289,30 @@ impl OutputFeedbackOutcome {
             let kept_cols: Vec<usize> = (0..set.len())
                 .filter(|&c| !core.contains(&set[c]))
                 .collect();
-            let verifications = blocked
+            let kept_vectors = v_h.select_columns(kept_cols.iter());
+            let v_ps: Vec<DVector<C64>> = blocked
                 .iter()
-                .map(|m| {
-                    let closed_loop = ClosedLoop {
-                        gain: &state_gain,
-                        gain_norm: f1.norm(),
-                        lambda_p: m.step.lambda,
-                        vhat: &m.step.vhat,
-                        v_p: &spectrum.right_vector(m.index),
-                        kept_values: kept_cols.iter().map(|&c| lambda_d[c]).collect(),
-                        kept_vectors: v_h.select_columns(kept_cols.iter()),
-                        also_blocked: blocked
-                            .iter()
-                            .filter(|o| o.index != m.index)
-                            .map(|o| o.lambda)
-                            .collect(),
-                    };
-                    Verification::compute(backend, plant, &closed_loop, verify)
+                .map(|m| spectrum.right_vector(m.index))
+                .collect();
+            let loops: Vec<ClosedLoop<'_>> = blocked
+                .iter()
+                .zip(&v_ps)
+                .map(|(m, v_p)| ClosedLoop {
+                    gain: &state_gain,
+                    gain_norm: f1.norm(),
+                    lambda_p: m.step.lambda,
+                    vhat: &m.step.vhat,
+                    v_p,
+                    kept_values: kept_cols.iter().map(|&c| lambda_d[c]).collect(),
+                    kept_vectors: &kept_vectors,
+                    also_blocked: blocked
+                        .iter()
+                        .filter(|o| o.index != m.index)
+                        .map(|o| o.lambda)
+                        .collect(),
                 })
-                .collect::<Result<Vec<_>, _>>()?;
+                .collect();
+            let verifications = Verification::compute_each(backend, plant, &loops, verify)?;
             let of = OutputFeedback {
                 lambda_d,
                 lambda_d_indices: set,

@@ -163,8 +163,8 @@ pub struct ClosedLoop<'a> {
     pub v_p: &'a DVector<C64>,
     /// Promised eigenvalues other than the blocked one(s).
     pub kept_values: Vec<C64>,
-    /// Their eigenvectors, as columns.
-    pub kept_vectors: DMatrix<C64>,
+    /// Their eigenvectors, as columns (borrowed: several blocked modes of one gain share them).
+    pub kept_vectors: &'a DMatrix<C64>,
     /// The other eigenvalues the same gain blocks (several modes at once; empty for one): the
     /// PBH test of the other closed-loop modes skips them, as it skips `lambda_p`.
     pub also_blocked: Vec<C64>,
@@ -179,29 +179,33 @@ impl Verification {
         cl: &ClosedLoop<'_>,
         params: &VerifyParams,
     ) -> Result<Self, crate::DesignError> {
+        let mut one = Self::compute_each(backend, plant, std::slice::from_ref(cl), params)?;
+        Ok(one.remove(0))
+    }
+
+    /// [`Verification::compute`] for several blocked modes of one gain (every `loops[i].gain`
+    /// the same matrix): the closed-loop spectrum, the costly part, is computed once for all.
+    ///
+    /// # Errors
+    /// [`crate::DesignError::InvalidModes`] when the loops do not share one gain; as
+    /// [`Verification::compute`] otherwise.
+    pub fn compute_each<B: Backend>(
+        backend: &B,
+        plant: &Plant,
+        loops: &[ClosedLoop<'_>],
+        params: &VerifyParams,
+    ) -> Result<Vec<Self>, crate::DesignError> {
+        let Some(first) = loops.first() else {
+            return Ok(Vec::new());
+        };
+        if loops.iter().any(|cl| cl.gain != first.gain) {
+            return Err(crate::DesignError::InvalidModes {
+                reason: "the verifications of several blocked modes must share one gain".into(),
+            });
+        }
         let n = plant.node_count();
         let scale = plant.scale().max(f64::MIN_POSITIVE);
-        let l_cl = plant.closed_loop(cl.gain);
-        // Kept pairs: ||L_cl v - lambda v|| column by column.
-        let product = ClosedLoopProduct::new(plant, cl.gain);
-        let applied = product.apply(&cl.kept_vectors);
-        let kept_res: Vec<f64> = (0..cl.kept_values.len())
-            .map(|c| {
-                let v = cl.kept_vectors.column(c);
-                (applied.column(c) - v * cl.kept_values[c]).norm() / (scale * v.norm())
-            })
-            .collect();
-        let vhat_m = DMatrix::from_column_slice(n, 1, cl.vhat.as_slice());
-        let av = product.apply(&vhat_m);
-        let blocked_vec = av.column(0) - cl.vhat * cl.lambda_p;
-        let vnorm = cl.vhat.norm();
-        let blocked_residual = blocked_vec.norm() / (scale * vnorm);
-        let ca_vhat = cl.vhat.select_rows(plant.compromised().iter()).norm();
-        let adversary_residual = ca_vhat / vnorm;
-        let pbh_certificate =
-            (blocked_vec.norm_squared() + ca_vhat * ca_vhat).sqrt() / (scale * vnorm);
-        let open_loop_adversary_margin = plant.visibility(cl.v_p);
-
+        let l_cl = plant.closed_loop(first.gain);
         let (closed, stability) = if params.closed_loop_spectrum.wanted(n, params.dense_limit) {
             let mut values: Vec<C64> = backend
                 .eigen(&l_cl, EigenVectors::None)?
@@ -227,6 +231,60 @@ impl Verification {
         } else {
             (None, None)
         };
+        // The complex copy of L_cl only when a PBH matrix is formed (n^2 complex entries).
+        let needs_pbh = params.pbh_blocked.wanted(n, params.dense_limit)
+            || (closed.is_some() && params.pbh_all_modes.wanted(n, params.all_modes_limit));
+        let l_cl_c = if needs_pbh {
+            l_cl.map(|x| C64::new(x, 0.0))
+        } else {
+            DMatrix::zeros(0, 0)
+        };
+        let shared = Shared {
+            closed,
+            stability,
+            l_cl_c,
+            product: ClosedLoopProduct::new(plant, first.gain),
+        };
+        loops
+            .iter()
+            .map(|cl| Self::of_mode(backend, plant, cl, params, &shared))
+            .collect()
+    }
+
+    /// The checks of one blocked mode, given what its loop shares with the others.
+    fn of_mode<B: Backend>(
+        backend: &B,
+        plant: &Plant,
+        cl: &ClosedLoop<'_>,
+        params: &VerifyParams,
+        shared: &Shared<'_>,
+    ) -> Result<Self, crate::DesignError> {
+        let n = plant.node_count();
+        let scale = plant.scale().max(f64::MIN_POSITIVE);
+        let Shared {
+            closed,
+            stability,
+            l_cl_c,
+            product,
+        } = shared;
+        // Kept pairs: ||L_cl v - lambda v|| column by column.
+        let applied = product.apply(cl.kept_vectors);
+        let kept_res: Vec<f64> = (0..cl.kept_values.len())
+            .map(|c| {
+                let v = cl.kept_vectors.column(c);
+                (applied.column(c) - v * cl.kept_values[c]).norm() / (scale * v.norm())
+            })
+            .collect();
+        let vhat_m = DMatrix::from_column_slice(n, 1, cl.vhat.as_slice());
+        let av = product.apply(&vhat_m);
+        let blocked_vec = av.column(0) - cl.vhat * cl.lambda_p;
+        let vnorm = cl.vhat.norm();
+        let blocked_residual = blocked_vec.norm() / (scale * vnorm);
+        let ca_vhat = cl.vhat.select_rows(plant.compromised().iter()).norm();
+        let adversary_residual = ca_vhat / vnorm;
+        let pbh_certificate =
+            (blocked_vec.norm_squared() + ca_vhat * ca_vhat).sqrt() / (scale * vnorm);
+        let open_loop_adversary_margin = plant.visibility(cl.v_p);
         let errors = closed
             .as_ref()
             .map(|values| match_errors(&cl.kept_values, values, scale));
@@ -243,20 +301,12 @@ impl Verification {
         let max_kept_residual = kept_res.iter().copied().fold(0.0, f64::max);
         let max_eigenvalue_error = errors.map(|e| e.iter().copied().fold(0.0, f64::max));
 
-        // The complex copy of L_cl only when a PBH matrix is formed (n^2 complex entries).
-        let needs_pbh = params.pbh_blocked.wanted(n, params.dense_limit)
-            || (closed.is_some() && params.pbh_all_modes.wanted(n, params.all_modes_limit));
-        let l_cl_c = if needs_pbh {
-            l_cl.map(|x| C64::new(x, 0.0))
-        } else {
-            DMatrix::zeros(0, 0)
-        };
         let pbh_blocked = if params.pbh_blocked.wanted(n, params.dense_limit) {
-            Some(pbh_margin(backend, plant, &l_cl_c, cl.lambda_p)?)
+            Some(pbh_margin(backend, plant, l_cl_c, cl.lambda_p)?)
         } else {
             None
         };
-        let pbh_other_modes = match &closed {
+        let pbh_other_modes = match closed {
             Some(values) if params.pbh_all_modes.wanted(n, params.all_modes_limit) => {
                 let mut worst: Option<(f64, C64)> = None;
                 let blocked = |mu: C64| {
@@ -271,7 +321,7 @@ impl Verification {
                     if blocked(mu) {
                         continue;
                     }
-                    let m = pbh_margin(backend, plant, &l_cl_c, mu)?;
+                    let m = pbh_margin(backend, plant, l_cl_c, mu)?;
                     if worst.is_none_or(|(w, _)| m < w) {
                         worst = Some((m, mu));
                     }
@@ -298,11 +348,21 @@ impl Verification {
             pbh_certificate,
             pbh_blocked,
             pbh_other_modes,
-            closed_loop_eigenvalues: closed,
-            stability,
+            closed_loop_eigenvalues: closed.clone(),
+            stability: *stability,
             gain_norm: cl.gain_norm,
         })
     }
+}
+
+/// What the verifications of one gain's blocked modes share: the closed-loop spectrum and
+/// stability (where computed), the complex closed loop for the PBH tests (empty when none is
+/// formed), and the product with the closed loop.
+struct Shared<'a> {
+    closed: Option<Vec<C64>>,
+    stability: Option<Stability>,
+    l_cl_c: DMatrix<C64>,
+    product: ClosedLoopProduct<'a>,
 }
 
 /// `(L + B F) V` for the verification's blocks of vectors. When `L` has at most `n^2 / 8`

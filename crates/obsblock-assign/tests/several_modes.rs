@@ -10,7 +10,7 @@
 use nalgebra::DMatrix;
 use obsblock_assign::{
     DesignError, ModeStep, Modes, NullSpaceParams, NullSpaceStep, Plant, Spectrum, StateFeedback,
-    several_modes_feedback,
+    Verification, several_modes_feedback,
 };
 use obsblock_linalg::{Backend, C64, Faer, Nalgebra};
 
@@ -288,6 +288,45 @@ fn whole_design<B: Backend>(backend: &B, directed: bool) {
         let (margin, at) = v.pbh_other_modes.unwrap();
         assert!(margin > 1e-8, "mode {at} hidden too ({margin:e})");
         assert_eq!(v.kept.len(), n - blocked.len());
+    }
+    // The shared closed-loop spectrum changes nothing: mode by mode, the same verification.
+    let kept: Vec<usize> = (0..n)
+        .filter(|i| {
+            !modes
+                .iter()
+                .any(|&p| *i == p || design.spectrum.conjugate_of(p) == Some(*i))
+        })
+        .collect();
+    let kept_vectors = design.spectrum.right.select_columns(kept.iter());
+    let gain = &several.feedback.gain.f2;
+    let one_by_one = std::iter::once(&design.mode)
+        .chain(&also)
+        .zip(&several.verifications);
+    let other = gain * 2.0;
+    for (m, shared) in one_by_one {
+        let v_p = design.spectrum.right_vector(m.index);
+        let with_gain = |gain| obsblock_assign::ClosedLoop {
+            gain,
+            gain_norm: several.feedback.gain.gain_norm(),
+            lambda_p: m.step.lambda,
+            vhat: &m.step.vhat,
+            v_p: &v_p,
+            kept_values: kept.iter().map(|&i| design.spectrum.values[i]).collect(),
+            kept_vectors: &kept_vectors,
+            also_blocked: modes
+                .iter()
+                .filter(|&&p| p != m.index)
+                .map(|&p| design.spectrum.values[p])
+                .collect(),
+        };
+        let plant = &design.plant;
+        let v = Verification::compute(backend, plant, &with_gain(gain), &params.verify).unwrap();
+        assert_eq!(v.closed_loop_eigenvalues, shared.closed_loop_eigenvalues);
+        assert_eq!(v.pbh_blocked, shared.pbh_blocked);
+        assert_eq!(v.max_kept_residual, shared.max_kept_residual);
+        // Loops of different gains are refused.
+        let mixed = [with_gain(gain), with_gain(&other)];
+        assert!(Verification::compute_each(backend, plant, &mixed, &params.verify).is_err());
     }
 }
 

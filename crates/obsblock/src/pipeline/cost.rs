@@ -108,9 +108,9 @@ pub(crate) fn design_cost(
     let mut c = spectrum(symmetric);
     // Each leak Jacobian: a complex LU of the bordered closed loop (4 x 2/3 (n + 1)^3).
     c += leak_jacobians as f64 * 8.0 / 3.0;
-    // Each further blocked mode: a bordered LU (2/3 n^3) and its own verification (a
-    // closed-loop spectrum).
-    c += further_modes as f64 * (2.0 / 3.0 + EIGENVALUES);
+    // Each further blocked mode: a bordered LU (2/3 n^3); its verification shares the
+    // closed-loop spectrum of the one gain (`Verification::compute_each`).
+    c += further_modes as f64 * 2.0 / 3.0;
     if approach.state() {
         c += EIGENVALUES;
     }

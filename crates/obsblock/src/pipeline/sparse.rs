@@ -279,13 +279,14 @@ impl Run<'_> {
             ));
         };
         let kept: Vec<C64> = certificate.kept.iter().map(|&(z, _)| z).collect();
+        let kept_vectors = kept_vectors(design, &kept);
         let cl = ClosedLoop {
             gain,
             gain_norm: certificate.gain_norm,
             lambda_p: lambda,
             vhat,
             v_p: &design.modes.right_vector(index),
-            kept_vectors: kept_vectors(design, &kept),
+            kept_vectors: &kept_vectors,
             kept_values: kept,
             also_blocked: others,
         };
