@@ -55,6 +55,10 @@ pub struct Leak {
     /// The most sensitive edges, largest first (at most [`CRITICAL_EDGES`] unless asked
     /// otherwise; none below [`NEGLIGIBLE_SENSITIVITY`] of the worst case).
     pub critical_edges: Vec<EdgeSensitivity>,
+    /// Normwise backward error of the adjoint solves, `||M^T Y - R|| / (||M|| ||Y|| + ||R||)`:
+    /// the Jacobian's certificate, at most [`crate::certificate_tolerance`] or the computation
+    /// fails.
+    pub solve_residual: f64,
 }
 
 impl Leak {
@@ -93,6 +97,18 @@ impl Leak {
             rhs[(s, j)] = C64::new(1.0, 0.0);
         }
         let y = backend.lu_complex(&m)?.solve_transpose(&rhs)?;
+        // The adjoint solves' normwise backward error, judged by the one certificate threshold.
+        let solve_residual =
+            (m.transpose() * &y - &rhs).norm() / (m.norm() * y.norm() + rhs.norm());
+        let tolerance = crate::certificate_tolerance(n, plant.scale(), gain.norm());
+        if solve_residual.is_nan() || solve_residual > tolerance {
+            return Err(DesignError::InvalidPlant {
+                reason: format!(
+                    "the leak Jacobian failed its own certificate: the adjoint solves' backward error is {solve_residual:.3e}, \
+                     above the tolerance {tolerance:.3e} (lambda_p is numerically a multiple eigenvalue of the closed loop)"
+                ),
+            });
+        }
         let edges = network.edges();
         let directed = network.is_directed();
         let jacobian = DMatrix::from_fn(rows.len(), edges.len(), |j, e| {
@@ -104,36 +120,36 @@ impl Leak {
                 -(y[(k, j)] - y[(i, j)]) * dv
             }
         });
-        Ok(Self::from_jacobian(jacobian, network, critical))
+        Ok(Self::from_jacobian(
+            jacobian,
+            solve_residual,
+            network,
+            critical,
+        ))
     }
 
     /// The worst case and the critical edges of a Jacobian.
-    fn from_jacobian(jacobian: DMatrix<C64>, network: &Network, critical: usize) -> Self {
+    fn from_jacobian(
+        jacobian: DMatrix<C64>,
+        solve_residual: f64,
+        network: &Network,
+        critical: usize,
+    ) -> Self {
         let weights = network.weights();
         let row_sum = |j: usize| -> f64 {
             (0..weights.len())
                 .map(|e| weights[e] * jacobian[(j, e)].norm())
                 .sum()
         };
-        let (worst_row, worst_case_leak) =
-            (0..jacobian.nrows())
-                .map(|j| (j, row_sum(j)))
-                .fold(
-                    (0, 0.0),
-                    |best, (j, s)| if s > best.1 { (j, s) } else { best },
-                );
+        let (worst_row, worst_case_leak) = argmax((0..jacobian.nrows()).map(row_sum));
         let mut sensitivities: Vec<EdgeSensitivity> = (0..weights.len())
             .map(|e| {
-                let (row, size) = (0..jacobian.nrows())
-                    .map(|j| (j, weights[e] * jacobian[(j, e)].norm()))
-                    .fold(
-                        (0, 0.0),
-                        |best, (j, s)| if s > best.1 { (j, s) } else { best },
-                    );
+                let (row, sensitivity) =
+                    argmax((0..jacobian.nrows()).map(|j| weights[e] * jacobian[(j, e)].norm()));
                 EdgeSensitivity {
                     edge: e,
                     row,
-                    sensitivity: size,
+                    sensitivity,
                 }
             })
             .collect();
@@ -145,8 +161,17 @@ impl Leak {
             worst_case_leak,
             worst_row,
             critical_edges: sensitivities,
+            solve_residual,
         }
     }
+}
+
+/// The position and value of the largest of `values` (the first on ties; `(0, 0)` when empty).
+fn argmax(values: impl Iterator<Item = f64>) -> (usize, f64) {
+    values.enumerate().fold(
+        (0, 0.0),
+        |best, (i, x)| if x > best.1 { (i, x) } else { best },
+    )
 }
 
 /// The eigenvector `v'` of the closed loop `L' + B gain` of the network with `weights` in place
@@ -344,7 +369,8 @@ pub fn monte_carlo_leak<B: Backend>(
     })
 }
 
-/// The network, gain and `vhat` fit the plant.
+/// The network, gain and `vhat` fit the plant (the network's Laplacian norm must be the plant's:
+/// a cheap guard against passing another network of the same size).
 fn fits(
     network: &Network,
     plant: &Plant,
@@ -358,6 +384,14 @@ fn fits(
         return invalid(format!(
             "the network has {} nodes, the plant {n}",
             network.node_count()
+        ));
+    }
+    let (given, own) = (network.laplacian_scale(), plant.scale());
+    if (given - own).abs() > 1e-12 * own {
+        return invalid(format!(
+            "the network is not the plant's: its Laplacian has norm {}, the plant's {}",
+            obsblock_linalg::format::real(given),
+            obsblock_linalg::format::real(own)
         ));
     }
     if gain.nrows() != q || gain.ncols() != n {

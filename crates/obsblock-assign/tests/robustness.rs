@@ -71,6 +71,7 @@ fn weights(d: &Designed) -> Vec<f64> {
 /// the largest column.
 fn matches_finite_differences<B: Backend>(backend: &B, d: &Designed) {
     let leak = leak_of(backend, d);
+    assert!(leak.solve_residual < 1e-14, "{:e}", leak.solve_residual);
     let w = weights(d);
     let biggest = (0..w.len())
         .map(|e| leak.jacobian.column(e).norm())
@@ -203,6 +204,9 @@ fn mismatched_inputs_are_refused_in_words() {
     )
     .unwrap_err();
     assert!(err.to_string().contains("perturbed weights"), "{err}");
+    let other = common::seeded_network(9, d.plant.node_count(), false);
+    let err = Leak::compute(&Faer, &other, &d.plant, &d.gain, (d.lambda, &d.vhat), 10).unwrap_err();
+    assert!(err.to_string().contains("not the plant's"), "{err}");
     let mut bad = weights(&d);
     bad[0] = -1.0;
     let err = perturbed_eigenvector(

@@ -339,9 +339,11 @@ fn robustness_text(out: &mut String, rb: &RobustnessReport) {
     for m in std::iter::once(rb).chain(&rb.also) {
         let _ = writeln!(
             out,
-            "  robustness at lambda = {} (controller fixed, first order): worst-case leak {:.4e} at node {}: \
-             weights known to 1% let the compromised nodes see up to {:.2e} of the blocked mode's amplitude",
+            "  robustness at lambda = {} (controller fixed, first order; adjoint backward error {:.1e}): \
+             worst-case leak {:.4e} at node {}: weights known to 1% let the compromised nodes see up to {:.2e} \
+             of the blocked mode's amplitude",
             fmt_c(c(m.lambda)),
+            m.solve_residual,
             m.worst_case_leak,
             m.worst_node,
             0.01 * m.worst_case_leak

@@ -412,6 +412,10 @@ pub struct RobustnessReport {
     pub worst_node: usize,
     /// The most sensitive edges, largest first.
     pub critical_edges: Vec<CriticalEdge>,
+    /// Normwise backward error of the adjoint solves (the Jacobian's certificate; at most the
+    /// design's certificate tolerance, else the section is not computed and a warning says why).
+    #[serde(default)]
+    pub solve_residual: f64,
     /// Several blocked modes: the same for each further one (its own `also` empty).
     pub also: Vec<RobustnessReport>,
 }

@@ -67,6 +67,7 @@ fn mode_report(
         leak_jacobian: jacobian,
         worst_case_leak: leak.worst_case_leak,
         worst_node: node(leak.worst_row),
+        solve_residual: leak.solve_residual,
         critical_edges: leak
             .critical_edges
             .iter()
