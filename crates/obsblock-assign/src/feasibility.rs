@@ -75,8 +75,10 @@ pub fn feasibility_map<B: Backend>(
                         blocking: set,
                     };
                     let tolerance = params.output_feedback.singular_tolerance;
-                    precheck(backend, plant.sensors(), &[mode], tolerance)?
-                        .map(|why| why.explanation)
+                    match precheck(backend, plant.sensors(), &[mode], tolerance) {
+                        Ok(why) => why.map(|why| why.explanation),
+                        Err(e) => Some(format!("not decided: the sensing check failed ({e})")),
+                    }
                 }
                 Err(e) => Some(format!(
                     "no state feedback blocks it either (at the compromised nodes: {}; at a cutset: {e})",

@@ -56,8 +56,9 @@ pub struct Leak {
     /// otherwise; none below [`NEGLIGIBLE_SENSITIVITY`] of the worst case).
     pub critical_edges: Vec<EdgeSensitivity>,
     /// Normwise backward error of the adjoint solves, `||M^T Y - R|| / (||M|| ||Y|| + ||R||)`:
-    /// the Jacobian's certificate, at most [`crate::certificate_tolerance`] or the computation
-    /// fails.
+    /// the solves' certificate, at most [`crate::certificate_tolerance`] or the computation
+    /// fails. It certifies the solves, not the Jacobian's accuracy, which also degrades with the
+    /// condition of `M` (large when `lambda_p` is nearly a multiple eigenvalue of the closed loop).
     pub solve_residual: f64,
 }
 
@@ -105,7 +106,7 @@ impl Leak {
             return Err(DesignError::InvalidPlant {
                 reason: format!(
                     "the leak Jacobian failed its own certificate: the adjoint solves' backward error is {solve_residual:.3e}, \
-                     above the tolerance {tolerance:.3e} (lambda_p is numerically a multiple eigenvalue of the closed loop)"
+                     above the tolerance {tolerance:.3e}"
                 ),
             });
         }

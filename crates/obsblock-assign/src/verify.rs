@@ -198,7 +198,10 @@ impl Verification {
         let Some(first) = loops.first() else {
             return Ok(Vec::new());
         };
-        if loops.iter().any(|cl| cl.gain != first.gain) {
+        if loops
+            .iter()
+            .any(|cl| !std::ptr::eq(cl.gain, first.gain) && cl.gain != first.gain)
+        {
             return Err(crate::DesignError::InvalidModes {
                 reason: "the verifications of several blocked modes must share one gain".into(),
             });

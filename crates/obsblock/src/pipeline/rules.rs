@@ -55,8 +55,9 @@ pub(crate) fn engine_for(
         },
         Engine::Auto => match (required, wanted) {
             (Some(why), _) if n > limit => Err(PipelineError::bad_input(format!(
-                "{why}, and {n} nodes is above the dense engine's limit of {limit}; ask for \
-                 state or output feedback (approach state or output), which the sparse engine serves"
+                "{why}, and {n} nodes is above the dense engine's limit of {limit}; leave out what \
+                 needs the dense engine and ask for state or output feedback (approach state or \
+                 output), which the sparse engine serves"
             ))),
             (Some(why), _) => Ok((Engine::Dense, format!("auto: {why}"))),
             (None, _) if n < AUTO_SPARSE_FROM => Ok((

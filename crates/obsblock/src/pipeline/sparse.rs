@@ -168,8 +168,11 @@ impl Run<'_> {
             )
             .collect();
         let tolerance = obsblock_assign::OutputFeedbackParams::default().singular_tolerance;
-        let precheck = obsblock_assign::precheck(&Faer, design.plant.sensors(), &sensed, tolerance)
-            .map_err(obsblock_assign::DesignError::from)?;
+        let sensors = design.plant.sensors();
+        let precheck = match obsblock_assign::precheck(&Faer, sensors, &sensed, tolerance) {
+            Ok(precheck) => precheck,
+            Err(e) => return Ok(OutputFeedbackReport::failed(Status::Error, e.to_string())),
+        };
         if let Some(why) = precheck {
             return Ok(OutputFeedbackReport {
                 kind: Some(rules::infeasibility_kind(&why.kind).into()),
