@@ -82,16 +82,7 @@ fn matches_finite_differences<B: Backend>(backend: &B, d: &Designed) {
         let at = |sign: f64| {
             let mut moved = w.clone();
             moved[e] += sign * step;
-            perturbed_eigenvector(
-                backend,
-                &d.network,
-                &d.plant,
-                &d.gain,
-                (d.lambda, &d.vhat),
-                &moved,
-            )
-            .unwrap()
-            .select_rows(d.plant.compromised().iter())
+            seen(backend, d, &moved)
         };
         let fd = (at(1.0) - at(-1.0)) / C64::new(2.0 * step, 0.0);
         let err = (&fd - leak.jacobian.column(e)).norm();
@@ -136,19 +127,18 @@ fn leak_for(d: &Designed, eps: f64, signs: &[f64]) -> f64 {
         .zip(signs)
         .map(|(w, s)| w * (1.0 + eps * s))
         .collect();
-    perturbed_eigenvector(
-        &Faer,
-        &d.network,
-        &d.plant,
-        &d.gain,
-        (d.lambda, &d.vhat),
-        &moved,
-    )
-    .unwrap()
-    .select_rows(d.plant.compromised().iter())
-    .iter()
-    .map(|z| z.norm())
-    .fold(0.0, f64::max)
+    seen(&Faer, d, &moved)
+        .iter()
+        .map(|z| z.norm())
+        .fold(0.0, f64::max)
+}
+
+/// `C_A v'` of the design's closed loop on the network with `weights`.
+fn seen<B: Backend>(backend: &B, d: &Designed, weights: &[f64]) -> nalgebra::DVector<C64> {
+    let blocked = (d.lambda, &d.vhat);
+    perturbed_eigenvector(backend, &d.network, &d.plant, &d.gain, blocked, weights)
+        .unwrap()
+        .select_rows(d.plant.compromised().iter())
 }
 
 #[test]

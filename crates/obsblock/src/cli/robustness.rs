@@ -11,7 +11,7 @@ use std::time::Instant;
 
 use obsblock::graph::Scenario;
 use obsblock::pipeline::{
-    Approach, LeakJacobian, RobustnessOptions, RobustnessReport, RobustnessRun, robustness,
+    Approach, RobustnessOptions, RobustnessReport, RobustnessRun, robustness,
 };
 use obsblock::sim::figures::{LeakFigureData, robustness_figure};
 use obsblock_assign::MonteCarloParams;
@@ -118,20 +118,15 @@ fn held(run: &RobustnessRun) -> Option<&RobustnessReport> {
 fn write_figure(run: &RobustnessRun, scenario: &Scenario, dir: &Path) -> Result<(), CliError> {
     let rb = held(run).ok_or_else(|| CliError::new("the design has no robustness section"))?;
     let weights = scenario.network().weights();
-    let size = |e: usize| -> f64 {
-        match &rb.leak_jacobian {
-            Some(LeakJacobian::Real(rows)) => rows.iter().map(|r| r[e].abs()).fold(0.0, f64::max),
-            Some(LeakJacobian::Complex(rows)) => rows
-                .iter()
-                .map(|r| r[e].0.hypot(r[e].1))
-                .fold(0.0, f64::max),
-            None => 0.0,
-        }
-    };
+    let sensitivity = rb
+        .edge_sensitivities(&weights)
+        .unwrap_or_else(|| vec![0.0; weights.len()]);
     let mc = &run.monte_carlo;
     let data = LeakFigureData {
-        edge_sensitivity: (0..weights.len())
-            .map(|e| (e + 1, weights[e] * size(e)))
+        edge_sensitivity: sensitivity
+            .into_iter()
+            .enumerate()
+            .map(|(e, s)| (e + 1, s))
             .collect(),
         observed: mc.observed.clone(),
         first_order_bound: mc.first_order_bound,

@@ -83,3 +83,30 @@ fn mode_report(
         also: Vec::new(),
     }
 }
+
+impl RobustnessReport {
+    /// `max_s w_e |J[s][e]|` for every edge (scenario order), from the reported Jacobian and
+    /// the scenario's `weights`; `None` when the Jacobian is not given (above the size limit).
+    pub fn edge_sensitivities(&self, weights: &[f64]) -> Option<Vec<f64>> {
+        let size = |e: usize| -> f64 {
+            match self.leak_jacobian.as_ref() {
+                Some(LeakJacobian::Real(rows)) => {
+                    rows.iter().map(|r| r[e].abs()).fold(0.0, f64::max)
+                }
+                Some(LeakJacobian::Complex(rows)) => rows
+                    .iter()
+                    .map(|r| r[e].0.hypot(r[e].1))
+                    .fold(0.0, f64::max),
+                None => 0.0,
+            }
+        };
+        self.leak_jacobian.as_ref()?;
+        Some(
+            weights
+                .iter()
+                .enumerate()
+                .map(|(e, w)| w * size(e))
+                .collect(),
+        )
+    }
+}
