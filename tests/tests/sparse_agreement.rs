@@ -274,3 +274,34 @@ fn directed_two_thousand_nodes_agree() {
     assert!(r < 1e-15, "lambda_p's refined residual {r:e}");
     assert_state_feedback_agrees(&case, ModeChoice::Index(2), &sparse);
 }
+
+/// Shift-invert finds the modes nearest 0 by modulus; on a directed network a mode of smaller
+/// real part but larger imaginary part can lie outside that window, and the sparse engine used
+/// to number the slowest modes differently from the dense engine (seen on a 24-node directed
+/// Erdős–Rényi draw: mode 2 was `1.006 + 0.420i` dense, `1.081 + 0.070i` sparse). The window now
+/// grows until the Gershgorin bound proves its order: the first modes of every draw agree.
+#[test]
+fn directed_networks_number_their_slowest_modes_alike() {
+    let mut rng = Rng::seed_from_u64(5);
+    for _ in 0..10 {
+        let network = erdos_renyi(&mut rng, 24, 72, true, true).unwrap();
+        let plant = SparsePlant::from_network(&network, &[0, 1, 2, 3], &[], &[22, 23]).unwrap();
+        let dense_plant =
+            Plant::new(network.laplacian(), vec![0, 1, 2, 3], vec![], vec![22, 23]).unwrap();
+        let dense = obsblock_assign::Spectrum::compute(&Faer, &dense_plant).unwrap();
+        let modes = obsblock_sparse::SparseModes::compute(
+            &plant,
+            obsblock_sparse::ModeWindow::Slowest(4),
+            &obsblock_sparse::EigenParams {
+                method: obsblock_sparse::EigenMethod::ShiftInvert,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        assert!(modes.ordered >= 4, "{} of {}", modes.ordered, modes.len());
+        for i in 0..4 {
+            let (a, b) = (modes.values[i], dense.value(i));
+            assert!((a - b).norm() < 1e-9, "mode {}: {a} vs {b}", i + 1);
+        }
+    }
+}

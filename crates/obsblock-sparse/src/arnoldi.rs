@@ -94,6 +94,7 @@ pub(crate) fn shift_invert_modes(
             residuals: right.residuals,
             work: right.solves,
             method: EigenMethod::ShiftInvert,
+            ordered: right.values.len(),
             real_vectors: Some(vectors.map(|z| z.re)),
         });
     };
@@ -152,6 +153,7 @@ pub(crate) fn shift_invert_modes(
         accurate: chosen.len(),
         work: right.solves + left.solves,
         method: EigenMethod::ShiftInvert,
+        ordered: chosen.len(),
         real_vectors: None,
     })
 }

@@ -71,9 +71,19 @@ pub struct SparseModes {
     pub work: usize,
     /// Which method ran.
     pub method: EigenMethod,
+    /// How many of the leading modes are certainly the slowest of the whole spectrum, so that
+    /// their indices are the dense engine's: all of them for a symmetric `L`, a window of every
+    /// mode or a nearest-target window; for a non-symmetric `L` those of real part below the
+    /// bound [`SparseModes::ordered_below`] proves (shift-invert finds the modes nearest the
+    /// shift, which a mode of small real part but large imaginary part can escape).
+    pub ordered: usize,
     /// The real symmetric eigenvectors (n x k) for the deflated solves (symmetric only).
     pub(crate) real_vectors: Option<DMatrix<f64>>,
 }
+
+/// A slowest-modes window of a non-symmetric `L` grows (doubling) to at most this many times
+/// the modes asked for while its ordering is not proven.
+pub const WINDOW_GROWTH: usize = 8;
 
 impl SparseModes {
     /// Compute the window of modes.
@@ -106,6 +116,7 @@ impl SparseModes {
                 accurate: modes.accurate,
                 work: modes.matvecs,
                 method: EigenMethod::Lanczos,
+                ordered: modes.values.len(),
                 real_vectors: Some(modes.vectors),
             });
         }
@@ -113,9 +124,79 @@ impl SparseModes {
             ModeWindow::Slowest(k) => (C64::new(-1e-3 * plant.scale().max(1e-300), 0.0), k),
             ModeWindow::Nearest { target, count } => (target, count),
         };
-        let mut modes = shift_invert_modes(plant, target, count.min(n), &params.arnoldi)?;
-        modes.sort_like_dense();
-        Ok(modes)
+        let asked = count.min(n);
+        let mut count = asked;
+        loop {
+            let mut modes = shift_invert_modes(plant, target, count, &params.arnoldi)?;
+            modes.sort_like_dense();
+            if plant.is_symmetric() || matches!(window, ModeWindow::Nearest { .. }) {
+                return Ok(modes);
+            }
+            let sigma = target.re + params.arnoldi.shift_offset * plant.scale();
+            let below = if count >= n {
+                f64::INFINITY
+            } else {
+                modes.ordered_below(plant, sigma)
+            };
+            modes.ordered = modes.values.iter().take_while(|z| z.re < below).count();
+            if modes.ordered >= asked.min(modes.len())
+                || count >= n
+                || count >= WINDOW_GROWTH * asked
+            {
+                return Ok(modes);
+            }
+            count = (2 * count).min(n);
+        }
+    }
+
+    /// For the modes nearest the real shift `sigma` (this window): every eigenvalue of `L` of
+    /// real part below the returned bound is among them. Gershgorin puts the spectrum in the
+    /// disc `|z - c| <= rho` (`c = (min(L_ii - r_i) + max(L_ii + r_i)) / 2`, `r_i` the row's
+    /// off-diagonal sum; for a Laplacian `c = rho = max L_ii`); a mode outside the window has
+    /// `|z - sigma| >= R` (the window's farthest), and both together give
+    /// `Re z >= (R^2 - sigma^2 - rho^2 + c^2) / (2 (c - sigma))`. `O(nnz)`.
+    pub fn ordered_below(&self, plant: &SparsePlant, sigma: f64) -> f64 {
+        let l = plant.laplacian();
+        let discs: Vec<(f64, f64)> = (0..plant.node_count())
+            .map(|r| {
+                let (cols, vals) = l.row(r);
+                let diagonal: f64 = cols
+                    .iter()
+                    .zip(vals)
+                    .filter(|(c, _)| **c == r)
+                    .map(|(_, v)| v)
+                    .sum();
+                let radius: f64 = cols
+                    .iter()
+                    .zip(vals)
+                    .filter(|(c, _)| **c != r)
+                    .map(|(_, v)| v.abs())
+                    .sum();
+                (diagonal, radius)
+            })
+            .collect();
+        let low = discs
+            .iter()
+            .map(|(d, r)| d - r)
+            .fold(f64::INFINITY, f64::min);
+        let high = discs
+            .iter()
+            .map(|(d, r)| d + r)
+            .fold(f64::NEG_INFINITY, f64::max);
+        let c = 0.5 * (low + high);
+        let rho = discs
+            .iter()
+            .map(|(d, r)| (d - c).abs() + r)
+            .fold(0.0, f64::max);
+        let reach = self
+            .values
+            .iter()
+            .map(|z| (z - sigma).norm())
+            .fold(0.0, f64::max);
+        if c <= sigma {
+            return f64::NEG_INFINITY;
+        }
+        (reach * reach - sigma * sigma - rho * rho + c * c) / (2.0 * (c - sigma))
     }
 
     /// Sort ascending by real part, then descending imaginary part (as the dense spectrum).
