@@ -109,7 +109,7 @@ def design(
         robustness: add each gain's leak under edge-weight error
             (``report["state_feedback"]["robustness"]``: the leak Jacobian, its
             worst case, the critical edges; first order, controller fixed).
-            Dense engine.
+            Both engines.
         lu_flop_limit: sparse engine, directed networks: refuse an LU that would
             cost more operations than this.
         dense_flop_limit: dense engine: refuse a design estimated to cost more

@@ -280,8 +280,11 @@ def test_robustness_leak_jacobian_of_the_paper():
     assert np.isclose(rb["worst_case_leak"], np.abs(jac).sum(axis=1).max())
     top = rb["critical_edges"][0]
     assert np.isclose(top["sensitivity"], np.abs(jac[:, top["edge"] - 1]).max())
-    with pytest.raises(obsblock.ObsblockError, match="dense engine"):
-        obsblock.design("paper", approach="state", robustness=True, engine="sparse")
+    # The sparse engine reports the same Jacobian (its own bordered solves).
+    sparse = obsblock.design("paper", approach="state", robustness=True, engine="sparse")
+    srb = sparse["state_feedback"]["robustness"]
+    assert np.allclose(srb["leak_jacobian"], jac, atol=1e-9 * np.abs(jac).max())
+    assert np.isclose(srb["worst_case_leak"], rb["worst_case_leak"], rtol=1e-9)
 
 
 def test_robustness_monte_carlo_against_the_cli(cli):

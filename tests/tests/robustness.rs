@@ -1,7 +1,8 @@
 //! `--robustness` through the one pipeline (issue 15): each designed gain's `robustness`
 //! section is the library's leak Jacobian of that gain (`obsblock_assign::Leak`), the same on
 //! both backends, for state and output feedback, one mode or several, real or complex; the
-//! sparse engine refuses in words; without the option the section is null.
+//! sparse engine reports the same section (Krylov and LU paths); without the option the
+//! section is null.
 
 #![allow(clippy::unwrap_used)]
 
@@ -159,25 +160,123 @@ fn several_modes_and_a_complex_pair_of_a_directed_network() {
     }
 }
 
+/// The entries of a reported Jacobian as complex numbers, row by row.
+fn entries(j: &LeakJacobian) -> Vec<Vec<C64>> {
+    match j {
+        LeakJacobian::Real(rows) => rows
+            .iter()
+            .map(|r| r.iter().map(|&x| C64::new(x, 0.0)).collect())
+            .collect(),
+        LeakJacobian::Complex(rows) => rows
+            .iter()
+            .map(|r| r.iter().map(|&z| C64::from(z)).collect())
+            .collect(),
+    }
+}
+
+/// The sparse engine's section equals the dense engine's: worst case, worst node, the critical
+/// edges and every Jacobian entry (relative to the largest), for every blocked mode.
+fn engines_agree(dense: &RobustnessReport, sparse: &RobustnessReport) {
+    assert_eq!(dense.also.len(), sparse.also.len());
+    for (d, s) in std::iter::once(dense)
+        .chain(&dense.also)
+        .zip(std::iter::once(sparse).chain(&sparse.also))
+    {
+        assert_eq!(d.mode, s.mode);
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-8 * a.abs().max(b.abs());
+        assert!(
+            close(d.worst_case_leak, s.worst_case_leak),
+            "mode {}: {} vs {}",
+            d.mode,
+            d.worst_case_leak,
+            s.worst_case_leak
+        );
+        assert_eq!(d.worst_node, s.worst_node);
+        assert!(s.solve_residual < 1e-12, "{:e}", s.solve_residual);
+        let (jd, js) = (
+            entries(d.leak_jacobian.as_ref().unwrap()),
+            entries(s.leak_jacobian.as_ref().unwrap()),
+        );
+        let biggest = jd.iter().flatten().map(|z| z.norm()).fold(0.0, f64::max);
+        assert!(biggest > 0.0);
+        for (rd, rs) in jd.iter().zip(&js) {
+            for (a, b) in rd.iter().zip(rs) {
+                assert!(
+                    (a - b).norm() <= 1e-8 * biggest,
+                    "mode {}: {a} vs {b}",
+                    d.mode
+                );
+            }
+        }
+        for (a, b) in d.critical_edges.iter().zip(&s.critical_edges) {
+            assert!(close(a.sensitivity, b.sensitivity));
+        }
+    }
+}
+
+/// Both engines' reports of `scenario` with `--robustness`.
+fn on_both_engines(scenario: &Scenario, options: &DesignOptions) -> [DesignReport; 2] {
+    [Engine::Dense, Engine::Sparse].map(|engine| {
+        let options = DesignOptions {
+            engine,
+            ..options.clone()
+        };
+        pipeline::design(scenario, &options).unwrap()
+    })
+}
+
 #[test]
-fn the_sparse_engine_refuses_and_the_section_is_null_unless_asked() {
+fn the_sparse_engine_reports_the_dense_engines_leak() {
+    use several_common::small_world;
+    // Krylov path (deflated conjugate gradients): one mode and three, state and output feedback.
+    let scenario = small_world(60, &[5, 14, 25, 33, 41, 52]);
+    for block in [vec![2], vec![2, 3, 4]] {
+        let options = DesignOptions {
+            block: Some(block.into_iter().map(ModeRequest::Index).collect()),
+            ..robust(Approach::All, BackendChoice::Faer)
+        };
+        let [dense, sparse] = on_both_engines(&scenario, &options);
+        assert_eq!(sparse.engine.name, "sparse");
+        let state = |r: &DesignReport| r.state_feedback.as_ref().unwrap().robustness.clone();
+        let output = |r: &DesignReport| r.output_feedback.as_ref().unwrap().robustness.clone();
+        engines_agree(&state(&dense).unwrap(), &state(&sparse).unwrap());
+        engines_agree(&output(&dense).unwrap(), &output(&sparse).unwrap());
+    }
+    // LU path: a complex pair and a real mode of directed networks, several modes at once.
+    let found = directed_with_pair_and_real(10, 6);
+    assert!(!found.is_empty());
+    for (scenario, [pair, real]) in &found {
+        for block in [vec![*pair], vec![*pair, *real]] {
+            let options = DesignOptions {
+                block: Some(block.into_iter().map(ModeRequest::Index).collect()),
+                ..robust(Approach::State, BackendChoice::Nalgebra)
+            };
+            let [dense, sparse] = on_both_engines(scenario, &options);
+            let rb = |r: &DesignReport| r.state_feedback.as_ref().unwrap().robustness.clone();
+            engines_agree(&rb(&dense).unwrap(), &rb(&sparse).unwrap());
+        }
+    }
+}
+
+#[test]
+fn the_section_is_null_unless_asked() {
     let paper = Scenario::builtin("paper").unwrap();
-    let sparse = DesignOptions {
-        engine: Engine::Sparse,
-        ..robust(Approach::State, BackendChoice::Faer)
-    };
-    let err = pipeline::design(&paper, &sparse).unwrap_err().to_string();
-    assert!(
-        err.contains("leak Jacobian") && err.contains("dense engine"),
-        "{err}"
-    );
     let plain = DesignOptions {
         robustness: false,
         ..robust(Approach::All, BackendChoice::Faer)
     };
-    let report = pipeline::design(&paper, &plain).unwrap();
-    assert!(report.state_feedback.unwrap().robustness.is_none());
-    assert!(report.output_feedback.unwrap().robustness.is_none());
+    for engine in [Engine::Dense, Engine::Sparse] {
+        let report = pipeline::design(
+            &paper,
+            &DesignOptions {
+                engine,
+                ..plain.clone()
+            },
+        )
+        .unwrap();
+        assert!(report.state_feedback.unwrap().robustness.is_none());
+        assert!(report.output_feedback.unwrap().robustness.is_none());
+    }
 }
 
 #[test]

@@ -79,7 +79,7 @@ pub use output_feedback::{
 pub use plant::{Plant, check_roles};
 pub use robustness::{
     CRITICAL_EDGES, EdgeSensitivity, Leak, MonteCarloLeak, MonteCarloParams,
-    NEGLIGIBLE_SENSITIVITY, monte_carlo_leak, perturbed_eigenvector,
+    NEGLIGIBLE_SENSITIVITY, leak_inputs_fit, monte_carlo_leak, perturbed_eigenvector,
 };
 pub use selection::{
     EXACT_SEARCH_LIMIT, LeastGainSets, RANKED_SETS, SearchMethod, SetGain, least_gain_sets, subsets,

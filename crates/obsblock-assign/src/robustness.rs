@@ -110,9 +110,29 @@ impl Leak {
                 ),
             });
         }
+        Ok(Self::from_adjoint(
+            network,
+            &v,
+            &y,
+            solve_residual,
+            critical,
+        ))
+    }
+
+    /// The leak from the adjoint solutions, whichever engine solved them: column `j` of `y`
+    /// (its first `n` rows) solves `(A^T - lambda I) y + conj(v) eta = e_s`, `v^T y = 0` for the
+    /// `j`-th compromised node `s`, `v` of unit norm; `O(m edges)`, with the worst case and the
+    /// `critical` most sensitive edges. `solve_residual` is the solves' backward error.
+    pub fn from_adjoint(
+        network: &Network,
+        v: &DVector<C64>,
+        y: &DMatrix<C64>,
+        solve_residual: f64,
+        critical: usize,
+    ) -> Self {
         let edges = network.edges();
         let directed = network.is_directed();
-        let jacobian = DMatrix::from_fn(rows.len(), edges.len(), |j, e| {
+        let jacobian = DMatrix::from_fn(y.ncols(), edges.len(), |j, e| {
             let (i, k) = (edges[e].from, edges[e].to);
             let dv = v[k] - v[i];
             if directed {
@@ -121,21 +141,6 @@ impl Leak {
                 -(y[(k, j)] - y[(i, j)]) * dv
             }
         });
-        Ok(Self::from_jacobian(
-            jacobian,
-            solve_residual,
-            network,
-            critical,
-        ))
-    }
-
-    /// The worst case and the critical edges of a Jacobian.
-    fn from_jacobian(
-        jacobian: DMatrix<C64>,
-        solve_residual: f64,
-        network: &Network,
-        critical: usize,
-    ) -> Self {
         let weights = network.weights();
         let row_sum = |j: usize| -> f64 {
             (0..weights.len())
@@ -370,8 +375,7 @@ pub fn monte_carlo_leak<B: Backend>(
     })
 }
 
-/// The network, gain and `vhat` fit the plant (the network's Laplacian norm must be the plant's:
-/// a cheap guard against passing another network of the same size).
+/// The network, gain and `vhat` fit the plant.
 fn fits(
     network: &Network,
     plant: &Plant,
@@ -379,33 +383,47 @@ fn fits(
     vhat: &DVector<C64>,
 ) -> Result<(), DesignError> {
     let n = plant.node_count();
-    let q = plant.actuators().len();
-    let invalid = |reason: String| Err(DesignError::InvalidPlant { reason });
+    let shape = (plant.actuators().len(), n, plant.scale());
+    leak_inputs_fit(network, shape, gain.shape())
+        .map_err(|reason| DesignError::InvalidPlant { reason })?;
+    let norm = vhat.norm();
+    if vhat.len() != n || !norm.is_finite() || norm == 0.0 {
+        return Err(DesignError::InvalidPlant {
+            reason: format!(
+                "the blocked eigenvector must be a finite nonzero vector of {n} entries"
+            ),
+        });
+    }
+    Ok(())
+}
+
+/// Whether `network` and a gain of shape `gain` (rows, columns) fit a plant of `q` actuators,
+/// `n` nodes and Laplacian norm `scale` (the network's own norm must be the plant's: a cheap
+/// guard against passing another network of the same size), shared by both engines' leak
+/// Jacobians; else what does not fit.
+pub fn leak_inputs_fit(
+    network: &Network,
+    (q, n, scale): (usize, usize, f64),
+    gain: (usize, usize),
+) -> Result<(), String> {
     if network.node_count() != n {
-        return invalid(format!(
+        return Err(format!(
             "the network has {} nodes, the plant {n}",
             network.node_count()
         ));
     }
-    let (given, own) = (network.laplacian_scale(), plant.scale());
-    if (given - own).abs() > 1e-12 * own {
-        return invalid(format!(
+    let given = network.laplacian_scale();
+    if (given - scale).abs() > 1e-12 * scale {
+        return Err(format!(
             "the network is not the plant's: its Laplacian has norm {}, the plant's {}",
             obsblock_linalg::format::real(given),
-            obsblock_linalg::format::real(own)
+            obsblock_linalg::format::real(scale)
         ));
     }
-    if gain.nrows() != q || gain.ncols() != n {
-        return invalid(format!(
+    if gain != (q, n) {
+        return Err(format!(
             "the gain is {} x {}, the plant needs {q} x {n} (actuators x nodes)",
-            gain.nrows(),
-            gain.ncols()
-        ));
-    }
-    let norm = vhat.norm();
-    if vhat.len() != n || !norm.is_finite() || norm == 0.0 {
-        return invalid(format!(
-            "the blocked eigenvector must be a finite nonzero vector of {n} entries"
+            gain.0, gain.1
         ));
     }
     Ok(())

@@ -96,6 +96,25 @@ impl BorderedLu {
         Ok(())
     }
 
+    /// `K^T [x; mu] = [b; 0]` for every column `b` of `rhs` (n rows), that is
+    /// `(L^T - lambda I) x + conj(v) mu = b`, `w^H x = 0`: the `x` (n x c) and the `mu`.
+    pub(crate) fn transpose_solves(
+        &self,
+        rhs: &DMatrix<C64>,
+    ) -> Result<(DMatrix<C64>, Vec<C64>), SparseError> {
+        let (n, cols) = (self.n - 1, rhs.ncols());
+        let mut b = vec![C64::new(0.0, 0.0); self.n * cols];
+        for (j, column) in rhs.column_iter().enumerate() {
+            b[j * self.n..j * self.n + n]
+                .iter_mut()
+                .zip(column.iter())
+                .for_each(|(a, &z)| *a = z);
+        }
+        self.solve(&mut b, true)?;
+        let x = DMatrix::from_fn(n, cols, |i, j| b[j * self.n + i]);
+        Ok((x, (0..cols).map(|j| b[j * self.n + n]).collect()))
+    }
+
     /// Refine mode `p` of `modes` (and its conjugate) in place by Newton steps with these factors.
     /// The factors must be those at the mode's current value and vectors.
     pub(crate) fn refine_mode(

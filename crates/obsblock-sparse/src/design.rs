@@ -588,14 +588,7 @@ fn deflated_solves(
     cg: &CgParams,
 ) -> Result<Solves, SparseError> {
     let n = plant.node_count();
-    let vectors = modes
-        .real_vectors
-        .as_ref()
-        .ok_or_else(|| SparseError::Unsupported {
-            reason: "deflated solves need real symmetric modes".into(),
-        })?;
-    let values: Vec<f64> = modes.values.iter().map(|z| z.re).collect();
-    let deflation = Deflation::new(plant, &values, vectors.columns(0, modes.accurate), p)?;
+    let deflation = Deflation::for_mode(plant, modes, p)?;
     let rhs: Vec<Vec<f64>> = (0..inputs.ncols())
         .map(|j| {
             let mut b = vec![0.0; n];

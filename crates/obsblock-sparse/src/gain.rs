@@ -33,6 +33,21 @@ impl LowRankGain {
         })
     }
 
+    /// The output-feedback gain `F1 C_O` (q x n) as the factors `F1` (q x h) and `C_O` (h x n,
+    /// one unit row per sensor of `sensors`), for what takes any state-space gain (the leak
+    /// Jacobian, [`crate::SparseDesign::leak`]).
+    pub fn output_feedback(f1: &DMatrix<f64>, sensors: &[usize], n: usize) -> Self {
+        let mut right = DMatrix::<f64>::zeros(sensors.len(), n);
+        for (row, &s) in sensors.iter().enumerate() {
+            right[(row, s)] = 1.0;
+        }
+        Self {
+            left: f1.clone(),
+            right,
+            imaginary_residual: 0.0,
+        }
+    }
+
     /// Number of actuators `q`.
     pub fn rows(&self) -> usize {
         self.left.nrows()

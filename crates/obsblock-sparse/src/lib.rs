@@ -45,6 +45,7 @@ mod error;
 mod gain;
 mod kernel;
 mod lanczos;
+mod leak;
 mod lu;
 mod modes;
 mod null_space;

@@ -115,6 +115,32 @@ impl<'a> Deflation<'a> {
         })
     }
 
+    /// The deflation at mode `p` of `modes` (real symmetric modes, the accurate ones split off).
+    pub(crate) fn for_mode(
+        plant: &'a SparsePlant,
+        modes: &crate::SparseModes,
+        p: usize,
+    ) -> Result<Self, SparseError> {
+        let vectors = modes
+            .real_vectors
+            .as_ref()
+            .ok_or_else(|| SparseError::Unsupported {
+                reason: "deflated solves need real symmetric modes".into(),
+            })?;
+        let values: Vec<f64> = modes.values.iter().map(|z| z.re).collect();
+        Self::new(plant, &values, vectors.columns(0, modes.accurate), p)
+    }
+
+    /// `lambda_p`.
+    pub(crate) fn lambda(&self) -> f64 {
+        self.lambda
+    }
+
+    /// `v_p`, the (unit) eigenvector of the bordered system.
+    pub(crate) fn blocked_vector(&self) -> &[f64] {
+        self.column(self.p)
+    }
+
     /// Solve the bordered system for every `b` (each should satisfy `v_p^T b ~ 0`), up to four
     /// at a time in lockstep. Below [`PAR_CHUNK`] rows the passes run serially, so there the
     /// systems are solved one per rayon task instead.

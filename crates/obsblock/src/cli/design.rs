@@ -144,7 +144,7 @@ pub struct Args {
     #[arg(long)]
     pub full: bool,
     /// Add how fast each gain's blocking leaks when the true edge weights differ from the model's:
-    /// the leak Jacobian, its worst case and the critical edges (first order; dense engine).
+    /// the leak Jacobian, its worst case and the critical edges (first order).
     #[arg(long)]
     pub robustness: bool,
     /// Engine: dense (full eigendecomposition), sparse (Krylov; state and output feedback at any

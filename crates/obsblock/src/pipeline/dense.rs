@@ -68,7 +68,7 @@ pub(crate) fn run<B: Backend>(
     let robust = |gain: &Option<DMatrix<f64>>, what: &str, warnings: &mut Vec<String>| {
         let gain = gain.as_ref().filter(|_| request.robustness)?;
         let network = scenario.network();
-        super::robustness::section(&backend, network, &design.plant, gain, &blocked, show)
+        super::robustness::dense_section(&backend, network, &design.plant, gain, &blocked, show)
             .map_err(|e| {
                 warnings.push(format!("the robustness of the {what} is not computed: {e}"))
             })

@@ -171,7 +171,7 @@ pub struct DesignOptions {
     /// [`super::FULL_MATRIX_LIMIT`] nodes).
     pub full: bool,
     /// Add each gain's leak under edge-weight error (`robustness`: the leak Jacobian, its worst
-    /// case, the critical edges; [`obsblock_assign::Leak`]). Dense engine.
+    /// case, the critical edges; [`obsblock_assign::Leak`]). Both engines.
     pub robustness: bool,
     /// Sparse engine, directed networks: refuse when one LU factorization would cost more than
     /// this many operations (estimated before factoring).

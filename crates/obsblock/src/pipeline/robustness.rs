@@ -1,16 +1,48 @@
 //! `--robustness`: the leak Jacobian of every blocked mode of a designed gain
-//! ([`obsblock_assign::Leak`], dense engine), as a gain section's `robustness`.
+//! ([`obsblock_assign::Leak`]: `Leak::compute` on the dense engine, `SparseDesign::leak` on the
+//! sparse one), as a gain section's `robustness`.
 
 use nalgebra::{DMatrix, DVector};
 use obsblock_assign::{CRITICAL_EDGES, DesignError, Leak, Plant};
 use obsblock_graph::Network;
 use obsblock_linalg::{Backend, C64};
+use obsblock_sparse::{CgParams, LowRankGain, SparseDesign, SparseError};
 
 use super::report::{Complex, CriticalEdge, LeakJacobian, RobustnessReport};
 
-/// The section for the state-space gain `gain` (q x n) blocking `blocked` (index, eigenvalue,
-/// `vhat`; the first first); the Jacobian itself only when `show`.
-pub(crate) fn section<B: Backend>(
+/// The section of one gain: `leak(k)` is the leak of the `k`-th of `blocked` (index and
+/// eigenvalue, the first first); `compromised` in plant order; the Jacobian itself only when
+/// `show`.
+fn section<E>(
+    network: &Network,
+    compromised: &[usize],
+    blocked: &[(usize, C64)],
+    show: bool,
+    leak: impl Fn(usize) -> Result<Leak, E>,
+) -> Result<RobustnessReport, E> {
+    let mut reports = blocked
+        .iter()
+        .enumerate()
+        .map(|(k, &(index, lambda))| {
+            let leak = leak(k)?;
+            Ok(mode_report(
+                network,
+                compromised,
+                index,
+                lambda,
+                &leak,
+                show,
+            ))
+        })
+        .collect::<Result<Vec<_>, E>>()?;
+    let mut first = reports.remove(0);
+    first.also = reports;
+    Ok(first)
+}
+
+/// The dense engine's section for the state-space gain `gain` (q x n) blocking `blocked`
+/// (index, eigenvalue, `vhat`; the first first).
+pub(crate) fn dense_section<B: Backend>(
     backend: &B,
     network: &Network,
     plant: &Plant,
@@ -18,35 +50,44 @@ pub(crate) fn section<B: Backend>(
     blocked: &[(usize, C64, &DVector<C64>)],
     show: bool,
 ) -> Result<RobustnessReport, DesignError> {
-    let mut reports = blocked
-        .iter()
-        .map(|&(index, lambda, vhat)| {
-            let leak = Leak::compute(
-                backend,
-                network,
-                plant,
-                gain,
-                (lambda, vhat),
-                CRITICAL_EDGES,
-            )?;
-            Ok(mode_report(network, plant, index, lambda, &leak, show))
-        })
-        .collect::<Result<Vec<_>, DesignError>>()?;
-    let mut first = reports.remove(0);
-    first.also = reports;
-    Ok(first)
+    let modes: Vec<(usize, C64)> = blocked.iter().map(|&(i, l, _)| (i, l)).collect();
+    section(network, plant.compromised(), &modes, show, |k| {
+        let (_, lambda, vhat) = blocked[k];
+        Leak::compute(
+            backend,
+            network,
+            plant,
+            gain,
+            (lambda, vhat),
+            CRITICAL_EDGES,
+        )
+    })
+}
+
+/// The sparse engine's section for the gain `gain` of `design`, every blocked mode.
+pub(crate) fn sparse_section(
+    network: &Network,
+    design: &SparseDesign,
+    gain: &LowRankGain,
+    show: bool,
+) -> Result<RobustnessReport, SparseError> {
+    let modes: Vec<(usize, C64)> = design.blocked().map(|(i, l, _)| (i, l)).collect();
+    let cg = CgParams::default();
+    section(network, design.plant.compromised(), &modes, show, |k| {
+        design.leak(network, gain, k, CRITICAL_EDGES, &cg)
+    })
 }
 
 fn mode_report(
     network: &Network,
-    plant: &Plant,
+    compromised: &[usize],
     index: usize,
     lambda: C64,
     leak: &Leak,
     show: bool,
 ) -> RobustnessReport {
     let edges = network.edges();
-    let node = |row: usize| plant.compromised()[row] + 1;
+    let node = |row: usize| compromised[row] + 1;
     let j = &leak.jacobian;
     let jacobian = show.then(|| match lambda.im == 0.0 {
         true => LeakJacobian::Real(

@@ -90,12 +90,6 @@ fn dense_only_reason(request: &Request) -> Option<String> {
     if request.formula == Formula::Full {
         return Some("the full F2 formula needs every eigenvector (dense engine)".into());
     }
-    if request.robustness {
-        return Some(
-            "the leak Jacobian (robustness) runs on the dense engine so far (an O(n^3) bordered LU)"
-                .into(),
-        );
-    }
     if request.select.is_some() {
         return Some(
             "choosing the least-gain set of modes (block_count) runs on the dense engine so far"

@@ -12,7 +12,7 @@ use obsblock_assign::{
 use obsblock_graph::{Blocking, Scenario};
 use obsblock_linalg::{C64, Faer};
 use obsblock_sparse::{
-    Certificate, SolverPath, SparseDesign, SparseModeChoice, SparseParams, SparsePlant,
+    Certificate, LowRankGain, SolverPath, SparseDesign, SparseModeChoice, SparseParams, SparsePlant,
 };
 
 use super::convert::{
@@ -87,17 +87,18 @@ pub(crate) fn run(scenario: &Scenario, request: &Request) -> Result<DesignReport
         state_feedback_per_mode: Vec::new(),
         output_feedback_per_mode: Vec::new(),
     };
+    let mut warnings = Vec::new();
     let state = if request.approach.state() {
-        Some(run.state(&mut verification)?)
+        Some(run.state(&mut verification, &mut warnings)?)
     } else {
         None
     };
     let output = if request.approach.output() {
-        Some(run.output(&mut verification)?)
+        Some(run.output(&mut verification, &mut warnings)?)
     } else {
         None
     };
-    Ok(run.report(state, output, verification))
+    Ok(run.report(state, output, verification, warnings))
 }
 
 /// A sparse design and what its report sections need.
@@ -119,7 +120,11 @@ impl Run<'_> {
     }
 
     /// State feedback: the low-rank `F2` and its verification, mode by mode.
-    fn state(&self, checked: &mut Verifications) -> Result<StateFeedbackReport, PipelineError> {
+    fn state(
+        &self,
+        checked: &mut Verifications,
+        warnings: &mut Vec<String>,
+    ) -> Result<StateFeedbackReport, PipelineError> {
         let sf = match self.design.state_feedback() {
             Ok(sf) => sf,
             Err(e) => return Ok(StateFeedbackReport::failed(Status::Error, e.to_string())),
@@ -141,7 +146,7 @@ impl Run<'_> {
             }),
             gain_norm: Some(sf.gain.frobenius_norm()),
             coupling_condition: sf.coupling_condition,
-            robustness: None,
+            robustness: self.robustness(&sf.gain, "state feedback", warnings),
         };
         let report = rules::certified_modes(report, &per_mode, &self.blocked_modes());
         checked.state_feedback = per_mode.first().cloned();
@@ -153,7 +158,11 @@ impl Run<'_> {
 
     /// Output feedback: the shared precheck, Algorithm 1 over the computed modes (every blocked
     /// mode in `Lambda_D`), verification mode by mode.
-    fn output(&self, checked: &mut Verifications) -> Result<OutputFeedbackReport, PipelineError> {
+    fn output(
+        &self,
+        checked: &mut Verifications,
+        warnings: &mut Vec<String>,
+    ) -> Result<OutputFeedbackReport, PipelineError> {
         let design = &self.design;
         let sensed: Vec<obsblock_assign::SensedMode<'_>> = design
             .blocked()
@@ -216,7 +225,11 @@ impl Run<'_> {
             condition_co_vh: Some(of.condition),
             lambda_d_choice: Some(choice.into()),
             stable: per_mode[0].stable,
-            robustness: None,
+            robustness: self.robustness(
+                &LowRankGain::output_feedback(&of.f1, sensors, design.plant.node_count()),
+                "output feedback",
+                warnings,
+            ),
         };
         let report = rules::certified_output(report, &per_mode, &self.blocked_modes());
         checked.output_feedback = per_mode.first().cloned();
@@ -224,6 +237,24 @@ impl Run<'_> {
             checked.output_feedback_per_mode = per_mode;
         }
         Ok(report)
+    }
+
+    /// `--robustness`: the leak section of `gain`, or a warning saying why not.
+    fn robustness(
+        &self,
+        gain: &LowRankGain,
+        what: &str,
+        warnings: &mut Vec<String>,
+    ) -> Option<RobustnessReport> {
+        if !self.request.robustness {
+            return None;
+        }
+        let network = self.scenario.network();
+        super::robustness::sparse_section(network, &self.design, gain, self.show)
+            .map_err(|e| {
+                warnings.push(format!("the robustness of the {what} is not computed: {e}"))
+            })
+            .ok()
     }
 
     /// Every blocked mode, the first first: index and eigenvalue.
@@ -307,6 +338,7 @@ impl Run<'_> {
         state: Option<StateFeedbackReport>,
         output: Option<OutputFeedbackReport>,
         verification: Verifications,
+        mut warnings: Vec<String>,
     ) -> DesignReport {
         let Self {
             scenario,
@@ -319,9 +351,20 @@ impl Run<'_> {
         let plant = &design.plant;
         let modes = &design.modes;
         let skipped = rules::sparse_skips(request);
-        let mut warnings = Vec::new();
         if let Some(ModeRequest::Value(z)) = request.mode {
             warnings.extend(rules::snap_warning(z, design.lambda, plant.scale()));
+        }
+        let highest = design.blocked().map(|(i, _, _)| i).max().unwrap_or(0);
+        if highest >= modes.ordered {
+            warnings.push(format!(
+                "mode {} is numbered among the {} computed modes nearest 0, by real part, but only the first {} are \
+                 proven to be the slowest of this directed network (a Gershgorin bound): a mode of smaller real part \
+                 and larger imaginary part may be missing below it, and the dense engine would then number it \
+                 differently; use the dense engine or give the mode by value",
+                highest + 1,
+                modes.len(),
+                modes.ordered
+            ));
         }
         let gaps = std::iter::once(design.gap).chain(design.also.iter().map(|m| m.gap));
         let blocked_modes: Vec<BlockedModeReport> = design
