@@ -7,6 +7,9 @@
 //! * `sparse_several_modes`: one state feedback blocking the five slowest nonzero modes
 //!   (`lambda_2..lambda_6`, issue 14) against the one-mode design of the same network, at
 //!   n = 10^5 (quick: 10^4);
+//! * `sparse_leak`: the leak Jacobian of the state-feedback gain (issue 15: `m + r + 1` bordered
+//!   solves, here 2 + 1 + 1 in lockstep, and `O(m edges)`) against the design it belongs to, at
+//!   n = 10^5 (quick: 10^4); from 5e5 nodes one-shot, both timed in the same process;
 //! * a one-shot scaling report on stderr for every size (default 10^4, 10^5, 10^6; quick 10^4):
 //!   wall time of one design, peak resident memory (VmHWM), the certificate, and the growth
 //!   exponent `log(t2/t1) / log(n2/n1)` between consecutive sizes. Sizes of 5e5 and more are only
@@ -21,7 +24,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use obsblock_benches::{Family, bench_id, configure, group_settings, quick, sizes};
 use obsblock_graph::generate::{RoleOverlap, random_roles, watts_strogatz};
 use obsblock_graph::{Network, Rng, Roles};
-use obsblock_sparse::{SparseDesign, SparseModeChoice, SparseParams, SparsePlant};
+use obsblock_sparse::{CgParams, SparseDesign, SparseModeChoice, SparseParams, SparsePlant};
 
 const FULL: [usize; 3] = [10_000, 100_000, 1_000_000];
 const QUICK: [usize; 1] = [10_000];
@@ -143,9 +146,55 @@ fn sparse_several_modes(c: &mut Criterion) {
     group.finish();
 }
 
+/// The design (modes, null-space step, `F2`) and, separately, the leak Jacobian of its gain.
+fn sparse_leak(c: &mut Criterion) {
+    let mut group = c.benchmark_group("sparse_leak");
+    for n in sizes(&[100_000, 1_000_000], &QUICK) {
+        let (net, roles) = network(n, 0);
+        let design_once = || {
+            let design =
+                SparseDesign::new(plant(&net, &roles), &SparseParams::default()).expect("design");
+            let sf = design.state_feedback().expect("state feedback");
+            (design, sf)
+        };
+        let leak_of = |design: &SparseDesign, sf: &obsblock_sparse::SparseStateFeedback| {
+            design
+                .leak(&net, &sf.gain, 0, 10, &CgParams::default())
+                .expect("leak Jacobian")
+        };
+        if n > SAMPLED_LIMIT {
+            let start = Instant::now();
+            let (design, sf) = design_once();
+            let designed = start.elapsed().as_secs_f64();
+            let start = Instant::now();
+            let leak = leak_of(&design, &sf);
+            let leaked = start.elapsed().as_secs_f64();
+            eprintln!(
+                "sparse_leak one-shot ws-{n}: design {designed:.2} s, leak Jacobian {leaked:.2} s \
+                 ({:.2} of the design), worst-case leak {:.4e}, solve residual {:.1e}, peak RSS {:.0} MiB",
+                leaked / designed,
+                leak.worst_case_leak,
+                leak.solve_residual,
+                peak_rss_mib().unwrap_or(f64::NAN)
+            );
+            continue;
+        }
+        group_settings(&mut group, n);
+        group.bench_function(bench_id("design", Some(Family::WattsStrogatz), n), |b| {
+            b.iter(|| black_box(design_once()))
+        });
+        let (design, sf) = design_once();
+        group.bench_function(
+            bench_id("leak-jacobian", Some(Family::WattsStrogatz), n),
+            |b| b.iter(|| black_box(leak_of(&design, &sf))),
+        );
+    }
+    group.finish();
+}
+
 criterion_group!(
     name = benches;
     config = configure(Criterion::default());
-    targets = sparse_state_feedback, sparse_output_feedback, sparse_several_modes
+    targets = sparse_state_feedback, sparse_output_feedback, sparse_several_modes, sparse_leak
 );
 criterion_main!(benches);

@@ -2,17 +2,22 @@
 //! adjoint solves `(A^T - lambda I) y + conj(v) eta = e_s`, `v^T y = 0` of the closed loop
 //! `A = L + B F`, `F = left * right` of rank `r`, with no dense `n x n` matrix.
 //!
+//! `eta = 0` exactly: `v^T (A^T - lambda I) = 0` and `v^T e_s = v_s = 0` (the mode is blocked).
 //! `lambda` is kept from the open loop, so `L - lambda I` is singular and Woodbury on the
 //! low-rank `B F` does not apply directly. Each solve is split instead: with `z = left^T B^T y`,
-//! `(L^T - lambda I) y = e_s - right^T z - conj(v) eta`, whose solutions are
-//! `y = x(b) + alpha nu` (`nu` spans the null space of `L^T - lambda I`) when `mu(b) = 0`, where
-//! the engine's own bordered solve `(L^T - lambda I) x + c mu = b` gives `x(b)` and `mu(b)`
-//! (deflated conjugate gradients, `c = nu = v_p`, on the Krylov path; the bordered LU, `c =
-//! conj(v_p)`, `nu = w_p`, on the LU path). By linearity `m + r + 1` solves (the `e_s`, the rows
-//! of `right`, `conj(v)`) and one `(r + 2)`-square system in `(z, eta, alpha)` give every `y`.
+//! `(L^T - lambda I) y = e_s - right^T z`, whose solutions are `y = x(b) + alpha nu` (`nu` spans
+//! the null space of `L^T - lambda I`) when `mu(b) = 0`, where the engine's own bordered solve
+//! `(L^T - lambda I) x + c mu = b` gives `x(b)` and `mu(b)` (deflated conjugate gradients,
+//! `c = nu = v_p`, on the Krylov path; the bordered LU, `c = conj(v_p)`, `nu = w_p`, on the LU
+//! path). By linearity `m + r` solves (the `e_s` and the rows of `right`) and one consistent
+//! `(r + 2) x (r + 1)` system in `(z, alpha)` (rows: `z = left^T B^T y`, `mu = 0`, `v^T y = 0`;
+//! solved by QR) give every `y`. On the Krylov path the rows of a state-feedback `right` are
+//! combinations of the blocked modes' eigenvectors, which the deflation holds: their solves take
+//! no conjugate-gradient steps and run apart from the `m` that do.
 //!
-//! Cost: `m + r + 1` bordered solves, `O((m + r) n)` to combine them, `O(m edges)` for the
-//! Jacobian. The whole system's residual, by products with `L^T`, is the certificate.
+//! Cost: `m + r` bordered solves (`m` of them iterative on the Krylov path with state feedback),
+//! `O((m + r) n)` to combine them, `O(m edges)` for the Jacobian. The whole system's residual,
+//! by products with `L^T`, is the certificate.
 
 use nalgebra::{DMatrix, DVector};
 use obsblock_assign::{Leak, Modes};
@@ -23,6 +28,10 @@ use crate::bordered::BorderedLu;
 use crate::deflated::{CgParams, Deflation};
 use crate::kernel::Kernel;
 use crate::{LowRankGain, SolverPath, SparseDesign, SparseError, SparsePlant};
+
+/// A right side whose part outside the deflated eigenvectors is below this fraction of its norm
+/// is solved apart (it needs no conjugate-gradient steps).
+const IN_SPAN: f64 = 1e-12;
 
 /// The bordered solves of `L^T - lambda I` at one blocked mode.
 enum Adjoint<'a> {
@@ -60,7 +69,9 @@ impl Adjoint<'_> {
 
 /// The deflated solves of the real and imaginary parts of `rhs` (`L` is real), each right side
 /// with its `v_p` component split off first; `mu = (v_p^T b - r_p^T x) / ||v_p||^2` with
-/// `r_p = (L - lambda I) v_p`, from `v_p^T (L - lambda I) x + mu ||v_p||^2 = v_p^T b`.
+/// `r_p = (L - lambda I) v_p`, from `v_p^T (L - lambda I) x + mu ||v_p||^2 = v_p^T b`. Right
+/// sides within the deflated span ([`IN_SPAN`]) are solved apart, so that they do not widen the
+/// lockstep of those that need conjugate-gradient steps.
 fn deflated(
     plant: &SparsePlant,
     deflation: &Deflation<'_>,
@@ -89,7 +100,39 @@ fn deflated(
         .zip(&along)
         .map(|((_, _, b), &a)| b.iter().zip(vp).map(|(x, v)| x - a * v).collect())
         .collect();
-    let solved = deflation.solve_all(&projected, cg)?;
+    let in_span: Vec<bool> = projected
+        .iter()
+        .zip(&parts)
+        .map(|(b, (_, _, original))| {
+            let size = crate::plant::norm(original).max(f64::MIN_POSITIVE);
+            crate::plant::norm(b) <= IN_SPAN * size || deflation.outside_share(b) <= IN_SPAN
+        })
+        .collect();
+    // A right side in the span goes in whole: its v_p part is the small system's, and what is
+    // left for the conjugate gradients is rounding next to its own norm.
+    let group = |inside: bool| -> Vec<Vec<f64>> {
+        (0..projected.len())
+            .filter(|&i| in_span[i] == inside)
+            .map(|i| {
+                if inside {
+                    parts[i].2.clone()
+                } else {
+                    projected[i].clone()
+                }
+            })
+            .collect()
+    };
+    let (mut outside, mut inside) = (
+        deflation.solve_all(&group(false), cg)?.into_iter(),
+        deflation.solve_all(&group(true), cg)?.into_iter(),
+    );
+    let solved: Vec<crate::deflated::BorderedSolution> = in_span
+        .iter()
+        .map(|&i| if i { inside.next() } else { outside.next() })
+        .collect::<Option<_>>()
+        .ok_or_else(|| SparseError::Unsupported {
+            reason: "a bordered solve of the leak Jacobian went missing".into(),
+        })?;
     let mut rp = vec![0.0; n];
     plant.apply(vp, &mut rp);
     let lambda = deflation.lambda();
@@ -175,7 +218,8 @@ impl SparseDesign {
     }
 }
 
-/// `[y; eta]` ((n + 1) x m), one column per compromised node, by the split of the module doc.
+/// `[y; eta]` ((n + 1) x m, `eta = 0`), one column per compromised node, by the split of the
+/// module doc.
 fn adjoint_solutions(
     plant: &SparsePlant,
     gain: &LowRankGain,
@@ -185,7 +229,7 @@ fn adjoint_solutions(
 ) -> Result<DMatrix<C64>, SparseError> {
     let n = plant.node_count();
     let (m, r) = (plant.compromised().len(), gain.rank());
-    let mut rhs = DMatrix::<C64>::zeros(n, m + r + 1);
+    let mut rhs = DMatrix::<C64>::zeros(n, m + r);
     for (j, &s) in plant.compromised().iter().enumerate() {
         rhs[(s, j)] = C64::new(1.0, 0.0);
     }
@@ -193,9 +237,6 @@ fn adjoint_solutions(
         for i in 0..n {
             rhs[(i, m + k)] = C64::new(gain.right[(k, i)], 0.0);
         }
-    }
-    for i in 0..n {
-        rhs[(i, m + r)] = v[i].conj();
     }
     let (x, mu) = adjoint.solve(plant, &rhs, cg)?;
     let nu = adjoint.null_vector();
@@ -213,24 +254,22 @@ fn adjoint_solutions(
             .collect()
     };
     let along_v = |col: &dyn Fn(usize) -> C64| -> C64 { (0..n).map(|i| v[i] * col(i)).sum() };
-    // The coupling system in (z, eta, alpha): rows z = left^T B^T y, mu = 0, v^T y = 0.
-    let mut g = DMatrix::<C64>::zeros(r + 2, r + 2);
-    for j in 0..=r {
+    // The coupling system in (z, alpha): rows z = left^T B^T y, mu = 0, v^T y = 0.
+    let mut g = DMatrix::<C64>::zeros(r + 2, r + 1);
+    for j in 0..r {
         let col = |i: usize| x[(i, m + j)];
         for (k, t) in at_actuators(&col).into_iter().enumerate() {
             g[(k, j)] = t;
         }
+        g[(j, j)] += C64::new(1.0, 0.0);
         g[(r, j)] = mu[m + j];
         g[(r + 1, j)] = along_v(&col);
     }
-    for k in 0..r {
-        g[(k, k)] += C64::new(1.0, 0.0);
-    }
     let null = |i: usize| nu[i];
     for (k, t) in at_actuators(&null).into_iter().enumerate() {
-        g[(k, r + 1)] = -t;
+        g[(k, r)] = -t;
     }
-    g[(r + 1, r + 1)] = -along_v(&null);
+    g[(r + 1, r)] = -along_v(&null);
     let mut sides = DMatrix::<C64>::zeros(r + 2, m);
     for s in 0..m {
         let col = |i: usize| x[(i, s)];
@@ -240,18 +279,23 @@ fn adjoint_solutions(
         sides[(r, s)] = mu[s];
         sides[(r + 1, s)] = along_v(&col);
     }
-    let coupling = Faer.lu_complex(&g)?.solve(&sides)?;
-    // y = x_s - X_q z - eta x_v + alpha nu.
+    // Least squares by QR: R1 c = (Q^H sides) on the first r + 1 rows.
+    let qr = Faer.qr_complex(&g)?;
+    let projected = qr.q.adjoint() * &sides;
+    let r1 = qr.r.rows(0, r + 1).into_owned();
+    let coupling = Faer
+        .lu_complex(&r1)?
+        .solve(&projected.rows(0, r + 1).into_owned())?;
+    // y = x_s - X_q z + alpha nu.
     let mut y = DMatrix::<C64>::zeros(n + 1, m);
     for s in 0..m {
         for i in 0..n {
-            let mut t = x[(i, s)] + coupling[(r + 1, s)] * nu[i];
-            for j in 0..=r {
+            let mut t = x[(i, s)] + coupling[(r, s)] * nu[i];
+            for j in 0..r {
                 t -= coupling[(j, s)] * x[(i, m + j)];
             }
             y[(i, s)] = t;
         }
-        y[(n, s)] = coupling[(r, s)];
     }
     Ok(y)
 }

@@ -8,11 +8,14 @@ use super::lanes::{Lanes, for_rows, lane_dots, reduce_rows, update_pair_rows};
 use crate::{CgParams, SparseError};
 
 impl Deflation<'_> {
-    /// CG from the warm start `y` for the right-hand sides `g` (in the complement of `V_k`);
-    /// returns each lane's iterations.
+    /// CG from the warm start `y` for the right-hand sides `g` (in the complement of `V_k`) of
+    /// the bordered systems with right sides of norms `b_norm`, to a residual below
+    /// `tolerance * max(||g||, ||b||)`: a right side (nearly) in the span of `V_k` leaves a `g`
+    /// of rounding size, which needs no steps; returns each lane's iterations.
     pub(super) fn cg<const N: usize>(
         &self,
         g: &[Lanes<N>],
+        b_norm: [f64; N],
         y: &mut [Lanes<N>],
         params: &CgParams,
     ) -> Result<[usize; N], SparseError> {
@@ -27,7 +30,10 @@ impl Deflation<'_> {
         self.project_out(&mut ap, 2);
         let mut r = g.to_vec();
         for_rows(&mut r, |row, a| *a = *a - ap[row]);
-        let goal = lane_dots(g, g).map(|x| params.tolerance.powi(2) * x.max(f64::MIN_POSITIVE));
+        let gg = lane_dots(g, g);
+        let goal: [f64; N] = std::array::from_fn(|l| {
+            params.tolerance.powi(2) * gg[l].max(b_norm[l].powi(2)).max(f64::MIN_POSITIVE)
+        });
         let mut p = r.clone();
         let mut rr = lane_dots(&r, &r);
         let mut iterations = [0; N];

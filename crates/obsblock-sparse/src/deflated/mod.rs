@@ -136,6 +136,20 @@ impl<'a> Deflation<'a> {
         self.lambda
     }
 
+    /// `||b - V_k V_k^T b|| / ||b||`: how much of `b` the conjugate gradients must resolve (none,
+    /// to rounding, for a combination of the deflated eigenvectors). `O(k n)`.
+    pub(crate) fn outside_share(&self, b: &[f64]) -> f64 {
+        let mut rest = b.to_vec();
+        for _pass in 0..2 {
+            for c in 0..self.vectors.ncols() {
+                let v = self.column(c);
+                let along = crate::plant::dot(v, &rest);
+                crate::plant::axpy(-along, v, &mut rest);
+            }
+        }
+        crate::plant::norm(&rest) / crate::plant::norm(b).max(f64::MIN_POSITIVE)
+    }
+
     /// `v_p`, the (unit) eigenvector of the bordered system.
     pub(crate) fn blocked_vector(&self) -> &[f64] {
         self.column(self.p)
@@ -277,7 +291,7 @@ impl<'a> Deflation<'a> {
             self.plant
                 .update(&vc, &mut g, |lx, xr, br| br - (lx - xr * lambda));
             self.project_out(&mut g, 2);
-            let done = self.cg(&g, &mut y, params)?;
+            let done = self.cg(&g, bnorm, &mut y, params)?;
             iterations.iter_mut().zip(done).for_each(|(a, d)| *a += d);
             // True bordered residual.
             for_rows(&mut x, |r, a| *a = vc[r] + y[r]);
