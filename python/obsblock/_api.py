@@ -290,8 +290,10 @@ def robustness(
 
     Returns:
         ``{"design": <design report>, "monte_carlo": {"first_order_bound", "max",
-        "median", "max_over_bound", "above_bound", "observed", ...}}`` (the JSON of
-        ``obsblock robustness --json``), ``observed`` as a numpy array.
+        "median", "max_over_bound", "above_bound", "observed", "worst_sample_view",
+        ...}}`` (the JSON of ``obsblock robustness --json``), ``observed`` and the
+        worst sample's simulated view (``times``, ``closed_loop``, ``open_loop``) as
+        numpy arrays.
     """
     text, is_json = source(scenario)
     out = json.loads(_obsblock.robustness(
@@ -314,6 +316,9 @@ def robustness(
     mc = out["monte_carlo"]
     mc["observed"] = np.asarray(mc["observed"], dtype=np.float64)
     mc["worst_weights"] = np.asarray(mc["worst_weights"], dtype=np.float64)
+    view = mc["worst_sample_view"]
+    for key in ("times", "closed_loop", "open_loop"):
+        view[key] = np.asarray(view[key], dtype=np.float64)
     return out
 
 

@@ -297,6 +297,9 @@ def test_robustness_monte_carlo_against_the_cli(cli):
     rb = run["design"]["state_feedback"]["robustness"]
     assert np.isclose(mc["first_order_bound"], 1e-3 * rb["worst_case_leak"])
     assert mc["max"] <= mc["first_order_bound"] * 1.01
+    view = mc["worst_sample_view"]
+    assert view["closed_loop"].shape == view["times"].shape
+    assert 0 < view["peak"] == view["closed_loop"].max() < view["open_loop_peak"]
     with pytest.raises(obsblock.ObsblockError, match="state or output"):
         obsblock.robustness("paper", approach="all", samples=5)
     with pytest.raises(obsblock.ObsblockError, match="positive whole number"):

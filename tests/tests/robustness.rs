@@ -309,7 +309,30 @@ fn the_monte_carlo_holds_the_designed_gain_and_respects_the_budget() {
             "{approach:?}"
         );
         assert!(mc.median > 0.0);
+        let view = &mc.worst_sample_view;
+        assert_eq!(view.times.len(), view.closed_loop.len());
+        assert!(view.peak > 0.0 && view.peak < 1e-3 * view.open_loop_peak);
+        assert!(view.energy > 0.0 && view.energy < 1e-3 * view.open_loop_energy);
     }
+    // The simulated leak is first order in the error: the same draws 100 times larger leak
+    // 100 times more (to 1%), on the same worst sample.
+    let views: Vec<_> = [1e-6, 1e-4]
+        .map(|relative_error| {
+            let options = RobustnessOptions {
+                monte_carlo: MonteCarloParams {
+                    relative_error,
+                    samples: 30,
+                    seed: 4,
+                },
+                ..RobustnessOptions::default()
+            };
+            robustness(&paper, &options, &|_| {}).unwrap().monte_carlo
+        })
+        .into_iter()
+        .collect();
+    assert_eq!(views[0].worst_sample, views[1].worst_sample);
+    let ratio = views[1].worst_sample_view.peak / views[0].worst_sample_view.peak;
+    assert!((ratio / 100.0 - 1.0).abs() < 1e-2, "{ratio}");
     let all = RobustnessOptions {
         design: DesignOptions::default(),
         ..RobustnessOptions::default()

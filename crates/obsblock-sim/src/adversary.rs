@@ -143,6 +143,82 @@ pub fn adversary_check<B: Backend, M: LinearOperator + Clone>(
     })
 }
 
+/// What the compromised nodes see of an initial-state difference `delta` (two runs `delta`
+/// apart differ by the run from `delta` alone: the loops are linear), with the controller and
+/// without it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DifferenceView {
+    /// The sample times.
+    pub t: Vec<f64>,
+    /// `|y_A(t)|_inf` of the loop, per sample.
+    pub closed: Vec<f64>,
+    /// The same without the controller (`x' = -L x`).
+    pub open: Vec<f64>,
+    /// `sqrt(int_0^T |y_A(t)|_2^2 dt)` of the loop (trapezoid rule): `sqrt(delta^T W_T delta)`
+    /// with `W_T` the observability Gramian of `(-L_cl, C_A)` over the horizon.
+    pub closed_energy: f64,
+    /// The same without the controller.
+    pub open_energy: f64,
+}
+
+/// [`DifferenceView`] of `cl` (no observers) from `delta` on `grid`, by exact propagation.
+///
+/// ```
+/// use nalgebra::{DMatrix, DVector};
+/// use obsblock_linalg::Nalgebra;
+/// use obsblock_sim::{ClosedLoop, Controller, Network, TimeGrid, difference_view};
+///
+/// // Two nodes, node 2 compromised: x2 of the difference (1, -1) is -exp(-2 t), with energy
+/// // sqrt((1 - exp(-4 T)) / 4) over [0, T].
+/// let l = DMatrix::from_row_slice(2, 2, &[1.0, -1.0, -1.0, 1.0]);
+/// let net = Network::with_nodes(l, &[0], &[], &[1]).unwrap();
+/// let cl = ClosedLoop::new(net, Controller::Open).unwrap();
+/// let grid = TimeGrid::uniform(0.0, 2.0, 1e-3).unwrap();
+/// let view = difference_view(&Nalgebra, &cl, &DVector::from_vec(vec![1.0, -1.0]), &grid).unwrap();
+/// assert!((view.open[1000] - (-2.0_f64).exp()).abs() < 1e-14);
+/// let exact = ((1.0 - (-8.0_f64).exp()) / 4.0).sqrt();
+/// assert!((view.closed_energy - exact).abs() < 1e-6 * exact);
+/// ```
+///
+/// # Errors
+/// [`SimError::InvalidOption`] for a loop with observers (their estimates would need shifting
+/// too: use [`adversary_check`]); as [`simulate_exact`].
+pub fn difference_view<B: Backend, M: LinearOperator + Clone>(
+    backend: &B,
+    cl: &ClosedLoop<M>,
+    delta: &DVector<f64>,
+    grid: &TimeGrid,
+) -> Result<DifferenceView, SimError> {
+    if cl.observers() > 0 {
+        return Err(SimError::InvalidOption {
+            what: "difference view",
+            reason: "the loop has observers; use the adversary check".into(),
+        });
+    }
+    let init = InitialState::new(delta.clone());
+    let closed = simulate_exact(backend, cl, &init, grid)?;
+    let open = simulate_exact(backend, &cl.with_controller(Controller::Open)?, &init, grid)?;
+    let peaks = |y: &DMatrix<f64>| -> Vec<f64> { y.column_iter().map(|c| c.amax()).collect() };
+    let energy = |trace: &Trace| -> f64 {
+        let y = &trace.adversary_outputs;
+        let t = &trace.t;
+        (1..t.len())
+            .map(|k| {
+                0.5 * (t[k] - t[k - 1])
+                    * (y.column(k).norm_squared() + y.column(k - 1).norm_squared())
+            })
+            .sum::<f64>()
+            .sqrt()
+    };
+    Ok(DifferenceView {
+        t: closed.t.clone(),
+        closed: peaks(&closed.adversary_outputs),
+        open: peaks(&open.adversary_outputs),
+        closed_energy: energy(&closed),
+        open_energy: energy(&open),
+    })
+}
+
 /// The real initial-state direction of a (possibly complex) mode shape `v`, as the adversary
 /// check takes it: its real part, or its imaginary part when the real part vanishes (a complex
 /// mode's real and imaginary parts span the same invariant plane).

@@ -351,11 +351,15 @@ pub struct LeakFigureData {
     pub first_order_bound: f64,
     /// The relative weight error of the samples.
     pub relative_error: f64,
+    /// The worst sample's simulated `|y_A(t)|_inf` from a unit difference along `vhat`, with
+    /// the controller and without it (`(t, value)` pairs).
+    pub worst_view: [Vec<(f64, f64)>; 2],
 }
 
-/// Two panels: the first-order leak each edge's weight error causes (`w_e |J|` at its worst
-/// compromised node, over the edge's position in the scenario), and the Monte Carlo's observed
-/// leaks, sorted, under the first-order bound (dashed).
+/// Three panels: the first-order leak each edge's weight error causes (`w_e |J|` at its worst
+/// compromised node, over the edge's position in the scenario), the Monte Carlo's observed
+/// leaks, sorted, under the first-order bound (dashed), and the worst sample's simulated
+/// adversary view with and without the controller (log scale).
 pub fn robustness_figure(data: &LeakFigureData) -> Figure {
     let mut fig = Figure::new(
         "How fast the blocking leaks under edge-weight error",
@@ -399,6 +403,19 @@ pub fn robustness_figure(data: &LeakFigureData) -> Figure {
         series: vec![
             Series::markers("observed", observed, Color::palette(2), Marker::Dot),
             Series::line("first-order bound", bound, Color::palette(3)).dashed(),
+        ],
+        ..Panel::default()
+    });
+    let [closed, open] = data.worst_view.clone();
+    fig.panels.push(Panel {
+        title: "The worst sample: what the compromised nodes see of a unit difference along vhat"
+            .into(),
+        x_label: "time t".into(),
+        y_label: "|y_A(t)|_inf".into(),
+        y_scale: Scale::Log10,
+        series: vec![
+            Series::line("with the controller", closed, Color::palette(0)),
+            Series::line("without it", open, Color::palette(3)),
         ],
         ..Panel::default()
     });

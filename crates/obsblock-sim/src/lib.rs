@@ -55,7 +55,9 @@ mod export;
 pub mod figures;
 pub mod identify;
 
-pub use adversary::{AdversaryCheck, adversary_check, real_direction};
+pub use adversary::{
+    AdversaryCheck, DifferenceView, adversary_check, difference_view, real_direction,
+};
 pub use closed_loop::{ClosedLoop, InitialState};
 pub use error::SimError;
 pub use exact::{Propagator, simulate_exact, simulate_exact_with};

@@ -51,7 +51,7 @@ pub struct Args {
     #[arg(long)]
     pub json: bool,
     /// Write the figure (robustness.svg and .png: the leak per edge, the Monte Carlo under the
-    /// first-order bound) into this folder.
+    /// first-order bound, the worst sample's simulated adversary view) into this folder.
     #[arg(long)]
     pub out: Option<std::path::PathBuf>,
     /// The design's choices, as for `obsblock design`.
@@ -131,6 +131,18 @@ fn write_figure(run: &RobustnessRun, scenario: &Scenario, dir: &Path) -> Result<
         observed: mc.observed.clone(),
         first_order_bound: mc.first_order_bound,
         relative_error: mc.relative_error,
+        worst_view: [
+            &mc.worst_sample_view.closed_loop,
+            &mc.worst_sample_view.open_loop,
+        ]
+        .map(|y| {
+            mc.worst_sample_view
+                .times
+                .iter()
+                .copied()
+                .zip(y.iter().copied())
+                .collect()
+        }),
     };
     std::fs::create_dir_all(dir)
         .map_err(|e| CliError::new(format!("cannot create {}: {e}", dir.display())))?;
@@ -194,6 +206,18 @@ fn summary(run: &RobustnessRun) -> String {
         } else {
             ""
         }
+    ));
+    let view = &mc.worst_sample_view;
+    out.push_str(&format!(
+        "  worst sample, simulated over T = {:.3} (5 time constants) from a unit difference along vhat:\n\
+         \x20   the compromised nodes see at most {:.4e} with the controller, {:.4e} without it (ratio {:.3e});\n\
+         \x20   output energy sqrt(delta^T W_T delta): {:.4e} with the controller, {:.4e} without it\n",
+        view.horizon,
+        view.peak,
+        view.open_loop_peak,
+        view.peak / view.open_loop_peak.max(f64::MIN_POSITIVE),
+        view.energy,
+        view.open_loop_energy
     ));
     out
 }

@@ -133,11 +133,16 @@ pub(crate) fn design_cost(
     }
 }
 
+/// Samples of the worst sample's simulated adversary view ([`super::robustness`]).
+pub(crate) const VIEW_SAMPLES: usize = 200;
+
 /// The Monte Carlo of `samples` perturbed closed loops of `n` nodes, each a general
-/// eigendecomposition with right vectors, after the design.
+/// eigendecomposition with right vectors, after the design (and the worst sample's two exact
+/// runs, [`VIEW_SAMPLES`] samples each).
 pub(crate) fn monte_carlo_cost(n: usize, samples: usize) -> DenseCost {
+    let view = 2.0 * (PROPAGATION * cube(n) + 2.0 * (n * n) as f64 * VIEW_SAMPLES as f64);
     DenseCost {
-        flops: GENERAL_EIGEN * samples as f64 * cube(n),
+        flops: GENERAL_EIGEN * samples as f64 * cube(n) + view,
         what: format!("the Monte Carlo of {samples} perturbed closed loops of {n} nodes"),
     }
 }

@@ -9,6 +9,7 @@ use obsblock_graph::Scenario;
 use obsblock_linalg::{Backend, C64};
 use serde::{Deserialize, Serialize};
 
+use super::cost::VIEW_SAMPLES;
 use super::{
     Approach, BackendChoice, DesignOptions, DesignReport, Engine, PipelineError, Status, design,
 };
@@ -66,6 +67,34 @@ pub struct MonteCarloReport {
     pub worst_weights: Vec<f64>,
     /// Every sample's leak, in sample order.
     pub observed: Vec<f64>,
+    /// What the adversary learns on the worst sample's network, simulated.
+    pub worst_sample_view: WorstSampleView,
+}
+
+/// The worst sample's network with the designed gain, simulated from a unit initial difference
+/// along the blocked mode (`delta`: the real direction of `vhat`, unit norm; two runs `delta`
+/// apart look the same on the model): what the compromised nodes see of it, with the
+/// controller and without it, over five time constants of the blocked mode.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WorstSampleView {
+    /// The horizon `T = 5 / Re(lambda_p)`.
+    pub horizon: f64,
+    /// Sample times on `[0, T]`.
+    pub times: Vec<f64>,
+    /// `|y_A(t)|_inf` with the designed gain, per sample.
+    pub closed_loop: Vec<f64>,
+    /// `|y_A(t)|_inf` without a controller, per sample.
+    pub open_loop: Vec<f64>,
+    /// `max_t |y_A(t)|_inf` with the gain: the blocked mode's amplitude the adversary sees.
+    pub peak: f64,
+    /// The same without a controller.
+    pub open_loop_peak: f64,
+    /// `sqrt(int_0^T |y_A|_2^2 dt) = sqrt(delta^T W_T delta)` with the gain (`W_T` the
+    /// observability Gramian of the compromised nodes over the horizon; zero on the model).
+    pub energy: f64,
+    /// The same without a controller.
+    pub open_loop_energy: f64,
 }
 
 /// A robustness run: the design (with its `robustness` sections) and the Monte Carlo.
@@ -188,6 +217,7 @@ fn sample<B: Backend>(
         progress,
     )?;
     let bound = mc.first_order_bound;
+    let worst_sample_view = worst_view(backend, scenario, &plant, &gain, (lambda, &vhat), &mc)?;
     Ok(MonteCarloReport {
         approach,
         mode: mode.index,
@@ -202,5 +232,52 @@ fn sample<B: Backend>(
         worst_sample: mc.worst_sample,
         worst_weights: mc.worst_weights,
         observed: mc.observed,
+        worst_sample_view,
+    })
+}
+
+/// [`WorstSampleView`] of the Monte Carlo's worst sample (exact propagation of the perturbed
+/// loop and of the perturbed open loop, [`VIEW_SAMPLES`] samples).
+fn worst_view<B: Backend>(
+    backend: &B,
+    scenario: &Scenario,
+    plant: &obsblock_assign::Plant,
+    gain: &nalgebra::DMatrix<f64>,
+    (lambda, vhat): (C64, &DVector<C64>),
+    mc: &obsblock_assign::MonteCarloLeak,
+) -> Result<WorstSampleView, PipelineError> {
+    use obsblock_sim::{ClosedLoop, Controller, Gain, Network, TimeGrid, difference_view};
+    let failed = |e: obsblock_sim::SimError| {
+        PipelineError::bad_input(format!("the worst sample's simulation failed: {e}"))
+    };
+    let perturbed = scenario
+        .network()
+        .with_weights(&mc.worst_weights)
+        .map_err(|e| PipelineError::bad_input(e.to_string()))?;
+    let network = Network::with_nodes(
+        perturbed.laplacian(),
+        plant.actuators(),
+        plant.sensors(),
+        plant.compromised(),
+    )
+    .map_err(failed)?;
+    let f2 = Gain::Dense(gain.clone());
+    let cl = ClosedLoop::new(network, Controller::StateFeedback { f2 }).map_err(failed)?;
+    let rate = lambda.re.max(1e-6 * plant.scale().max(f64::MIN_POSITIVE));
+    let horizon = 5.0 / rate;
+    let grid = TimeGrid::uniform(0.0, horizon, horizon / VIEW_SAMPLES as f64).map_err(failed)?;
+    let delta = obsblock_sim::real_direction(vhat);
+    let delta = delta.unscale(delta.norm());
+    let view = difference_view(backend, &cl, &delta, &grid).map_err(failed)?;
+    let peak = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
+    Ok(WorstSampleView {
+        horizon,
+        peak: peak(&view.closed),
+        open_loop_peak: peak(&view.open),
+        energy: view.closed_energy,
+        open_loop_energy: view.open_energy,
+        times: view.t,
+        closed_loop: view.closed,
+        open_loop: view.open,
     })
 }
