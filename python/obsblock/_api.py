@@ -102,8 +102,10 @@ def design(
         sensors: sensor nodes (1-based) instead of the scenario's.
         direction: how to choose the blocked eigenvector when there is freedom
             (``dim null(N4) > 1``): ``"closest"`` (default, nearest the open-loop
-            eigenvector) or ``"least-gain"`` (least ``||F2||_F``); each mode's
-            ``gain_by_direction`` gives both gains.
+            eigenvector), ``"least-gain"`` (least ``||F2||_F``) or ``"least-leak"``
+            (least worst-case leak under edge-weight error, searched; one mode,
+            dense engine: ``leak_by_direction``); each mode's
+            ``gain_by_direction`` gives both rules' gains.
         formula: ``"low-rank"`` (default) or ``"full"``.
         full: give gains and vectors in full above 10000 nodes too.
         robustness: add each gain's leak under edge-weight error

@@ -194,7 +194,7 @@ def test_block_and_direction_keywords():
         assert np.isclose(one["state_feedback"]["gain_norm"],
                           gains[direction]["least_gain" if direction != "closest" else "closest_to_v_p"])
     assert gains["closest"] == gains["least-gain"]
-    with pytest.raises(obsblock.ObsblockError, match="direction must be one of closest, least-gain"):
+    with pytest.raises(obsblock.ObsblockError, match="direction must be one of closest, least-gain, least-leak"):
         obsblock.design(scenario, direction="smallest")
     with pytest.raises(obsblock.ObsblockError, match="not both"):
         obsblock.design(scenario, block=[2, 3], mode_index=2)

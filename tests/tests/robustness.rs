@@ -352,3 +352,70 @@ fn the_monte_carlo_holds_the_designed_gain_and_respects_the_budget() {
         "{err}"
     );
 }
+
+#[test]
+fn the_least_leak_direction_leaks_least_and_says_what_each_rule_leaks() {
+    use obsblock::pipeline::DirectionChoice;
+    let mut rng = obsblock::graph::Rng::seed_from_u64(9);
+    let net = obsblock::graph::generate::watts_strogatz(&mut rng, 40, 6, 0.1).unwrap();
+    let roles = obsblock::graph::Roles::new(&net, &[0, 8, 16, 24, 32], &[], &[5, 30]).unwrap();
+    let scenario = Scenario::new(net, roles).unwrap();
+    let options = |direction| DesignOptions {
+        direction,
+        mode: Some(ModeRequest::Index(2)),
+        ..robust(Approach::State, BackendChoice::Faer)
+    };
+    let report = pipeline::design(&scenario, &options(DirectionChoice::LeastLeak)).unwrap();
+    let mode = &report.blocked_mode;
+    assert_eq!(mode.direction, "least_leak");
+    assert_eq!(mode.freedom, 3);
+    let leaks = mode.leak_by_direction.unwrap();
+    let state = report.state_feedback.as_ref().unwrap();
+    let rb = state.robustness.as_ref().unwrap();
+    // The reported section is the chosen gain's own leak, no worse than either rule's.
+    assert!((rb.worst_case_leak - leaks.least_leak).abs() <= 1e-9 * leaks.least_leak);
+    assert!(leaks.least_leak <= leaks.closest_to_v_p.min(leaks.least_gain));
+    assert!((state.gain_norm.unwrap() - leaks.gain).abs() <= 1e-9 * leaks.gain);
+    assert!(mode.blocking_residual < 1e-12);
+    // Each rule's leak is what that rule's own design reports.
+    for (direction, leak) in [
+        (DirectionChoice::Closest, leaks.closest_to_v_p),
+        (DirectionChoice::LeastGain, leaks.least_gain),
+    ] {
+        let other = pipeline::design(&scenario, &options(direction)).unwrap();
+        let own = other
+            .state_feedback
+            .unwrap()
+            .robustness
+            .unwrap()
+            .worst_case_leak;
+        assert!((own - leak).abs() <= 1e-9 * leak, "{own} vs {leak}");
+        assert!(other.blocked_mode.leak_by_direction.is_none());
+    }
+    // What it cannot do, in words.
+    let sparse = DesignOptions {
+        engine: Engine::Sparse,
+        ..options(DirectionChoice::LeastLeak)
+    };
+    let err = pipeline::design(&scenario, &sparse)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("least-leak") && err.contains("dense engine"),
+        "{err}"
+    );
+    let several = DesignOptions {
+        mode: None,
+        block: Some(vec![ModeRequest::Index(2), ModeRequest::Index(3)]),
+        ..options(DirectionChoice::LeastLeak)
+    };
+    let err = pipeline::design(&scenario, &several)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("one blocked mode"), "{err}");
+    let paper = Scenario::builtin("paper").unwrap();
+    let err = pipeline::design(&paper, &options(DirectionChoice::LeastLeak))
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("no choice of h"), "{err}");
+}

@@ -42,6 +42,7 @@ mod design;
 mod direction;
 mod error;
 mod feasibility;
+mod least_leak;
 mod modes;
 mod null_space;
 mod output_feedback;
@@ -66,6 +67,9 @@ pub use direction::{
 };
 pub use error::DesignError;
 pub use feasibility::{ModeFeasibility, feasibility_map};
+pub use least_leak::{
+    LEAST_LEAK_EVALUATIONS, LeastLeak, SCREENED, STARTS, STEP_FLOOR, least_leak_direction,
+};
 pub use modes::{
     LAMBDA_D_EXTRA, LambdaDSearch, Modes, Unit, candidate_units, is_simple_nontrivial,
     lambda_d_window, search_lambda_d, slowest_nontrivial,

@@ -194,6 +194,19 @@ impl NullSpaceStep {
         Ok(step)
     }
 
+    /// The same step with direction `h` (in `null(N4)`; normalised as every rule's), with its
+    /// own `g` and residuals.
+    pub fn with_direction(&self, plant: &Plant, h: &DVector<C64>) -> Self {
+        let (h, vhat) = crate::direction::normalized_direction(&self.n1, h);
+        let mut step = Self {
+            h,
+            vhat,
+            ..self.clone()
+        };
+        step.certify(plant);
+        step
+    }
+
     /// Dimension of `null(N4)`: the freedom left in choosing `vhat`.
     pub fn freedom(&self) -> usize {
         self.blocking_basis.ncols()

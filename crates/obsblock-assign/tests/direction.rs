@@ -133,3 +133,71 @@ fn with_one_direction_the_rules_coincide_and_report_no_gains() {
     let d = problem.choose(DirectionRule::LeastGain).unwrap();
     assert_eq!(d.gains, None);
 }
+
+/// The least-leak direction (issue 15) leaks no more than either rule's, blocks the mode, and
+/// its reported leak is the leak of its own gain; random admissible directions do not beat it
+/// by more than the search's resolution. Undirected (real modes) and directed (pairs).
+#[test]
+fn the_least_leak_direction_leaks_least() {
+    use obsblock_assign::{Leak, least_leak_direction};
+    let mut rng = Rng::seed_from_u64(11);
+    let mut ratios = Vec::new();
+    for directed in [false, true] {
+        for seed in 0..3 {
+            let network = common::seeded_network(seed, 30, directed);
+            let plant = plant(seed, 30, directed, 5, 2);
+            let spectrum = Spectrum::compute(&Faer, &plant).unwrap();
+            let p = if directed {
+                (1..10).find(|&i| !spectrum.is_real(i)).unwrap()
+            } else {
+                1
+            };
+            let closest = step(&Faer, &plant, &spectrum, p, DirectionRule::ClosestToMode);
+            let found =
+                least_leak_direction(&Faer, &network, &plant, &spectrum, p, &closest).unwrap();
+            assert!(found.least_leak <= found.closest_to_mode.min(found.least_gain));
+            let s = &found.step;
+            assert!(s.residual < 1e-12 && s.blocking_residual < 1e-12);
+            let real = spectrum.is_real(p);
+            let w = spectrum.left_vector(p);
+            let leak_of = |vhat: &DVector<C64>, g: &DVector<C64>| {
+                let (l, r) = low_rank_factors(&w, vhat, g, s.lambda, real).unwrap();
+                let f2 = &l * &r;
+                Leak::compute(&Faer, &network, &plant, &f2, (s.lambda, vhat), 0)
+                    .unwrap()
+                    .worst_case_leak
+            };
+            let own = leak_of(&s.vhat, &s.g);
+            assert!(
+                (own - found.least_leak).abs() <= 1e-9 * own,
+                "{own} vs {}",
+                found.least_leak
+            );
+            for _ in 0..20 {
+                let y = DVector::from_fn(closest.freedom(), |_, _| {
+                    C64::new(
+                        rng.uniform(-1.0, 1.0),
+                        if real { 0.0 } else { rng.uniform(-1.0, 1.0) },
+                    )
+                });
+                let h = &closest.blocking_basis * y;
+                let h = if real {
+                    h.map(|z| C64::new(z.re, 0.0))
+                } else {
+                    h
+                };
+                let other = closest.with_direction(&plant, &h);
+                if other.blocking_residual < 1e-10 {
+                    let l = leak_of(&other.vhat, &other.g);
+                    assert!(
+                        l >= found.least_leak * (1.0 - 1e-2),
+                        "random {l} < {}",
+                        found.least_leak
+                    );
+                }
+            }
+            ratios.push(found.least_leak / found.closest_to_mode.min(found.least_gain));
+        }
+    }
+    eprintln!("least leak / best rule: {ratios:.3?}");
+}

@@ -134,7 +134,7 @@ pub(crate) fn direction_report(
     gains: Option<obsblock_assign::RuleGains>,
 ) -> (String, Option<super::report::DirectionGains>) {
     (
-        request.direction.rule().name().into(),
+        request.direction.name().into(),
         gains.map(|g| super::report::DirectionGains {
             closest_to_v_p: g.closest_to_mode,
             least_gain: g.least_gain,

@@ -32,6 +32,7 @@ pub(crate) fn run<B: Backend>(
     let plant = crate::plant_of(scenario)?.with_sensors(request.sensors.clone())?;
     let params = params_of(scenario, request);
     let mut design = BlockingDesign::new(&backend, plant, &params)?;
+    let leaks = least_leak(&backend, scenario, &mut design, request)?;
     let mut warnings = Vec::new();
     if let Some(ModeRequest::Value(z)) = request.mode {
         warnings.extend(rules::snap_warning(
@@ -120,7 +121,10 @@ pub(crate) fn run<B: Backend>(
             None => DistributedReport::failed(Status::Error, MISSING_F2.into()),
             Some(f2) => distributed_section(&backend, scenario, plant, f2, &place),
         });
-    let blocked_mode = blocked_mode_report(&design, &design.mode, request, show);
+    let blocked_mode = BlockedModeReport {
+        leak_by_direction: leaks,
+        ..blocked_mode_report(&design, &design.mode, request, show)
+    };
     let mut blocked_modes = vec![blocked_mode.clone()];
     blocked_modes.extend(
         also.iter()
@@ -487,6 +491,49 @@ fn params_of(scenario: &Scenario, request: &Request) -> DesignParams {
     }
 }
 
+/// `--direction least-leak`: replace the blocked mode's step by the least-leak one and say
+/// what each rule's direction leaks (one blocked mode with a choice of `h`).
+fn least_leak<B: Backend>(
+    backend: &B,
+    scenario: &Scenario,
+    design: &mut BlockingDesign,
+    request: &Request,
+) -> Result<Option<DirectionLeaks>, PipelineError> {
+    if request.direction != super::options::DirectionChoice::LeastLeak {
+        return Ok(None);
+    }
+    if !request.more.is_empty() || request.select.is_some() {
+        return Err(PipelineError::bad_input(
+            "the least-leak direction is searched for one blocked mode; block one mode, or choose \
+             the closest or least-gain direction",
+        ));
+    }
+    let mode = &design.mode;
+    if mode.step.freedom() < 2 {
+        return Err(PipelineError::bad_input(format!(
+            "mode {} has no choice of h to search (dim null(N4) = 1 at its blocking set): every \
+             direction rule gives the same design",
+            mode.index + 1
+        )));
+    }
+    let found = obsblock_assign::least_leak_direction(
+        backend,
+        scenario.network(),
+        &design.plant,
+        &design.spectrum,
+        mode.index,
+        &mode.step,
+    )?;
+    design.mode.step = found.step;
+    Ok(Some(DirectionLeaks {
+        closest_to_v_p: found.closest_to_mode,
+        least_gain: found.least_gain,
+        least_leak: found.least_leak,
+        gain: found.gain,
+        evaluations: found.evaluations,
+    }))
+}
+
 fn formula_name(f: GainFormula) -> &'static str {
     match f {
         GainFormula::LowRank => "low_rank",
@@ -512,6 +559,7 @@ fn blocked_mode_report(
         freedom: step.freedom(),
         direction,
         gain_by_direction,
+        leak_by_direction: None,
         null_space_method: step.method.name().into(),
         null_space_residual: step.residual,
         blocking_residual: step.blocking_residual,

@@ -12,7 +12,7 @@
 //! |---|---|---|
 //! | blocked mode | the slowest simple eigenvalue other than the consensus mode 0 (for a conjugate pair, the member with positive imaginary part) | [`obsblock_assign::slowest_nontrivial`] |
 //! | `lambda_p` by value | the nearest eigenvalue; a warning names both when farther than [`SNAP_TOLERANCE`]` * scale` | [`rules`] |
-//! | `h` when `dim null(N4) > 1` | `vhat` closest to the open-loop `v_p` in least squares, or (`--direction least-gain`) the least `\|\|F2\|\|_F` of blocking the mode alone | [`obsblock_assign::DirectionProblem::choose`] |
+//! | `h` when `dim null(N4) > 1` | `vhat` closest to the open-loop `v_p` in least squares, or (`--direction least-gain`) the least `\|\|F2\|\|_F` of blocking the mode alone, or (`--direction least-leak`, dense engine) the least worst-case leak, searched | [`obsblock_assign::DirectionProblem::choose`], [`obsblock_assign::least_leak_direction`] |
 //! | `Lambda_D` | the best-conditioned admissible set among the [`obsblock_assign::lambda_d_window`] slowest modes, skipping sets whose closed loop repeats `lambda_p` | [`obsblock_assign::search_lambda_d`] |
 //! | blocking set | the compromised nodes when there are enough actuators (Theorem 1), else a minimum vertex cutset (dense engine) | [`obsblock_assign::BlockingSet`] |
 //! | engine | sparse from [`AUTO_SPARSE_FROM`] nodes when it serves the request | [`rules`] |
@@ -120,17 +120,25 @@ pub fn design(scenario: &Scenario, options: &DesignOptions) -> Result<DesignRepo
     Err(error)
 }
 
-/// How many leak Jacobians a request computes: one per blocked mode and feedback gain asked for.
+/// How many leak Jacobians a request computes: one per blocked mode and feedback gain asked
+/// for, and at most [`obsblock_assign::LEAST_LEAK_EVALUATIONS`] for the least-leak direction.
 fn leak_jacobians(request: &options::Request) -> usize {
     if !request.robustness {
-        return 0;
+        return match request.direction {
+            options::DirectionChoice::LeastLeak => obsblock_assign::LEAST_LEAK_EVALUATIONS,
+            _ => 0,
+        };
     }
     let modes = match request.select {
         Some((count, _)) => count,
         None => 1 + request.more.len(),
     };
     let gains = usize::from(request.approach.state()) + usize::from(request.approach.output());
-    modes * gains
+    let search = match request.direction {
+        options::DirectionChoice::LeastLeak => obsblock_assign::LEAST_LEAK_EVALUATIONS,
+        _ => 0,
+    };
+    modes * gains + search
 }
 
 impl PipelineError {

@@ -116,14 +116,26 @@ pub enum DirectionChoice {
     /// The least `||F2||_F` of blocking the mode alone (a generalised Rayleigh quotient on
     /// `null(N4)`).
     LeastGain,
+    /// The least worst-case leak of the state feedback under edge-weight error, by a search on
+    /// `null(N4)` ([`obsblock_assign::least_leak_direction`]; one blocked mode, dense engine).
+    LeastLeak,
 }
 
 impl DirectionChoice {
-    /// The rule of obsblock-assign both engines evaluate.
+    /// The rule of obsblock-assign both engines evaluate (the least-leak search starts from the
+    /// closest direction's step).
     pub(crate) fn rule(self) -> obsblock_assign::DirectionRule {
         match self {
-            Self::Closest => obsblock_assign::DirectionRule::ClosestToMode,
+            Self::Closest | Self::LeastLeak => obsblock_assign::DirectionRule::ClosestToMode,
             Self::LeastGain => obsblock_assign::DirectionRule::LeastGain,
+        }
+    }
+
+    /// The report's name of the choice (`closest_to_v_p`, `least_gain`, `least_leak`).
+    pub(crate) fn name(self) -> &'static str {
+        match self {
+            Self::LeastLeak => "least_leak",
+            other => other.rule().name(),
         }
     }
 }

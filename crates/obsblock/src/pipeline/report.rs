@@ -271,10 +271,14 @@ pub struct BlockedModeReport {
     pub reason: String,
     /// `dim null(N4)`: how many directions `h` were possible.
     pub freedom: usize,
-    /// The rule that chose `h` (`closest_to_v_p` or `least_gain`; `--direction`).
+    /// The rule that chose `h` (`closest_to_v_p`, `least_gain` or `least_leak`; `--direction`).
     pub direction: String,
     /// `||F2||_F` of blocking this mode alone under each rule, when `freedom > 1` (else null).
     pub gain_by_direction: Option<DirectionGains>,
+    /// With `--direction least-leak`: the worst-case leak of the state feedback under each rule
+    /// and the search's; else null.
+    #[serde(default)]
+    pub leak_by_direction: Option<DirectionLeaks>,
     /// How the null-space basis was computed (`bordered` or `svd`).
     pub null_space_method: String,
     /// `||(L - lambda_p I) vhat + B g|| / (scale ||vhat||)`.
@@ -341,6 +345,23 @@ pub struct DirectionGains {
     pub closest_to_v_p: f64,
     /// With the least-gain `h`.
     pub least_gain: f64,
+}
+
+/// The worst-case leak ([`RobustnessReport::worst_case_leak`]) of the one-mode state feedback
+/// under each rule for `h`, and the least-leak search's.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DirectionLeaks {
+    /// With `vhat` closest to the open-loop `v_p`.
+    pub closest_to_v_p: f64,
+    /// With the least-gain `h`.
+    pub least_gain: f64,
+    /// With the chosen (least-leak) `h`: at most both of the above.
+    pub least_leak: f64,
+    /// `||F2||_F` with the chosen `h`.
+    pub gain: f64,
+    /// Leak Jacobians the search computed.
+    pub evaluations: usize,
 }
 
 /// A minimum vertex cutset and the two sides it separates.

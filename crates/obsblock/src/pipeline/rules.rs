@@ -90,6 +90,12 @@ fn dense_only_reason(request: &Request) -> Option<String> {
     if request.formula == Formula::Full {
         return Some("the full F2 formula needs every eigenvector (dense engine)".into());
     }
+    if request.direction == super::options::DirectionChoice::LeastLeak {
+        return Some(
+            "the least-leak direction searches null(N4) with a dense leak Jacobian per candidate (dense engine)"
+                .into(),
+        );
+    }
     if request.select.is_some() {
         return Some(
             "choosing the least-gain set of modes (block_count) runs on the dense engine so far"

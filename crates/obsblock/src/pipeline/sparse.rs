@@ -383,6 +383,7 @@ impl Run<'_> {
                     freedom: step.freedom(),
                     direction,
                     gain_by_direction,
+                    leak_by_direction: None,
                     null_space_method: "bordered".into(),
                     null_space_residual: step.residual,
                     blocking_residual: step.blocking_residual,
