@@ -69,7 +69,19 @@ pub(crate) fn run<B: Backend>(
     let robust = |gain: &Option<DMatrix<f64>>, what: &str, warnings: &mut Vec<String>| {
         let gain = gain.as_ref().filter(|_| request.robustness)?;
         let network = scenario.network();
-        super::robustness::dense_section(&backend, network, &design.plant, gain, &blocked, show)
+        let (first, further) = blocked.split_first()?;
+        let mut notes = Vec::new();
+        let section = super::robustness::dense_section(
+            &backend,
+            network,
+            &design.plant,
+            gain,
+            (first, further),
+            show,
+            &mut notes,
+        );
+        warnings.append(&mut notes);
+        section
             .map_err(|e| {
                 warnings.push(format!("the robustness of the {what} is not computed: {e}"))
             })

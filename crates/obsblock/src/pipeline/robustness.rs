@@ -12,32 +12,38 @@ use super::report::{Complex, CriticalEdge, LeakJacobian, RobustnessReport};
 
 /// The section of one gain: `leak(k)` is the leak of the `k`-th of `blocked` (index and
 /// eigenvalue, the first first); `compromised` in plant order; the Jacobian itself only when
-/// `show`.
-fn section<E>(
+/// `show`. The first mode's failure is the section's; a further mode's is left out of `also`
+/// with a warning saying why.
+fn section<E: std::fmt::Display>(
     network: &Network,
     compromised: &[usize],
-    blocked: &[(usize, C64)],
+    (first, further): (&(usize, C64), &[(usize, C64)]),
     show: bool,
     leak: impl Fn(usize) -> Result<Leak, E>,
+    warnings: &mut Vec<String>,
 ) -> Result<RobustnessReport, E> {
-    let mut reports = blocked
-        .iter()
-        .enumerate()
-        .map(|(k, &(index, lambda))| {
-            let leak = leak(k)?;
-            Ok(mode_report(
-                network,
-                compromised,
-                index,
-                lambda,
-                &leak,
-                show,
-            ))
-        })
-        .collect::<Result<Vec<_>, E>>()?;
-    let mut first = reports.remove(0);
-    first.also = reports;
-    Ok(first)
+    let report = |k: usize, &(index, lambda): &(usize, C64)| -> Result<RobustnessReport, E> {
+        let leak = leak(k)?;
+        Ok(mode_report(
+            network,
+            compromised,
+            index,
+            lambda,
+            &leak,
+            show,
+        ))
+    };
+    let mut main = report(0, first)?;
+    for (k, mode) in further.iter().enumerate() {
+        match report(k + 1, mode) {
+            Ok(r) => main.also.push(r),
+            Err(e) => warnings.push(format!(
+                "the leak of blocked mode {} is not computed (left out of `also`): {e}",
+                mode.0 + 1
+            )),
+        }
+    }
+    Ok(main)
 }
 
 /// The dense engine's section for the state-space gain `gain` (q x n) blocking `blocked`
@@ -47,12 +53,14 @@ pub(crate) fn dense_section<B: Backend>(
     network: &Network,
     plant: &Plant,
     gain: &DMatrix<f64>,
-    blocked: &[(usize, C64, &DVector<C64>)],
+    blocked: (&(usize, C64, &DVector<C64>), &[(usize, C64, &DVector<C64>)]),
     show: bool,
+    warnings: &mut Vec<String>,
 ) -> Result<RobustnessReport, DesignError> {
-    let modes: Vec<(usize, C64)> = blocked.iter().map(|&(i, l, _)| (i, l)).collect();
-    section(network, plant.compromised(), &modes, show, |k| {
-        let (_, lambda, vhat) = blocked[k];
+    let first = (blocked.0.0, blocked.0.1);
+    let further: Vec<(usize, C64)> = blocked.1.iter().map(|&(i, l, _)| (i, l)).collect();
+    let leak = |k: usize| {
+        let (_, lambda, vhat) = if k == 0 { *blocked.0 } else { blocked.1[k - 1] };
         Leak::compute(
             backend,
             network,
@@ -61,7 +69,16 @@ pub(crate) fn dense_section<B: Backend>(
             (lambda, vhat),
             CRITICAL_EDGES,
         )
-    })
+    };
+    let compromised = plant.compromised();
+    section(
+        network,
+        compromised,
+        (&first, &further),
+        show,
+        leak,
+        warnings,
+    )
 }
 
 /// The sparse engine's section for the gain `gain` of `design`, every blocked mode.
@@ -70,12 +87,21 @@ pub(crate) fn sparse_section(
     design: &SparseDesign,
     gain: &LowRankGain,
     show: bool,
+    warnings: &mut Vec<String>,
 ) -> Result<RobustnessReport, SparseError> {
-    let modes: Vec<(usize, C64)> = design.blocked().map(|(i, l, _)| (i, l)).collect();
+    let first = (design.index, design.lambda);
+    let further: Vec<(usize, C64)> = design.also.iter().map(|m| (m.index, m.lambda)).collect();
     let cg = CgParams::default();
-    section(network, design.plant.compromised(), &modes, show, |k| {
-        design.leak(network, gain, k, CRITICAL_EDGES, &cg)
-    })
+    let leak = |k: usize| design.leak(network, gain, k, CRITICAL_EDGES, &cg);
+    let compromised = design.plant.compromised();
+    section(
+        network,
+        compromised,
+        (&first, &further),
+        show,
+        leak,
+        warnings,
+    )
 }
 
 fn mode_report(
@@ -149,5 +175,47 @@ impl RobustnessReport {
                 .map(|(e, w)| w * size(e))
                 .collect(),
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A further mode whose leak fails is left out with a warning; the first mode's failure is
+    /// the section's.
+    #[test]
+    fn a_further_modes_failure_is_a_warning() {
+        let edges = [
+            obsblock_graph::Edge::new(0, 1, 1.0),
+            obsblock_graph::Edge::new(1, 2, 1.0),
+        ];
+        let network = Network::from_edges(3, false, edges).unwrap();
+        let v = DVector::from_vec(vec![
+            C64::new(1.0, 0.0),
+            C64::new(0.0, 0.0),
+            C64::new(-1.0, 0.0),
+        ]);
+        let y = DMatrix::from_element(4, 1, C64::new(0.5, 0.0));
+        let ok = || Leak::from_adjoint(&network, &v, &y, 0.0, 3);
+        let modes = [(1, C64::new(1.0, 0.0)), (2, C64::new(3.0, 0.0))];
+        let mut warnings = Vec::new();
+        let leak = |k: usize| if k == 1 { Err("boom") } else { Ok(ok()) };
+        let report = section(
+            &network,
+            &[2],
+            (&modes[0], &modes[1..]),
+            true,
+            leak,
+            &mut warnings,
+        )
+        .unwrap();
+        assert!(report.also.is_empty());
+        assert!(
+            warnings.len() == 1 && warnings[0].contains("mode 3") && warnings[0].contains("boom")
+        );
+        let fails = |_k: usize| -> Result<Leak, &str> { Err("first") };
+        let err = section(&network, &[2], (&modes[0], &[]), true, fails, &mut warnings);
+        assert_eq!(err.unwrap_err(), "first");
     }
 }

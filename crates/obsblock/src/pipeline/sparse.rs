@@ -250,7 +250,7 @@ impl Run<'_> {
             return None;
         }
         let network = self.scenario.network();
-        super::robustness::sparse_section(network, &self.design, gain, self.show)
+        super::robustness::sparse_section(network, &self.design, gain, self.show, warnings)
             .map_err(|e| {
                 warnings.push(format!("the robustness of the {what} is not computed: {e}"))
             })
