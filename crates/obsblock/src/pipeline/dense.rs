@@ -62,21 +62,19 @@ pub(crate) fn run<B: Backend>(
     };
     let mut f2 = None;
     // `--robustness`: the leak section of a proven state-space gain, or a warning saying why not.
-    let blocked: Vec<(usize, C64, &nalgebra::DVector<C64>)> = std::iter::once(&design.mode)
+    let blocked: Vec<super::robustness::DenseMode<'_>> = std::iter::once(&design.mode)
         .chain(&also)
         .map(|m| (m.index, m.lambda, &m.step.vhat))
         .collect();
     let robust = |gain: &Option<DMatrix<f64>>, what: &str, warnings: &mut Vec<String>| {
         let gain = gain.as_ref().filter(|_| request.robustness)?;
         let network = scenario.network();
-        let (first, further) = blocked.split_first()?;
         let mut notes = Vec::new();
         let section = super::robustness::dense_section(
             &backend,
-            network,
-            &design.plant,
+            (network, &design.plant),
             gain,
-            (first, further),
+            &blocked,
             show,
             &mut notes,
         );
@@ -86,6 +84,7 @@ pub(crate) fn run<B: Backend>(
                 warnings.push(format!("the robustness of the {what} is not computed: {e}"))
             })
             .ok()
+            .flatten()
     };
     let state = approach.state().then(|| {
         let (report, checked, gain) = if also.is_empty() {

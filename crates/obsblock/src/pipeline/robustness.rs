@@ -17,50 +17,54 @@ use super::report::{Complex, CriticalEdge, LeakJacobian, RobustnessReport};
 fn section<E: std::fmt::Display>(
     network: &Network,
     compromised: &[usize],
-    (first, further): (&(usize, C64), &[(usize, C64)]),
+    modes: &[(usize, C64)],
     show: bool,
     leak: impl Fn(usize) -> Result<Leak, E>,
     warnings: &mut Vec<String>,
-) -> Result<RobustnessReport, E> {
-    let report = |k: usize, &(index, lambda): &(usize, C64)| -> Result<RobustnessReport, E> {
-        let leak = leak(k)?;
+) -> Result<Option<RobustnessReport>, E> {
+    let report = |k: usize| -> Result<RobustnessReport, E> {
+        let (index, lambda) = modes[k];
         Ok(mode_report(
             network,
             compromised,
             index,
             lambda,
-            &leak,
+            &leak(k)?,
             show,
         ))
     };
-    let mut main = report(0, first)?;
-    for (k, mode) in further.iter().enumerate() {
-        match report(k + 1, mode) {
+    if modes.is_empty() {
+        return Ok(None);
+    }
+    let mut main = report(0)?;
+    for (k, &(index, _)) in modes.iter().enumerate().skip(1) {
+        match report(k) {
             Ok(r) => main.also.push(r),
             Err(e) => warnings.push(format!(
                 "the leak of blocked mode {} is not computed (left out of `also`): {e}",
-                mode.0 + 1
+                index + 1
             )),
         }
     }
-    Ok(main)
+    Ok(Some(main))
 }
 
+/// A blocked mode of the dense engine: index, eigenvalue, `vhat`.
+pub(crate) type DenseMode<'a> = (usize, C64, &'a DVector<C64>);
+
 /// The dense engine's section for the state-space gain `gain` (q x n) blocking `blocked`
-/// (index, eigenvalue, `vhat`; the first first).
+/// (the first first; `None` for none).
 pub(crate) fn dense_section<B: Backend>(
     backend: &B,
-    network: &Network,
-    plant: &Plant,
+    (network, plant): (&Network, &Plant),
     gain: &DMatrix<f64>,
-    blocked: (&(usize, C64, &DVector<C64>), &[(usize, C64, &DVector<C64>)]),
+    blocked: &[DenseMode<'_>],
     show: bool,
     warnings: &mut Vec<String>,
-) -> Result<RobustnessReport, DesignError> {
-    let first = (blocked.0.0, blocked.0.1);
-    let further: Vec<(usize, C64)> = blocked.1.iter().map(|&(i, l, _)| (i, l)).collect();
+) -> Result<Option<RobustnessReport>, DesignError> {
+    let modes: Vec<(usize, C64)> = blocked.iter().map(|&(i, l, _)| (i, l)).collect();
     let leak = |k: usize| {
-        let (_, lambda, vhat) = if k == 0 { *blocked.0 } else { blocked.1[k - 1] };
+        let (_, lambda, vhat) = blocked[k];
         Leak::compute(
             backend,
             network,
@@ -70,15 +74,7 @@ pub(crate) fn dense_section<B: Backend>(
             CRITICAL_EDGES,
         )
     };
-    let compromised = plant.compromised();
-    section(
-        network,
-        compromised,
-        (&first, &further),
-        show,
-        leak,
-        warnings,
-    )
+    section(network, plant.compromised(), &modes, show, leak, warnings)
 }
 
 /// The sparse engine's section for the gain `gain` of `design`, every blocked mode.
@@ -88,16 +84,14 @@ pub(crate) fn sparse_section(
     gain: &LowRankGain,
     show: bool,
     warnings: &mut Vec<String>,
-) -> Result<RobustnessReport, SparseError> {
-    let first = (design.index, design.lambda);
-    let further: Vec<(usize, C64)> = design.also.iter().map(|m| (m.index, m.lambda)).collect();
+) -> Result<Option<RobustnessReport>, SparseError> {
+    let modes: Vec<(usize, C64)> = design.blocked().map(|(i, l, _)| (i, l)).collect();
     let cg = CgParams::default();
     let leak = |k: usize| design.leak(network, gain, k, CRITICAL_EDGES, &cg);
-    let compromised = design.plant.compromised();
     section(
         network,
-        compromised,
-        (&first, &further),
+        design.plant.compromised(),
+        &modes,
         show,
         leak,
         warnings,
@@ -201,21 +195,16 @@ mod tests {
         let modes = [(1, C64::new(1.0, 0.0)), (2, C64::new(3.0, 0.0))];
         let mut warnings = Vec::new();
         let leak = |k: usize| if k == 1 { Err("boom") } else { Ok(ok()) };
-        let report = section(
-            &network,
-            &[2],
-            (&modes[0], &modes[1..]),
-            true,
-            leak,
-            &mut warnings,
-        )
-        .unwrap();
+        let report = section(&network, &[2], &modes, true, leak, &mut warnings);
+        let report = report.unwrap().unwrap();
         assert!(report.also.is_empty());
         assert!(
             warnings.len() == 1 && warnings[0].contains("mode 3") && warnings[0].contains("boom")
         );
         let fails = |_k: usize| -> Result<Leak, &str> { Err("first") };
-        let err = section(&network, &[2], (&modes[0], &[]), true, fails, &mut warnings);
+        let err = section(&network, &[2], &modes[..1], true, fails, &mut warnings);
         assert_eq!(err.unwrap_err(), "first");
+        let none = section(&network, &[2], &[], true, fails, &mut warnings);
+        assert!(none.unwrap().is_none());
     }
 }

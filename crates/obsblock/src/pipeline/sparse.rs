@@ -255,6 +255,7 @@ impl Run<'_> {
                 warnings.push(format!("the robustness of the {what} is not computed: {e}"))
             })
             .ok()
+            .flatten()
     }
 
     /// Every blocked mode, the first first: index and eigenvalue.
