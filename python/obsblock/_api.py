@@ -319,8 +319,9 @@ def robustness(
     mc["observed"] = np.asarray(mc["observed"], dtype=np.float64)
     mc["worst_weights"] = np.asarray(mc["worst_weights"], dtype=np.float64)
     view = mc["worst_sample_view"]
-    for key in ("times", "closed_loop", "open_loop"):
-        view[key] = np.asarray(view[key], dtype=np.float64)
+    if view is not None:
+        for key in ("times", "closed_loop", "open_loop"):
+            view[key] = np.asarray(view[key], dtype=np.float64)
     return out
 
 

@@ -309,7 +309,7 @@ fn the_monte_carlo_holds_the_designed_gain_and_respects_the_budget() {
             "{approach:?}"
         );
         assert!(mc.median > 0.0);
-        let view = &mc.worst_sample_view;
+        let view = mc.worst_sample_view.as_ref().unwrap();
         assert_eq!(view.times.len(), view.closed_loop.len());
         assert!(view.peak > 0.0 && view.peak < 1e-3 * view.open_loop_peak);
         assert!(view.energy > 0.0 && view.energy < 1e-3 * view.open_loop_energy);
@@ -331,7 +331,8 @@ fn the_monte_carlo_holds_the_designed_gain_and_respects_the_budget() {
         .into_iter()
         .collect();
     assert_eq!(views[0].worst_sample, views[1].worst_sample);
-    let ratio = views[1].worst_sample_view.peak / views[0].worst_sample_view.peak;
+    let peak = |k: usize| views[k].worst_sample_view.as_ref().unwrap().peak;
+    let ratio = peak(1) / peak(0);
     assert!((ratio / 100.0 - 1.0).abs() < 1e-2, "{ratio}");
     let all = RobustnessOptions {
         design: DesignOptions::default(),

@@ -114,7 +114,8 @@ pub fn least_leak_direction<B: Backend>(
     // Screen: the rules' best and pseudo-random directions, ranked by leak.
     let mut rng = obsblock_graph::Rng::seed_from_u64(0x1EA4);
     let mut starts = vec![(best, first.clone())];
-    for _ in 0..SCREENED * first.len() {
+    // At most half the budget screens (a wide null space would otherwise overrun it).
+    for _ in 0..(SCREENED * first.len()).min(LEAST_LEAK_EVALUATIONS / 2) {
         let trial: Vec<f64> = (0..first.len())
             .map(|_| scale * rng.uniform(-1.0, 1.0))
             .collect();

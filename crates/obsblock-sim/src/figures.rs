@@ -352,7 +352,7 @@ pub struct LeakFigureData {
     /// The relative weight error of the samples.
     pub relative_error: f64,
     /// The worst sample's simulated `|y_A(t)|_inf` from a unit difference along `vhat`, with
-    /// the controller and without it (`(t, value)` pairs).
+    /// the controller and without it (`(t, value)` pairs; empty: no third panel).
     pub worst_view: [Vec<(f64, f64)>; 2],
 }
 
@@ -407,6 +407,9 @@ pub fn robustness_figure(data: &LeakFigureData) -> Figure {
         ..Panel::default()
     });
     let [closed, open] = data.worst_view.clone();
+    if closed.is_empty() {
+        return fig;
+    }
     fig.panels.push(Panel {
         title: "The worst sample: what the compromised nodes see of a unit difference along vhat"
             .into(),

@@ -126,8 +126,18 @@ impl SparseModes {
         };
         let asked = count.min(n);
         let mut count = asked;
+        let mut proven: Option<Self> = None;
         loop {
-            let mut modes = shift_invert_modes(plant, target, count, &params.arnoldi)?;
+            let mut modes = match (
+                shift_invert_modes(plant, target, count, &params.arnoldi),
+                proven,
+            ) {
+                (Ok(modes), _) => modes,
+                // A grown window that fails keeps the last one, its numbering only partly
+                // proven (the report says so).
+                (Err(_), Some(last)) => return Ok(last),
+                (Err(e), None) => return Err(e),
+            };
             modes.sort_like_dense();
             if plant.is_symmetric() || matches!(window, ModeWindow::Nearest { .. }) {
                 return Ok(modes);
@@ -145,6 +155,7 @@ impl SparseModes {
             {
                 return Ok(modes);
             }
+            proven = Some(modes);
             count = (2 * count).min(n);
         }
     }

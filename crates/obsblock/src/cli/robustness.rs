@@ -131,18 +131,11 @@ fn write_figure(run: &RobustnessRun, scenario: &Scenario, dir: &Path) -> Result<
         observed: mc.observed.clone(),
         first_order_bound: mc.first_order_bound,
         relative_error: mc.relative_error,
-        worst_view: [
-            &mc.worst_sample_view.closed_loop,
-            &mc.worst_sample_view.open_loop,
-        ]
-        .map(|y| {
-            mc.worst_sample_view
-                .times
-                .iter()
-                .copied()
-                .zip(y.iter().copied())
-                .collect()
-        }),
+        worst_view: match &mc.worst_sample_view {
+            Some(v) => [&v.closed_loop, &v.open_loop]
+                .map(|y| v.times.iter().copied().zip(y.iter().copied()).collect()),
+            None => [Vec::new(), Vec::new()],
+        },
     };
     std::fs::create_dir_all(dir)
         .map_err(|e| CliError::new(format!("cannot create {}: {e}", dir.display())))?;
@@ -207,7 +200,10 @@ fn summary(run: &RobustnessRun) -> String {
             ""
         }
     ));
-    let view = &mc.worst_sample_view;
+    let Some(view) = &mc.worst_sample_view else {
+        out.push_str("  worst sample: not simulated (see the design's warnings)\n");
+        return out;
+    };
     out.push_str(&format!(
         "  worst sample, simulated over T = {:.3} (5 time constants) from a unit difference along vhat:\n\
          \x20   the compromised nodes see at most {:.4e} with the controller, {:.4e} without it (ratio {:.3e});\n\

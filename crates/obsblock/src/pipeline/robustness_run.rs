@@ -67,8 +67,9 @@ pub struct MonteCarloReport {
     pub worst_weights: Vec<f64>,
     /// Every sample's leak, in sample order.
     pub observed: Vec<f64>,
-    /// What the adversary learns on the worst sample's network, simulated.
-    pub worst_sample_view: WorstSampleView,
+    /// What the adversary learns on the worst sample's network, simulated; null (with the
+    /// reason among the design's warnings) when that simulation fails.
+    pub worst_sample_view: Option<WorstSampleView>,
 }
 
 /// The worst sample's network with the designed gain, simulated from a unit initial difference
@@ -140,16 +141,27 @@ pub fn robustness(
             ..options.design.clone()
         },
     )?;
+    let mut warnings = Vec::new();
     let monte_carlo = match options.design.backend {
-        BackendChoice::Faer => sample(&obsblock_linalg::Faer, scenario, &report, options, progress),
+        BackendChoice::Faer => sample(
+            &obsblock_linalg::Faer,
+            scenario,
+            &report,
+            options,
+            progress,
+            &mut warnings,
+        ),
         BackendChoice::Nalgebra => sample(
             &obsblock_linalg::Nalgebra,
             scenario,
             &report,
             options,
             progress,
+            &mut warnings,
         ),
     }?;
+    let mut report = report;
+    report.warnings.extend(warnings);
     Ok(RobustnessRun {
         design: report,
         monte_carlo,
@@ -163,6 +175,7 @@ fn sample<B: Backend>(
     report: &DesignReport,
     options: &RobustnessOptions,
     progress: &(dyn Fn(usize) + Sync),
+    warnings: &mut Vec<String>,
 ) -> Result<MonteCarloReport, PipelineError> {
     let approach = options.design.approach;
     let name = match approach {
@@ -217,7 +230,9 @@ fn sample<B: Backend>(
         progress,
     )?;
     let bound = mc.first_order_bound;
-    let worst_sample_view = worst_view(backend, scenario, &plant, &gain, (lambda, &vhat), &mc)?;
+    let worst_sample_view = worst_view(backend, scenario, &plant, &gain, (lambda, &vhat), &mc)
+        .map_err(|e| warnings.push(format!("the worst sample is not simulated: {e}")))
+        .ok();
     Ok(MonteCarloReport {
         approach,
         mode: mode.index,
