@@ -68,10 +68,10 @@ impl Adjoint<'_> {
 }
 
 /// The deflated solves of the real and imaginary parts of `rhs` (`L` is real), each right side
-/// with its `v_p` component split off first; `mu = (v_p^T b - r_p^T x) / ||v_p||^2` with
-/// `r_p = (L - lambda I) v_p`, from `v_p^T (L - lambda I) x + mu ||v_p||^2 = v_p^T b`. Right
-/// sides within the deflated span ([`IN_SPAN`]) are solved apart, so that they do not widen the
-/// lockstep of those that need conjugate-gradient steps.
+/// whole (the small bordered system takes its `v_p` part); `mu = (v_p^T b - r_p^T x) / ||v_p||^2`
+/// with `r_p = (L - lambda I) v_p`, from `v_p^T (L - lambda I) x + mu ||v_p||^2 = v_p^T b`.
+/// Right sides within the deflated span ([`IN_SPAN`]) are solved apart, so that they do not
+/// widen the lockstep of those that need conjugate-gradient steps.
 fn deflated(
     plant: &SparsePlant,
     deflation: &Deflation<'_>,
@@ -94,32 +94,16 @@ fn deflated(
             }
         }
     }
-    let along: Vec<f64> = parts.iter().map(|(_, _, b)| dot(vp, b) / vv).collect();
-    let projected: Vec<Vec<f64>> = parts
+    let in_span: Vec<bool> = parts
         .iter()
-        .zip(&along)
-        .map(|((_, _, b), &a)| b.iter().zip(vp).map(|(x, v)| x - a * v).collect())
+        .map(|(_, _, b)| deflation.outside_share(b) <= IN_SPAN)
         .collect();
-    let in_span: Vec<bool> = projected
-        .iter()
-        .zip(&parts)
-        .map(|(b, (_, _, original))| {
-            let size = crate::plant::norm(original).max(f64::MIN_POSITIVE);
-            crate::plant::norm(b) <= IN_SPAN * size || deflation.outside_share(b) <= IN_SPAN
-        })
-        .collect();
-    // A right side in the span goes in whole: its v_p part is the small system's, and what is
-    // left for the conjugate gradients is rounding next to its own norm.
     let group = |inside: bool| -> Vec<Vec<f64>> {
-        (0..projected.len())
-            .filter(|&i| in_span[i] == inside)
-            .map(|i| {
-                if inside {
-                    parts[i].2.clone()
-                } else {
-                    projected[i].clone()
-                }
-            })
+        parts
+            .iter()
+            .zip(&in_span)
+            .filter(|(_, i)| **i == inside)
+            .map(|(p, _)| p.2.clone())
             .collect()
     };
     let (mut outside, mut inside) = (
@@ -139,8 +123,8 @@ fn deflated(
     rp.iter_mut().zip(vp).for_each(|(r, v)| *r -= lambda * v);
     let mut x = DMatrix::<C64>::zeros(n, cols);
     let mut mu = vec![C64::new(0.0, 0.0); cols];
-    for (((j, imaginary, _), a), s) in parts.iter().zip(&along).zip(&solved) {
-        let part = a - dot(&rp, &s.x) / vv;
+    for ((j, imaginary, b), s) in parts.iter().zip(&solved) {
+        let part = (dot(vp, b) - dot(&rp, &s.x)) / vv;
         let unit = if *imaginary {
             C64::new(0.0, 1.0)
         } else {
