@@ -174,6 +174,14 @@ fn the_first_order_bound_holds_and_is_reached() {
             reached >= bound * 0.99,
             "seed {seed}: {reached:e} < {bound:e}"
         );
+        // How far first order is off for larger errors, on the same aligned pattern (printed
+        // for the record: `cargo test ... -- --nocapture`).
+        for big in [1e-4, 1e-2, 5e-2, 1e-1] {
+            let ratio = leak_for(&d, big, &aligned) / (big * leak.worst_case_leak);
+            eprintln!(
+                "seed {seed} directed {directed}: eps {big:e}: observed / first order {ratio:.4}"
+            );
+        }
     }
 }
 

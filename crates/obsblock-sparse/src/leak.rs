@@ -225,18 +225,7 @@ fn adjoint_solutions(
     let (x, mu) = adjoint.solve(plant, &rhs, cg)?;
     let nu = adjoint.null_vector();
     // left^T (column at the actuators), r entries.
-    let at_actuators = |col: &dyn Fn(usize) -> C64| -> Vec<C64> {
-        (0..r)
-            .map(|k| {
-                plant
-                    .actuators()
-                    .iter()
-                    .enumerate()
-                    .map(|(a, &node)| col(node) * gain.left[(a, k)])
-                    .sum()
-            })
-            .collect()
-    };
+    let at_actuators = |col: &dyn Fn(usize) -> C64| left_transpose(plant, gain, col);
     let along_v = |col: &dyn Fn(usize) -> C64| -> C64 { (0..n).map(|i| v[i] * col(i)).sum() };
     // The coupling system in (z, alpha): rows z = left^T B^T y, mu = 0, v^T y = 0.
     let mut g = DMatrix::<C64>::zeros(r + 2, r + 1);
@@ -284,6 +273,20 @@ fn adjoint_solutions(
     Ok(y)
 }
 
+/// `z = left^T B^T y` (r entries) for the vector with entries `col(i)`.
+fn left_transpose(plant: &SparsePlant, gain: &LowRankGain, col: &dyn Fn(usize) -> C64) -> Vec<C64> {
+    (0..gain.rank())
+        .map(|k| {
+            plant
+                .actuators()
+                .iter()
+                .enumerate()
+                .map(|(a, &node)| col(node) * gain.left[(a, k)])
+                .sum()
+        })
+        .collect()
+}
+
 /// `||M^T [Y; eta] - R||_F / (||M||_F ||[Y; eta]||_F + ||R||_F)` with
 /// `M = [A - lambda I, -v; v^H, 0]`, `R = [E_S; 0]`: the dense engine's backward error, by
 /// products.
@@ -308,10 +311,7 @@ fn backward_error(
             None => plant.apply_complex(&ys, &mut lty),
         }
         // right^T left^T B^T y.
-        let at: Vec<C64> = plant.actuators().iter().map(|&a| ys[a]).collect();
-        let z: Vec<C64> = (0..gain.rank())
-            .map(|k| (0..at.len()).map(|a| at[a] * gain.left[(a, k)]).sum())
-            .collect();
+        let z = left_transpose(plant, gain, &|i| ys[i]);
         let target = plant.compromised()[s];
         for i in 0..n {
             let feedback: C64 = (0..z.len()).map(|k| z[k] * gain.right[(k, i)]).sum();

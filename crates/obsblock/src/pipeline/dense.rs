@@ -69,22 +69,14 @@ pub(crate) fn run<B: Backend>(
     let robust = |gain: &Option<DMatrix<f64>>, what: &str, warnings: &mut Vec<String>| {
         let gain = gain.as_ref().filter(|_| request.robustness)?;
         let network = scenario.network();
-        let mut notes = Vec::new();
-        let section = super::robustness::dense_section(
+        super::robustness::dense_section(
             &backend,
             (network, &design.plant),
             gain,
             &blocked,
-            show,
-            &mut notes,
-        );
-        warnings.append(&mut notes);
-        section
-            .map_err(|e| {
-                warnings.push(format!("the robustness of the {what} is not computed: {e}"))
-            })
-            .ok()
-            .flatten()
+            (what, show),
+            warnings,
+        )
     };
     let state = approach.state().then(|| {
         let (report, checked, gain) = if also.is_empty() {

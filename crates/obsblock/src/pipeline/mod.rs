@@ -123,21 +123,18 @@ pub fn design(scenario: &Scenario, options: &DesignOptions) -> Result<DesignRepo
 /// How many leak Jacobians a request computes: one per blocked mode and feedback gain asked
 /// for, and at most [`obsblock_assign::LEAST_LEAK_EVALUATIONS`] for the least-leak direction.
 fn leak_jacobians(request: &options::Request) -> usize {
+    let search = match request.direction {
+        options::DirectionChoice::LeastLeak => obsblock_assign::LEAST_LEAK_EVALUATIONS,
+        _ => 0,
+    };
     if !request.robustness {
-        return match request.direction {
-            options::DirectionChoice::LeastLeak => obsblock_assign::LEAST_LEAK_EVALUATIONS,
-            _ => 0,
-        };
+        return search;
     }
     let modes = match request.select {
         Some((count, _)) => count,
         None => 1 + request.more.len(),
     };
     let gains = usize::from(request.approach.state()) + usize::from(request.approach.output());
-    let search = match request.direction {
-        options::DirectionChoice::LeastLeak => obsblock_assign::LEAST_LEAK_EVALUATIONS,
-        _ => 0,
-    };
     modes * gains + search
 }
 

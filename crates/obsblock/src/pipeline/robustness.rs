@@ -3,25 +3,24 @@
 //! sparse one), as a gain section's `robustness`.
 
 use nalgebra::{DMatrix, DVector};
-use obsblock_assign::{CRITICAL_EDGES, DesignError, Leak, Plant};
+use obsblock_assign::{CRITICAL_EDGES, Leak, Plant};
 use obsblock_graph::Network;
 use obsblock_linalg::{Backend, C64};
-use obsblock_sparse::{CgParams, LowRankGain, SparseDesign, SparseError};
+use obsblock_sparse::{CgParams, LowRankGain, SparseDesign};
 
 use super::report::{Complex, CriticalEdge, LeakJacobian, RobustnessReport};
 
-/// The section of one gain: `leak(k)` is the leak of the `k`-th of `blocked` (index and
+/// The section of the `what` gain: `leak(k)` is the leak of the `k`-th of `modes` (index and
 /// eigenvalue, the first first); `compromised` in plant order; the Jacobian itself only when
-/// `show`. The first mode's failure is the section's; a further mode's is left out of `also`
-/// with a warning saying why.
+/// `show`. `None` for no modes, or when the first mode's leak fails (a warning says why); a
+/// further mode's failure leaves it out of `also`, with a warning.
 fn section<E: std::fmt::Display>(
-    network: &Network,
-    compromised: &[usize],
+    (network, compromised): (&Network, &[usize]),
     modes: &[(usize, C64)],
-    show: bool,
+    (what, show): (&str, bool),
     leak: impl Fn(usize) -> Result<Leak, E>,
     warnings: &mut Vec<String>,
-) -> Result<Option<RobustnessReport>, E> {
+) -> Option<RobustnessReport> {
     let report = |k: usize| -> Result<RobustnessReport, E> {
         let (index, lambda) = modes[k];
         Ok(mode_report(
@@ -34,9 +33,15 @@ fn section<E: std::fmt::Display>(
         ))
     };
     if modes.is_empty() {
-        return Ok(None);
+        return None;
     }
-    let mut main = report(0)?;
+    let mut main = match report(0) {
+        Ok(main) => main,
+        Err(e) => {
+            warnings.push(format!("the robustness of the {what} is not computed: {e}"));
+            return None;
+        }
+    };
     for (k, &(index, _)) in modes.iter().enumerate().skip(1) {
         match report(k) {
             Ok(r) => main.also.push(r),
@@ -46,7 +51,7 @@ fn section<E: std::fmt::Display>(
             )),
         }
     }
-    Ok(Some(main))
+    Some(main)
 }
 
 /// A blocked mode of the dense engine: index, eigenvalue, `vhat`.
@@ -59,9 +64,9 @@ pub(crate) fn dense_section<B: Backend>(
     (network, plant): (&Network, &Plant),
     gain: &DMatrix<f64>,
     blocked: &[DenseMode<'_>],
-    show: bool,
+    shown: (&str, bool),
     warnings: &mut Vec<String>,
-) -> Result<Option<RobustnessReport>, DesignError> {
+) -> Option<RobustnessReport> {
     let modes: Vec<(usize, C64)> = blocked.iter().map(|&(i, l, _)| (i, l)).collect();
     let leak = |k: usize| {
         let (_, lambda, vhat) = blocked[k];
@@ -74,7 +79,13 @@ pub(crate) fn dense_section<B: Backend>(
             CRITICAL_EDGES,
         )
     };
-    section(network, plant.compromised(), &modes, show, leak, warnings)
+    section(
+        (network, plant.compromised()),
+        &modes,
+        shown,
+        leak,
+        warnings,
+    )
 }
 
 /// The sparse engine's section for the gain `gain` of `design`, every blocked mode.
@@ -82,17 +93,16 @@ pub(crate) fn sparse_section(
     network: &Network,
     design: &SparseDesign,
     gain: &LowRankGain,
-    show: bool,
+    shown: (&str, bool),
     warnings: &mut Vec<String>,
-) -> Result<Option<RobustnessReport>, SparseError> {
+) -> Option<RobustnessReport> {
     let modes: Vec<(usize, C64)> = design.blocked().map(|(i, l, _)| (i, l)).collect();
     let cg = CgParams::default();
     let leak = |k: usize| design.leak(network, gain, k, CRITICAL_EDGES, &cg);
     section(
-        network,
-        design.plant.compromised(),
+        (network, design.plant.compromised()),
         &modes,
-        show,
+        shown,
         leak,
         warnings,
     )
@@ -176,8 +186,8 @@ impl RobustnessReport {
 mod tests {
     use super::*;
 
-    /// A further mode whose leak fails is left out with a warning; the first mode's failure is
-    /// the section's.
+    /// A further mode whose leak fails is left out with a warning; the first mode's failure drops
+    /// the section, with a warning.
     #[test]
     fn a_further_modes_failure_is_a_warning() {
         let edges = [
@@ -195,16 +205,17 @@ mod tests {
         let modes = [(1, C64::new(1.0, 0.0)), (2, C64::new(3.0, 0.0))];
         let mut warnings = Vec::new();
         let leak = |k: usize| if k == 1 { Err("boom") } else { Ok(ok()) };
-        let report = section(&network, &[2], &modes, true, leak, &mut warnings);
-        let report = report.unwrap().unwrap();
+        let at = (&network, &[2][..]);
+        let report = section(at, &modes, ("gain", true), leak, &mut warnings).unwrap();
         assert!(report.also.is_empty());
         assert!(
             warnings.len() == 1 && warnings[0].contains("mode 3") && warnings[0].contains("boom")
         );
         let fails = |_k: usize| -> Result<Leak, &str> { Err("first") };
-        let err = section(&network, &[2], &modes[..1], true, fails, &mut warnings);
-        assert_eq!(err.unwrap_err(), "first");
-        let none = section(&network, &[2], &[], true, fails, &mut warnings);
-        assert!(none.unwrap().is_none());
+        let failed = section(at, &modes[..1], ("gain", true), fails, &mut warnings);
+        assert!(failed.is_none());
+        assert!(warnings[1].contains("robustness of the gain is not computed: first"));
+        let none = section(at, &[], ("gain", true), fails, &mut warnings);
+        assert!(none.is_none() && warnings.len() == 2);
     }
 }

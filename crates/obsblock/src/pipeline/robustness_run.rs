@@ -132,7 +132,7 @@ pub fn robustness(
     let n = scenario.network().node_count();
     super::cost::monte_carlo_cost(n, options.monte_carlo.samples)
         .within(options.design.dense_flop_limit)?;
-    let report = design(
+    let mut report = design(
         scenario,
         &DesignOptions {
             engine: Engine::Dense,
@@ -141,27 +141,22 @@ pub fn robustness(
             ..options.design.clone()
         },
     )?;
-    let mut warnings = Vec::new();
     let monte_carlo = match options.design.backend {
         BackendChoice::Faer => sample(
             &obsblock_linalg::Faer,
             scenario,
-            &report,
+            &mut report,
             options,
             progress,
-            &mut warnings,
         ),
         BackendChoice::Nalgebra => sample(
             &obsblock_linalg::Nalgebra,
             scenario,
-            &report,
+            &mut report,
             options,
             progress,
-            &mut warnings,
         ),
     }?;
-    let mut report = report;
-    report.warnings.extend(warnings);
     Ok(RobustnessRun {
         design: report,
         monte_carlo,
@@ -172,10 +167,9 @@ pub fn robustness(
 fn sample<B: Backend>(
     backend: &B,
     scenario: &Scenario,
-    report: &DesignReport,
+    report: &mut DesignReport,
     options: &RobustnessOptions,
     progress: &(dyn Fn(usize) + Sync),
-    warnings: &mut Vec<String>,
 ) -> Result<MonteCarloReport, PipelineError> {
     let approach = options.design.approach;
     let name = match approach {
@@ -231,7 +225,11 @@ fn sample<B: Backend>(
     )?;
     let bound = mc.first_order_bound;
     let worst_sample_view = worst_view(backend, scenario, &plant, &gain, (lambda, &vhat), &mc)
-        .map_err(|e| warnings.push(format!("the worst sample is not simulated: {e}")))
+        .map_err(|e| {
+            report
+                .warnings
+                .push(format!("the worst sample is not simulated: {e}"))
+        })
         .ok();
     Ok(MonteCarloReport {
         approach,
@@ -262,9 +260,7 @@ fn worst_view<B: Backend>(
     mc: &obsblock_assign::MonteCarloLeak,
 ) -> Result<WorstSampleView, PipelineError> {
     use obsblock_sim::{ClosedLoop, Controller, Gain, Network, TimeGrid, difference_view};
-    let failed = |e: obsblock_sim::SimError| {
-        PipelineError::bad_input(format!("the worst sample's simulation failed: {e}"))
-    };
+    let failed = |e: obsblock_sim::SimError| PipelineError::bad_input(e.to_string());
     let perturbed = scenario
         .network()
         .with_weights(&mc.worst_weights)

@@ -250,12 +250,7 @@ impl Run<'_> {
             return None;
         }
         let network = self.scenario.network();
-        super::robustness::sparse_section(network, &self.design, gain, self.show, warnings)
-            .map_err(|e| {
-                warnings.push(format!("the robustness of the {what} is not computed: {e}"))
-            })
-            .ok()
-            .flatten()
+        super::robustness::sparse_section(network, &self.design, gain, (what, self.show), warnings)
     }
 
     /// Every blocked mode, the first first: index and eigenvalue.
