@@ -4,7 +4,8 @@
 //!   feedback propagated exactly over 100 samples (one matrix exponential, then 100 products), at
 //!   n = 200 and 1000 (quick: 50, 100).
 //! * `csr_matvec/sparse/ws-<n>`: one Laplacian product `y = L x` of the compact CSR form, with
-//!   criterion's bytes-per-second throughput (matrix data + one read of x + one write of y).
+//!   criterion's bytes-per-second throughput (matrix data + one read of x + one write of y), at
+//!   n = 10^5 (x in cache) and 10^6 (quick: 10^4).
 //! * `memory_triad/stream/<n>`: the streaming loop `a = b + s c` over three arrays of n doubles,
 //!   the machine's attainable memory bandwidth to compare the product's throughput with.
 //! * `adaptive_steps/sparse/ws-<n>`: 200 Dormand–Prince steps (six Laplacian products plus
@@ -91,21 +92,28 @@ fn large_n() -> usize {
 }
 
 fn csr_matvec(c: &mut Criterion) {
-    let n = large_n();
-    let net =
-        watts_strogatz(&mut Rng::seed_from_u64(SEED), n, 6, 0.1).expect("Watts-Strogatz network");
-    let l = sparse_laplacian(&net);
-    let x = values(n, 5);
-    let mut y = vec![0.0; n];
     let mut group = c.benchmark_group("csr_matvec");
     group_settings(&mut group, 0);
-    group.throughput(Throughput::Bytes(l.bytes_per_apply() as u64));
-    group.bench_function(bench_id("sparse", Some(Family::WattsStrogatz), n), |b| {
-        b.iter(|| {
-            l.apply(black_box(&x), &mut y);
-            y[0]
-        })
-    });
+    // 10^5 nodes: x stays in cache; 10^6: the rewired edges' gathers miss it (prefetched).
+    let sizes: &[usize] = if quick() {
+        &[10_000]
+    } else {
+        &[100_000, 1_000_000]
+    };
+    for &n in sizes {
+        let net = watts_strogatz(&mut Rng::seed_from_u64(SEED), n, 6, 0.1)
+            .expect("Watts-Strogatz network");
+        let l = sparse_laplacian(&net);
+        let x = values(n, 5);
+        let mut y = vec![0.0; n];
+        group.throughput(Throughput::Bytes(l.bytes_per_apply() as u64));
+        group.bench_function(bench_id("sparse", Some(Family::WattsStrogatz), n), |b| {
+            b.iter(|| {
+                l.apply(black_box(&x), &mut y);
+                y[0]
+            })
+        });
+    }
     group.finish();
 }
 

@@ -62,6 +62,10 @@ impl CompactMatrix {
                 "{n} rows exceed the 2^32 limit of the compact layout"
             ));
         }
+        // The kernels gather `x[col]` unchecked: every column must be a row of `x`.
+        if let Some(&c) = a.col_indices().iter().find(|&&c| c >= n) {
+            return Err(format!("column index {c} is out of range for {n} columns"));
+        }
         let off_diagonal = |r: usize| {
             let (c, v) = a.row(r);
             c.iter()
@@ -161,9 +165,13 @@ impl CompactMatrix {
         let offsets = &self.offsets[first..first + ys.len() + 1];
         match &self.values {
             Values::General(v) => {
+                assert!(x.len() >= self.dim(), "x must have dim entries");
                 for (i, (yr, w)) in ys.iter_mut().zip(offsets.windows(2)).enumerate() {
                     let (cols, vals) = (&self.cols[w[0]..w[1]], &v[w[0]..w[1]]);
-                    let s = sum_pairs(cols.len(), |k| x[cols[k] as usize] * vals[k]);
+                    // SAFETY: as in `uniform_rows`: stored columns are below `dim()` <= x.len().
+                    let s = sum_pairs(cols.len(), |k| unsafe {
+                        *x.get_unchecked(cols[k] as usize) * vals[k]
+                    });
                     *yr = f(s, x[first + i], *yr);
                 }
             }
@@ -190,9 +198,14 @@ impl CompactMatrix {
         weight: f64,
         f: impl Fn(T, T, T) -> T,
     ) {
+        assert!(x.len() >= self.dim(), "x must have dim entries");
         let offsets = &self.offsets[first..first + ys.len() + 1];
-        let rows = ys.iter_mut().zip(offsets.windows(2)).zip(diagonal);
-        for (i, ((yr, w), &d)) in rows.enumerate() {
+        let xs = &x[first..first + ys.len()];
+        let rows = ys
+            .iter_mut()
+            .zip(offsets.windows(2))
+            .zip(diagonal.iter().zip(xs));
+        for ((yr, w), (&d, &xr)) in rows {
             if PREFETCH {
                 let ahead = (w[0] + PREFETCH_DISTANCE).min(self.cols.len());
                 let ahead_end = (w[1] + PREFETCH_DISTANCE).min(self.cols.len());
@@ -201,8 +214,12 @@ impl CompactMatrix {
                 }
             }
             let cols = &self.cols[w[0]..w[1]];
-            let s = sum_pairs(cols.len(), |k| x[cols[k] as usize]);
-            let xr = x[first + i];
+            // SAFETY: every stored column is below `dim()` (`from_csr` checks them), and `x` has
+            // at least `dim()` entries (asserted above). Checked gathers made a 10^6-node
+            // Watts–Strogatz product 8.0 ms instead of 5.3 (`csr_matvec` benchmark).
+            let s = sum_pairs(cols.len(), |k| unsafe {
+                *x.get_unchecked(cols[k] as usize)
+            });
             *yr = f(xr * d + s * weight, xr, *yr);
         }
     }
