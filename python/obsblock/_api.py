@@ -159,6 +159,9 @@ def check(
     backend: Optional[str] = None,
     dense_flop_limit: Optional[float] = None,
     modes: Optional[int] = None,
+    engine: Optional[str] = None,
+    slowest: Optional[int] = None,
+    lu_flop_limit: Optional[float] = None,
 ) -> dict:
     """What a scenario allows before designing: the report of ``obsblock check
     --json`` (spectrum and gaps, PBH controllability and observability margins,
@@ -167,7 +170,12 @@ def check(
     cutset, how visible it is today, and whether output feedback may block it),
     with arrays as in :func:`design`. ``dense_flop_limit`` as for :func:`design`;
     ``modes``: the feasibility map covers the ``modes`` slowest modes (default:
-    every mode up to 200 nodes, none above)."""
+    every mode up to 200 nodes, none above; dense engine). ``engine``:
+    ``"auto"`` (default: dense while its cost is within ``dense_flop_limit``),
+    ``"dense"`` (the whole spectrum) or ``"sparse"`` (the ``slowest`` slowest
+    modes, default 10, at any size; ``report["engine"]`` says which and how much
+    of the spectrum the gaps and margins cover); ``lu_flop_limit`` as for
+    :func:`design` (directed networks on the sparse engine)."""
     text, is_json = source(scenario)
     out = _obsblock.check(
         text,
@@ -175,6 +183,9 @@ def check(
         backend=backend,
         dense_flop_limit=_limit(dense_flop_limit),
         modes=modes,
+        engine=engine,
+        slowest=slowest,
+        lu_flop_limit=_limit(lu_flop_limit),
     )
     return convert(json.loads(out))
 

@@ -141,7 +141,11 @@ pub fn robustness(
 
 /// What a scenario allows before designing: the report of `obsblock check --json`, as JSON text.
 #[pyfunction]
-#[pyo3(signature = (scenario_text, is_json, *, backend=None, dense_flop_limit=None, modes=None))]
+#[pyo3(signature = (
+    scenario_text, is_json, *, backend=None, dense_flop_limit=None, modes=None, engine=None,
+    slowest=None, lu_flop_limit=None
+))]
+#[allow(clippy::too_many_arguments)]
 pub fn check(
     py: Python<'_>,
     scenario_text: &str,
@@ -149,13 +153,20 @@ pub fn check(
     backend: Option<&str>,
     dense_flop_limit: Option<f64>,
     modes: Option<usize>,
+    engine: Option<&str>,
+    slowest: Option<usize>,
+    lu_flop_limit: Option<f64>,
 ) -> PyResult<String> {
     detached(py, || {
         let (scenario, label) = scenario(scenario_text, is_json)?;
+        let defaults = pipeline::CheckOptions::default();
         let options = pipeline::CheckOptions {
             backend: choice("backend", backend)?.unwrap_or_default(),
-            dense_flop_limit: dense_flop_limit.unwrap_or(pipeline::DENSE_FLOP_LIMIT),
+            dense_flop_limit: dense_flop_limit.unwrap_or(defaults.dense_flop_limit),
             modes,
+            engine: choice("engine", engine)?.unwrap_or(defaults.engine),
+            slowest: slowest.unwrap_or(defaults.slowest),
+            lu_flop_limit: lu_flop_limit.unwrap_or(defaults.lu_flop_limit),
         };
         to_json(&pipeline::check_with(&scenario, &options, &label)?)
     })

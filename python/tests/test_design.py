@@ -85,6 +85,19 @@ def test_check_equals_the_cli_json(cli):
     assert report["cutset"]["cut"] == [6]
 
 
+def test_the_sparse_check_covers_the_slowest_modes_as_the_cli_does(cli):
+    report = obsblock.check("paper", engine="sparse", slowest=4)
+    assert to_json_values(report) == cli_json(
+        cli, "check", "paper", "--engine", "sparse", "--slowest", "4"
+    )
+    assert report["engine"]["name"] == "sparse"
+    assert report["engine"]["modes_computed"] == 4
+    dense = obsblock.check("paper", engine="dense")
+    assert dense["engine"]["whole_spectrum"]
+    assert np.allclose(report["eigenvalues"], dense["eigenvalues"][:4], atol=1e-10)
+    assert report["cutset"] == dense["cutset"]
+
+
 def same_design(a, b):
     a, b = to_json_values(a), to_json_values(b)
     a.pop("scenario"), b.pop("scenario")

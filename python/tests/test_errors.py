@@ -80,7 +80,11 @@ def test_a_dense_run_above_its_budget_is_refused_before_it_starts(cli):
     # nodes, with the CLI's message and the flag that raises it.
     for call, args in [
         (lambda: obsblock.design("paper", dense_flop_limit=1e3), ["design", "paper"]),
-        (lambda: obsblock.check("paper", dense_flop_limit=1e3), ["check", "paper"]),
+        # (`check` on the automatic engine takes the sparse one instead.)
+        (
+            lambda: obsblock.check("paper", engine="dense", dense_flop_limit=1e3),
+            ["check", "paper", "--engine", "dense"],
+        ),
         (lambda: obsblock.simulate("paper", dense_flop_limit=1e3), ["simulate", "paper"]),
     ]:
         with pytest.raises(obsblock.TooCostlyError) as info:

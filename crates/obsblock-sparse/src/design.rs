@@ -205,46 +205,10 @@ impl SparseDesign {
         params: &SparseParams,
         choose: &mut BlockingChoice<'_>,
     ) -> Result<Self, SparseError> {
+        let krylov = krylov_path(&plant, params)?;
         let n = plant.node_count();
-        let krylov = match params.path {
-            SolverPath::Krylov => {
-                if !plant.is_symmetric() || matches!(params.mode, SparseModeChoice::Nearest(_)) {
-                    return Err(SparseError::Unsupported {
-                        reason: "the Krylov path needs a symmetric L and a mode by index; use the LU path".into(),
-                    });
-                }
-                true
-            }
-            SolverPath::Lu => false,
-            SolverPath::Auto => {
-                plant.is_symmetric() && !matches!(params.mode, SparseModeChoice::Nearest(_))
-            }
-        };
-        if !krylov && n > params.lu_node_limit {
-            return Err(SparseError::Unsupported {
-                reason: format!(
-                    "{n} nodes is above the LU path's limit of {} (sparse LU of L - sigma I fills in on networks \
-                     without small separators); for a symmetric L choose the mode by index to use the Krylov path",
-                    params.lu_node_limit
-                ),
-            });
-        }
-        if !krylov {
-            let cost = LuCost::estimate(&plant)?;
-            if cost.flops > params.lu_flop_limit {
-                return Err(SparseError::FactorsTooCostly {
-                    flops: cost.flops,
-                    entries: cost.entries,
-                    limit: params.lu_flop_limit,
-                });
-            }
-        }
         let mut eigen = params.eigen;
-        eigen.method = if krylov {
-            EigenMethod::Lanczos
-        } else {
-            EigenMethod::ShiftInvert
-        };
+        eigen.method = method_of(krylov);
         if !params.also_block.is_empty() && matches!(params.mode, SparseModeChoice::Nearest(_)) {
             return Err(SparseError::Unsupported {
                 reason:
@@ -490,6 +454,58 @@ fn block_mode(
 
 /// Modes enough for `lambda_p` (and, with sensors, for the automatic `Lambda_D` window
 /// [`obsblock_assign::lambda_d_window`]), and the index of `lambda_p` among them.
+/// Whether a design with `params` takes the Krylov path (else the LU path), or why it can take
+/// neither: the Krylov path asked for on a directed `L` or with a target value, or the LU path
+/// beyond its node limit or estimated factorization cost (checked before anything is factored).
+pub(crate) fn krylov_path(plant: &SparsePlant, params: &SparseParams) -> Result<bool, SparseError> {
+    let n = plant.node_count();
+    let krylov = match params.path {
+        SolverPath::Krylov => {
+            if !plant.is_symmetric() || matches!(params.mode, SparseModeChoice::Nearest(_)) {
+                return Err(SparseError::Unsupported {
+                    reason:
+                        "the Krylov path needs a symmetric L and a mode by index; use the LU path"
+                            .into(),
+                });
+            }
+            true
+        }
+        SolverPath::Lu => false,
+        SolverPath::Auto => {
+            plant.is_symmetric() && !matches!(params.mode, SparseModeChoice::Nearest(_))
+        }
+    };
+    if !krylov && n > params.lu_node_limit {
+        return Err(SparseError::Unsupported {
+            reason: format!(
+                "{n} nodes is above the LU path's limit of {} (sparse LU of L - sigma I fills in on networks \
+                 without small separators); for a symmetric L choose the mode by index to use the Krylov path",
+                params.lu_node_limit
+            ),
+        });
+    }
+    if !krylov {
+        let cost = LuCost::estimate(plant)?;
+        if cost.flops > params.lu_flop_limit {
+            return Err(SparseError::FactorsTooCostly {
+                flops: cost.flops,
+                entries: cost.entries,
+                limit: params.lu_flop_limit,
+            });
+        }
+    }
+    Ok(krylov)
+}
+
+/// The eigensolver of a path.
+pub(crate) fn method_of(krylov: bool) -> EigenMethod {
+    if krylov {
+        EigenMethod::Lanczos
+    } else {
+        EigenMethod::ShiftInvert
+    }
+}
+
 fn choose_mode(
     plant: &SparsePlant,
     params: &SparseParams,

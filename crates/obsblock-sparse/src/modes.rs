@@ -86,6 +86,39 @@ pub struct SparseModes {
 pub const WINDOW_GROWTH: usize = 8;
 
 impl SparseModes {
+    /// The `k` slowest modes (all to full accuracy), by the eigensolver a design with `params`
+    /// would use: Lanczos for a symmetric `L` (unless `params.path` asks for the LU path),
+    /// shift-invert Arnoldi otherwise, refused in words beyond the LU path's limits before
+    /// anything is factored. A directed window may have grown to prove its numbering
+    /// ([`SparseModes::ordered`]); it is cut back to `k`. What `obsblock check` reports on the
+    /// sparse engine.
+    pub fn slowest(
+        plant: &SparsePlant,
+        k: usize,
+        params: &crate::SparseParams,
+    ) -> Result<Self, SparseError> {
+        let n = plant.node_count();
+        if k == 0 || k > n {
+            return Err(SparseError::NoSuchMode { index: k, modes: n });
+        }
+        let index_choice = crate::SparseParams {
+            mode: crate::SparseModeChoice::Index(0),
+            ..params.clone()
+        };
+        let krylov = crate::design::krylov_path(plant, &index_choice)?;
+        let eigen = EigenParams {
+            method: crate::design::method_of(krylov),
+            lanczos: LanczosParams {
+                accurate: None,
+                ..params.eigen.lanczos
+            },
+            ..params.eigen
+        };
+        let mut modes = Self::compute(plant, ModeWindow::Slowest(k), &eigen)?;
+        modes.truncate(k);
+        Ok(modes)
+    }
+
     /// Compute the window of modes.
     pub fn compute(
         plant: &SparsePlant,
@@ -208,6 +241,22 @@ impl SparseModes {
             return f64::NEG_INFINITY;
         }
         (reach * reach - sigma * sigma - rho * rho + c * c) / (2.0 * (c - sigma))
+    }
+
+    /// Keep the first `k` modes only (a grown window cut back to what was asked for).
+    pub fn truncate(&mut self, k: usize) {
+        let k = k.min(self.len());
+        self.values.truncate(k);
+        self.residuals.truncate(k);
+        self.left_residuals.truncate(k);
+        self.right = self.right.columns(0, k).into_owned();
+        self.left = self.left.columns(0, k).into_owned();
+        self.real_vectors = self
+            .real_vectors
+            .take()
+            .map(|v| v.columns(0, k).into_owned());
+        self.accurate = self.accurate.min(k);
+        self.ordered = self.ordered.min(k);
     }
 
     /// Sort ascending by real part, then descending imaginary part (as the dense spectrum).

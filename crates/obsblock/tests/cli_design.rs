@@ -210,8 +210,8 @@ fn bad_input_gives_one_clear_message() {
 }
 
 /// A generated network above the sparse threshold: `design` takes the sparse path by default and
-/// certifies its gain; the dense-only commands refuse a network above the dense limit with one
-/// message (they used to abort on a 300 GB allocation).
+/// certifies its gain; `check` takes the sparse engine above the dense limit; the dense-only
+/// commands refuse such a network with one message (they used to abort on a 300 GB allocation).
 #[test]
 fn large_networks_default_to_the_sparse_path_and_dense_commands_refuse_them() {
     let dir = std::env::temp_dir().join(format!("obsblock-cli-large-{}", std::process::id()));
@@ -256,9 +256,21 @@ fn large_networks_default_to_the_sparse_path_and_dense_commands_refuse_them() {
     assert_eq!(state["factors"]["right"][0].as_array().unwrap().len(), 5000);
 
     let large = generate("9000", "ws9000.edges");
-    for command in ["check", "simulate"] {
-        assert_clean_failure(&[command, &large], "above the dense path's limit");
-    }
+    assert_clean_failure(&["simulate", &large], "above the dense path's limit");
+    assert_clean_failure(
+        &["check", &large, "--engine", "dense"],
+        "above the dense path's limit",
+    );
+    let out = obsblock(&["check", &large, "--json"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let json: Value = serde_json::from_str(&stdout(&out)).unwrap();
+    assert_eq!(json["engine"]["name"], "sparse");
+    assert_eq!(
+        json["engine"]["chosen_because"],
+        "auto: 9000 nodes > 8000, the dense limit"
+    );
+    assert_eq!(json["eigenvalues"].as_array().unwrap().len(), 10);
+    assert_eq!(json["observability_compromised"]["passed"], true);
     assert_clean_failure(&["design", &large, "--path", "dense"], "--path sparse");
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -192,10 +192,11 @@ fn ring(name: &str, n: usize) -> String {
 #[test]
 fn dense_runs_estimated_above_the_budget_are_refused_before_they_start() {
     // A connected 7999-node check once ran for minutes: its eigendecomposition is estimated
-    // (9 n^3 = 4.6e12 operations, above the default 2e12) and refused with the flag to raise.
+    // (9 n^3 = 4.6e12 operations, above the default 2e12) and refused with the flag to raise
+    // when the dense engine is asked for (`auto` takes the sparse engine instead).
     let file = ring("ring-7999.json", 7999);
     let start = std::time::Instant::now();
-    let err = refused(&["check", &file]);
+    let err = refused(&["check", &file, "--engine", "dense"]);
     assert!(
         err.contains("the check of 7999 nodes (a dense eigendecomposition) would take about 4.6e12 operations (about 132 s on 2 cores), above the limit of 2e12"),
         "{err}"
@@ -210,7 +211,7 @@ fn dense_runs_estimated_above_the_budget_are_refused_before_they_start() {
         "{err}"
     );
     assert!(start.elapsed().as_secs() < 20, "{:?}", start.elapsed());
-    let out = obsblock(&["check", &file, "--json"]);
+    let out = obsblock(&["check", &file, "--engine", "dense", "--json"]);
     let json: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
     assert_eq!(json["error"]["kind"], "too_costly");
     for bad in ["0", "-1"] {

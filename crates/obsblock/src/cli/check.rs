@@ -3,7 +3,7 @@
 
 use std::fmt::Write as _;
 
-use obsblock::pipeline::{CheckOptions, CheckReport, PbhCheck, check_with};
+use obsblock::pipeline::{CheckOptions, CheckReport, Engine, PbhCheck, check_with};
 use obsblock::sim::figures::{ModeFeasibilityPoint, feasibility_figure};
 
 use super::common::{finite, fmt_c, fmt_ids, load_scenario, print_json};
@@ -20,8 +20,9 @@ pub struct Args {
     /// Linear-algebra backend.
     #[arg(long, value_enum, default_value_t)]
     pub backend: BackendChoice,
-    /// Refuse a check estimated to cost more than this many operations (2e12 is about a
-    /// minute here: a 6000-node undirected or 4000-node directed network).
+    /// The dense check's operation budget (2e12 is about a minute here: a 6000-node undirected
+    /// or 4000-node directed network): above it `--engine auto` takes the sparse engine and
+    /// `--engine dense` refuses before starting.
     #[arg(long, value_name = "OPS", default_value_t = obsblock::pipeline::DENSE_FLOP_LIMIT, value_parser = finite)]
     pub dense_flop_limit: f64,
     /// The feasibility map covers the K slowest eigenvalues, a conjugate pair in one row
@@ -29,6 +30,19 @@ pub struct Args {
     /// solves, counted in the budget).
     #[arg(long, value_name = "K")]
     pub modes: Option<usize>,
+    /// Engine: dense (the whole spectrum, up to 8000 nodes), sparse (the --slowest K slowest
+    /// modes, at any size the sparse design reaches), auto (dense while its estimated cost is
+    /// within --dense-flop-limit, else sparse).
+    #[arg(long, value_enum, default_value_t)]
+    pub engine: Engine,
+    /// Sparse engine: how many of the slowest modes to compute (their gaps and PBH margins are
+    /// what the report covers).
+    #[arg(long, value_name = "K", default_value_t = obsblock::pipeline::SPARSE_CHECK_MODES)]
+    pub slowest: usize,
+    /// Sparse engine, directed networks: refuse when one LU factorization would cost more than
+    /// this many operations (estimated before factoring; 1.5e11 is about a minute here).
+    #[arg(long, value_name = "OPS", default_value_t = obsblock_sparse::LU_FLOP_LIMIT, value_parser = finite)]
+    pub lu_flop_limit: f64,
     /// Write the feasibility map's figure (feasibility.svg and feasibility.png: the gain of
     /// blocking each mode alone, and how visible each mode is today) into this folder.
     #[arg(long, value_name = "DIR")]
@@ -42,6 +56,9 @@ pub fn run(args: Args) -> CliResult {
         backend: args.backend,
         dense_flop_limit: args.dense_flop_limit,
         modes: args.modes,
+        engine: args.engine,
+        slowest: args.slowest,
+        lu_flop_limit: args.lu_flop_limit,
     };
     let report = check_with(&scenario, &options, &args.scenario)
         .map_err(|e| CliError::pipeline(&e).print_json_if(args.json))?;
@@ -116,9 +133,37 @@ fn text(r: &CheckReport, edges: usize) -> String {
         fmt_ids(&r.sensors),
         fmt_ids(&r.compromised)
     );
-    if n <= 30 {
+    let e = &r.engine;
+    if e.whole_spectrum {
+        let _ = writeln!(out, "  engine {} ({})", e.name, e.chosen_because);
+    } else {
+        let _ = writeln!(
+            out,
+            "  engine {} ({}): the {} slowest modes by {} ({} products or solves, largest \
+             residual {:.1e}); the gaps and PBH tests below cover those modes only",
+            e.name,
+            e.chosen_because,
+            e.modes_computed,
+            e.solver,
+            e.work.unwrap_or(0),
+            e.max_mode_residual.unwrap_or(f64::NAN)
+        );
+        if e.proven_slowest < e.modes_computed {
+            let _ = writeln!(
+                out,
+                "  (only the first {} are proven to be the slowest of the whole spectrum: a mode of \
+                 small real part and large imaginary part may lie outside the window)",
+                e.proven_slowest
+            );
+        }
+    }
+    if r.eigenvalues.len() <= 30 {
+        let which = match e.whole_spectrum {
+            true => "Eigenvalues",
+            false => "Slowest eigenvalues",
+        };
         let values: Vec<String> = r.eigenvalues.iter().map(|&z| fmt_c(z.into())).collect();
-        let _ = writeln!(out, "\nEigenvalues of L: {}", values.join("  "));
+        let _ = writeln!(out, "\n{which} of L: {}", values.join("  "));
     }
     let relative = if r.scale > 0.0 {
         format!(

@@ -2,6 +2,10 @@
 //! `obsblock check --json` output): the spectrum and its gaps, controllability of `(-L, B)` and
 //! observability of `(C_O, -L)` and `(C_A, -L)` by PBH tests with margins, the actuators needed at
 //! the compromised nodes, and the minimum vertex cutset.
+//!
+//! The dense engine (this file) covers the whole spectrum; the sparse engine
+//! ([`super::check_sparse`]) the slowest modes only, at any size the sparse design reaches. The
+//! report says which ([`CheckEngine`]).
 
 use obsblock_assign::{DesignParams, Modes, Plant, Spectrum, actuators_needed, feasibility_map};
 use obsblock_graph::{Scenario, minimum_vertex_cutset};
@@ -13,7 +17,7 @@ use obsblock_observer::pbh::{
 use serde::{Deserialize, Serialize};
 
 use super::convert::{complex, complex_vec, nodes};
-use super::{BackendChoice, Complex, PipelineError};
+use super::{BackendChoice, Complex, Engine, PipelineError};
 
 /// What `obsblock check` reports.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -52,8 +56,41 @@ pub struct CheckReport {
     pub observability_compromised: PbhCheck,
     /// The feasibility map: for each mode (every one up to [`FEASIBILITY_ALL_LIMIT`] nodes,
     /// else the [`CheckOptions::modes`] slowest; one entry per conjugate pair), what blocking it
-    /// alone would take.
+    /// alone would take. Dense engine only (empty on the sparse one).
     pub feasibility: Vec<ModeFeasibilityReport>,
+    /// Which engine ran and how much of the spectrum the report covers.
+    pub engine: CheckEngine,
+}
+
+/// Which engine computed a check. On the sparse engine `eigenvalues`, `smallest_gap`,
+/// `gaps_below_1e-8_scale` and the three PBH tests cover the `modes_computed` slowest modes
+/// only (a mode above them may be closer to another or less visible). The cutset is the same on
+/// both; so are the actuator counts, except that on a directed network whose computed modes
+/// are all real the sparse engine still counts the extra actuator a complex mode above them
+/// would need.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CheckEngine {
+    /// `dense` or `sparse`.
+    pub name: String,
+    /// Why this engine (`asked for`, or the automatic rule and the numbers it compared).
+    pub chosen_because: String,
+    /// `dense eigendecomposition`, `thick-restart Lanczos` or `shift-invert Arnoldi`.
+    pub solver: String,
+    /// Whether `eigenvalues` is the whole spectrum (dense) or only its slowest part (sparse).
+    pub whole_spectrum: bool,
+    /// How many eigenvalues were computed (`n` on the dense engine).
+    pub modes_computed: usize,
+    /// How many of them (the first) are proven to be the slowest of the whole spectrum, so
+    /// that their indices are the dense engine's: all for a symmetric `L` or on the dense
+    /// engine; on a directed network those below the bound of
+    /// [`obsblock_sparse::SparseModes::ordered_below`].
+    pub proven_slowest: usize,
+    /// Largest eigen-residual `||L v - lambda v|| / scale` of the computed modes (sparse;
+    /// `null` on the dense engine, whose backward error is that of the full decomposition).
+    pub max_mode_residual: Option<f64>,
+    /// Products with `L` (Lanczos) or LU solves (Arnoldi) spent (sparse; `null` on dense).
+    pub work: Option<usize>,
 }
 
 /// What blocking one mode would take (one row of the feasibility map).
@@ -122,7 +159,7 @@ pub struct PbhCheck {
 }
 
 impl PbhCheck {
-    fn of(report: &PbhReport) -> Self {
+    pub(super) fn of(report: &PbhReport) -> Self {
         Self {
             passed: report.passed,
             worst_mode_lambda: complex(-report.worst.mode),
@@ -142,9 +179,21 @@ pub struct CheckOptions {
     /// ([`super::DENSE_FLOP_LIMIT`]).
     pub dense_flop_limit: f64,
     /// How many of the slowest eigenvalues the feasibility map covers (a conjugate pair in one
-    /// row); `None`: every mode up to [`FEASIBILITY_ALL_LIMIT`] nodes, none above.
+    /// row); `None`: every mode up to [`FEASIBILITY_ALL_LIMIT`] nodes, none above. Dense engine.
     pub modes: Option<usize>,
+    /// Which engine: dense (the whole spectrum), sparse (the [`CheckOptions::slowest`] slowest
+    /// modes), or auto: dense while its estimated cost is within `dense_flop_limit` (and
+    /// always when a feasibility map is asked for), else sparse.
+    pub engine: Engine,
+    /// How many of the slowest modes the sparse engine computes (at least 1; at most `n`).
+    pub slowest: usize,
+    /// Sparse engine, directed networks: the LU path's operation limit
+    /// ([`obsblock_sparse::LU_FLOP_LIMIT`]).
+    pub lu_flop_limit: f64,
 }
+
+/// The default [`CheckOptions::slowest`].
+pub const SPARSE_CHECK_MODES: usize = 10;
 
 impl Default for CheckOptions {
     fn default() -> Self {
@@ -152,6 +201,9 @@ impl Default for CheckOptions {
             backend: BackendChoice::Faer,
             dense_flop_limit: super::DENSE_FLOP_LIMIT,
             modes: None,
+            engine: Engine::Auto,
+            slowest: SPARSE_CHECK_MODES,
+            lu_flop_limit: obsblock_sparse::LU_FLOP_LIMIT,
         }
     }
 }
@@ -169,10 +221,11 @@ pub fn check(
     check_with(scenario, &options, label)
 }
 
-/// Check `scenario` (dense: up to `obsblock_sparse::DENSE_LIMIT` nodes, and refused before
-/// anything runs when its estimated cost is above `options.dense_flop_limit`). The report names
-/// the scenario by its `name`, else by `label` (the argument it was loaded from), as
-/// [`design`](super::design) does.
+/// Check `scenario` on the engine `options.engine` chooses. The dense engine takes up to
+/// `obsblock_sparse::DENSE_LIMIT` nodes and is refused before anything runs when its estimated
+/// cost is above `options.dense_flop_limit`; the sparse engine computes the
+/// `options.slowest` slowest modes. The report names the scenario by its `name`, else by `label`
+/// (the argument it was loaded from), as [`design`](super::design) does.
 pub fn check_with(
     scenario: &Scenario,
     options: &CheckOptions,
@@ -185,14 +238,109 @@ pub fn check_with(
         None if n <= FEASIBILITY_ALL_LIMIT => n,
         None => 0,
     };
-    if n <= obsblock_sparse::DENSE_LIMIT {
-        // (Above, `plant_of` refuses with the dense limit's reason.)
-        super::cost::check_cost(n, !scenario.network().is_directed(), modes)
-            .within(options.dense_flop_limit)?;
+    let (engine, because) = engine_for(options, n, scenario.network().is_directed(), modes)?;
+    let mut report = match (engine, options.backend) {
+        (Engine::Sparse, BackendChoice::Nalgebra) => {
+            super::check_sparse::run(&obsblock_linalg::Nalgebra, scenario, label, options)
+        }
+        (Engine::Sparse, BackendChoice::Faer) => {
+            super::check_sparse::run(&obsblock_linalg::Faer, scenario, label, options)
+        }
+        (_, BackendChoice::Nalgebra) => {
+            check_on(&obsblock_linalg::Nalgebra, scenario, label, modes)
+        }
+        (_, BackendChoice::Faer) => check_on(&obsblock_linalg::Faer, scenario, label, modes),
+    }?;
+    report.engine.chosen_because = because;
+    Ok(report)
+}
+
+/// The engine of a check and why: asked for, or by the automatic rule (dense while it fits
+/// the dense limit and the operation budget, and whenever a feasibility map is asked for).
+fn engine_for(
+    options: &CheckOptions,
+    n: usize,
+    directed: bool,
+    feasibility_modes: usize,
+) -> Result<(Engine, String), PipelineError> {
+    let cost = super::cost::check_cost(n, !directed, feasibility_modes);
+    let limit = obsblock_sparse::DENSE_LIMIT;
+    let dense = || -> Result<(), PipelineError> {
+        if n <= limit {
+            // (Above, `plant_of` refuses with the dense limit's reason.)
+            cost.clone().within(options.dense_flop_limit)?;
+        }
+        Ok(())
+    };
+    match options.engine {
+        Engine::Dense => dense().map(|()| (Engine::Dense, "asked for (--engine dense)".into())),
+        Engine::Sparse if feasibility_modes > 0 && options.modes.is_some() => {
+            Err(feasibility_needs_dense())
+        }
+        Engine::Sparse => Ok((Engine::Sparse, "asked for (--engine sparse)".into())),
+        Engine::Auto if options.modes.is_some_and(|k| k > 0) => dense().map(|()| {
+            (
+                Engine::Dense,
+                "auto: the feasibility map (--modes) needs the dense engine".into(),
+            )
+        }),
+        Engine::Auto if n > limit => Ok((
+            Engine::Sparse,
+            format!("auto: {n} nodes > {limit}, the dense limit"),
+        )),
+        Engine::Auto if cost.flops > options.dense_flop_limit => Ok((
+            Engine::Sparse,
+            format!(
+                "auto: the dense check would cost {:.1e} operations, above the budget of {:.1e}",
+                cost.flops, options.dense_flop_limit
+            ),
+        )),
+        Engine::Auto => dense().map(|()| {
+            (
+                Engine::Dense,
+                format!(
+                    "auto: the dense check costs {:.1e} operations, within the budget of {:.1e}",
+                    cost.flops, options.dense_flop_limit
+                ),
+            )
+        }),
     }
-    match options.backend {
-        BackendChoice::Nalgebra => check_on(&obsblock_linalg::Nalgebra, scenario, label, modes),
-        BackendChoice::Faer => check_on(&obsblock_linalg::Faer, scenario, label, modes),
+}
+
+/// Why the sparse engine refuses a feasibility map.
+fn feasibility_needs_dense() -> PipelineError {
+    PipelineError::bad_input_with_hint(
+        "the feasibility map (--modes) needs the dense engine: each row is a design of its own",
+        "leave out --modes for the sparse check, or design one mode with `obsblock design \
+         --engine sparse --mode-index K` to see its gain",
+    )
+}
+
+/// The minimum vertex cutset between the actuators and the compromised nodes, or why there is
+/// none.
+fn cutset_check(
+    scenario: &Scenario,
+    actuators: &[usize],
+    compromised: &[usize],
+    complex_modes: bool,
+) -> CutsetCheck {
+    match minimum_vertex_cutset(scenario.network(), actuators, compromised) {
+        Ok(c) => CutsetCheck {
+            exists: true,
+            actuators_needed: Some(actuators_needed(c.size(), complex_modes)),
+            cut: Some(nodes(&c.cut)),
+            v1: Some(nodes(&c.actuator_side)),
+            v2: Some(nodes(&c.compromised_side)),
+            reason: None,
+        },
+        Err(e) => CutsetCheck {
+            exists: false,
+            cut: None,
+            v1: None,
+            v2: None,
+            actuators_needed: None,
+            reason: Some(e.to_string()),
+        },
     }
 }
 
@@ -234,45 +382,88 @@ fn check_on<B: Backend>(
     };
     let adversary = PbhCheck::of(&observe(&plant.adversary_matrix()).map_err(fail)?);
     let gaps: Vec<f64> = (0..spectrum.len()).map(|i| spectrum.gap(i)).collect();
-    let scale = plant.scale();
     let complex_modes = spectrum.values.iter().any(|z| z.im != 0.0);
-    let cutset =
-        match minimum_vertex_cutset(scenario.network(), plant.actuators(), plant.compromised()) {
-            Ok(c) => CutsetCheck {
-                exists: true,
-                actuators_needed: Some(actuators_needed(c.size(), complex_modes)),
-                cut: Some(nodes(&c.cut)),
-                v1: Some(nodes(&c.actuator_side)),
-                v2: Some(nodes(&c.compromised_side)),
-                reason: None,
-            },
-            Err(e) => CutsetCheck {
-                exists: false,
-                cut: None,
-                v1: None,
-                v2: None,
-                actuators_needed: None,
-                reason: Some(e.to_string()),
-            },
-        };
-    Ok(CheckReport {
-        scenario: scenario.name().unwrap_or(label).into(),
-        backend: B::NAME.into(),
-        nodes: n,
-        eigenvalues: complex_vec(spectrum.values.iter()),
-        smallest_gap: gaps.iter().copied().fold(f64::INFINITY, f64::min),
-        scale,
-        gaps_below_tolerance: gaps.iter().filter(|&&g| g < 1e-8 * scale).count(),
-        actuators: nodes(plant.actuators()),
-        sensors: nodes(plant.sensors()),
-        compromised: nodes(plant.compromised()),
-        actuators_needed_at_compromised: actuators_needed(plant.compromised().len(), complex_modes),
-        cutset,
-        controllability_actuators: actuators,
+    let found = Findings {
+        values: &spectrum.values,
+        gaps: &gaps,
+        scale: plant.scale(),
+        complex_modes,
+        controllability: actuators,
         observability_sensors: sensors,
         observability_compromised: adversary,
-        feasibility: feasibility(backend, &plant, &spectrum, feasibility_modes)?,
-    })
+    };
+    let feasibility = feasibility(backend, &plant, &spectrum, feasibility_modes)?;
+    let engine = CheckEngine {
+        name: "dense".into(),
+        chosen_because: String::new(),
+        solver: "dense eigendecomposition".into(),
+        whole_spectrum: true,
+        modes_computed: n,
+        proven_slowest: n,
+        max_mode_residual: None,
+        work: None,
+    };
+    Ok(found.report(scenario, label, B::NAME, feasibility, engine))
+}
+
+/// What an engine found, from the modes it computed (the whole spectrum or its slowest part).
+pub(super) struct Findings<'a> {
+    /// The computed eigenvalues of `L`, sorted like the dense spectrum.
+    pub values: &'a [obsblock_linalg::C64],
+    /// Each one's distance to the nearest other computed one.
+    pub gaps: &'a [f64],
+    /// `max(||L||_1, ||L||_inf)`.
+    pub scale: f64,
+    /// Whether a mode is (or, above a directed window, may be) complex.
+    pub complex_modes: bool,
+    /// PBH controllability at the actuators.
+    pub controllability: PbhCheck,
+    /// PBH observability at the sensors (`None` without sensors).
+    pub observability_sensors: Option<PbhCheck>,
+    /// PBH observability at the compromised nodes.
+    pub observability_compromised: PbhCheck,
+}
+
+impl Findings<'_> {
+    /// The report both engines give: these findings, the scenario's roles, the cutset.
+    pub(super) fn report(
+        self,
+        scenario: &Scenario,
+        label: &str,
+        backend: &str,
+        feasibility: Vec<ModeFeasibilityReport>,
+        engine: CheckEngine,
+    ) -> CheckReport {
+        let roles = scenario.roles();
+        let scale = self.scale;
+        CheckReport {
+            scenario: scenario.name().unwrap_or(label).into(),
+            backend: backend.into(),
+            nodes: scenario.network().node_count(),
+            eigenvalues: complex_vec(self.values.iter()),
+            smallest_gap: self.gaps.iter().copied().fold(f64::INFINITY, f64::min),
+            scale,
+            gaps_below_tolerance: self.gaps.iter().filter(|&&g| g < 1e-8 * scale).count(),
+            actuators: nodes(roles.actuators()),
+            sensors: nodes(roles.sensors()),
+            compromised: nodes(roles.compromised()),
+            actuators_needed_at_compromised: actuators_needed(
+                roles.compromised().len(),
+                self.complex_modes,
+            ),
+            cutset: cutset_check(
+                scenario,
+                roles.actuators(),
+                roles.compromised(),
+                self.complex_modes,
+            ),
+            controllability_actuators: self.controllability,
+            observability_sensors: self.observability_sensors,
+            observability_compromised: self.observability_compromised,
+            feasibility,
+            engine,
+        }
+    }
 }
 
 /// The feasibility map of the `count` slowest modes (one entry per conjugate pair), by the

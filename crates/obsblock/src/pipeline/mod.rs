@@ -33,6 +33,7 @@
 //! ```
 
 mod check;
+mod check_sparse;
 mod convert;
 mod cost;
 mod dense;
@@ -48,8 +49,8 @@ mod source;
 mod sparse;
 
 pub use check::{
-    CheckOptions, CheckReport, CutsetCheck, FEASIBILITY_ALL_LIMIT, ModeFeasibilityReport, PbhCheck,
-    check, check_with,
+    CheckEngine, CheckOptions, CheckReport, CutsetCheck, FEASIBILITY_ALL_LIMIT,
+    ModeFeasibilityReport, PbhCheck, SPARSE_CHECK_MODES, check, check_with,
 };
 pub use convert::matrix;
 pub use cost::{DENSE_FLOP_LIMIT, OPERATIONS_PER_SECOND};

@@ -1,0 +1,223 @@
+//! `obsblock check` on the sparse engine answers what the dense engine answers, for the modes it
+//! computes: on seeded networks both can run (undirected Watts–Strogatz on the Lanczos path,
+//! directed Erdős–Rényi on the shift-invert path) the slowest eigenvalues agree to 1e-9 of
+//! `||L||`, the PBH margins of those modes (the dense engine's own eigenvectors through the same
+//! modal test) to 1e-7 relative, the cutset and the actuator counts exactly; the automatic rule
+//! and the refusals say why in words.
+
+// Fixtures outside #[test] functions unwrap too: a failed unwrap is a failed test.
+#![allow(clippy::unwrap_used)]
+
+use obsblock::pipeline::{CheckOptions, CheckReport, Engine, check_with};
+use obsblock_assign::{Plant, Spectrum};
+use obsblock_graph::generate::{RoleOverlap, erdos_renyi, random_roles, watts_strogatz};
+use obsblock_graph::{Network, Rng, Scenario};
+use obsblock_linalg::{C64, Faer};
+use obsblock_observer::output_matrix;
+use obsblock_observer::pbh::{DEFAULT_PBH_THRESHOLD, modal_margins};
+
+const SLOWEST: usize = 8;
+
+fn scenario(network: Network, seed: u64) -> Scenario {
+    let mut rng = Rng::seed_from_u64(seed);
+    let roles = random_roles(&mut rng, &network, 4, 3, 2, RoleOverlap::Disjoint).unwrap();
+    Scenario::new(network, roles).unwrap()
+}
+
+fn check(s: &Scenario, engine: Engine) -> CheckReport {
+    let options = CheckOptions {
+        engine,
+        slowest: SLOWEST,
+        ..CheckOptions::default()
+    };
+    check_with(s, &options, "test").unwrap_or_else(|e| panic!("{engine:?}: {e}"))
+}
+
+/// The worst modal margin over the `k` slowest modes of the dense spectrum, and its mode of L.
+fn dense_margin(spectrum: &Spectrum, k: usize, outputs: &[usize], left: bool) -> (f64, C64) {
+    let n = spectrum.values.len();
+    let modes: Vec<C64> = spectrum.values[..k].iter().map(|z| -z).collect();
+    let vectors = if left {
+        &spectrum.left
+    } else {
+        &spectrum.right
+    };
+    let vectors = vectors.columns(0, k).into_owned();
+    let report = modal_margins(
+        &Faer,
+        &modes,
+        &vectors,
+        &output_matrix(n, outputs),
+        DEFAULT_PBH_THRESHOLD,
+    )
+    .unwrap();
+    (report.worst.margin, -report.worst.mode)
+}
+
+fn assert_agree(s: &Scenario) {
+    let dense = check(s, Engine::Dense);
+    let sparse = check(s, Engine::Sparse);
+    assert_eq!(dense.engine.name, "dense");
+    assert!(dense.engine.whole_spectrum);
+    assert_eq!(sparse.engine.name, "sparse");
+    assert!(!sparse.engine.whole_spectrum);
+    assert_eq!(sparse.engine.modes_computed, SLOWEST);
+    assert_eq!(sparse.eigenvalues.len(), SLOWEST);
+    // Gershgorin's bound proves little of a directed window (see `SparseModes::ordered_below`);
+    // the eigenvalues below show that the window is the slowest anyway.
+    match s.network().is_directed() {
+        true => assert!(sparse.engine.proven_slowest >= 1),
+        false => assert_eq!(sparse.engine.proven_slowest, SLOWEST),
+    }
+    let scale = dense.scale;
+    assert!((sparse.scale - scale).abs() <= 1e-14 * scale);
+    for (a, b) in sparse.eigenvalues.iter().zip(&dense.eigenvalues) {
+        let d = (C64::from(*a) - C64::from(*b)).norm();
+        assert!(d <= 1e-9 * scale, "eigenvalue {a:?} vs {b:?}");
+    }
+    let r = s.roles();
+    let plant = Plant::new(
+        s.network().laplacian(),
+        r.actuators().to_vec(),
+        r.sensors().to_vec(),
+        r.compromised().to_vec(),
+    )
+    .unwrap();
+    let spectrum = Spectrum::compute(&Faer, &plant).unwrap();
+    let tests = [
+        (&sparse.controllability_actuators, r.actuators(), true),
+        (
+            sparse.observability_sensors.as_ref().unwrap(),
+            r.sensors(),
+            false,
+        ),
+        (&sparse.observability_compromised, r.compromised(), false),
+    ];
+    for (test, outputs, left) in tests {
+        let (margin, mode) = dense_margin(&spectrum, SLOWEST, outputs, left);
+        assert_eq!(test.method, "modal");
+        assert!(
+            (test.margin - margin).abs() <= 1e-7 * margin,
+            "margin {} vs dense {margin}",
+            test.margin
+        );
+        let worst = C64::from(test.worst_mode_lambda);
+        assert!((worst - mode).norm() <= 1e-9 * scale, "{worst} vs {mode}");
+        assert_eq!(test.passed, margin >= DEFAULT_PBH_THRESHOLD);
+    }
+    // The smallest gap among the computed modes, from the dense eigenvalues.
+    let window: Vec<C64> = spectrum.values[..SLOWEST].to_vec();
+    let gap = (0..SLOWEST)
+        .flat_map(|i| (0..SLOWEST).filter(move |&j| j != i).map(move |j| (i, j)))
+        .map(|(i, j)| (window[i] - window[j]).norm())
+        .fold(f64::INFINITY, f64::min);
+    assert!((sparse.smallest_gap - gap).abs() <= 1e-9 * scale);
+    assert_eq!(sparse.cutset, dense.cutset);
+    assert_eq!(sparse.actuators, dense.actuators);
+    assert_eq!(sparse.compromised, dense.compromised);
+    if !s.network().is_directed() {
+        assert_eq!(
+            sparse.actuators_needed_at_compromised,
+            dense.actuators_needed_at_compromised
+        );
+    }
+    assert!(sparse.engine.max_mode_residual.unwrap() < 1e-11);
+    assert!(sparse.feasibility.is_empty());
+}
+
+#[test]
+fn undirected_checks_agree_on_the_slowest_modes() {
+    for seed in [1, 2] {
+        let net = watts_strogatz(&mut Rng::seed_from_u64(seed), 600, 6, 0.1).unwrap();
+        assert_agree(&scenario(net, seed + 10));
+    }
+}
+
+#[test]
+fn directed_checks_agree_on_the_slowest_modes() {
+    let net = erdos_renyi(&mut Rng::seed_from_u64(3), 300, 900, true, true).unwrap();
+    let s = scenario(net, 13);
+    assert_agree(&s);
+    let sparse = check(&s, Engine::Sparse);
+    assert_eq!(sparse.engine.solver, "shift-invert Arnoldi");
+    // A mode above the window may be complex: the count assumes so on a directed network.
+    let complex = check(&s, Engine::Dense)
+        .eigenvalues
+        .iter()
+        .any(|z| C64::from(*z).im != 0.0);
+    assert!(complex);
+    assert_eq!(
+        sparse.actuators_needed_at_compromised,
+        check(&s, Engine::Dense).actuators_needed_at_compromised
+    );
+}
+
+#[test]
+fn the_automatic_rule_and_the_refusals_say_why() {
+    let net = watts_strogatz(&mut Rng::seed_from_u64(4), 600, 6, 0.1).unwrap();
+    let s = scenario(net, 14);
+    let auto = check(&s, Engine::Auto);
+    assert_eq!(auto.engine.name, "dense");
+    assert!(
+        auto.engine
+            .chosen_because
+            .starts_with("auto: the dense check costs"),
+        "{}",
+        auto.engine.chosen_because
+    );
+    // A budget the dense check exceeds sends auto to the sparse engine, saying so.
+    let tight = CheckOptions {
+        dense_flop_limit: 1e6,
+        ..CheckOptions::default()
+    };
+    let report = check_with(&s, &tight, "test").unwrap();
+    assert_eq!(report.engine.name, "sparse");
+    assert!(
+        report
+            .engine
+            .chosen_because
+            .contains("above the budget of 1.0e6"),
+        "{}",
+        report.engine.chosen_because
+    );
+    assert_eq!(
+        report.engine.modes_computed,
+        obsblock::pipeline::SPARSE_CHECK_MODES
+    );
+    // ... unless a feasibility map is asked for: that is the dense engine's, refused by budget.
+    let map = CheckOptions {
+        modes: Some(3),
+        ..tight.clone()
+    };
+    assert_eq!(
+        check_with(&s, &map, "test").unwrap_err().kind(),
+        "too_costly"
+    );
+    let cases = [
+        CheckOptions {
+            modes: Some(3),
+            engine: Engine::Sparse,
+            ..CheckOptions::default()
+        },
+        CheckOptions {
+            slowest: 0,
+            engine: Engine::Sparse,
+            ..CheckOptions::default()
+        },
+    ];
+    for options in cases {
+        let e = check_with(&s, &options, "test").unwrap_err();
+        assert_eq!(e.kind(), "bad_input", "{e}");
+    }
+    // More modes than nodes: the whole spectrum, said so.
+    let net = watts_strogatz(&mut Rng::seed_from_u64(5), 12, 4, 0.1).unwrap();
+    let small = scenario(net, 15);
+    let whole = CheckOptions {
+        engine: Engine::Sparse,
+        slowest: 50,
+        ..CheckOptions::default()
+    };
+    let report = check_with(&small, &whole, "test").unwrap();
+    assert_eq!(report.engine.modes_computed, 12);
+    assert!(report.engine.whole_spectrum);
+}
