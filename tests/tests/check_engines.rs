@@ -14,7 +14,7 @@ use obsblock_graph::generate::{RoleOverlap, erdos_renyi, random_roles, watts_str
 use obsblock_graph::{Network, Rng, Scenario};
 use obsblock_linalg::{C64, Faer};
 use obsblock_observer::output_matrix;
-use obsblock_observer::pbh::{DEFAULT_PBH_THRESHOLD, modal_margins};
+use obsblock_observer::pbh::{DEFAULT_PBH_THRESHOLD, modal_margins_clustered};
 
 const SLOWEST: usize = 8;
 
@@ -33,8 +33,15 @@ fn check(s: &Scenario, engine: Engine) -> CheckReport {
     check_with(s, &options, "test").unwrap_or_else(|e| panic!("{engine:?}: {e}"))
 }
 
-/// The worst modal margin over the `k` slowest modes of the dense spectrum, and its mode of L.
-fn dense_margin(spectrum: &Spectrum, k: usize, outputs: &[usize], left: bool) -> (f64, C64) {
+/// The worst modal margin over the `k` slowest modes of the dense spectrum (clustered relative
+/// to `||L||`, as the sparse check does), and its mode of L.
+fn dense_margin(
+    spectrum: &Spectrum,
+    k: usize,
+    outputs: &[usize],
+    left: bool,
+    scale: f64,
+) -> (f64, C64) {
     let n = spectrum.values.len();
     let modes: Vec<C64> = spectrum.values[..k].iter().map(|z| -z).collect();
     let vectors = if left {
@@ -43,12 +50,13 @@ fn dense_margin(spectrum: &Spectrum, k: usize, outputs: &[usize], left: bool) ->
         &spectrum.right
     };
     let vectors = vectors.columns(0, k).into_owned();
-    let report = modal_margins(
+    let report = modal_margins_clustered(
         &Faer,
         &modes,
         &vectors,
         &output_matrix(n, outputs),
         DEFAULT_PBH_THRESHOLD,
+        scale,
     )
     .unwrap();
     (report.worst.margin, -report.worst.mode)
@@ -61,13 +69,22 @@ fn assert_agree(s: &Scenario) {
     assert!(dense.engine.whole_spectrum);
     assert_eq!(sparse.engine.name, "sparse");
     assert!(!sparse.engine.whole_spectrum);
-    assert_eq!(sparse.engine.modes_computed, SLOWEST);
-    assert_eq!(sparse.eigenvalues.len(), SLOWEST);
+    // The window of SLOWEST modes, one shorter when it would split a conjugate pair.
+    let k = sparse.engine.modes_computed;
+    let pair_at_edge = |z: &[obsblock::pipeline::Complex]| {
+        C64::from(z[SLOWEST - 1]).im > 0.0
+            && C64::from(z[SLOWEST]) == C64::from(z[SLOWEST - 1]).conj()
+    };
+    match pair_at_edge(&dense.eigenvalues) {
+        true => assert_eq!(k, SLOWEST - 1),
+        false => assert_eq!(k, SLOWEST),
+    }
+    assert_eq!(sparse.eigenvalues.len(), k);
     // Gershgorin's bound proves little of a directed window (see `SparseModes::ordered_below`);
     // the eigenvalues below show that the window is the slowest anyway.
     match s.network().is_directed() {
-        true => assert!(sparse.engine.proven_slowest >= 1),
-        false => assert_eq!(sparse.engine.proven_slowest, SLOWEST),
+        true => assert!(sparse.engine.proven_slowest <= k),
+        false => assert_eq!(sparse.engine.proven_slowest, k),
     }
     let scale = dense.scale;
     assert!((sparse.scale - scale).abs() <= 1e-14 * scale);
@@ -94,24 +111,34 @@ fn assert_agree(s: &Scenario) {
         (&sparse.observability_compromised, r.compromised(), false),
     ];
     for (test, outputs, left) in tests {
-        let (margin, mode) = dense_margin(&spectrum, SLOWEST, outputs, left);
+        let (margin, mode) = dense_margin(&spectrum, k, outputs, left, scale);
         assert_eq!(test.method, "modal");
         assert!(
             (test.margin - margin).abs() <= 1e-7 * margin,
             "margin {} vs dense {margin}",
             test.margin
         );
+        // Either member of a conjugate pair (their margins are equal).
         let worst = C64::from(test.worst_mode_lambda);
-        assert!((worst - mode).norm() <= 1e-9 * scale, "{worst} vs {mode}");
+        let off = (worst - mode).norm().min((worst - mode.conj()).norm());
+        assert!(off <= 1e-9 * scale, "{worst} vs {mode}");
         assert_eq!(test.passed, margin >= DEFAULT_PBH_THRESHOLD);
     }
-    // The smallest gap among the computed modes, from the dense eigenvalues.
-    let window: Vec<C64> = spectrum.values[..SLOWEST].to_vec();
-    let gap = (0..SLOWEST)
-        .flat_map(|i| (0..SLOWEST).filter(move |&j| j != i).map(move |j| (i, j)))
-        .map(|(i, j)| (window[i] - window[j]).norm())
-        .fold(f64::INFINITY, f64::min);
+    // Each computed mode's gap to the nearest other in the window extended by one mode, from
+    // the dense eigenvalues; the smallest, and how many count as repeated.
+    let window: Vec<C64> = spectrum.values[..=SLOWEST].to_vec();
+    let gaps: Vec<f64> = (0..k)
+        .map(|i| {
+            (0..=SLOWEST)
+                .filter(|&j| j != i)
+                .map(|j| (window[i] - window[j]).norm())
+                .fold(f64::INFINITY, f64::min)
+        })
+        .collect();
+    let gap = gaps.iter().copied().fold(f64::INFINITY, f64::min);
     assert!((sparse.smallest_gap - gap).abs() <= 1e-9 * scale);
+    let repeated = gaps.iter().filter(|&&g| g < 1e-8 * scale).count();
+    assert_eq!(sparse.gaps_below_tolerance, repeated);
     assert_eq!(sparse.cutset, dense.cutset);
     assert_eq!(sparse.actuators, dense.actuators);
     assert_eq!(sparse.compromised, dense.compromised);
@@ -209,6 +236,22 @@ fn the_automatic_rule_and_the_refusals_say_why() {
         let e = check_with(&s, &options, "test").unwrap_err();
         assert_eq!(e.kind(), "bad_input", "{e}");
     }
+    // A disconnected network repeats the eigenvalue 0, which a Krylov method sees once: the
+    // sparse check refuses it in words; the dense one reports the repeat.
+    // (Paths of 5 and 7 nodes: no other eigenvalue in common.)
+    let edges = (0..4)
+        .chain(5..11)
+        .map(|i| obsblock_graph::Edge::unit(i, i + 1));
+    let two = Network::from_edges(12, false, edges).unwrap();
+    let roles = obsblock_graph::Roles::new(&two, &[0, 5], &[], &[4, 11]).unwrap();
+    let two = Scenario::new(two, roles).unwrap();
+    let sparse = CheckOptions {
+        engine: Engine::Sparse,
+        ..CheckOptions::default()
+    };
+    let e = check_with(&two, &sparse, "test").unwrap_err();
+    assert!(e.to_string().contains("not connected"), "{e}");
+    assert_eq!(check(&two, Engine::Dense).gaps_below_tolerance, 2);
     // More modes than nodes: the whole spectrum, said so.
     let net = watts_strogatz(&mut Rng::seed_from_u64(5), 12, 4, 0.1).unwrap();
     let small = scenario(net, 15);

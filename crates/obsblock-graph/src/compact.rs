@@ -51,7 +51,8 @@ impl CompactMatrix {
     /// has the same value.
     ///
     /// # Errors
-    /// A message when `a` is not square or has more than `u32::MAX` columns.
+    /// A message when `a` is not square, has more than `u32::MAX` columns, or stores a column
+    /// index out of range (the kernels rely on every column being an entry of `x`).
     pub fn from_csr(a: &CsrMatrix) -> Result<Self, String> {
         let n = a.nrows();
         if a.ncols() != n {

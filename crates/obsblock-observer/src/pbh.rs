@@ -241,6 +241,22 @@ pub fn modal_margins<B: Backend>(
     outputs: &DMatrix<f64>,
     threshold: f64,
 ) -> Result<PbhReport, PlaceError> {
+    let radius = modes.iter().map(|z| z.norm()).fold(0.0, f64::max);
+    modal_margins_clustered(backend, modes, vectors, outputs, threshold, radius)
+}
+
+/// [`modal_margins`] of some of the modes only (a sparse eigensolver's window), clustering
+/// eigenvalues within `CLUSTER_REL * radius` of each other: pass the spectral radius of the
+/// whole matrix (or a bound on it, such as `||L||`), so that a window clusters as the whole
+/// spectrum does.
+pub fn modal_margins_clustered<B: Backend>(
+    backend: &B,
+    modes: &[C64],
+    vectors: &DMatrix<C64>,
+    outputs: &DMatrix<f64>,
+    threshold: f64,
+    radius: f64,
+) -> Result<PbhReport, PlaceError> {
     let n = vectors.nrows();
     if vectors.ncols() != modes.len() || outputs.ncols() != n {
         return Err(PlaceError::DimensionMismatch {
@@ -254,7 +270,6 @@ pub fn modal_margins<B: Backend>(
     }
     let scale = crate::util::thin_norm2(backend, outputs)?;
     let outputs = to_complex(outputs);
-    let radius = modes.iter().map(|z| z.norm()).fold(0.0, f64::max);
     let tol = CLUSTER_REL * radius.max(f64::MIN_POSITIVE);
     let mut margins = vec![f64::NAN; modes.len()];
     for i in 0..modes.len() {

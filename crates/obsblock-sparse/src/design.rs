@@ -452,8 +452,6 @@ fn block_mode(
     )
 }
 
-/// Modes enough for `lambda_p` (and, with sensors, for the automatic `Lambda_D` window
-/// [`obsblock_assign::lambda_d_window`]), and the index of `lambda_p` among them.
 /// Whether a design with `params` takes the Krylov path (else the LU path), or why it can take
 /// neither: the Krylov path asked for on a directed `L` or with a target value, or the LU path
 /// beyond its node limit or estimated factorization cost (checked before anything is factored).
@@ -506,6 +504,8 @@ pub(crate) fn method_of(krylov: bool) -> EigenMethod {
     }
 }
 
+/// Modes enough for `lambda_p` (and, with sensors, for the automatic `Lambda_D` window
+/// [`obsblock_assign::lambda_d_window`]), and the index of `lambda_p` among them.
 fn choose_mode(
     plant: &SparsePlant,
     params: &SparseParams,

@@ -259,7 +259,7 @@ fn large_networks_default_to_the_sparse_path_and_dense_commands_refuse_them() {
     assert_clean_failure(&["simulate", &large], "above the dense path's limit");
     assert_clean_failure(
         &["check", &large, "--engine", "dense"],
-        "above the dense path's limit",
+        "above the dense check's limit",
     );
     let out = obsblock(&["check", &large, "--json"]);
     assert!(out.status.success(), "{}", stderr(&out));

@@ -32,8 +32,8 @@ pub struct Args {
     pub modes: Option<usize>,
     /// Engine: dense (the whole spectrum, up to 8000 nodes), sparse (the --slowest K slowest
     /// modes, at any size the sparse design reaches), auto (dense while its estimated cost is
-    /// within --dense-flop-limit, else sparse).
-    #[arg(long, value_enum, default_value_t)]
+    /// within --dense-flop-limit, else sparse). [possible values: auto, dense, sparse]
+    #[arg(long, value_enum, default_value_t, hide_possible_values = true)]
     pub engine: Engine,
     /// Sparse engine: how many of the slowest modes to compute (their gaps and PBH margins are
     /// what the report covers).
@@ -81,9 +81,16 @@ pub fn run(args: Args) -> CliResult {
 /// The feasibility map as a figure in `dir` (SVG and PNG).
 fn write_figure(report: &CheckReport, dir: &std::path::Path) -> Result<(), CliError> {
     if report.feasibility.is_empty() {
-        return Err(CliError::new(
-            "the feasibility map is empty (above 200 nodes give --modes K), so there is no figure to write",
-        ));
+        return Err(CliError::new(match report.engine.name.as_str() {
+            "sparse" => {
+                "the sparse check has no feasibility map (it is the dense engine's: \
+                         --engine dense --modes K), so there is no figure to write"
+            }
+            _ => {
+                "the feasibility map is empty (above 200 nodes give --modes K), so there is no \
+                  figure to write"
+            }
+        }));
     }
     let points: Vec<ModeFeasibilityPoint> = report
         .feasibility

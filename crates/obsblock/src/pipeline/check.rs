@@ -29,13 +29,16 @@ pub struct CheckReport {
     pub backend: String,
     /// Number of nodes.
     pub nodes: usize,
-    /// Eigenvalues of `L`, ascending by real part.
+    /// Eigenvalues of `L`, ascending by real part: all of them on the dense engine, the
+    /// slowest ones on the sparse engine ([`CheckEngine::whole_spectrum`]).
     pub eigenvalues: Vec<Complex>,
-    /// The smallest distance between two eigenvalues.
+    /// The smallest distance between two eigenvalues (sparse engine: from one of the computed
+    /// modes to the nearest other computed one, the window extended by one mode).
     pub smallest_gap: f64,
     /// `max(||L||_1, ||L||_inf)`, the unit of the relative tolerances.
     pub scale: f64,
-    /// How many gaps are below `1e-8 * scale` (eigenvalues that count as repeated).
+    /// How many gaps are below `1e-8 * scale` (eigenvalues that count as repeated; sparse
+    /// engine: among the computed modes).
     #[serde(rename = "gaps_below_1e-8_scale")]
     pub gaps_below_tolerance: usize,
     /// Actuators (1-based).
@@ -58,17 +61,24 @@ pub struct CheckReport {
     /// else the [`CheckOptions::modes`] slowest; one entry per conjugate pair), what blocking it
     /// alone would take. Dense engine only (empty on the sparse one).
     pub feasibility: Vec<ModeFeasibilityReport>,
-    /// Which engine ran and how much of the spectrum the report covers.
+    /// Which engine ran and how much of the spectrum the report covers (empty in a report
+    /// saved before the sparse check, which had only the dense engine).
+    #[serde(default)]
     pub engine: CheckEngine,
 }
 
 /// Which engine computed a check. On the sparse engine `eigenvalues`, `smallest_gap`,
 /// `gaps_below_1e-8_scale` and the three PBH tests cover the `modes_computed` slowest modes
-/// only (a mode above them may be closer to another or less visible). The cutset is the same on
-/// both; so are the actuator counts, except that on a directed network whose computed modes
-/// are all real the sparse engine still counts the extra actuator a complex mode above them
-/// would need.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// only (a mode above them may be closer to another or less visible), and the PBH margins are
+/// always modal (the dense engine uses one SVD per mode up to
+/// [`obsblock_observer::pbh::SVD_PBH_LIMIT`] nodes, a different measure of the same property);
+/// the window never ends inside a cluster of equal eigenvalues or a conjugate pair. The
+/// cutset is the same on both engines; so are the actuator counts, except that on a directed
+/// network whose computed modes are all real the sparse engine still counts the extra actuator
+/// a complex mode above them would need. A Krylov method started from one vector sees one copy
+/// of a repeated eigenvalue: the sparse engine refuses networks whose eigenvalue 0 may be
+/// repeated, but a repeated eigenvalue from a symmetry (a ring's pairs) can go unseen there.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CheckEngine {
     /// `dense` or `sparse`.
@@ -232,6 +242,11 @@ pub fn check_with(
     label: &str,
 ) -> Result<CheckReport, PipelineError> {
     super::cost::validate_limit(options.dense_flop_limit)?;
+    if options.slowest == 0 {
+        return Err(PipelineError::bad_input(
+            "the sparse check needs at least one mode (--slowest 1 or more)",
+        ));
+    }
     let n = scenario.network().node_count();
     let modes = match options.modes {
         Some(k) => k.min(n),
@@ -266,17 +281,20 @@ fn engine_for(
     let cost = super::cost::check_cost(n, !directed, feasibility_modes);
     let limit = obsblock_sparse::DENSE_LIMIT;
     let dense = || -> Result<(), PipelineError> {
-        if n <= limit {
-            // (Above, `plant_of` refuses with the dense limit's reason.)
-            cost.clone().within(options.dense_flop_limit)?;
+        if n > limit {
+            return Err(PipelineError::bad_input_with_hint(
+                format!(
+                    "{n} nodes is above the dense check's limit of {limit} (a dense {n} x {n} \
+                     Laplacian and its eigendecomposition)"
+                ),
+                "check the slowest modes on the sparse engine (--engine sparse; without --modes)",
+            ));
         }
-        Ok(())
+        cost.clone().within(options.dense_flop_limit)
     };
     match options.engine {
         Engine::Dense => dense().map(|()| (Engine::Dense, "asked for (--engine dense)".into())),
-        Engine::Sparse if feasibility_modes > 0 && options.modes.is_some() => {
-            Err(feasibility_needs_dense())
-        }
+        Engine::Sparse if options.modes.is_some_and(|k| k > 0) => Err(feasibility_needs_dense()),
         Engine::Sparse => Ok((Engine::Sparse, "asked for (--engine sparse)".into())),
         Engine::Auto if options.modes.is_some_and(|k| k > 0) => dense().map(|()| {
             (
