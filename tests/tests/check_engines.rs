@@ -62,7 +62,8 @@ fn dense_margin(
     (report.worst.margin, -report.worst.mode)
 }
 
-fn assert_agree(s: &Scenario) {
+/// Both engines' checks of `s`, after asserting that they agree; returned as (dense, sparse).
+fn assert_agree(s: &Scenario) -> (CheckReport, CheckReport) {
     let dense = check(s, Engine::Dense);
     let sparse = check(s, Engine::Sparse);
     assert_eq!(dense.engine.name, "dense");
@@ -150,6 +151,7 @@ fn assert_agree(s: &Scenario) {
     }
     assert!(sparse.engine.max_mode_residual.unwrap() < 1e-11);
     assert!(sparse.feasibility.is_empty());
+    (dense, sparse)
 }
 
 #[test]
@@ -164,18 +166,14 @@ fn undirected_checks_agree_on_the_slowest_modes() {
 fn directed_checks_agree_on_the_slowest_modes() {
     let net = erdos_renyi(&mut Rng::seed_from_u64(3), 300, 900, true, true).unwrap();
     let s = scenario(net, 13);
-    assert_agree(&s);
-    let sparse = check(&s, Engine::Sparse);
+    let (dense, sparse) = assert_agree(&s);
     assert_eq!(sparse.engine.solver, "shift-invert Arnoldi");
     // A mode above the window may be complex: the count assumes so on a directed network.
-    let complex = check(&s, Engine::Dense)
-        .eigenvalues
-        .iter()
-        .any(|z| C64::from(*z).im != 0.0);
+    let complex = dense.eigenvalues.iter().any(|z| C64::from(*z).im != 0.0);
     assert!(complex);
     assert_eq!(
         sparse.actuators_needed_at_compromised,
-        check(&s, Engine::Dense).actuators_needed_at_compromised
+        dense.actuators_needed_at_compromised
     );
 }
 

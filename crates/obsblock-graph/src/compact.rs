@@ -163,13 +163,15 @@ impl CompactMatrix {
         ys: &mut [T],
         f: impl Fn(T, T, T) -> T,
     ) {
+        // The gathers below are unchecked: `x` must hold every column.
+        assert!(x.len() >= self.dim(), "x must have dim entries");
         let offsets = &self.offsets[first..first + ys.len() + 1];
         match &self.values {
             Values::General(v) => {
-                assert!(x.len() >= self.dim(), "x must have dim entries");
                 for (i, (yr, w)) in ys.iter_mut().zip(offsets.windows(2)).enumerate() {
                     let (cols, vals) = (&self.cols[w[0]..w[1]], &v[w[0]..w[1]]);
-                    // SAFETY: as in `uniform_rows`: stored columns are below `dim()` <= x.len().
+                    // SAFETY: stored columns are below `dim()` (`from_csr` checks them), and
+                    // `dim() <= x.len()` (asserted above).
                     let s = sum_pairs(cols.len(), |k| unsafe {
                         *x.get_unchecked(cols[k] as usize) * vals[k]
                     });
@@ -199,7 +201,6 @@ impl CompactMatrix {
         weight: f64,
         f: impl Fn(T, T, T) -> T,
     ) {
-        assert!(x.len() >= self.dim(), "x must have dim entries");
         let offsets = &self.offsets[first..first + ys.len() + 1];
         let xs = &x[first..first + ys.len()];
         let rows = ys
@@ -216,7 +217,7 @@ impl CompactMatrix {
             }
             let cols = &self.cols[w[0]..w[1]];
             // SAFETY: every stored column is below `dim()` (`from_csr` checks them), and `x` has
-            // at least `dim()` entries (asserted above). Checked gathers made a 10^6-node
+            // at least `dim()` entries (asserted in `update_rows`, the only caller). Checked gathers made a 10^6-node
             // Watts–Strogatz product 8.0 ms instead of 5.3 (`csr_matvec` benchmark).
             let s = sum_pairs(cols.len(), |k| unsafe {
                 *x.get_unchecked(cols[k] as usize)

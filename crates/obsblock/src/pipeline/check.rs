@@ -169,14 +169,19 @@ pub struct PbhCheck {
 }
 
 impl PbhCheck {
-    pub(super) fn of(report: &PbhReport) -> Self {
-        Self {
+    /// The report of one PBH test (of `A = -L`; `worst_mode_lambda` is of `L`), or its failure
+    /// in the user's terms (both engines).
+    pub(super) fn of(
+        report: Result<PbhReport, obsblock_observer::PlaceError>,
+    ) -> Result<Self, PipelineError> {
+        let report = report.map_err(|e| PipelineError::bad_input(e.to_string()))?;
+        Ok(Self {
             passed: report.passed,
             worst_mode_lambda: complex(-report.worst.mode),
             margin: report.worst.margin,
             threshold: report.threshold,
             method: report.method.name().into(),
-        }
+        })
     }
 }
 
@@ -372,7 +377,6 @@ fn check_on<B: Backend>(
     let spectrum = Spectrum::compute(backend, &plant)?;
     let n = plant.node_count();
     let threshold = DEFAULT_PBH_THRESHOLD;
-    let fail = |e: obsblock_observer::PlaceError| PipelineError::bad_input(e.to_string());
     let a = -plant.laplacian();
     let modes: Vec<_> = spectrum.values.iter().map(|z| -z).collect();
     // The SVD test below the limit; above, the eigenvectors already computed (left ones for
@@ -391,14 +395,12 @@ fn check_on<B: Backend>(
             modal_margins(backend, &modes, &spectrum.right, c, threshold)
         }
     };
-    let actuators = PbhCheck::of(&control(&plant.input_matrix()).map_err(fail)?);
+    let actuators = PbhCheck::of(control(&plant.input_matrix()))?;
     let sensors = match plant.sensors().is_empty() {
         true => None,
-        false => Some(PbhCheck::of(
-            &observe(&plant.sensor_matrix()).map_err(fail)?,
-        )),
+        false => Some(PbhCheck::of(observe(&plant.sensor_matrix()))?),
     };
-    let adversary = PbhCheck::of(&observe(&plant.adversary_matrix()).map_err(fail)?);
+    let adversary = PbhCheck::of(observe(&plant.adversary_matrix()))?;
     let gaps: Vec<f64> = (0..spectrum.len()).map(|i| spectrum.gap(i)).collect();
     let complex_modes = spectrum.values.iter().any(|z| z.im != 0.0);
     let found = Findings {

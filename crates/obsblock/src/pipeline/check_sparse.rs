@@ -50,11 +50,10 @@ pub(super) fn run<B: Backend>(
     let threshold = DEFAULT_PBH_THRESHOLD;
     // The modes of A = -L, as the dense check reports them (`worst_mode_lambda` is of L).
     let a_modes: Vec<C64> = modes.values.iter().map(|z| -z).collect();
-    let fail = |e: obsblock_observer::PlaceError| PipelineError::bad_input(e.to_string());
-    let margins = |vectors: &DMatrix<C64>, outputs: &DMatrix<f64>| -> Result<PbhCheck, _> {
-        let report = modal_margins_clustered(backend, &a_modes, vectors, outputs, threshold, scale)
-            .map_err(fail)?;
-        Ok::<_, PipelineError>(PbhCheck::of(&report))
+    let margins = |vectors: &DMatrix<C64>, outputs: &DMatrix<f64>| {
+        PbhCheck::of(modal_margins_clustered(
+            backend, &a_modes, vectors, outputs, threshold, scale,
+        ))
     };
     let controllability = margins(&modes.left, &output_matrix(n, plant.actuators()))?;
     let observability_sensors = match plant.sensors().is_empty() {
