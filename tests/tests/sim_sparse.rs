@@ -11,7 +11,8 @@ use obsblock_graph::generate::watts_strogatz;
 use obsblock_linalg::{Backend, Nalgebra, RankTolerance};
 use obsblock_sim::{
     AdaptiveOptions, ClosedLoop, CompactCsr, Controller, Gain, InitialState, LinearOperator,
-    LocalObserver, Network, Record, TimeGrid, selector, simulate_adaptive, simulate_exact,
+    LocalObserver, Network, Record, TimeGrid, adversary_check, adversary_check_adaptive, selector,
+    simulate_adaptive, simulate_exact,
 };
 
 /// A seeded Watts–Strogatz network's Laplacian, dense and compact sparse.
@@ -158,10 +159,17 @@ fn outputs_only_record_keeps_norms_inputs_and_outputs() {
     assert!(small.to_csv().starts_with("t,u1,u2,u3,yO1,"));
 }
 
-#[test]
-fn rank_one_blocking_gain_hides_the_blocked_direction() {
-    // For symmetric L with eigenpair (lambda_p, v_p): any vhat with (L - lambda_p I) vhat + B g = 0
-    // and C_A vhat = 0 gives the blocking gain F2 = g v_p^T / (v_p^T vhat).
+/// A blocking design by hand on a 60-node network (actuators 1-3, sensors 1 and 11, compromised
+/// 41 and 51): the dense and sparse loops closed by the rank-one gain, `vhat`, and `lambda_p`.
+///
+/// For symmetric L with eigenpair (lambda_p, v_p): any vhat with (L - lambda_p I) vhat + B g = 0
+/// and C_A vhat = 0 gives the blocking gain F2 = g v_p^T / (v_p^T vhat).
+fn blocking_loops() -> (
+    ClosedLoop<DMatrix<f64>>,
+    ClosedLoop<CompactCsr>,
+    DVector<f64>,
+    f64,
+) {
     let n = 60;
     let (dense, csr) = network(n, 21);
     let (actuators, compromised) = ([0, 1, 2], [40, 50]);
@@ -190,8 +198,17 @@ fn rank_one_blocking_gain_hides_the_blocked_direction() {
     }
     let g = h.rows(free.len(), actuators.len()).into_owned();
     let f2 = Gain::rank_one(&g, &v_p, &vhat).unwrap();
-    let net = Network::with_nodes(csr, &actuators, &[0, 10], &compromised).unwrap();
-    let cl = ClosedLoop::new(net, Controller::StateFeedback { f2 }).unwrap();
+    let ctrl = Controller::StateFeedback { f2 };
+    let sparse = Network::with_nodes(csr, &actuators, &[0, 10], &compromised).unwrap();
+    let dense = Network::with_nodes(dense, &actuators, &[0, 10], &compromised).unwrap();
+    let sparse = ClosedLoop::new(sparse, ctrl.clone()).unwrap();
+    let dense = ClosedLoop::new(dense, ctrl).unwrap();
+    (dense, sparse, vhat, lambda)
+}
+
+#[test]
+fn rank_one_blocking_gain_hides_the_blocked_direction() {
+    let (_, cl, vhat, lambda) = blocking_loops();
     // From vhat itself: the state stays along vhat, y_A stays at rounding level for all time.
     let grid = TimeGrid::uniform(0.0, 20.0, 0.5).unwrap();
     let opts = AdaptiveOptions {
@@ -211,4 +228,121 @@ fn rank_one_blocking_gain_hides_the_blocked_direction() {
     let (trace, _) =
         simulate_adaptive(&open, &InitialState::new(vhat.clone()), &grid, &opts).unwrap();
     assert!(trace.adversary_outputs.amax() > 1e-3 * vhat.amax());
+}
+
+#[test]
+fn adaptive_adversary_check_agrees_with_exact_propagation() {
+    let (dense, sparse, vhat, _) = blocking_loops();
+    let n = vhat.len();
+    let x0 = InitialState::new(DVector::from_fn(n, |i, _| (i + 1) as f64));
+    let grid = TimeGrid::uniform(0.0, 5.0, 0.05).unwrap();
+    let exact = adversary_check(&Nalgebra, &dense, &x0, &vhat, &grid).unwrap();
+    let opts = AdaptiveOptions {
+        rtol: 1e-9,
+        atol: 1e-9,
+        record: Record::Nodes(vec![40, 0]),
+        ..AdaptiveOptions::default()
+    };
+    let (adaptive, stats) = adversary_check_adaptive(&sparse, &x0, &vhat, &grid, &opts).unwrap();
+    // Both pairs of runs share their steps: the closed-loop difference is at rounding level,
+    // far below the integrator's tolerance, as with exact propagation.
+    assert!(
+        exact.adversary_difference < 1e-12,
+        "{:e}",
+        exact.adversary_difference
+    );
+    assert!(
+        adaptive.adversary_difference < 1e-12,
+        "{:e}",
+        adaptive.adversary_difference
+    );
+    assert_eq!(adaptive.shift, exact.shift);
+    let close = |a: f64, b: f64, tol: f64| (a - b).abs() <= tol * b.abs();
+    assert!(close(
+        adaptive.open_loop_difference,
+        exact.open_loop_difference,
+        1e-6
+    ));
+    assert!(close(
+        adaptive.operator_difference,
+        exact.operator_difference,
+        1e-6
+    ));
+    // Over the integrator's steps rather than the samples: the maxima fall between them.
+    assert!(
+        close(adaptive.state_difference, exact.state_difference, 1e-3),
+        "{} {}",
+        adaptive.state_difference,
+        exact.state_difference
+    );
+    let run = &adaptive.closed[0];
+    assert_eq!(run.state_nodes, vec![0, 40]);
+    let want = exact.closed[0].states.select_rows(&[0, 40]);
+    assert!((&run.states - &want).amax() < 1e-7 * want.amax());
+    assert!(stats.accepted > 0 && stats.applications >= 6 * stats.accepted);
+    // Loops with observers are stiff for the explicit method: refused in words.
+    let f2 = Gain::Dense(DMatrix::zeros(3, n));
+    let k = DMatrix::from_element(n, 2, 0.1);
+    let observed = sparse
+        .with_controller(Controller::ObserverBased { f2, k })
+        .unwrap();
+    let e = adversary_check_adaptive(&observed, &x0, &vhat, &grid, &opts).unwrap_err();
+    assert!(e.to_string().contains("exact propagation"), "{e}");
+}
+
+#[test]
+fn recorded_nodes_are_sampled_without_the_whole_state() {
+    let n = 200;
+    let (_, csr) = network(n, 5);
+    let x0 = InitialState::new(DVector::from_vec(values(n, 13)));
+    let grid = TimeGrid::uniform(0.0, 3.0, 0.07).unwrap();
+    let nodes = Record::Nodes(vec![30, 3, 5, 3]);
+    // Open, output feedback, dense and low-rank state feedback: the loops without observers.
+    for ctrl in controllers(n).into_iter().take(4) {
+        let kind = ctrl.kind();
+        let net = Network::with_nodes(csr.clone(), &[0, 1, 2], &[0, 4, 8, 12], &[19, 20]).unwrap();
+        let cl = ClosedLoop::new(net, ctrl).unwrap();
+        let full = simulate_adaptive(&cl, &x0, &grid, &AdaptiveOptions::default())
+            .unwrap()
+            .0;
+        let opts = AdaptiveOptions {
+            record: nodes.clone(),
+            ..AdaptiveOptions::default()
+        };
+        let few = simulate_adaptive(&cl, &x0, &grid, &opts).unwrap().0;
+        assert_eq!(few.state_nodes, vec![3, 5, 30], "{kind}");
+        let same = |a: &DMatrix<f64>, b: &DMatrix<f64>| {
+            a.shape() == b.shape() && (a - b).amax() <= 1e-12 * b.amax().max(1.0)
+        };
+        assert!(
+            same(&few.states, &full.states.select_rows(&[3, 5, 30])),
+            "{kind}"
+        );
+        assert!(same(&few.inputs, &full.inputs), "{kind}");
+        assert!(
+            same(&few.operator_outputs, &full.operator_outputs),
+            "{kind}"
+        );
+        assert!(
+            same(&few.adversary_outputs, &full.adversary_outputs),
+            "{kind}"
+        );
+        assert!(!few.has_all_states() && few.state(0).is_none());
+        assert!(
+            few.to_csv().starts_with("t,x4,x6,x31,u1,u2,u3,yO1,"),
+            "{kind}"
+        );
+        assert_eq!(few.to_json()["state_nodes"], serde_json::json!([4, 6, 31]));
+    }
+    let cl = ClosedLoop::new(
+        Network::with_nodes(csr, &[0], &[], &[1]).unwrap(),
+        Controller::Open,
+    )
+    .unwrap();
+    let opts = AdaptiveOptions {
+        record: Record::Nodes(vec![n]),
+        ..AdaptiveOptions::default()
+    };
+    let e = simulate_adaptive(&cl, &x0, &grid, &opts).unwrap_err();
+    assert!(e.to_string().contains(&format!("node {}", n + 1)), "{e}");
 }

@@ -34,7 +34,9 @@ pub struct AdversaryCheck {
     pub adversary_difference: f64,
     /// Closed loop: the same for the operator's outputs `y_O`.
     pub operator_difference: f64,
-    /// Closed loop: the same for the full state `x` (the runs really are different).
+    /// Closed loop: the same for the full state `x` (the runs really are different). By the
+    /// adaptive integrator ([`crate::adversary_check_adaptive`]), over its steps rather than the
+    /// samples.
     pub state_difference: f64,
     /// Open loop: the same for `y_A` (what the adversary would see without the controller).
     pub open_loop_difference: f64,
@@ -73,6 +75,43 @@ pub fn adversary_check<B: Backend, M: LinearOperator + Clone>(
     vhat: &DVector<f64>,
     grid: &TimeGrid,
 ) -> Result<AdversaryCheck, SimError> {
+    let (shift, shifted) = shifted_start(cl, init, vhat)?;
+    let open_loop = cl.with_controller(Controller::Open)?;
+    let closed = [
+        simulate_exact(backend, cl, init, grid)?,
+        simulate_exact(backend, cl, &shifted, grid)?,
+    ];
+    let open = [
+        simulate_exact(
+            backend,
+            &open_loop,
+            &InitialState::new(init.x.clone()),
+            grid,
+        )?,
+        simulate_exact(
+            backend,
+            &open_loop,
+            &InitialState::new(shifted.x.clone()),
+            grid,
+        )?,
+    ];
+    let (state_difference, _) = relative_difference(&closed[0].states, &closed[1].states);
+    Ok(AdversaryCheck::from_runs(
+        shift,
+        closed,
+        open,
+        state_difference,
+    ))
+}
+
+/// The shift `alpha = ||x(0)|| / ||vhat||` (1 / ||vhat|| when `x(0) = 0`) and the second run's
+/// start `x(0) + alpha vhat`, with every observer's estimate shifted alike, after checking
+/// `vhat` and `init` against the loop.
+pub(crate) fn shifted_start<M: LinearOperator>(
+    cl: &ClosedLoop<M>,
+    init: &InitialState,
+    vhat: &DVector<f64>,
+) -> Result<(f64, InitialState), SimError> {
     let n = cl.nodes();
     if vhat.len() != n {
         return Err(SimError::DimensionMismatch {
@@ -110,37 +149,35 @@ pub fn adversary_check<B: Backend, M: LinearOperator + Clone>(
         x: &init.x + &delta,
         estimates: Some(estimates.iter().map(|e| e + &delta).collect()),
     };
-    let open_loop = cl.with_controller(Controller::Open)?;
-    let closed = [
-        simulate_exact(backend, cl, init, grid)?,
-        simulate_exact(backend, cl, &shifted, grid)?,
-    ];
-    let open_init = [
-        InitialState::new(init.x.clone()),
-        InitialState::new(shifted.x.clone()),
-    ];
-    let open = [
-        simulate_exact(backend, &open_loop, &open_init[0], grid)?,
-        simulate_exact(backend, &open_loop, &open_init[1], grid)?,
-    ];
-    let (adversary_difference, adversary_gap) =
-        relative_difference(&closed[0].adversary_outputs, &closed[1].adversary_outputs);
-    let (operator_difference, _) =
-        relative_difference(&closed[0].operator_outputs, &closed[1].operator_outputs);
-    let (state_difference, _) = relative_difference(&closed[0].states, &closed[1].states);
-    let (open_loop_difference, open_loop_gap) =
-        relative_difference(&open[0].adversary_outputs, &open[1].adversary_outputs);
-    Ok(AdversaryCheck {
-        shift,
-        closed,
-        open,
-        adversary_difference,
-        operator_difference,
-        state_difference,
-        open_loop_difference,
-        adversary_gap,
-        open_loop_gap,
-    })
+    Ok((shift, shifted))
+}
+
+impl AdversaryCheck {
+    /// The check from its four runs and the runs' relative state difference.
+    pub(crate) fn from_runs(
+        shift: f64,
+        closed: [Trace; 2],
+        open: [Trace; 2],
+        state_difference: f64,
+    ) -> Self {
+        let (adversary_difference, adversary_gap) =
+            relative_difference(&closed[0].adversary_outputs, &closed[1].adversary_outputs);
+        let (operator_difference, _) =
+            relative_difference(&closed[0].operator_outputs, &closed[1].operator_outputs);
+        let (open_loop_difference, open_loop_gap) =
+            relative_difference(&open[0].adversary_outputs, &open[1].adversary_outputs);
+        Self {
+            shift,
+            closed,
+            open,
+            adversary_difference,
+            operator_difference,
+            state_difference,
+            open_loop_difference,
+            adversary_gap,
+            open_loop_gap,
+        }
+    }
 }
 
 /// What the compromised nodes see of an initial-state difference `delta` (two runs `delta`

@@ -174,31 +174,49 @@ impl<M: LinearOperator> ClosedLoop<M> {
     /// The input `u` (length q) at block state `z`.
     pub fn input(&self, z: &[f64]) -> Vec<f64> {
         let n = self.nodes();
-        let q = self.network.inputs();
         let x = &z[..n];
-        let mut u = vec![0.0; q];
         match &self.controller {
-            Controller::Open => {}
+            Controller::ObserverBased { f2, .. } => {
+                // u = -F2 xhat = -F2 (x - e).
+                let mut u = vec![0.0; self.network.inputs()];
+                f2.mul_add(-1.0, x, &mut u);
+                f2.mul_add(1.0, &z[n..2 * n], &mut u);
+                u
+            }
+            Controller::Distributed { f2, .. } => (0..self.network.inputs())
+                .map(|i| {
+                    let e = &z[n * (1 + i)..n * (2 + i)];
+                    -f2.row_dot(i, x) + f2.row_dot(i, e)
+                })
+                .collect(),
+            _ => self.input_sampled(&|j| x[j], &self.input_dots(x)),
+        }
+    }
+
+    /// The functionals of `x` the input of a loop without observers needs beyond single entries
+    /// ([`Gain::dots`](crate::Gain) of a state-feedback gain; none for the other loops).
+    pub(crate) fn input_dots(&self, x: &[f64]) -> Vec<f64> {
+        match &self.controller {
+            Controller::StateFeedback { f2 } => f2.dots(x),
+            _ => Vec::new(),
+        }
+    }
+
+    /// The input of a loop without observers from `x` entry by entry (only the sensors are
+    /// read) and its [`ClosedLoop::input_dots`].
+    pub(crate) fn input_sampled(&self, x: &dyn Fn(usize) -> f64, dots: &[f64]) -> Vec<f64> {
+        let mut u = vec![0.0; self.network.inputs()];
+        match &self.controller {
             Controller::OutputFeedback { f1 } => {
-                let y = self.network.c_o_sparse.mul(x);
+                let y = self.network.c_o_sparse.mul_at(x);
                 for (j, &yj) in y.iter().enumerate() {
                     for (ui, fij) in u.iter_mut().zip(f1.column(j).iter()) {
                         *ui -= fij * yj;
                     }
                 }
             }
-            Controller::StateFeedback { f2 } => f2.mul_add(-1.0, x, &mut u),
-            Controller::ObserverBased { f2, .. } => {
-                // u = -F2 xhat = -F2 (x - e).
-                f2.mul_add(-1.0, x, &mut u);
-                f2.mul_add(1.0, &z[n..2 * n], &mut u);
-            }
-            Controller::Distributed { f2, .. } => {
-                for (i, ui) in u.iter_mut().enumerate() {
-                    let e = &z[n * (1 + i)..n * (2 + i)];
-                    *ui = -f2.row_dot(i, x) + f2.row_dot(i, e);
-                }
-            }
+            Controller::StateFeedback { f2 } => f2.mul_add_dots(-1.0, dots, &mut u),
+            _ => {}
         }
         u
     }

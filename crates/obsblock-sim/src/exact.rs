@@ -90,7 +90,7 @@ pub fn simulate_exact_with<B: Backend, M: LinearOperator>(
 ) -> Result<Trace, SimError> {
     let mut z = cl.initial_vector(init)?;
     let mut prop = Propagator::new(backend, cl.dense_matrix());
-    let mut rec = Recorder::new(cl, record, grid.len());
+    let mut rec = Recorder::new(cl, &record, grid.len())?;
     let times = grid.times();
     rec.push(times[0], z.as_slice());
     let mut next = DVector::zeros(z.len());

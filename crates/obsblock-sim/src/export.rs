@@ -1,11 +1,11 @@
 //! Traces as CSV (one row per sample, labelled columns) and JSON.
 //!
-//! CSV columns, all indices 1-based: `t`, `x1..xn` (node states), for each observer i
-//! `xhat{i}_1..xhat{i}_n` (estimates) and `e{i}_1..e{i}_n` (estimation errors), `u1..uq` (inputs in
-//! actuator order), `yO1..yOh` (operator's outputs in sensor order), `yA1..yAm` (adversary's
-//! outputs in compromised-node order), `enorm{i}` (`||e_i||_2`). Which node each input or output
-//! belongs to is in the JSON's `labels`. With [`crate::Record::Outputs`] the per-node columns are
-//! left out.
+//! CSV columns, all indices 1-based: `t`, `x1..xn` (node states; `x{k}` of the recorded nodes
+//! with [`crate::Record::Nodes`], none with [`crate::Record::Outputs`]), for each observer i
+//! `xhat{i}_1..xhat{i}_n` (estimates) and `e{i}_1..e{i}_n` (estimation errors; full records
+//! only), `u1..uq` (inputs in actuator order), `yO1..yOh` (operator's outputs in sensor order),
+//! `yA1..yAm` (adversary's outputs in compromised-node order), `enorm{i}` (`||e_i||_2`). Which
+//! node each input or output belongs to is in the JSON's `labels`.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -34,10 +34,10 @@ pub(crate) fn write_file(path: &Path, contents: &[u8]) -> Result<(), SimError> {
 impl Trace {
     /// The CSV header (see the module docs).
     pub fn csv_header(&self) -> Vec<String> {
-        let full = self.states.nrows() == self.nodes;
+        let full = self.estimates(0).is_some();
         let mut h = vec!["t".to_string()];
+        h.extend(self.state_nodes.iter().map(|k| format!("x{}", k + 1)));
         if full {
-            h.extend((1..=self.nodes).map(|k| format!("x{k}")));
             for i in 1..=self.observers() {
                 h.extend((1..=self.nodes).map(|k| format!("xhat{i}_{k}")));
                 h.extend((1..=self.nodes).map(|k| format!("e{i}_{k}")));
@@ -52,7 +52,6 @@ impl Trace {
 
     /// The trace as CSV text, one row per sample.
     pub fn to_csv(&self) -> String {
-        let full = self.states.nrows() == self.nodes;
         let mut out = self.csv_header().join(",");
         out.push('\n');
         let estimates: Vec<DMatrix<f64>> = (0..self.observers())
@@ -60,12 +59,10 @@ impl Trace {
             .collect();
         for k in 0..self.samples() {
             let mut row = vec![self.t[k]];
-            if full {
-                row.extend(self.states.column(k).iter());
-                for (e, xhat) in self.errors.iter().zip(&estimates) {
-                    row.extend(xhat.column(k).iter());
-                    row.extend(e.column(k).iter());
-                }
+            row.extend(self.states.column(k).iter());
+            for (e, xhat) in self.errors.iter().zip(&estimates) {
+                row.extend(xhat.column(k).iter());
+                row.extend(e.column(k).iter());
             }
             row.extend(self.inputs.column(k).iter());
             row.extend(self.operator_outputs.column(k).iter());
@@ -82,18 +79,16 @@ impl Trace {
         out
     }
 
-    /// The trace as JSON: `t`, `x` (one list per sample), `observers` (each with `estimate`,
-    /// `error`, `error_norm`), `u`, `y_O`, `y_A` and node `labels`.
+    /// The trace as JSON: `t`, `x` (one list per sample, of the nodes `state_nodes` names),
+    /// `observers` (each with `estimate`, `error`, `error_norm`), `u`, `y_O`, `y_A` and node
+    /// `labels`.
     pub fn to_json(&self) -> Value {
-        let full = self.states.nrows() == self.nodes;
         let observers: Vec<Value> = (0..self.observers())
             .map(|i| {
                 let mut o = json!({ "observer": i + 1, "error_norm": self.error_norms[i] });
-                if full {
+                if let Some(xhat) = self.estimates(i) {
                     o["error"] = json!(columns(&self.errors[i]));
-                    if let Some(xhat) = self.estimates(i) {
-                        o["estimate"] = json!(columns(&xhat));
-                    }
+                    o["estimate"] = json!(columns(&xhat));
                 }
                 o
             })
@@ -108,8 +103,9 @@ impl Trace {
             "y_A": columns(&self.adversary_outputs),
             "labels": self.labels,
         });
-        if full {
+        if !self.state_nodes.is_empty() {
             v["x"] = json!(columns(&self.states));
+            v["state_nodes"] = json!(self.state_nodes.iter().map(|k| k + 1).collect::<Vec<_>>());
         }
         v
     }

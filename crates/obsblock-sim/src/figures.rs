@@ -115,12 +115,12 @@ pub fn error_norm_figure(trace: &Trace) -> Result<Figure, SimError> {
     Ok(fig)
 }
 
-/// Node states `x_k(t)` and inputs `u(t)`.
+/// Node states `x_k(t)` (of every node, or of the nodes the trace recorded) and inputs `u(t)`.
 pub fn state_figure(trace: &Trace) -> Result<Figure, SimError> {
-    if trace.states.nrows() != trace.nodes {
+    if trace.state_nodes.is_empty() {
         return Err(SimError::InvalidOption {
             what: "trace",
-            reason: "record the full trace (Record::Full) to plot states".into(),
+            reason: "record states (Record::Full or Record::Nodes) to plot them".into(),
         });
     }
     let mut fig = Figure::new(
@@ -129,10 +129,20 @@ pub fn state_figure(trace: &Trace) -> Result<Figure, SimError> {
         PANEL_HEIGHT,
     );
     fig.panels.push(Panel {
-        title: "States x_k(t)".into(),
+        title: if trace.has_all_states() {
+            "States x_k(t)".into()
+        } else {
+            format!(
+                "States x_k(t) of {} of the {} nodes",
+                trace.state_nodes.len(),
+                trace.nodes
+            )
+        },
         x_label: "time t".into(),
         y_label: "x_k(t)".into(),
-        series: rows_as_lines(&trace.t, &trace.states, |k| format!("x{}", k + 1)),
+        series: rows_as_lines(&trace.t, &trace.states, |r| {
+            format!("x{}", trace.state_nodes[r] + 1)
+        }),
         ..Panel::default()
     });
     if trace.inputs.nrows() > 0 && trace.kind != "open" {

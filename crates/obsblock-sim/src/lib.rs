@@ -38,6 +38,7 @@
 //! assert!(trace.state(grid.len() - 1).unwrap().norm() < 1e-2);
 //! ```
 
+mod adaptive;
 pub mod adversary;
 mod error;
 mod expm;
@@ -55,6 +56,7 @@ mod export;
 pub mod figures;
 pub mod identify;
 
+pub use adaptive::{adversary_check_adaptive, simulate_adaptive};
 pub use adversary::{
     AdversaryCheck, DifferenceView, adversary_check, difference_view, real_direction,
 };
@@ -66,5 +68,5 @@ pub use grid::TimeGrid;
 pub use identify::{IdentifiedModel, identify_modes};
 pub use network::{Controller, Gain, LocalObserver, Network, selector};
 pub use operator::{CompactCsr, LinearOperator};
-pub use rk45::{AdaptiveOptions, AdaptiveStats, Stepper, simulate_adaptive};
+pub use rk45::{AdaptiveOptions, AdaptiveStats, Stepper};
 pub use trace::{NodeLabels, Record, Trace};

@@ -39,9 +39,21 @@ impl Sparse {
 
     /// `M x` as a new vector.
     pub(crate) fn mul(&self, x: &[f64]) -> Vec<f64> {
+        self.mul_at(&|j| x[j])
+    }
+
+    /// `M x` for an `x` given entry by entry (only the [`Sparse::columns`] are read).
+    pub(crate) fn mul_at(&self, x: &dyn Fn(usize) -> f64) -> Vec<f64> {
         let mut y = vec![0.0; self.rows];
-        self.mul_add(1.0, x, &mut y);
+        for &(i, j, v) in &self.entries {
+            y[i] += v * x(j);
+        }
         y
+    }
+
+    /// The columns that hold nonzeros (with repeats).
+    pub(crate) fn columns(&self) -> impl Iterator<Item = usize> + '_ {
+        self.entries.iter().map(|e| e.1)
     }
 }
 
@@ -263,18 +275,36 @@ impl Gain {
 
     /// `y += alpha * F2 x`.
     pub(crate) fn mul_add(&self, alpha: f64, x: &[f64], y: &mut [f64]) {
+        self.mul_add_dots(alpha, &self.dots(x), y);
+    }
+
+    /// The linear functionals of `x` that `F2 x` is made of: `W^T x` for a low-rank gain, the
+    /// rows' products `F2 x` for a dense one.
+    pub(crate) fn dots(&self, x: &[f64]) -> Vec<f64> {
         match self {
             Self::Dense(f) => {
+                let mut d = vec![0.0; f.nrows()];
                 for (j, &xj) in x.iter().enumerate() {
-                    for (yi, fij) in y.iter_mut().zip(f.column(j).iter()) {
-                        *yi += alpha * fij * xj;
+                    for (di, fij) in d.iter_mut().zip(f.column(j).iter()) {
+                        *di += fij * xj;
                     }
                 }
+                d
             }
-            Self::LowRank { g, w } => {
-                for k in 0..g.ncols() {
-                    let t = crate::vector::dot(w.column(k).as_slice(), x);
-                    for (yi, gik) in y.iter_mut().zip(g.column(k).iter()) {
+            Self::LowRank { w, .. } => w
+                .column_iter()
+                .map(|c| crate::vector::dot(c.as_slice(), x))
+                .collect(),
+        }
+    }
+
+    /// `y += alpha * F2 x` from [`Gain::dots`] of `x`.
+    pub(crate) fn mul_add_dots(&self, alpha: f64, dots: &[f64], y: &mut [f64]) {
+        match self {
+            Self::Dense(_) => y.iter_mut().zip(dots).for_each(|(yi, d)| *yi += alpha * d),
+            Self::LowRank { g, .. } => {
+                for (gk, &t) in g.column_iter().zip(dots) {
+                    for (yi, gik) in y.iter_mut().zip(gk.iter()) {
                         *yi += alpha * gik * t;
                     }
                 }

@@ -13,13 +13,13 @@
 //! is explicit: its stability bound limits `h |lambda_max|` to about 3.3, so a loop with large
 //! observer gains is stiff and should be propagated exactly (see [`crate::simulate_exact`]).
 
+use std::ops::Range;
+
 use rayon::prelude::*;
 
 use crate::SimError;
-use crate::closed_loop::{ClosedLoop, InitialState};
-use crate::grid::TimeGrid;
 use crate::operator::LinearOperator;
-use crate::trace::{Record, Recorder, Trace};
+use crate::trace::Record;
 use crate::vector::{CHUNK, PARALLEL_LEN, by_chunks};
 
 // Dormand–Prince tableau (the nodes c_i are not needed: the system is autonomous).
@@ -59,7 +59,7 @@ const D6: f64 = -1453857185.0 / 822651844.0;
 const D7: f64 = 69997945.0 / 29380423.0;
 
 /// Tolerances and limits of the adaptive integrator.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct AdaptiveOptions {
     /// Relative tolerance (per component).
     pub rtol: f64,
@@ -259,7 +259,7 @@ impl<'a, A: LinearOperator + ?Sized> Stepper<'a, A> {
         };
         s.op.apply(&s.y, &mut s.k[0]);
         s.stats.applications += 1;
-        s.h = match opts.initial_step {
+        s.h = match s.opts.initial_step {
             Some(h) => h,
             None => s.initial_step(),
         };
@@ -305,6 +305,11 @@ impl<'a, A: LinearOperator + ?Sized> Stepper<'a, A> {
     /// Current time.
     pub fn t(&self) -> f64 {
         self.t
+    }
+
+    /// The time the last accepted step started from.
+    pub fn t_old(&self) -> f64 {
+        self.t_old
     }
 
     /// Current state.
@@ -400,61 +405,45 @@ impl<'a, A: LinearOperator + ?Sized> Stepper<'a, A> {
 
     /// The continuous extension of the last accepted step at time `t` in `[t_old, t]`.
     pub fn interpolate(&self, t: f64, out: &mut [f64]) {
-        let h = self.h_last;
-        let theta = if h > 0.0 {
-            ((t - self.t_old) / h).clamp(0.0, 1.0)
+        let (theta, h) = (self.theta(t), self.h_last);
+        let parts = self.parts(0..out.len());
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = continuous(theta, h, parts.map(|p| p[i]));
+        }
+    }
+
+    /// Where `t` lies in the last accepted step, as the fraction `theta` of its length.
+    pub(crate) fn theta(&self, t: f64) -> f64 {
+        if self.h_last > 0.0 {
+            ((t - self.t_old) / self.h_last).clamp(0.0, 1.0)
         } else {
             1.0
-        };
-        let theta1 = 1.0 - theta;
-        let [k1, _, k3, k4, k5, k6, k7] = &self.k;
-        for i in 0..out.len() {
-            let y0 = self.y_old[i];
-            let ydiff = self.y[i] - y0;
-            let bspl = h * k1[i] - ydiff;
-            let r4 = ydiff - h * k7[i] - bspl;
-            let r5 =
-                h * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i]);
-            out[i] = y0 + theta * (ydiff + theta1 * (bspl + theta * (r4 + theta1 * r5)));
         }
+    }
+
+    /// The size of the last accepted step.
+    pub(crate) fn last_step(&self) -> f64 {
+        self.h_last
+    }
+
+    /// Entries `range` of the eight vectors the continuous extension combines: `y_old`, `y`,
+    /// `k_1`, `k_3`, ..., `k_7` of the last accepted step.
+    pub(crate) fn parts(&self, range: Range<usize>) -> [&[f64]; 8] {
+        let [k1, _, k3, k4, k5, k6, k7] = &self.k;
+        [&self.y_old, &self.y, k1, k3, k4, k5, k6, k7].map(|v| &v[range.clone()])
     }
 }
 
-/// Simulate a loop on a grid with the adaptive integrator (for loops too large to propagate
-/// exactly); samples come from the continuous extension.
-pub fn simulate_adaptive<M: LinearOperator>(
-    cl: &ClosedLoop<M>,
-    init: &InitialState,
-    grid: &TimeGrid,
-    opts: &AdaptiveOptions,
-) -> Result<(Trace, AdaptiveStats), SimError> {
-    let z0 = cl.initial_vector(init)?;
-    let times = grid.times();
-    let mut rec = Recorder::new(cl, opts.record, grid.len());
-    rec.push(times[0], z0.as_slice());
-    if times.len() == 1 {
-        return Ok((rec.finish(), AdaptiveStats::default()));
-    }
-    let mut stepper = Stepper::new(cl, times[0], z0.as_slice(), *opts)?;
-    let mut sample = vec![0.0; z0.len()];
-    let mut next = 1;
-    let end = grid.end();
-    while next < times.len() {
-        let t = stepper.step(end)?;
-        if stepper.y().iter().any(|v| !v.is_finite()) {
-            return Err(SimError::Diverged { t });
-        }
-        while next < times.len() && (times[next] <= t || t == end) {
-            if times[next] == t {
-                rec.push(t, stepper.y());
-            } else {
-                stepper.interpolate(times[next], &mut sample);
-                rec.push(times[next], &sample);
-            }
-            next += 1;
-        }
-    }
-    Ok((rec.finish(), stepper.stats()))
+/// Hairer's fourth-order continuous extension at `theta` of one entry of [`Stepper::parts`] (or
+/// of any linear functional of them: it is linear in the eight values).
+pub(crate) fn continuous(theta: f64, h: f64, p: [f64; 8]) -> f64 {
+    let [y0, y1, k1, k3, k4, k5, k6, k7] = p;
+    let theta1 = 1.0 - theta;
+    let ydiff = y1 - y0;
+    let bspl = h * k1 - ydiff;
+    let r4 = ydiff - h * k7 - bspl;
+    let r5 = h * (D1 * k1 + D3 * k3 + D4 * k4 + D5 * k5 + D6 * k6 + D7 * k7);
+    y0 + theta * (ydiff + theta1 * (bspl + theta * (r4 + theta1 * r5)))
 }
 
 #[cfg(test)]
