@@ -206,15 +206,26 @@ def simulate(
     t_end: Optional[float] = None,
     dt: Optional[float] = None,
     x0: Any = None,
+    nodes: Optional[Sequence[int]] = None,
+    engine: Optional[str] = None,
     dense_flop_limit: Optional[float] = None,
 ) -> dict:
-    """Design, close the loop, simulate it exactly, and run the adversary check.
+    """Design, close the loop, simulate it, and run the adversary check.
 
     Args:
         approach: ``"auto"`` (default: distributed observers when the scenario
             gives local sensors, else output feedback when it exists, else the
-            observer-based loop), ``"output"``, ``"observer"``,
+            observer-based loop when there is one, else state feedback),
+            ``"output"``, ``"state"`` (``u = -F2 x``), ``"observer"``,
             ``"distributed"``, ``"open"`` (no control).
+        engine: ``"dense"`` (exact propagation, every loop, up to 4000
+            states), ``"sparse"`` (the sparse design and adaptive integration
+            over the sparse Laplacian: output or state feedback at any size), or
+            ``"auto"`` (default: dense while the loop has observers or exact
+            propagation fits, else sparse).
+        nodes: the nodes (1-based) whose states the trace keeps; default every
+            node on the dense engine, and on the sparse engine the compromised,
+            actuated and sensed nodes and 8 more spread over the network.
         t_end, dt: end time and sample step (default: the scenario's, else 10
             and 0.01).
         x0: the initial state: an array of n values, or ``"ramp"`` (1..n, the
@@ -228,7 +239,7 @@ def simulate(
 
     Returns:
         A dict of numpy arrays, samples along the last axis: ``t`` (K,),
-        ``states`` (n, K), ``estimation_errors`` (observers, n, K),
+        ``states`` (one row per node of ``state_nodes``, 1-based), ``estimation_errors`` (observers, n, K),
         ``estimation_error_norm`` (observers, K), ``inputs``,
         ``operator_outputs`` and ``adversary_outputs`` (rows per node);
         ``adversary``: the check (two initial states ``shift * vhat`` apart):
@@ -237,7 +248,10 @@ def simulate(
         ``state_difference``, ``shift``, per-sample ``gap`` and
         ``open_loop_gap``, and both runs' compromised outputs
         ``closed_loop_outputs`` / ``open_loop_outputs`` (2, m, K);
-        ``eigenvalues`` (``open_loop``, ``closed_loop``), ``lambda_p``,
+        ``eigenvalues`` (``open_loop``, ``closed_loop``; ``None`` on the sparse
+        engine), ``engine`` (``name``, ``chosen_because``, ``propagation``, and
+        the adaptive integrator's ``rtol``, ``atol``, ``steps``,
+        ``rejected_steps``, ``products``), ``lambda_p``,
         ``convergence_time``, ``approach`` (the loop that ran) and ``design``
         (the report, as :func:`design` returns it).
     """
@@ -251,6 +265,7 @@ def simulate(
         text,
         is_json,
         approach=approach,
+        engine=engine,
         backend=backend,
         mode_index=_index(mode_index, "mode_index"),
         lambda_p=_lambda(lambda_p),
@@ -264,9 +279,11 @@ def simulate(
         dt=None if dt is None else float(dt),
         x0=start,
         x0_values=values,
+        nodes=_ids(nodes),
         dense_flop_limit=_limit(dense_flop_limit),
     )
     out["design"] = convert(json.loads(out["design"]))
+    out["engine"] = json.loads(out["engine"])
     return out
 
 

@@ -42,6 +42,7 @@ def simulate(
     is_json: bool,
     *,
     approach: Optional[str] = None,
+    engine: Optional[str] = None,
     backend: Optional[str] = None,
     mode_index: Optional[int] = None,
     lambda_p: Optional[tuple[float, float]] = None,
@@ -55,6 +56,7 @@ def simulate(
     dt: Optional[float] = None,
     x0: Optional[str] = None,
     x0_values: Optional[list[float]] = None,
+    nodes: Optional[list[int]] = None,
     dense_flop_limit: Optional[float] = None,
 ) -> dict: ...
 def robustness(

@@ -176,9 +176,10 @@ pub fn check(
 /// text under `"design"`.
 #[pyfunction]
 #[pyo3(signature = (
-    scenario_text, is_json, *, approach=None, backend=None, mode_index=None, lambda_p=None,
-    block=None, block_count=None, block_among=None, blocking=None, sensors=None, direction=None,
-    t_end=None, dt=None, x0=None, x0_values=None, dense_flop_limit=None
+    scenario_text, is_json, *, approach=None, engine=None, backend=None, mode_index=None,
+    lambda_p=None, block=None, block_count=None, block_among=None, blocking=None, sensors=None,
+    direction=None, t_end=None, dt=None, x0=None, x0_values=None, nodes=None,
+    dense_flop_limit=None
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate<'py>(
@@ -186,6 +187,7 @@ pub fn simulate<'py>(
     scenario_text: &str,
     is_json: bool,
     approach: Option<&str>,
+    engine: Option<&str>,
     backend: Option<&str>,
     mode_index: Option<usize>,
     lambda_p: Option<(f64, f64)>,
@@ -199,6 +201,7 @@ pub fn simulate<'py>(
     dt: Option<f64>,
     x0: Option<&str>,
     x0_values: Option<Vec<f64>>,
+    nodes: Option<Vec<usize>>,
     dense_flop_limit: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let choices = Choices {
@@ -228,18 +231,24 @@ pub fn simulate<'py>(
                 )));
             }
         };
+        let design = choices.options(&label)?;
         let options = SimulateOptions {
             approach: choice("approach", approach)?.unwrap_or_default(),
-            design: choices.options(&label)?,
+            design: DesignOptions {
+                engine: choice("engine", engine)?.unwrap_or(design.engine),
+                ..design
+            },
             t_end,
             dt,
             start,
+            nodes,
         };
         let simulation = pipeline::simulate(&scenario, &options)?;
         let report = to_json(&simulation.report)?;
-        Ok((simulation, report))
+        let engine = to_json(&simulation.engine)?;
+        Ok((simulation, report, engine))
     })?;
-    simulation_dict(py, &outcome.0, outcome.1)
+    simulation_dict(py, &outcome.0, outcome.1, outcome.2)
 }
 
 fn array2(m: &DMatrix<f64>) -> Array2<f64> {
@@ -268,6 +277,7 @@ fn simulation_dict<'py>(
     py: Python<'py>,
     s: &Simulation,
     report: String,
+    engine: String,
 ) -> PyResult<Bound<'py, PyDict>> {
     let t = &s.trace;
     let (n, k) = (t.nodes, t.t.len());
@@ -275,6 +285,8 @@ fn simulation_dict<'py>(
     out.set_item("approach", s.approach)?;
     out.set_item("t", t.t.clone().into_pyarray(py))?;
     out.set_item("states", array2(&t.states).into_pyarray(py))?;
+    let state_nodes: Vec<usize> = t.state_nodes.iter().map(|k| k + 1).collect();
+    out.set_item("state_nodes", state_nodes.into_pyarray(py))?;
     out.set_item(
         "estimation_errors",
         array3(t.errors.iter(), n, k).into_pyarray(py),
@@ -295,10 +307,16 @@ fn simulation_dict<'py>(
         "lambda_p",
         PyComplex::from_doubles(py, s.lambda_p.re, s.lambda_p.im),
     )?;
-    let eigenvalues = PyDict::new(py);
-    eigenvalues.set_item("open_loop", complex_array(py, &s.eigenvalues.0))?;
-    eigenvalues.set_item("closed_loop", complex_array(py, &s.eigenvalues.1))?;
-    out.set_item("eigenvalues", eigenvalues)?;
+    match &s.eigenvalues {
+        Some((open, closed)) => {
+            let eigenvalues = PyDict::new(py);
+            eigenvalues.set_item("open_loop", complex_array(py, open))?;
+            eigenvalues.set_item("closed_loop", complex_array(py, closed))?;
+            out.set_item("eigenvalues", eigenvalues)?;
+        }
+        None => out.set_item("eigenvalues", py.None())?,
+    }
+    out.set_item("engine", engine)?;
     let c = &s.check;
     let adversary = PyDict::new(py);
     adversary.set_item("max_output_difference", c.adversary_difference)?;

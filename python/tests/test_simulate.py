@@ -64,3 +64,23 @@ def test_long_calls_release_the_gil():
     # all; released, it ticks about once per millisecond for the whole design.
     assert elapsed > 0.02, "the design was too quick to tell"
     assert ticks > 0.3 * elapsed / 0.001, (ticks, elapsed)
+
+
+def test_both_engines_simulate_the_same_state_feedback():
+    runs = {engine: obsblock.simulate("paper", approach="state", engine=engine, nodes=[1, 7],
+                                      t_end=5.0, dt=0.1)
+            for engine in ("dense", "sparse")}
+    dense, sparse = runs["dense"], runs["sparse"]
+    assert sparse["engine"]["name"] == "sparse" and dense["engine"]["name"] == "dense"
+    assert sparse["engine"]["propagation"] == "adaptive" and sparse["engine"]["steps"] > 0
+    assert sparse["eigenvalues"] is None and dense["eigenvalues"] is not None
+    assert list(sparse["state_nodes"]) == [1, 7] == list(dense["state_nodes"])
+    assert sparse["states"].shape == dense["states"].shape == (2, 51)
+    for key in ("states", "adversary_outputs", "inputs"):
+        scale = np.max(np.abs(dense[key]))
+        assert np.max(np.abs(sparse[key] - dense[key])) <= 1e-6 * scale, key
+    for run in runs.values():
+        assert run["adversary"]["max_output_difference"] < 1e-10
+        assert run["adversary"]["open_loop_output_difference"] > 1e-5
+    with pytest.raises(obsblock.ObsblockError, match="observer-based loops"):
+        obsblock.simulate("paper", approach="observer", engine="sparse", t_end=1.0)

@@ -255,6 +255,7 @@ fn the_observer_loop_hides_a_combination_of_every_blocked_eigenvector() {
             t_end: Some(20.0),
             dt: Some(0.05),
             start: Start::Ramp,
+            nodes: None,
         };
         simulate(&paper, &options).unwrap()
     };

@@ -12,6 +12,9 @@
 //! since the method is linear in the state for a fixed step sequence, their difference is the
 //! run from `alpha vhat` to rounding, as with exact propagation: the closed loop's
 //! indistinguishability is measured at rounding level, not at the integrator's tolerance.
+//! That needs every mode inside the method's stability region: with steps at its edge (where
+//! the error control of a stiff loop puts them) the rounding errors of the fast modes grow up to
+//! the tolerance. Cap `max_step` at about `3 / rho` for the loop's spectral radius `rho`.
 
 use nalgebra::DVector;
 

@@ -256,7 +256,22 @@ fn large_networks_default_to_the_sparse_path_and_dense_commands_refuse_them() {
     assert_eq!(state["factors"]["right"][0].as_array().unwrap().len(), 5000);
 
     let large = generate("9000", "ws9000.edges");
-    assert_clean_failure(&["simulate", &large], "above the dense path's limit");
+    assert_clean_failure(
+        &["simulate", &large, "--engine", "dense"],
+        "above the dense path's limit",
+    );
+    let out = obsblock(&["simulate", &large, "--t-end", "2", "--json"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let json: Value = serde_json::from_str(&stdout(&out)).unwrap();
+    assert_eq!(json["engine"]["name"], "sparse");
+    assert!(json["adversary"]["max_output_difference"].as_f64().unwrap() < 1e-10);
+    assert!(
+        json["adversary"]["open_loop_output_difference"]
+            .as_f64()
+            .unwrap()
+            > 1e-5
+    );
+    assert!(json["state_nodes"].as_array().unwrap().len() >= 8);
     assert_clean_failure(
         &["check", &large, "--engine", "dense"],
         "above the dense check's limit",

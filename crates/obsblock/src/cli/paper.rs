@@ -140,6 +140,8 @@ fn simulations(args: &Args) -> CliResult {
         simulate::run(simulate::Args {
             scenario: scenario.into(),
             approach,
+            engine: obsblock::pipeline::Engine::Auto,
+            nodes: None,
             t_end: None,
             dt: None,
             x0: Some("ramp".into()),

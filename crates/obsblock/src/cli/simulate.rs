@@ -1,14 +1,16 @@
 //! `obsblock simulate`: design a scenario's controller (the same gains as `obsblock design`), close
-//! the loop, simulate it exactly in error coordinates and show what the adversary sees.
+//! the loop, simulate it (exactly in error coordinates on the dense engine, adaptively over the
+//! sparse Laplacian on the sparse one) and show what the adversary sees.
 //!
 //! Prints a summary (error norms at a few times, when the observers converged, the adversary
 //! check) or, with `--json`, `{"t", "estimation_error_norm" (one list per observer),
-//! "adversary": {"max_output_difference", "operator_output_difference", ...}, ...}`; with
-//! `--out DIR` writes the trace (CSV, JSON) and the figures (SVG, PNG) there.
+//! "adversary": {"max_output_difference", "operator_output_difference", ...}, "engine": {...},
+//! "state_nodes", ...}`; with `--out DIR` writes the trace (CSV, JSON) and the figures (SVG,
+//! PNG) there.
 
 use std::path::{Path, PathBuf};
 
-use obsblock::pipeline::{Loop, SimulateOptions, Simulation, Start, simulate};
+use obsblock::pipeline::{Engine, Loop, SimulateOptions, Simulation, Start, simulate};
 use obsblock_linalg::C64;
 use obsblock_sim::{AdversaryCheck, figures};
 use serde_json::{Value, json};
@@ -23,10 +25,22 @@ pub struct Args {
     /// Scenario file (JSON or edge list) or built-in name (paper, paper-observer, paper-distributed).
     pub scenario: String,
     /// Which closed loop: auto (distributed observers when the scenario gives local sensors,
-    /// else output feedback when Algorithm 1 succeeds, else the observer-based loop), output,
-    /// observer, distributed, open (no control).
+    /// else output feedback when Algorithm 1 succeeds, else the observer-based loop when there
+    /// is one, else state feedback), output, state (u = -F2 x), observer, distributed, open (no
+    /// control).
     #[arg(long, value_enum, default_value_t)]
     pub approach: Loop,
+    /// dense: exact propagation in error coordinates, every loop, up to 4000 states; sparse:
+    /// the sparse design and adaptive integration over the sparse Laplacian, output or state
+    /// feedback at any size; auto: dense while the loop has observers or exact propagation fits
+    /// (4000 states and the budget), else sparse.
+    #[arg(long, value_enum, default_value_t)]
+    pub engine: Engine,
+    /// Nodes (1-based, comma-separated) whose states the trace keeps (default: every node on
+    /// the dense engine; on the sparse engine the compromised, actuated and sensed nodes and 8
+    /// more spread over the network).
+    #[arg(long, value_delimiter = ',')]
+    pub nodes: Option<Vec<usize>>,
     /// End time (default: the scenario's, else 10).
     #[arg(long, allow_negative_numbers = true, value_parser = finite)]
     pub t_end: Option<f64>,
@@ -94,11 +108,13 @@ fn write_outputs(dir: &Path, o: &Simulation) -> Result<Vec<String>, CliError> {
         )?;
     }
     figure(figures::adversary_figure(&o.check), "adversary")?;
-    let blocked = C64::new(-o.lambda_p.re, -o.lambda_p.im);
-    figure(
-        figures::eigenvalue_figure(&o.eigenvalues.0, &o.eigenvalues.1, Some(blocked)),
-        "eigenvalues",
-    )?;
+    if let Some((open, closed)) = &o.eigenvalues {
+        let blocked = C64::new(-o.lambda_p.re, -o.lambda_p.im);
+        figure(
+            figures::eigenvalue_figure(open, closed, Some(blocked)),
+            "eigenvalues",
+        )?;
+    }
     Ok(files)
 }
 
@@ -120,13 +136,30 @@ fn summary_text(
     dir: Option<&Path>,
 ) -> String {
     let t = &o.trace;
+    let e = &o.engine;
+    let how = match (e.steps, e.products, e.rtol) {
+        (Some(steps), Some(products), Some(rtol)) => format!(
+            "sparse engine; adaptive Dormand-Prince, rtol {rtol:.0e}: {steps} steps, {products} \
+             sparse products over the four runs"
+        ),
+        _ => format!("backend {backend}; exact propagation in error coordinates"),
+    };
     let mut s = format!(
-        "obsblock simulate: {label}, {} loop, {} nodes, t in [0, {}] with {} samples (backend {backend}; exact propagation in error coordinates)\n",
+        "obsblock simulate: {label}, {} loop, {} nodes, t in [0, {}] with {} samples ({how})\n  engine {} ({})\n",
         o.approach,
         t.nodes,
         t.t[t.t.len() - 1],
-        t.samples()
+        t.samples(),
+        e.name,
+        e.chosen_because,
     );
+    if !t.has_all_states() && !t.state_nodes.is_empty() {
+        let ids: Vec<String> = t.state_nodes.iter().map(|k| (k + 1).to_string()).collect();
+        s.push_str(&format!(
+            "  the trace keeps the states of nodes {}\n",
+            ids.join(", ")
+        ));
+    }
     if t.observers() > 0 {
         s.push_str("\nestimation error ||e_i(t)||:\n");
         let picks: Vec<usize> = [0.0, 0.1, 0.25, 0.5, 1.0]
@@ -177,10 +210,14 @@ pub fn run(args: Args) -> CliResult {
     let scenario = load_scenario(&args.scenario)?;
     let options = SimulateOptions {
         approach: args.approach,
-        design: args.choice.options(&args.scenario),
+        design: obsblock::pipeline::DesignOptions {
+            engine: args.engine,
+            ..args.choice.options(&args.scenario)
+        },
         t_end: args.t_end,
         dt: args.dt,
         start: start(args.x0.as_deref())?,
+        nodes: args.nodes,
     };
     let outcome = simulate(&scenario, &options).map_err(fail)?;
     let backend_name = args.choice.backend.name();
@@ -196,6 +233,8 @@ pub fn run(args: Args) -> CliResult {
             "t": outcome.trace.t,
             "estimation_error_norm": outcome.trace.error_norms,
             "adversary": adversary_json(&outcome.check),
+            "engine": outcome.engine,
+            "state_nodes": outcome.trace.state_nodes.iter().map(|k| k + 1).collect::<Vec<_>>(),
             "convergence_time": outcome.convergence_time(),
             "files": files,
         }))?;
@@ -222,6 +261,8 @@ mod tests {
         Args {
             scenario: scenario.into(),
             approach: Loop::Auto,
+            engine: Engine::Auto,
+            nodes: None,
             t_end: Some(2.0),
             dt: Some(0.05),
             x0: None,

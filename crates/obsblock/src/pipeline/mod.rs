@@ -45,6 +45,7 @@ mod robustness;
 mod robustness_run;
 pub mod rules;
 mod simulate;
+mod simulate_sparse;
 mod source;
 mod sparse;
 
@@ -64,7 +65,10 @@ pub use place::{PartialReport, PlaceOptions, PlaceReport, place};
 pub use report::*;
 pub use robustness_run::{MonteCarloReport, RobustnessOptions, RobustnessRun, robustness};
 pub use rules::{AUTO_SPARSE_FROM, SNAP_TOLERANCE};
-pub use simulate::{CONVERGED, Loop, MAX_EXACT_DIM, SimulateOptions, Simulation, Start, simulate};
+pub use simulate::{
+    CONVERGED, Loop, MAX_EXACT_DIM, SAMPLED_NODES, SimulateOptions, Simulation, SimulationEngine,
+    Start, simulate,
+};
 pub use source::load_scenario;
 
 use obsblock_graph::Scenario;

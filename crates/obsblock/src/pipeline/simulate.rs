@@ -1,14 +1,20 @@
 //! [`simulate`]: design a scenario's controller with [`design`](super::design) (the same gains
-//! as `obsblock design`), close the loop, propagate it exactly in error coordinates, and run the
-//! adversary check: two initial states a multiple of `vhat` apart give the same compromised
-//! outputs. `obsblock simulate` and the Python bindings call it; they only render the result.
+//! as `obsblock design`), close the loop, propagate it, and run the adversary check: two initial
+//! states a multiple of `vhat` apart give the same compromised outputs. `obsblock simulate` and
+//! the Python bindings call it; they only render the result.
+//!
+//! Two engines, one meaning: the dense engine propagates exactly in error coordinates (every
+//! loop, up to [`MAX_EXACT_DIM`] states); the sparse engine (`simulate_sparse.rs`) designs with
+//! the sparse engine and integrates output or state feedback adaptively over the sparse
+//! Laplacian, keeping the states of a few nodes only. Both measure the adversary's view the
+//! same way, at rounding level.
 
 use nalgebra::{DMatrix, DVector};
 use obsblock_graph::{Rng, Scenario};
 use obsblock_linalg::{Backend, C64};
 use obsblock_sim::{
-    AdversaryCheck, ClosedLoop, Controller, Gain, InitialState, LocalObserver, Network, SimError,
-    TimeGrid, Trace, adversary_check, figures, real_direction, simulate_exact,
+    AdversaryCheck, ClosedLoop, Controller, Gain, InitialState, LocalObserver, Network, Record,
+    SimError, TimeGrid, Trace, adversary_check, figures, real_direction, simulate_exact_with,
 };
 
 use super::{
@@ -20,17 +26,33 @@ use super::{
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
 pub enum Loop {
     /// Distributed observers when the scenario gives local sensors, else output feedback when
-    /// Algorithm 1 succeeds, else the observer-based loop.
+    /// Algorithm 1 succeeds, else the observer-based loop when there is one (dense engine), else
+    /// state feedback.
     #[default]
     Auto,
     /// Output feedback `u = -F1 y_O`.
     Output,
-    /// State feedback with a Luenberger observer, `u = -F2 xhat`.
+    /// Ideal state feedback `u = -F2 x`, every state measured (the loop the observer-based
+    /// designs converge to).
+    State,
+    /// State feedback with a Luenberger observer, `u = -F2 xhat` (dense engine).
     Observer,
-    /// One observer per actuation node, `u_i = -f_i^T xhat_i`.
+    /// One observer per actuation node, `u_i = -f_i^T xhat_i` (dense engine).
     Distributed,
     /// No control (what the adversary sees without the controller).
     Open,
+}
+
+impl Loop {
+    /// Whether the loop has observers (full pole placement, and exact propagation: their gains
+    /// make the loop stiff).
+    fn has_observers(self, scenario: &Scenario) -> bool {
+        match self {
+            Self::Observer | Self::Distributed => true,
+            Self::Auto => scenario.design().local_sensors.is_some(),
+            Self::Output | Self::State | Self::Open => false,
+        }
+    }
 }
 
 /// The initial state `x(0)`.
@@ -54,9 +76,12 @@ pub enum Start {
 pub struct SimulateOptions {
     /// Which closed loop.
     pub approach: Loop,
-    /// The design's choices: mode, blocking, sensors, backend, formula. Its `approach`, `engine`
-    /// and `full` are set here: the design approach from [`SimulateOptions::approach`], the dense
-    /// engine (exact propagation is dense) and full gains.
+    /// The design's choices: mode, blocking, sensors, backend, formula. Its `engine` is the
+    /// simulation's ([`Engine::Auto`]: dense while the loop has observers, or exact propagation
+    /// of its `n` states fits [`MAX_EXACT_DIM`] and the budget; sparse otherwise). Its
+    /// `approach` and `full` are set here (the design approach from
+    /// [`SimulateOptions::approach`], full gains); its `dense_flop_limit` also bounds the
+    /// propagation.
     pub design: DesignOptions,
     /// End time (default: the scenario's, else 10).
     pub t_end: Option<f64>,
@@ -64,6 +89,10 @@ pub struct SimulateOptions {
     pub dt: Option<f64>,
     /// The initial state.
     pub start: Start,
+    /// The nodes (1-based) whose states the trace keeps. `None`: every node on the dense
+    /// engine; on the sparse engine the compromised, actuated and sensed nodes and
+    /// [`SAMPLED_NODES`] more spread evenly over the network.
+    pub nodes: Option<Vec<usize>>,
 }
 
 /// Largest block system propagated exactly (the matrix exponential is dense).
@@ -72,21 +101,53 @@ pub const MAX_EXACT_DIM: usize = 4000;
 /// Observers count as converged below this fraction of their initial error.
 pub const CONVERGED: f64 = 1e-3;
 
+/// The sparse engine's trace keeps, by default, this many nodes besides the roles' (node 1, node
+/// n, and evenly spaced ones between).
+pub const SAMPLED_NODES: usize = 8;
+
 /// What one simulation produced.
 #[derive(Debug, Clone)]
 pub struct Simulation {
-    /// The loop that ran: `open`, `output`, `observer` or `distributed`.
+    /// The loop that ran: `open`, `output`, `state`, `observer` or `distributed`.
     pub approach: &'static str,
-    /// The samples: states, estimation errors, inputs and outputs.
+    /// The samples: inputs and outputs, the recorded nodes' states, estimation errors.
     pub trace: Trace,
     /// The adversary check along `vhat` (closed loop) and `v_p` (open loop).
     pub check: AdversaryCheck,
-    /// Open- and closed-loop eigenvalues of the simulated system (for the eigenvalue figure).
-    pub eigenvalues: (Vec<C64>, Vec<C64>),
+    /// Open- and closed-loop eigenvalues of the simulated system (for the eigenvalue figure);
+    /// `None` on the sparse engine (a full spectrum is what it avoids).
+    pub eigenvalues: Option<(Vec<C64>, Vec<C64>)>,
     /// The blocked eigenvalue of `L`.
     pub lambda_p: C64,
     /// The design whose gains were simulated.
     pub report: DesignReport,
+    /// Which engine propagated the loop, why, and its work.
+    pub engine: SimulationEngine,
+}
+
+/// The engine of a simulation (the `engine` object of `obsblock simulate --json`).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct SimulationEngine {
+    /// `dense` or `sparse`.
+    pub name: &'static str,
+    /// Why this engine (`asked for`, or the automatic rule and its numbers).
+    pub chosen_because: String,
+    /// `exact` (matrix exponential) or `adaptive` (Dormand–Prince 5(4) with the sparse
+    /// Laplacian; each pair of adversary-check runs integrated as one system).
+    pub propagation: &'static str,
+    /// Adaptive: the relative and absolute tolerances per state.
+    pub rtol: Option<f64>,
+    /// Adaptive: the absolute tolerance.
+    pub atol: Option<f64>,
+    /// Adaptive: the largest step, `3 / rho` for the loop's spectral bound `rho`, which keeps
+    /// every mode inside the method's stability region (so rounding errors do not grow).
+    pub max_step: Option<f64>,
+    /// Adaptive: accepted steps over the four runs (two pairs).
+    pub steps: Option<usize>,
+    /// Adaptive: rejected steps.
+    pub rejected_steps: Option<usize>,
+    /// Adaptive: products with the Laplacian over the four runs.
+    pub products: Option<usize>,
 }
 
 impl Simulation {
@@ -97,60 +158,148 @@ impl Simulation {
     }
 }
 
+/// The validated request and the designed loop, for either engine.
+pub(crate) struct Prepared {
+    pub init: InitialState,
+    pub grid: TimeGrid,
+    /// 0-based; `None` for every node.
+    pub nodes: Option<Vec<usize>>,
+    pub name: &'static str,
+    pub controller: Controller,
+    /// 0-based sensor nodes of the loop.
+    pub sensors: Vec<usize>,
+    /// The direction the adversary must not see.
+    pub direction: DVector<f64>,
+    pub report: DesignReport,
+    pub chosen_because: String,
+}
+
 /// Simulate the closed loop `options` ask for on `scenario`, and the adversary's view of it.
 ///
 /// # Errors
-/// [`PipelineError::BadInput`] for a bad time grid or initial state, a loop the design cannot
-/// provide (output feedback where Algorithm 1 fails, observers without sensors) or a system too
-/// large to propagate exactly; the design's own errors as [`design`] returns them.
+/// [`PipelineError::BadInput`] for a bad time grid, initial state or node list, a loop the
+/// design or the engine cannot provide (output feedback where Algorithm 1 fails, observers
+/// without sensors or on the sparse engine) or a system too large to propagate exactly;
+/// [`PipelineError::TooCostly`] above the budget; the design's own errors as [`design`] returns
+/// them.
 pub fn simulate(
     scenario: &Scenario,
     options: &SimulateOptions,
 ) -> Result<Simulation, PipelineError> {
-    match options.design.backend {
-        BackendChoice::Nalgebra => run(&obsblock_linalg::Nalgebra, scenario, options),
-        BackendChoice::Faer => run(&obsblock_linalg::Faer, scenario, options),
-    }
-}
-
-fn sim_error(e: SimError) -> PipelineError {
-    PipelineError::bad_input(e.to_string())
-}
-
-fn run<B: Backend>(
-    backend: &B,
-    scenario: &Scenario,
-    options: &SimulateOptions,
-) -> Result<Simulation, PipelineError> {
     let n = scenario.network().node_count();
-    let x0 = initial_state(&options.start, scenario, n)?;
+    let init = InitialState::new(initial_state(&options.start, scenario, n)?);
     let spec = scenario.simulation();
     let t_end = options.t_end.or(spec.and_then(|s| s.t_end)).unwrap_or(10.0);
     let dt = options.dt.or(spec.and_then(|s| s.dt)).unwrap_or(0.01);
     let grid = TimeGrid::uniform(0.0, t_end, dt).map_err(sim_error)?;
+    let nodes = options
+        .nodes
+        .as_deref()
+        .map(|ids| zero_based_nodes(ids, n))
+        .transpose()?;
+    let (engine, chosen_because) = engine_for(options, scenario, grid.len())?;
     let (approach, design_approach) = resolve(options.approach, scenario);
-    let report = report_for(scenario, options, design_approach)?;
-    let (name, ctrl, sensors) = controller(approach, &report)?;
+    let report = report_for(scenario, options, design_approach, engine)?;
+    let (name, controller, sensors) = controller(approach, &report)?;
+    let direction = blocked_direction(name, &report)?;
+    let prepared = Prepared {
+        init,
+        grid,
+        nodes,
+        name,
+        controller,
+        sensors,
+        direction,
+        report,
+        chosen_because,
+    };
+    let limit = options.design.dense_flop_limit;
+    match (engine, options.design.backend) {
+        (Engine::Sparse, _) => super::simulate_sparse::run(scenario, prepared, limit),
+        (_, BackendChoice::Nalgebra) => run(&obsblock_linalg::Nalgebra, scenario, prepared, limit),
+        (_, BackendChoice::Faer) => run(&obsblock_linalg::Faer, scenario, prepared, limit),
+    }
+}
+
+pub(crate) fn sim_error(e: SimError) -> PipelineError {
+    PipelineError::bad_input(e.to_string())
+}
+
+/// The simulation's engine and why: observers need the dense engine (pole placement, and exact
+/// propagation of a stiff loop); `auto` keeps the dense engine while exact propagation of the
+/// `n` plant states fits [`MAX_EXACT_DIM`] and the budget.
+fn engine_for(
+    options: &SimulateOptions,
+    scenario: &Scenario,
+    samples: usize,
+) -> Result<(Engine, String), PipelineError> {
+    let n = scenario.network().node_count();
+    let observers = options.approach.has_observers(scenario);
+    let exact = super::cost::propagation_cost(n, samples);
+    let fits = exact.flops <= options.design.dense_flop_limit;
+    match options.design.engine {
+        Engine::Dense => Ok((Engine::Dense, "asked for (--engine dense)".into())),
+        Engine::Sparse if observers => Err(PipelineError::bad_input_with_hint(
+            "the sparse engine simulates output and state feedback only: observer-based loops \
+             need full pole placement, and their gains make the loop too stiff for the adaptive \
+             integrator",
+            "simulate with the dense engine (--engine dense, up to 4000 states), or choose              --approach output or state",
+        )),
+        Engine::Sparse => Ok((Engine::Sparse, "asked for (--engine sparse)".into())),
+        Engine::Auto if observers => Ok((
+            Engine::Dense,
+            "auto: the loop has observers (dense engine)".into(),
+        )),
+        Engine::Auto if n <= MAX_EXACT_DIM && fits => Ok((
+            Engine::Dense,
+            format!(
+                "auto: exact propagation of {n} states takes about {:.1e} operations, within the \
+                 budget",
+                exact.flops
+            ),
+        )),
+        Engine::Auto if n > MAX_EXACT_DIM => Ok((
+            Engine::Sparse,
+            format!("auto: {n} states, above the {MAX_EXACT_DIM} that exact propagation handles"),
+        )),
+        Engine::Auto => Ok((
+            Engine::Sparse,
+            format!(
+                "auto: exact propagation of {n} states takes about {:.1e} operations, above the \
+                 budget",
+                exact.flops
+            ),
+        )),
+    }
+}
+
+/// The dense engine: exact propagation in error coordinates.
+fn run<B: Backend>(
+    backend: &B,
+    scenario: &Scenario,
+    p: Prepared,
+    limit: f64,
+) -> Result<Simulation, PipelineError> {
     let plant = crate::plant_of(scenario)?;
     let network = Network::with_nodes(
         plant.laplacian().clone(),
         plant.actuators(),
-        &sensors,
+        &p.sensors,
         plant.compromised(),
     )
     .map_err(sim_error)?;
-    let cl = ClosedLoop::new(network, ctrl).map_err(sim_error)?;
+    let cl = ClosedLoop::new(network, p.controller).map_err(sim_error)?;
     if cl.state_dim() > MAX_EXACT_DIM {
         return Err(PipelineError::bad_input_with_hint(
             format!(
                 "the closed loop has {} states; exact propagation handles up to {MAX_EXACT_DIM}",
                 cl.state_dim()
             ),
-            "for large networks use the obsblock-sim library's adaptive integrator (simulate_adaptive)",
+            "the sparse engine (--engine sparse) simulates output or state feedback at any size",
         ));
     }
-    super::cost::propagation_cost(cl.state_dim(), grid.len())
-        .within(options.design.dense_flop_limit)?;
+    let grid = &p.grid;
+    super::cost::propagation_cost(cl.state_dim(), grid.len()).within(limit)?;
     // The trace and the adversary check's two runs keep every state at every sample.
     let bytes = 3.0 * 8.0 * cl.state_dim() as f64 * grid.len() as f64;
     if let Some(available) = obsblock_graph::available_memory()
@@ -158,8 +307,7 @@ fn run<B: Backend>(
     {
         return Err(PipelineError::bad_input_with_hint(
             format!(
-                "{} samples of {} states need about {:.1} GiB, and this machine has {:.1} GiB \
-                 available",
+                "{} samples of {} states need about {:.1} GiB, and this machine has {:.1} GiB                  available",
                 grid.len(),
                 cl.state_dim(),
                 bytes / f64::from(1u32 << 30),
@@ -168,12 +316,35 @@ fn run<B: Backend>(
             "a larger --dt or a shorter --t-end",
         ));
     }
-    let init = InitialState::new(x0);
-    let trace = simulate_exact(backend, &cl, &init, &grid).map_err(sim_error)?;
-    // The direction the adversary must not see: the vhat of the gain that closed the loop
-    // (F1's for output feedback, F2's for the observer-based loops), v_p in the open loop; with
-    // several blocked modes, a combination of every vhat_i (weights 1, 1/2, 1/3, ...).
-    let blocked = &report.blocked_mode;
+    let record = p.nodes.map_or(Record::Full, Record::Nodes);
+    let trace = simulate_exact_with(backend, &cl, &p.init, grid, record).map_err(sim_error)?;
+    let check = adversary_check(backend, &cl, &p.init, &p.direction, grid).map_err(sim_error)?;
+    let eigenvalues = figures::loop_eigenvalues(backend, &cl).map_err(sim_error)?;
+    Ok(Simulation {
+        approach: p.name,
+        trace,
+        check,
+        eigenvalues: Some(eigenvalues),
+        lambda_p: C64::from(p.report.blocked_mode.lambda_p),
+        report: p.report,
+        engine: SimulationEngine {
+            name: "dense",
+            chosen_because: p.chosen_because,
+            propagation: "exact",
+            rtol: None,
+            atol: None,
+            max_step: None,
+            steps: None,
+            rejected_steps: None,
+            products: None,
+        },
+    })
+}
+
+/// The direction the adversary must not see: the vhat of the gain that closed the loop (F1's
+/// for output feedback, F2's for the state-feedback loops), v_p in the open loop; with several
+/// blocked modes, a combination of every vhat_i (weights 1, 1/2, 1/3, ...).
+fn blocked_direction(name: &str, report: &DesignReport) -> Result<DVector<f64>, PipelineError> {
     let several: Vec<&Vec<Complex>> = report
         .blocked_modes
         .iter()
@@ -186,7 +357,7 @@ fn run<B: Backend>(
             .and_then(|o| o.v_hat.as_ref())
             .into_iter()
             .collect(),
-        "open" => blocked.v_p.as_ref().into_iter().collect(),
+        "open" => report.blocked_mode.v_p.as_ref().into_iter().collect(),
         _ if several.len() > 1 => several,
         _ => report
             .state_feedback
@@ -208,16 +379,32 @@ fn run<B: Backend>(
         ));
         direction += v.unscale(v.norm() * (i + 1) as f64);
     }
-    let check = adversary_check(backend, &cl, &init, &direction, &grid).map_err(sim_error)?;
-    let eigenvalues = figures::loop_eigenvalues(backend, &cl).map_err(sim_error)?;
-    Ok(Simulation {
-        approach: name,
-        trace,
-        check,
-        eigenvalues,
-        lambda_p: C64::from(blocked.lambda_p),
-        report,
-    })
+    // An eigenvector's sign is the eigensolver's choice (the two engines' differ), and the
+    // open loop's second run starts at x(0) + alpha v_p: fix the sign so that the largest entry
+    // is positive, so both engines run the same two states. (vhat's sign is the shared rules'.)
+    if name == "open" && direction[direction.iamax()] < 0.0 {
+        direction.neg_mut();
+    }
+    Ok(direction)
+}
+
+/// 1-based node ids to sorted, distinct 0-based indices, each checked against `n`.
+fn zero_based_nodes(ids: &[usize], n: usize) -> Result<Vec<usize>, PipelineError> {
+    if ids.is_empty() {
+        return Err(PipelineError::bad_input_with_hint(
+            "the list of nodes to record is empty",
+            "name at least one node (1-based), or leave the option out for the default",
+        ));
+    }
+    if let Some(&bad) = ids.iter().find(|&&k| k == 0 || k > n) {
+        return Err(PipelineError::bad_input(format!(
+            "node {bad} to record is not a node of the network (1..={n})"
+        )));
+    }
+    let mut nodes: Vec<usize> = ids.iter().map(|k| k - 1).collect();
+    nodes.sort_unstable();
+    nodes.dedup();
+    Ok(nodes)
 }
 
 fn initial_state(
@@ -266,22 +453,25 @@ fn resolve(approach: Loop, scenario: &Scenario) -> (Loop, Approach) {
         }
         Loop::Auto => (Loop::Auto, Approach::All),
         Loop::Output => (Loop::Output, Approach::Output),
+        Loop::State => (Loop::State, Approach::State),
         Loop::Observer => (Loop::Observer, Approach::Observer),
         Loop::Distributed => (Loop::Distributed, Approach::Distributed),
         Loop::Open => (Loop::Open, Approach::State),
     }
 }
 
-/// The pipeline's report for the loop to simulate. The open loop needs no feasible design:
-/// a report whose approaches all failed still names the mode and its open-loop eigenvector.
+/// The pipeline's report for the loop to simulate, from the simulation's engine. The open loop
+/// needs no feasible design: a report whose approaches all failed still names the mode and its
+/// open-loop eigenvector.
 fn report_for(
     scenario: &Scenario,
     options: &SimulateOptions,
     approach: Approach,
+    engine: Engine,
 ) -> Result<DesignReport, PipelineError> {
     let options_for_design = DesignOptions {
         approach,
-        engine: Engine::Dense,
+        engine,
         full: true,
         ..options.design.clone()
     };
@@ -321,6 +511,13 @@ fn zero_based(ids: &[usize]) -> Vec<usize> {
     ids.iter().map(|k| k - 1).collect()
 }
 
+/// State feedback `u = -F2 x`, when it was designed.
+fn state_loop(report: &DesignReport) -> Result<Controller, PipelineError> {
+    Ok(Controller::StateFeedback {
+        f2: f2_gain(report)?,
+    })
+}
+
 /// Close the loop the approach asks for with the designed gains.
 fn controller(
     approach: Loop,
@@ -348,6 +545,15 @@ fn controller(
             ),
             "simulate the observer-based loop instead (approach observer)",
         )),
+        Loop::State => Ok(("state", state_loop(report)?, sensors)),
+        Loop::Auto
+            if !report
+                .observer
+                .as_ref()
+                .is_some_and(|o| o.status == Status::Ok) =>
+        {
+            Ok(("state", state_loop(report)?, sensors))
+        }
         Loop::Observer | Loop::Auto => match &report.observer {
             Some(o) if o.status == Status::Ok => {
                 let k = o.k.as_ref().map_or_else(|| DMatrix::zeros(0, 0), matrix);
