@@ -10,6 +10,9 @@
 //!   the machine's attainable memory bandwidth to compare the product's throughput with.
 //! * `adaptive_steps/sparse/ws-<n>`: 200 Dormand–Prince steps (six Laplacian products plus
 //!   rank-one updates each) of the 100,000-node loop (quick: 10,000 nodes, 20 steps).
+//! * `adaptive_adversary_check/sparse/ws-<n>`: the adversary check of `obsblock simulate`'s
+//!   sparse engine on the same loop: two pairs of runs over `[0, 2]`, 201 samples of ten
+//!   recorded nodes, the step capped at `3 / rho` as the pipeline caps it.
 //!
 //! Before the criterion groups, the target run of the issue is timed once and printed:
 //! 10,000 adaptive steps of the 100,000-node network under rank-one state feedback (quick:
@@ -29,7 +32,7 @@ use obsblock_graph::generate::watts_strogatz;
 use obsblock_linalg::{Faer, Nalgebra};
 use obsblock_sim::{
     AdaptiveOptions, ClosedLoop, CompactCsr, Controller, Gain, InitialState, LinearOperator,
-    Network, Stepper, TimeGrid, simulate_exact,
+    Network, Record, Stepper, TimeGrid, adversary_check_adaptive, simulate_exact,
 };
 
 const SEED: u64 = 2026;
@@ -163,6 +166,32 @@ fn adaptive_steps(c: &mut Criterion) {
     group.finish();
 }
 
+fn adaptive_adversary_check(c: &mut Criterion) {
+    let n = large_n();
+    let cl = ws_loop(n, sparse_laplacian);
+    let init = InitialState::new(DVector::from_vec(values(n, 1)));
+    let vhat = DVector::from_vec(values(n, 5));
+    let grid = TimeGrid::uniform(0.0, 2.0, 0.01).expect("grid");
+    let rho = cl.network().laplacian().max_abs_row_sum();
+    let opts = AdaptiveOptions {
+        rtol: 1e-8,
+        atol: 1e-8,
+        max_step: Some(3.0 / rho),
+        record: Record::Nodes((0..10).map(|k| k * (n / 10)).collect()),
+        ..AdaptiveOptions::default()
+    };
+    let mut group = c.benchmark_group("adaptive_adversary_check");
+    group_settings(&mut group, n);
+    group.bench_function(bench_id("sparse", Some(Family::WattsStrogatz), n), |b| {
+        b.iter(|| {
+            let (check, stats) =
+                adversary_check_adaptive(&cl, &init, &vhat, &grid, &opts).expect("check");
+            (check.open_loop_difference, stats.accepted)
+        })
+    });
+    group.finish();
+}
+
 /// CPU time (user + system, all threads) of this process so far, from `/proc/self/stat` (Linux;
 /// `None` elsewhere). On a shared machine it tells the cost apart from the waiting.
 fn cpu_seconds() -> Option<f64> {
@@ -246,6 +275,7 @@ fn benches(c: &mut Criterion) {
     csr_matvec(c);
     memory_triad(c);
     adaptive_steps(c);
+    adaptive_adversary_check(c);
 }
 
 criterion_group!(name = sim; config = configure(Criterion::default()); targets = benches);

@@ -30,13 +30,13 @@ def _lambda(value: Optional[Number]) -> Optional[tuple]:
     return (z.real, z.imag)
 
 
-def _ids(values: Optional[Sequence[int]]) -> Optional[list]:
+def _ids(values: Optional[Sequence[int]], what: str = "sensors") -> Optional[list]:
     if values is None:
         return None
     out = node_ids(values)
     for v in out:
         if not isinstance(v, int) or isinstance(v, bool) or v < 0:
-            raise ObsblockError(f"sensors must be 1-based node ids, not {v!r}")
+            raise ObsblockError(f"{what} must be 1-based node ids, not {v!r}")
     return out
 
 
@@ -239,7 +239,8 @@ def simulate(
 
     Returns:
         A dict of numpy arrays, samples along the last axis: ``t`` (K,),
-        ``states`` (one row per node of ``state_nodes``, 1-based), ``estimation_errors`` (observers, n, K),
+        ``states`` (one row per node of ``state_nodes``, 1-based),
+        ``estimation_errors`` (observers, n, K; n is 0 when ``nodes`` is given),
         ``estimation_error_norm`` (observers, K), ``inputs``,
         ``operator_outputs`` and ``adversary_outputs`` (rows per node);
         ``adversary``: the check (two initial states ``shift * vhat`` apart):
@@ -250,7 +251,7 @@ def simulate(
         ``closed_loop_outputs`` / ``open_loop_outputs`` (2, m, K);
         ``eigenvalues`` (``open_loop``, ``closed_loop``; ``None`` on the sparse
         engine), ``engine`` (``name``, ``chosen_because``, ``propagation``, and
-        the adaptive integrator's ``rtol``, ``atol``, ``steps``,
+        the adaptive integrator's ``rtol``, ``atol``, ``max_step``, ``steps``,
         ``rejected_steps``, ``products``), ``lambda_p``,
         ``convergence_time``, ``approach`` (the loop that ran) and ``design``
         (the report, as :func:`design` returns it).
@@ -279,7 +280,7 @@ def simulate(
         dt=None if dt is None else float(dt),
         x0=start,
         x0_values=values,
-        nodes=_ids(nodes),
+        nodes=_ids(nodes, "nodes"),
         dense_flop_limit=_limit(dense_flop_limit),
     )
     out["design"] = convert(json.loads(out["design"]))

@@ -289,7 +289,12 @@ fn simulation_dict<'py>(
     out.set_item("state_nodes", state_nodes.into_pyarray(py))?;
     out.set_item(
         "estimation_errors",
-        array3(t.errors.iter(), n, k).into_pyarray(py),
+        array3(
+            t.errors.iter(),
+            t.errors.first().map_or(n, |e| e.nrows()),
+            k,
+        )
+        .into_pyarray(py),
     )?;
     let norms = Array2::from_shape_fn((t.error_norms.len(), k), |(i, j)| t.error_norms[i][j]);
     out.set_item("estimation_error_norm", norms.into_pyarray(py))?;

@@ -8,7 +8,9 @@
 #![allow(clippy::unwrap_used)]
 
 use nalgebra::DMatrix;
-use obsblock::pipeline::{DesignOptions, Engine, Loop, SimulateOptions, Simulation, simulate};
+use obsblock::pipeline::{
+    DesignOptions, Engine, Loop, SimulateOptions, Simulation, Start, simulate,
+};
 use obsblock_graph::generate::{RoleOverlap, random_roles, watts_strogatz};
 use obsblock_graph::{Rng, Scenario};
 
@@ -140,6 +142,23 @@ fn the_automatic_rule_and_the_refusals_say_why() {
         let e = refuse(Loop::State, Engine::Sparse, Some(nodes));
         assert_eq!(e.kind(), "bad_input", "{e}");
     }
+    // A start at rest: the first run stays at 0 (no tolerance to scale by), the second is the
+    // shift alone; both engines run it.
+    for engine in [Engine::Dense, Engine::Sparse] {
+        let options = SimulateOptions {
+            approach: Loop::State,
+            design: DesignOptions {
+                engine,
+                ..DesignOptions::default()
+            },
+            t_end: Some(1.0),
+            start: Start::Given(vec![0.0; 600]),
+            ..SimulateOptions::default()
+        };
+        let at_rest = simulate(&s, &options).unwrap_or_else(|e| panic!("{engine:?}: {e}"));
+        assert!(at_rest.check.open_loop_difference.is_finite());
+        assert!(at_rest.trace.adversary_outputs.iter().all(|v| *v == 0.0));
+    }
     // A horizon the adaptive integration would take too long for is refused before starting.
     let options = SimulateOptions {
         approach: Loop::State,
@@ -155,4 +174,32 @@ fn the_automatic_rule_and_the_refusals_say_why() {
     let e = simulate(&s, &options).unwrap_err();
     assert_eq!(e.kind(), "too_costly", "{e}");
     assert!(e.to_string().contains("adaptive integration"), "{e}");
+}
+
+#[test]
+fn long_runs_report_their_progress_to_a_listener() {
+    use std::cell::RefCell;
+    use std::rc::Rc;
+    let s = scenario(7);
+    let seen = Rc::new(RefCell::new(Vec::<String>::new()));
+    let sink = Rc::clone(&seen);
+    obsblock_graph::progress::listen(
+        move |m: &str| sink.borrow_mut().push(m.to_string()),
+        || run(&s, Loop::State, Engine::Sparse, None),
+    );
+    let seen = seen.borrow();
+    for want in [
+        "Lanczos:",
+        "slowest modes computed",
+        "closed loop: the adversary check's two runs",
+        "open loop: the adversary check's two runs",
+        "integrating: t = ",
+    ] {
+        assert!(
+            seen.iter().any(|m| m.contains(want)),
+            "{want} not in {seen:#?}"
+        );
+    }
+    // Nobody listens outside: the same run reports nothing and prints nothing.
+    assert!(!obsblock_graph::progress::is_listening());
 }

@@ -52,6 +52,7 @@ mod error;
 pub mod generate;
 mod laplacian;
 mod network;
+pub mod progress;
 mod rng;
 mod roles;
 pub mod scenario;

@@ -5,7 +5,8 @@
 //! recorded nodes', the sensors' and the compromised nodes' entries and the input functionals
 //! (`W^T x` of a low-rank gain). The extension is linear in the step's vectors, so those few
 //! numbers are interpolated instead of the whole state: on a 10^6-node loop a sample costs a
-//! few dozen flops instead of reading eight vectors of 8 MB.
+//! few dozen flops instead of reading eight vectors of 8 MB (a step with samples in it adds the
+//! input functionals of its eight vectors: eight dot products per rank of a state feedback).
 //!
 //! [`adversary_check_adaptive`] integrates each pair of runs (from `x(0)` and from
 //! `x(0) + alpha vhat`) as one system of twice the size. Both runs then take the same steps, and
@@ -43,8 +44,20 @@ fn integrate<A: LinearOperator + ?Sized>(
     let mut stepper = Stepper::new(op, times[0], z0, opts.clone())?;
     let mut next = 1;
     let end = grid.end();
+    let tenth = (end - times[0]) / 10.0;
+    let mut reported = times[0];
     while next < times.len() {
         let t = stepper.step(end)?;
+        if t - reported >= tenth && t < end {
+            reported = t;
+            obsblock_graph::progress::report(|| {
+                let s = stepper.stats();
+                format!(
+                    "integrating: t = {t:.3} of {end} ({} steps, {} products with the loop)",
+                    s.accepted, s.applications
+                )
+            });
+        }
         if stepper.y().iter().any(|v| !v.is_finite()) {
             return Err(SimError::Diverged { t });
         }
@@ -200,7 +213,9 @@ pub fn adversary_check_adaptive<M: LinearOperator + Clone>(
     }
     let (shift, shifted) = shifted_start(cl, init, vhat)?;
     let open_loop = cl.with_controller(Controller::Open)?;
+    obsblock_graph::progress::report(|| "closed loop: the adversary check's two runs".into());
     let (closed, closed_stats, state_difference) = run_pair(cl, &init.x, &shifted.x, grid, opts)?;
+    obsblock_graph::progress::report(|| "open loop: the adversary check's two runs".into());
     let (open, open_stats, _) = run_pair(&open_loop, &init.x, &shifted.x, grid, opts)?;
     let stats = AdaptiveStats {
         accepted: closed_stats.accepted + open_stats.accepted,

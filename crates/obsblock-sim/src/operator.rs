@@ -188,6 +188,14 @@ impl CompactCsr {
         self.matrix.nnz()
     }
 
+    /// `max_i sum_j |A_ij|`, the infinity norm: a bound on the spectral radius (for a Laplacian
+    /// `2 max_i L_ii`, and its spectrum lies in the disc through 0 and that bound, Gershgorin).
+    pub fn max_abs_row_sum(&self) -> f64 {
+        (0..self.matrix.dim())
+            .map(|i| self.row(i).map(|(_, v)| v.abs()).sum::<f64>())
+            .fold(0.0, f64::max)
+    }
+
     /// The entries of row `i` as `(column, value)` pairs.
     pub fn row(&self, i: usize) -> impl Iterator<Item = (usize, f64)> + '_ {
         self.matrix.row(i)

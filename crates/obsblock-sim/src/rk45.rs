@@ -200,6 +200,12 @@ fn last_stage(y_new: &mut [f64], part: &mut [f64], y: &[f64], h: f64, ks: [&[f64
     }
 }
 
+/// `x / sk`, an error or size measured in its tolerance `sk`; an exactly zero `x` is 0 also when
+/// `sk` is (atol 0 and a component at 0: nothing to control there, not 0 / 0).
+fn scaled(x: f64, sk: f64) -> f64 {
+    if x == 0.0 { 0.0 } else { x / sk }
+}
+
 /// `sum_i (h (part_i + e_7 k7_i) / (atol + rtol max(|y_i|, |y_new_i|)))^2`, in parallel for long
 /// vectors.
 fn error_sum(y: &[f64], y_new: &[f64], part: &[f64], k7: &[f64], h: f64, tol: (f64, f64)) -> f64 {
@@ -209,7 +215,7 @@ fn error_sum(y: &[f64], y_new: &[f64], part: &[f64], k7: &[f64], h: f64, tol: (f
             .map(|i| {
                 let e = h * (part[i] + E7 * k7[i]);
                 let sk = atol + rtol * y[i].abs().max(y_new[i].abs());
-                (e / sk) * (e / sk)
+                scaled(e, sk).powi(2)
             })
             .sum()
     };
@@ -273,8 +279,10 @@ impl<'a, A: LinearOperator + ?Sized> Stepper<'a, A> {
         let (mut dnf, mut dny) = (0.0, 0.0);
         for (y, f) in self.y.iter().zip(&self.k[0]) {
             let sk = atol + rtol * y.abs();
-            dnf += (f / sk).powi(2);
-            dny += (y / sk).powi(2);
+            if sk > 0.0 {
+                dnf += (f / sk).powi(2);
+                dny += (y / sk).powi(2);
+            }
         }
         let hmax = self.opts.max_step.unwrap_or(f64::INFINITY);
         let mut h = if dnf <= 1e-10 || dny <= 1e-10 {
@@ -290,7 +298,9 @@ impl<'a, A: LinearOperator + ?Sized> Stepper<'a, A> {
         let mut der2 = 0.0;
         for ((y, f1), f0) in self.y.iter().zip(&rest[0]).zip(&f0[0]) {
             let sk = atol + rtol * y.abs();
-            der2 += ((f1 - f0) / sk).powi(2);
+            if sk > 0.0 {
+                der2 += ((f1 - f0) / sk).powi(2);
+            }
         }
         let der2 = (der2 / n).sqrt() / h;
         let der12 = der2.max((dnf / n).sqrt());

@@ -279,6 +279,9 @@ fn run(
                 solves,
             });
         }
+        obsblock_graph::progress::report(|| {
+            format!("shift-invert Arnoldi: {solves} solves, largest residual {worst:.1e}")
+        });
         // Thick restart on the wanted Ritz vectors and half the rest of the basis' best.
         let mut keep = keep_target;
         if keep < size && is_split_pair(&eig.values, &order, keep) {

@@ -252,6 +252,13 @@ impl SparseDesign {
             modes = SparseModes::compute(&plant, window, &eigen)?;
         }
         obsblock_assign::distinct_modes(&modes, &blocked)?;
+        obsblock_graph::progress::report(|| {
+            format!(
+                "{} slowest modes computed; the null-space step of mode {}",
+                modes.len(),
+                p + 1
+            )
+        });
         let mut steps = Vec::with_capacity(blocked.len());
         for &i in &blocked {
             let gap = modes.gap(i);

@@ -408,6 +408,16 @@ fn thick_restart(
                 upper,
             });
         }
+        obsblock_graph::progress::report(|| {
+            let converged = order[..k]
+                .iter()
+                .enumerate()
+                .filter(|&(rank, &c)| {
+                    (beta * vectors[(size - 1, c)]).abs() <= params.goal(rank, k) * scale
+                })
+                .count();
+            format!("Lanczos: {matvecs} products, {converged} of {k} modes converged")
+        });
         if matvecs >= params.max_matvecs {
             return Err(SparseError::NotConverged {
                 what: "thick-restart Lanczos",

@@ -7,7 +7,7 @@
 use serde_json::Value;
 
 mod common;
-use common::{obsblock, stderr, stdout};
+use common::{obsblock, obsblock_with, stderr, stdout};
 
 /// Round to 6 significant digits and clamp values below 1e-9 (rounding noise) to zero, so a
 /// snapshot is the same on every backend and platform.
@@ -260,8 +260,17 @@ fn large_networks_default_to_the_sparse_path_and_dense_commands_refuse_them() {
         &["simulate", &large, "--engine", "dense"],
         "above the dense path's limit",
     );
-    let out = obsblock(&["simulate", &large, "--t-end", "2", "--json"]);
+    // Progress lines go to stderr (forced on here: stderr is not a terminal), never to stdout.
+    let out = obsblock_with(
+        &["simulate", &large, "--t-end", "2", "--json"],
+        &[("OBSBLOCK_PROGRESS", "1")],
+    );
     assert!(out.status.success(), "{}", stderr(&out));
+    assert!(
+        stderr(&out).starts_with("obsblock:") && stderr(&out).contains("read 9000 nodes"),
+        "{}",
+        stderr(&out)
+    );
     let json: Value = serde_json::from_str(&stdout(&out)).unwrap();
     assert_eq!(json["engine"]["name"], "sparse");
     assert!(json["adversary"]["max_output_difference"].as_f64().unwrap() < 1e-10);

@@ -65,6 +65,15 @@ impl Deflation<'_> {
             }
             live = active(&rr);
             steps += 1;
+            if steps % 100 == 0 {
+                obsblock_graph::progress::report(|| {
+                    let worst = (0..N)
+                        .filter(|&l| live[l])
+                        .map(|l| (rr[l] / goal[l]).sqrt() * params.tolerance)
+                        .fold(0.0, f64::max);
+                    format!("bordered solves: {steps} CG steps, residual {worst:.1e}")
+                });
+            }
         }
         self.project_out(y, 2);
         Ok(iterations)

@@ -15,6 +15,7 @@ mod design_report;
 mod generate;
 mod paper;
 mod place;
+mod progress;
 mod robustness;
 mod simulate;
 
@@ -145,7 +146,7 @@ pub fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    let result = match cli.command {
+    let result = progress::shown(|| match cli.command {
         Command::Paper(a) => paper::run(a),
         Command::Check(a) => check::run(a),
         Command::Design(a) => design::run(a),
@@ -153,7 +154,7 @@ pub fn main() -> ExitCode {
         Command::Simulate(a) => simulate::run(a),
         Command::Robustness(a) => robustness::run(a),
         Command::Generate(a) => generate::run(a),
-    };
+    });
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

@@ -98,10 +98,12 @@ fn write_outputs(dir: &Path, o: &Simulation) -> Result<Vec<String>, CliError> {
     };
     figure(figures::state_figure(&o.trace)?, "states")?;
     if o.trace.observers() > 0 {
-        figure(
-            figures::estimation_error_figure(&o.trace)?,
-            "estimation-errors",
-        )?;
+        if o.trace.estimates(0).is_some() {
+            figure(
+                figures::estimation_error_figure(&o.trace)?,
+                "estimation-errors",
+            )?;
+        }
         figure(
             figures::error_norm_figure(&o.trace)?,
             "estimation-error-norms",

@@ -18,6 +18,20 @@ pub(crate) fn complex_vec<'a>(zs: impl IntoIterator<Item = &'a C64>) -> Vec<Comp
     zs.into_iter().map(|&z| complex(z)).collect()
 }
 
+/// An eigenvector as the report gives it: scaled by the unit number that makes its first entry
+/// of largest modulus (within `1e-6` relative, so that rounding cannot pick another) real and
+/// positive. An eigensolver's sign or phase is its own choice; this one is the same on both
+/// engines.
+pub(crate) fn eigenvector(zs: impl IntoIterator<Item = C64>) -> Vec<Complex> {
+    let v: Vec<C64> = zs.into_iter().collect();
+    let largest = v.iter().map(|z| z.norm()).fold(0.0, f64::max);
+    let phase = v
+        .iter()
+        .find(|z| z.norm() >= (1.0 - 1e-6) * largest && largest > 0.0)
+        .map_or(C64::new(1.0, 0.0), |z| z.conj() / z.norm());
+    v.iter().map(|&z| complex(z * phase)).collect()
+}
+
 /// 0-based nodes as 1-based ids.
 pub(crate) fn nodes(ns: &[usize]) -> Vec<usize> {
     ns.iter().map(|k| k + 1).collect()

@@ -16,7 +16,7 @@ use obsblock_observer::{
 };
 
 use super::convert::{
-    blocking_name, complex, complex_vec, cutset_report, direction_report, nodes, rows,
+    blocking_name, complex, complex_vec, cutset_report, direction_report, eigenvector, nodes, rows,
     verification_report,
 };
 use super::options::{Formula, ModeRequest, Request};
@@ -567,7 +567,7 @@ fn blocked_mode_report(
         null_space_residual: step.residual,
         blocking_residual: step.blocking_residual,
         g: complex_vec(step.g.iter()),
-        v_p: show.then(|| complex_vec(design.spectrum.right.column(mode.index).iter())),
+        v_p: show.then(|| eigenvector(design.spectrum.right.column(mode.index).iter().copied())),
         cutset: cutset_report(&mode.blocking),
         v_hat: show.then(|| complex_vec(step.vhat.iter())),
     }

@@ -288,7 +288,8 @@ pub struct BlockedModeReport {
     /// `g = N2 h` (q entries).
     pub g: Vec<Complex>,
     /// The open-loop eigenvector `v_p` (unit norm), what the adversary saw before; up to the
-    /// size limit of `F2`.
+    /// size limit of `F2`. Its phase is fixed: the first entry of largest modulus is real and
+    /// positive, on both engines.
     pub v_p: Option<Vec<Complex>>,
     /// The minimum vertex cutset, when blocking there.
     pub cutset: Option<CutsetReport>,

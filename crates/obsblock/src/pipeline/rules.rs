@@ -83,7 +83,7 @@ pub(crate) fn engine_for(
 }
 
 /// Why only the dense engine can serve the request, if so.
-fn dense_only_reason(request: &Request) -> Option<String> {
+pub(crate) fn dense_only_reason(request: &Request) -> Option<String> {
     if request.approach.needs_placement() {
         return Some("observer-based designs need full pole placement (dense engine)".into());
     }

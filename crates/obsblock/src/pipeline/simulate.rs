@@ -135,7 +135,7 @@ pub struct SimulationEngine {
     /// `exact` (matrix exponential) or `adaptive` (Dormand–Prince 5(4) with the sparse
     /// Laplacian; each pair of adversary-check runs integrated as one system).
     pub propagation: &'static str,
-    /// Adaptive: the relative and absolute tolerances per state.
+    /// Adaptive: the relative tolerance per state.
     pub rtol: Option<f64>,
     /// Adaptive: the absolute tolerance.
     pub atol: Option<f64>,
@@ -226,47 +226,63 @@ pub(crate) fn sim_error(e: SimError) -> PipelineError {
 }
 
 /// The simulation's engine and why: observers need the dense engine (pole placement, and exact
-/// propagation of a stiff loop); `auto` keeps the dense engine while exact propagation of the
-/// `n` plant states fits [`MAX_EXACT_DIM`] and the budget.
+/// propagation of a stiff loop), and so do the design requests only it serves; `auto` keeps the
+/// dense engine while exact propagation of the loop's states fits [`MAX_EXACT_DIM`] and the
+/// budget (for the automatic loop with sensors, the observer-based loop's `2 n`: it is the
+/// dense engine's loop when Algorithm 1 fails; the sparse engine's is state feedback).
 fn engine_for(
     options: &SimulateOptions,
     scenario: &Scenario,
     samples: usize,
 ) -> Result<(Engine, String), PipelineError> {
     let n = scenario.network().node_count();
+    let request = options.design.validate(scenario)?;
     let observers = options.approach.has_observers(scenario);
-    let exact = super::cost::propagation_cost(n, samples);
+    let states = match options.approach {
+        Loop::Auto if !observers && !request.sensors.is_empty() => 2 * n,
+        _ => n,
+    };
+    let exact = super::cost::propagation_cost(states, samples);
     let fits = exact.flops <= options.design.dense_flop_limit;
+    if let (Engine::Auto, Some(why)) = (
+        options.design.engine,
+        super::rules::dense_only_reason(&request),
+    ) {
+        return Ok((Engine::Dense, format!("auto: {why}")));
+    }
     match options.design.engine {
         Engine::Dense => Ok((Engine::Dense, "asked for (--engine dense)".into())),
         Engine::Sparse if observers => Err(PipelineError::bad_input_with_hint(
             "the sparse engine simulates output and state feedback only: observer-based loops \
              need full pole placement, and their gains make the loop too stiff for the adaptive \
              integrator",
-            "simulate with the dense engine (--engine dense, up to 4000 states), or choose              --approach output or state",
+            "simulate with the dense engine (--engine dense, up to 4000 states), or choose \
+             --approach output or state",
         )),
         Engine::Sparse => Ok((Engine::Sparse, "asked for (--engine sparse)".into())),
         Engine::Auto if observers => Ok((
             Engine::Dense,
             "auto: the loop has observers (dense engine)".into(),
         )),
-        Engine::Auto if n <= MAX_EXACT_DIM && fits => Ok((
+        Engine::Auto if states <= MAX_EXACT_DIM && fits => Ok((
             Engine::Dense,
             format!(
-                "auto: exact propagation of {n} states takes about {:.1e} operations, within the \
-                 budget",
+                "auto: exact propagation of {states} states takes about {:.1e} operations, within \
+                 the budget",
                 exact.flops
             ),
         )),
-        Engine::Auto if n > MAX_EXACT_DIM => Ok((
+        Engine::Auto if states > MAX_EXACT_DIM => Ok((
             Engine::Sparse,
-            format!("auto: {n} states, above the {MAX_EXACT_DIM} that exact propagation handles"),
+            format!(
+                "auto: {states} states, above the {MAX_EXACT_DIM} that exact propagation handles"
+            ),
         )),
         Engine::Auto => Ok((
             Engine::Sparse,
             format!(
-                "auto: exact propagation of {n} states takes about {:.1e} operations, above the \
-                 budget",
+                "auto: exact propagation of {states} states takes about {:.1e} operations, above \
+                 the budget",
                 exact.flops
             ),
         )),
@@ -307,7 +323,8 @@ fn run<B: Backend>(
     {
         return Err(PipelineError::bad_input_with_hint(
             format!(
-                "{} samples of {} states need about {:.1} GiB, and this machine has {:.1} GiB                  available",
+                "{} samples of {} states need about {:.1} GiB, and this machine has {:.1} GiB \
+                 available",
                 grid.len(),
                 cl.state_dim(),
                 bytes / f64::from(1u32 << 30),
@@ -378,12 +395,6 @@ fn blocked_direction(name: &str, report: &DesignReport) -> Result<DVector<f64>, 
             v.iter().map(|&z| C64::from(z)),
         ));
         direction += v.unscale(v.norm() * (i + 1) as f64);
-    }
-    // An eigenvector's sign is the eigensolver's choice (the two engines' differ), and the
-    // open loop's second run starts at x(0) + alpha v_p: fix the sign so that the largest entry
-    // is positive, so both engines run the same two states. (vhat's sign is the shared rules'.)
-    if name == "open" && direction[direction.iamax()] < 0.0 {
-        direction.neg_mut();
     }
     Ok(direction)
 }

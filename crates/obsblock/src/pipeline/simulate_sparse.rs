@@ -2,7 +2,8 @@
 //! sparse Laplacian, integrated by the adaptive Dormand–Prince method
 //! ([`obsblock_sim::adversary_check_adaptive`]: each pair of adversary-check runs as one
 //! system, so their difference is measured at rounding level), keeping the states of a few nodes.
-//! Nothing here is `O(n^2)`: a 10^6-node loop costs a few hundred sparse products.
+//! Nothing here is `O(n^2)`: the four runs of a 10^6-node loop over `[0, 10]` cost about 2300
+//! sparse products.
 
 use obsblock_graph::Scenario;
 use obsblock_linalg::C64;
@@ -52,11 +53,15 @@ pub(crate) fn run(
     .map_err(sim_error)?;
     let cl = ClosedLoop::new(network, p.controller).map_err(sim_error)?;
     let t_end = p.grid.end() - p.grid.times()[0];
-    integration_cost(&cl, t_end, stiffness).within(limit)?;
+    let steps = integration_steps(t_end, stiffness);
+    integration_cost(&cl, steps, t_end).within(limit)?;
+    memory_needed(&cl, nodes.len(), p.grid.len())?;
     let opts = AdaptiveOptions {
         rtol: RTOL,
         atol: RTOL * p.init.x.amax(),
         max_step: (stiffness > 0.0).then(|| STABLE_STEP / stiffness),
+        // Room for the rejected steps: the cap alone sets the count, and the budget bounds it.
+        max_steps: (4.0 * steps) as usize + AdaptiveOptions::default().max_steps,
         record: Record::Nodes(nodes),
         ..AdaptiveOptions::default()
     };
@@ -100,27 +105,35 @@ fn default_nodes(n: usize, roles: &[&[usize]]) -> Vec<usize> {
 
 /// `rho` with the loop's spectrum in the disc through 0 and `-rho`. For `L`, Gershgorin's
 /// `max_i sum_j |L_ij| = 2 max_i L_ii` (each row's disc is centred at `L_ii` with radius
-/// `L_ii`). A blocking state feedback keeps the spectrum of `L`; an output feedback moves some
-/// eigenvalues, by at most `||B F1 C_O||_2 <= ||F1||_F` (a bound on their size, not on their
-/// place in the disc: the error control still guards each run's accuracy).
+/// `L_ii`). A blocking state feedback keeps the spectrum of `L`. An output feedback moves some
+/// eigenvalues; `||L + B F1 C_O||_inf <= ||L||_inf + max_i sum_j |F1_ij|` (`B` and `C_O` select
+/// nodes) bounds their size, not their place in the disc: there the error control still
+/// guards each run's accuracy, and only the rounding-level measure of the difference rests on
+/// the bound.
 fn spectral_bound(l: &CompactCsr, controller: &Controller) -> f64 {
-    use obsblock_sim::LinearOperator;
-    let laplacian = (0..l.dim())
-        .map(|i| l.row(i).map(|(_, v)| v.abs()).sum::<f64>())
-        .fold(0.0, f64::max);
+    let laplacian = l.max_abs_row_sum();
     match controller {
-        Controller::OutputFeedback { f1 } => laplacian + f1.norm(),
+        Controller::OutputFeedback { f1 } => {
+            let rows = f1
+                .row_iter()
+                .map(|r| r.iter().map(|v| v.abs()).sum::<f64>());
+            laplacian + rows.fold(0.0, f64::max)
+        }
         _ => laplacian,
     }
 }
 
-/// The steps are capped at [`STABLE_STEP`]` / rho`, so over `[0, T]` the integration takes
-/// about `T rho / 3` steps of six applications, four runs (a product and about 30 vector
+/// The steps of one run over `[0, T]`: capped at [`STABLE_STEP`]` / rho`, about `T rho / 3`
+/// (and a few for the start, where the error control takes smaller ones).
+fn integration_steps(t_end: f64, stiffness: f64) -> f64 {
+    (t_end * stiffness / STABLE_STEP).ceil() + 20.0
+}
+
+/// Four runs of `steps` steps of six applications each (a product and about 30 vector
 /// operations per application and step).
-fn integration_cost(cl: &ClosedLoop<CompactCsr>, t_end: f64, stiffness: f64) -> DenseCost {
+fn integration_cost(cl: &ClosedLoop<CompactCsr>, steps: f64, t_end: f64) -> DenseCost {
     let n = cl.nodes() as f64;
     let nnz = cl.network().laplacian().nnz() as f64;
-    let steps = (t_end * stiffness / STABLE_STEP).ceil() + 20.0;
     DenseCost {
         flops: 4.0 * steps * (6.0 * 2.0 * nnz + 30.0 * n),
         what: format!(
@@ -128,6 +141,30 @@ fn integration_cost(cl: &ClosedLoop<CompactCsr>, t_end: f64, stiffness: f64) -> 
              steps each)",
             cl.nodes()
         ),
+    }
+}
+
+/// Refuse when the four traces and the paired integrator's vectors would not fit in memory.
+fn memory_needed(
+    cl: &ClosedLoop<CompactCsr>,
+    nodes: usize,
+    samples: usize,
+) -> Result<(), PipelineError> {
+    let net = cl.network();
+    let per_sample = nodes + net.inputs() + net.c_o().nrows() + net.c_a().nrows() + 1;
+    // Five traces (four runs and the returned copy), and twelve vectors of the paired system.
+    let bytes = 8.0 * (5.0 * (per_sample * samples) as f64 + 24.0 * cl.nodes() as f64);
+    match obsblock_graph::available_memory() {
+        Some(available) if bytes > available as f64 => Err(PipelineError::bad_input_with_hint(
+            format!(
+                "{samples} samples of {per_sample} values and the integrator need about {:.1} \
+                 GiB, and this machine has {:.1} GiB available",
+                bytes / f64::from(1u32 << 30),
+                available as f64 / f64::from(1u32 << 30)
+            ),
+            "a larger --dt, a shorter --t-end, or fewer --nodes",
+        )),
+        _ => Ok(()),
     }
 }
 

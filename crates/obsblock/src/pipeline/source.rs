@@ -18,7 +18,16 @@ pub fn load_scenario(arg: &str) -> Result<Scenario, PipelineError> {
     let path = std::path::Path::new(arg);
     if !arg.starts_with("builtin:") && path.exists() {
         // The error names the file itself.
-        return Scenario::load(path).map_err(|e| PipelineError::bad_input(e.to_string()));
+        let scenario = Scenario::load(path).map_err(|e| PipelineError::bad_input(e.to_string()))?;
+        obsblock_graph::progress::report(|| {
+            let net = scenario.network();
+            format!(
+                "read {} nodes and {} edges",
+                net.node_count(),
+                net.edge_count()
+            )
+        });
+        return Ok(scenario);
     }
     Scenario::builtin(name).ok_or_else(|| {
         PipelineError::bad_input_with_hint(

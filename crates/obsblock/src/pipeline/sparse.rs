@@ -17,7 +17,7 @@ use obsblock_sparse::{
 
 use super::convert::{
     blocking_name, certificate_report, complex, complex_vec, cutset_report, direction_report,
-    nodes, rows, verification_report,
+    eigenvector, nodes, rows, verification_report,
 };
 use super::options::{ModeRequest, Request};
 use super::report::*;
@@ -384,7 +384,7 @@ impl Run<'_> {
                     null_space_residual: step.residual,
                     blocking_residual: step.blocking_residual,
                     g: complex_vec(step.g.iter()),
-                    v_p: show.then(|| complex_vec(modes.right.column(index).iter())),
+                    v_p: show.then(|| eigenvector(modes.right.column(index).iter().copied())),
                     cutset: cutset_report(blocking),
                     v_hat: show.then(|| complex_vec(step.vhat.iter())),
                 }

@@ -6,8 +6,14 @@ use std::process::{Command, Output};
 
 /// Run `obsblock ARGS`.
 pub fn obsblock(args: &[&str]) -> Output {
+    obsblock_with(args, &[])
+}
+
+/// Run `obsblock ARGS` with these environment variables set.
+pub fn obsblock_with(args: &[&str], env: &[(&str, &str)]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_obsblock"))
         .args(args)
+        .envs(env.iter().copied())
         .output()
         .unwrap()
 }
