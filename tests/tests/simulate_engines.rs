@@ -11,7 +11,7 @@ use nalgebra::DMatrix;
 use obsblock::pipeline::{
     DesignOptions, Engine, Loop, SimulateOptions, Simulation, Start, simulate,
 };
-use obsblock_graph::generate::{RoleOverlap, random_roles, watts_strogatz};
+use obsblock_graph::generate::{RoleOverlap, erdos_renyi, random_roles, watts_strogatz};
 use obsblock_graph::{Rng, Scenario};
 
 /// 600 nodes, 3 actuators, 6 sensors (enough for Algorithm 1), 2 compromised nodes.
@@ -98,6 +98,39 @@ fn both_engines_give_the_same_simulation() {
             assert!(relative(&pt.inputs, &dt.inputs) < 1e-6, "{what}");
         }
     }
+}
+
+#[test]
+fn both_engines_agree_on_a_directed_network() {
+    // The sparse design's LU path, a non-normal L: the step bound's Gershgorin disc still holds
+    // (each row's centre L_ii is its radius), and state feedback keeps the spectrum of L.
+    let mut rng = Rng::seed_from_u64(11);
+    let network = erdos_renyi(&mut rng, 300, 1800, true, true).unwrap();
+    let roles = random_roles(&mut rng, &network, 4, 0, 2, RoleOverlap::Disjoint).unwrap();
+    let s = Scenario::new(network, roles).unwrap();
+    let dense = run(&s, Loop::State, Engine::Dense, Some(vec![1, 300]));
+    let sparse = run(&s, Loop::State, Engine::Sparse, Some(vec![1, 300]));
+    let (d, p) = (&dense.check, &sparse.check);
+    assert!(
+        d.adversary_difference < 1e-10,
+        "dense {:e}",
+        d.adversary_difference
+    );
+    assert!(
+        p.adversary_difference < 1e-10,
+        "sparse {:e}",
+        p.adversary_difference
+    );
+    assert!(
+        (p.open_loop_difference - d.open_loop_difference).abs() <= 1e-7 * d.open_loop_difference
+    );
+    assert!(relative(&sparse.trace.states, &dense.trace.states) < 1e-6);
+    assert!(
+        relative(
+            &sparse.trace.adversary_outputs,
+            &dense.trace.adversary_outputs
+        ) < 1e-6
+    );
 }
 
 #[test]

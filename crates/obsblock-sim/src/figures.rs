@@ -191,8 +191,8 @@ fn two_runs(runs: &[Trace; 2]) -> Vec<Series> {
 pub fn adversary_figure(check: &AdversaryCheck) -> Figure {
     let mut fig = Figure::new(
         format!(
-            "The adversary's view: two initial states differing by {:.3} vhat",
-            check.shift
+            "The adversary's view: two initial states differing by {} vhat",
+            obsblock_linalg::format::real(check.shift)
         ),
         WIDTH,
         PANEL_HEIGHT,
