@@ -134,12 +134,7 @@ pub(crate) fn shifted_start<M: LinearOperator>(
             found: init.x.len(),
         });
     }
-    let xnorm = init.x.norm();
-    let shift = if xnorm > 0.0 {
-        xnorm / vnorm
-    } else {
-        1.0 / vnorm
-    };
+    let shift = shift(&init.x, vhat);
     let delta = vhat * shift;
     let estimates = init
         .estimates
@@ -150,6 +145,17 @@ pub(crate) fn shifted_start<M: LinearOperator>(
         estimates: Some(estimates.iter().map(|e| e + &delta).collect()),
     };
     Ok((shift, shifted))
+}
+
+/// The check's shift `alpha = ||x(0)|| / ||vhat||` (`1 / ||vhat||` when `x(0) = 0`): the second
+/// run starts as far from the first as the first from rest.
+pub fn shift(x0: &DVector<f64>, vhat: &DVector<f64>) -> f64 {
+    let (xnorm, vnorm) = (x0.norm(), vhat.norm());
+    if xnorm > 0.0 {
+        xnorm / vnorm
+    } else {
+        1.0 / vnorm
+    }
 }
 
 impl AdversaryCheck {

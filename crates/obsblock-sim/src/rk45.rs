@@ -309,7 +309,13 @@ impl<'a, A: LinearOperator + ?Sized> Stepper<'a, A> {
         } else {
             (0.01 / der12).powf(0.2)
         };
-        (100.0 * h).min(h1).min(hmax)
+        let h = (100.0 * h).min(h1).min(hmax);
+        // Tolerances of 0 at tiny components can overflow the estimates: start small instead.
+        if h.is_finite() && h > 0.0 {
+            h
+        } else {
+            1e-6_f64.min(hmax)
+        }
     }
 
     /// Current time.

@@ -78,6 +78,15 @@ pub(crate) fn shift_invert_modes(
             || run(plant, &lu, sigma, k, extra, false, params),
             || run(plant, &lu, sigma, k, extra, true, params),
         );
+        // The two runs' own reports may come from rayon's threads, which nobody listens on.
+        obsblock_graph::progress::report(|| {
+            let solves = |r: &Result<Run, SparseError>| r.as_ref().map_or(0, |r| r.solves);
+            format!(
+                "shift-invert Arnoldi: right and left modes, {} + {} solves",
+                solves(&r),
+                solves(&l)
+            )
+        });
         (r?, Some(l?))
     };
     let Some(left) = left else {

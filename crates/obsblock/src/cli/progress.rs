@@ -5,7 +5,7 @@
 //! touched.
 
 use std::cell::Cell;
-use std::io::IsTerminal;
+use std::io::{IsTerminal, Write};
 use std::time::{Duration, Instant};
 
 /// The environment variable that overrides the terminal test.
@@ -44,7 +44,11 @@ pub fn shown<R>(work: impl FnOnce() -> R) -> R {
             *stage.borrow_mut() = this.to_string();
         }
         let seconds = now.duration_since(start).as_secs_f64();
-        eprintln!("obsblock: {seconds:6.1} s  {message}");
+        // A closed stderr is no reason to stop the work (eprintln! would panic).
+        let _ = writeln!(
+            std::io::stderr().lock(),
+            "obsblock: {seconds:6.1} s  {message}"
+        );
     };
     obsblock_graph::progress::listen(sink, work)
 }

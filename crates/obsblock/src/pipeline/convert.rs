@@ -29,7 +29,13 @@ pub(crate) fn eigenvector(zs: impl IntoIterator<Item = C64>) -> Vec<Complex> {
         .iter()
         .find(|z| z.norm() >= (1.0 - 1e-6) * largest && largest > 0.0)
         .map_or(C64::new(1.0, 0.0), |z| z.conj() / z.norm());
-    v.iter().map(|&z| complex(z * phase)).collect()
+    // `+ 0.0` turns the -0.0 of a sign flip into 0.
+    v.iter()
+        .map(|&z| {
+            let z = z * phase;
+            complex(C64::new(z.re + 0.0, z.im + 0.0))
+        })
+        .collect()
 }
 
 /// 0-based nodes as 1-based ids.

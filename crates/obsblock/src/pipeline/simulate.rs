@@ -198,6 +198,17 @@ pub fn simulate(
         .map(|ids| zero_based_nodes(ids, n))
         .transpose()?;
     let (engine, chosen_because) = engine_for(options, scenario, grid.len())?;
+    // The sparse engine's checks that need no design come before it (a 10^6-node design takes
+    // tens of seconds).
+    let plan = match engine {
+        Engine::Sparse => Some(super::simulate_sparse::Plan::new(
+            scenario,
+            &grid,
+            nodes.as_deref(),
+            options.design.dense_flop_limit,
+        )?),
+        _ => None,
+    };
     let (approach, design_approach) = resolve(options.approach, scenario);
     let report = report_for(scenario, options, design_approach, engine)?;
     let (name, controller, sensors) = controller(approach, &report)?;
@@ -214,8 +225,8 @@ pub fn simulate(
         chosen_because,
     };
     let limit = options.design.dense_flop_limit;
-    match (engine, options.design.backend) {
-        (Engine::Sparse, _) => super::simulate_sparse::run(scenario, prepared, limit),
+    match (plan, options.design.backend) {
+        (Some(plan), _) => super::simulate_sparse::run(scenario, plan, prepared, limit),
         (_, BackendChoice::Nalgebra) => run(&obsblock_linalg::Nalgebra, scenario, prepared, limit),
         (_, BackendChoice::Faer) => run(&obsblock_linalg::Faer, scenario, prepared, limit),
     }
@@ -242,6 +253,13 @@ fn engine_for(
         Loop::Auto if !observers && !request.sensors.is_empty() => 2 * n,
         _ => n,
     };
+    let loop_states = if states > n {
+        format!(
+            "{states} states (2n: the observer-based loop, the automatic loop when output feedback fails)"
+        )
+    } else {
+        format!("{states} states")
+    };
     let exact = super::cost::propagation_cost(states, samples);
     let fits = exact.flops <= options.design.dense_flop_limit;
     if let (Engine::Auto, Some(why)) = (
@@ -267,7 +285,7 @@ fn engine_for(
         Engine::Auto if states <= MAX_EXACT_DIM && fits => Ok((
             Engine::Dense,
             format!(
-                "auto: exact propagation of {states} states takes about {:.1e} operations, within \
+                "auto: exact propagation of {loop_states} takes about {:.1e} operations, within \
                  the budget",
                 exact.flops
             ),
@@ -275,13 +293,13 @@ fn engine_for(
         Engine::Auto if states > MAX_EXACT_DIM => Ok((
             Engine::Sparse,
             format!(
-                "auto: {states} states, above the {MAX_EXACT_DIM} that exact propagation handles"
+                "auto: {loop_states}, above the {MAX_EXACT_DIM} that exact propagation handles"
             ),
         )),
         Engine::Auto => Ok((
             Engine::Sparse,
             format!(
-                "auto: exact propagation of {states} states takes about {:.1e} operations, above \
+                "auto: exact propagation of {loop_states} takes about {:.1e} operations, above \
                  the budget",
                 exact.flops
             ),

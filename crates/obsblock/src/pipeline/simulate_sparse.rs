@@ -8,7 +8,8 @@
 use obsblock_graph::Scenario;
 use obsblock_linalg::C64;
 use obsblock_sim::{
-    AdaptiveOptions, ClosedLoop, CompactCsr, Controller, Network, Record, adversary_check_adaptive,
+    AdaptiveOptions, ClosedLoop, CompactCsr, Controller, LinearOperator, Network, Record, TimeGrid,
+    adversary_check_adaptive,
 };
 
 use super::PipelineError;
@@ -28,40 +29,78 @@ pub const RTOL: f64 = 1e-8;
 /// with the cap it is 9e-13, for 40% more steps.
 const STABLE_STEP: f64 = 3.0;
 
+/// The sparse engine's Laplacian and the checks that need no design, made before the design so
+/// that a horizon, a grid or a node list it cannot afford is refused at once, not after it.
+pub(crate) struct Plan {
+    laplacian: CompactCsr,
+    /// Gershgorin's bound of `L` (the loop's for state feedback, which keeps the spectrum).
+    rho: f64,
+}
+
+impl Plan {
+    /// The Laplacian and its bound; refuses what the integration of the loop without gain
+    /// cannot afford (the cheapest loop: a gain only adds steps) and traces beyond memory.
+    pub(crate) fn new(
+        scenario: &Scenario,
+        grid: &TimeGrid,
+        nodes: Option<&[usize]>,
+        limit: f64,
+    ) -> Result<Self, PipelineError> {
+        let laplacian =
+            CompactCsr::from_graph(&scenario.network().laplacian_csr()).map_err(sim_error)?;
+        let rho = laplacian.max_abs_row_sum();
+        let roles = scenario.roles();
+        let recorded = nodes.map_or_else(
+            || {
+                let all = [roles.actuators(), roles.sensors(), roles.compromised()];
+                default_nodes(laplacian.dim(), &all).len()
+            },
+            <[usize]>::len,
+        );
+        let outputs = roles.actuators().len() + roles.sensors().len() + roles.compromised().len();
+        integration_cost(&laplacian, integration_steps(grid, rho), grid).within(limit)?;
+        memory_needed(laplacian.dim(), recorded + outputs, grid.len())?;
+        Ok(Self { laplacian, rho })
+    }
+}
+
 /// Run the sparse engine on the prepared loop.
 pub(crate) fn run(
     scenario: &Scenario,
+    plan: Plan,
     p: Prepared,
     limit: f64,
 ) -> Result<Simulation, PipelineError> {
-    let net = scenario.network();
     let roles = scenario.roles();
-    let laplacian = CompactCsr::from_graph(&net.laplacian_csr()).map_err(sim_error)?;
     let nodes = p.nodes.clone().unwrap_or_else(|| {
-        default_nodes(
-            net.node_count(),
-            &[roles.actuators(), &p.sensors, roles.compromised()],
-        )
+        let all = [roles.actuators(), &p.sensors, roles.compromised()];
+        default_nodes(plan.laplacian.dim(), &all)
     });
-    let stiffness = spectral_bound(&laplacian, &p.controller);
+    let stiffness = plan.rho + gain_bound(&p.controller);
+    let steps = integration_steps(&p.grid, stiffness);
+    integration_cost(&plan.laplacian, steps, &p.grid).within(limit)?;
     let network = Network::with_nodes(
-        laplacian,
+        plan.laplacian,
         roles.actuators(),
         &p.sensors,
         roles.compromised(),
     )
     .map_err(sim_error)?;
     let cl = ClosedLoop::new(network, p.controller).map_err(sim_error)?;
-    let t_end = p.grid.end() - p.grid.times()[0];
-    let steps = integration_steps(t_end, stiffness);
-    integration_cost(&cl, steps, t_end).within(limit)?;
-    memory_needed(&cl, nodes.len(), p.grid.len())?;
+    // The tolerance's scale: the larger start of each pair (x(0) may be 0).
+    let shift = obsblock_sim::adversary::shift(&p.init.x, &p.direction);
+    let scale = p
+        .init
+        .x
+        .amax()
+        .max((&p.init.x + &p.direction * shift).amax());
     let opts = AdaptiveOptions {
         rtol: RTOL,
-        atol: RTOL * p.init.x.amax(),
+        atol: RTOL * scale,
         max_step: (stiffness > 0.0).then(|| STABLE_STEP / stiffness),
         // Room for the rejected steps: the cap alone sets the count, and the budget bounds it.
-        max_steps: (4.0 * steps) as usize + AdaptiveOptions::default().max_steps,
+        max_steps: ((4.0 * steps).min(1e15) as usize)
+            .saturating_add(AdaptiveOptions::default().max_steps),
         record: Record::Nodes(nodes),
         ..AdaptiveOptions::default()
     };
@@ -103,57 +142,50 @@ fn default_nodes(n: usize, roles: &[&[usize]]) -> Vec<usize> {
     nodes
 }
 
-/// `rho` with the loop's spectrum in the disc through 0 and `-rho`. For `L`, Gershgorin's
-/// `max_i sum_j |L_ij| = 2 max_i L_ii` (each row's disc is centred at `L_ii` with radius
-/// `L_ii`). A blocking state feedback keeps the spectrum of `L`. An output feedback moves some
-/// eigenvalues; `||L + B F1 C_O||_inf <= ||L||_inf + max_i sum_j |F1_ij|` (`B` and `C_O` select
-/// nodes) bounds their size, not their place in the disc: there the error control still
-/// guards each run's accuracy, and only the rounding-level measure of the difference rests on
-/// the bound.
-fn spectral_bound(l: &CompactCsr, controller: &Controller) -> f64 {
-    let laplacian = l.max_abs_row_sum();
+/// What a gain adds to the bound `rho` of `L` (Gershgorin's `max_i sum_j |L_ij| = 2 max_i
+/// L_ii`: each row's disc is centred at `L_ii` with radius `L_ii`, so the spectrum lies in the
+/// disc through 0 and `rho`). A blocking state feedback keeps the spectrum of `L`: nothing. An
+/// output feedback moves some eigenvalues; `||L + B F1 C_O||_inf <= ||L||_inf + max_i sum_j
+/// |F1_ij|` (`B` and `C_O` select nodes) bounds their size, not their place in the disc: there
+/// the error control still guards each run's accuracy, and only the rounding-level measure of
+/// the difference rests on the bound.
+fn gain_bound(controller: &Controller) -> f64 {
     match controller {
-        Controller::OutputFeedback { f1 } => {
-            let rows = f1
-                .row_iter()
-                .map(|r| r.iter().map(|v| v.abs()).sum::<f64>());
-            laplacian + rows.fold(0.0, f64::max)
-        }
-        _ => laplacian,
+        Controller::OutputFeedback { f1 } => f1
+            .row_iter()
+            .map(|r| r.iter().map(|v| v.abs()).sum::<f64>())
+            .fold(0.0, f64::max),
+        _ => 0.0,
     }
 }
 
-/// The steps of one run over `[0, T]`: capped at [`STABLE_STEP`]` / rho`, about `T rho / 3`
+/// The steps of one run over the grid: capped at [`STABLE_STEP`]` / rho`, about `T rho / 3`
 /// (and a few for the start, where the error control takes smaller ones).
-fn integration_steps(t_end: f64, stiffness: f64) -> f64 {
+fn integration_steps(grid: &TimeGrid, stiffness: f64) -> f64 {
+    let t_end = grid.end() - grid.times()[0];
     (t_end * stiffness / STABLE_STEP).ceil() + 20.0
 }
 
 /// Four runs of `steps` steps of six applications each (a product and about 30 vector
 /// operations per application and step).
-fn integration_cost(cl: &ClosedLoop<CompactCsr>, steps: f64, t_end: f64) -> DenseCost {
-    let n = cl.nodes() as f64;
-    let nnz = cl.network().laplacian().nnz() as f64;
+fn integration_cost(laplacian: &CompactCsr, steps: f64, grid: &TimeGrid) -> DenseCost {
+    let n = laplacian.dim();
+    let nnz = laplacian.nnz() as f64;
     DenseCost {
-        flops: 4.0 * steps * (6.0 * 2.0 * nnz + 30.0 * n),
+        flops: 4.0 * steps * (6.0 * 2.0 * nnz + 30.0 * n as f64),
         what: format!(
-            "the adaptive integration of four runs of {} nodes over [0, {t_end}] (about {steps:.0} \
+            "the adaptive integration of four runs of {n} nodes over [{}, {}] (about {steps:.0} \
              steps each)",
-            cl.nodes()
+            grid.times()[0],
+            grid.end()
         ),
     }
 }
 
-/// Refuse when the four traces and the paired integrator's vectors would not fit in memory.
-fn memory_needed(
-    cl: &ClosedLoop<CompactCsr>,
-    nodes: usize,
-    samples: usize,
-) -> Result<(), PipelineError> {
-    let net = cl.network();
-    let per_sample = nodes + net.inputs() + net.c_o().nrows() + net.c_a().nrows() + 1;
-    // Five traces (four runs and the returned copy), and twelve vectors of the paired system.
-    let bytes = 8.0 * (5.0 * (per_sample * samples) as f64 + 24.0 * cl.nodes() as f64);
+/// Refuse when the five traces (four runs and the returned copy) of `per_sample` values and
+/// the paired integrator's twelve vectors would not fit in memory.
+fn memory_needed(n: usize, per_sample: usize, samples: usize) -> Result<(), PipelineError> {
+    let bytes = 8.0 * (5.0 * ((per_sample + 1) * samples) as f64 + 24.0 * n as f64);
     match obsblock_graph::available_memory() {
         Some(available) if bytes > available as f64 => Err(PipelineError::bad_input_with_hint(
             format!(
