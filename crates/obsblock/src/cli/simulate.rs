@@ -30,11 +30,12 @@ pub struct Args {
     /// control).
     #[arg(long, value_enum, default_value_t)]
     pub approach: Loop,
-    /// dense: exact propagation in error coordinates, every loop, up to 4000 states; sparse:
-    /// the sparse design and adaptive integration over the sparse Laplacian, output or state
-    /// feedback at any size; auto: dense while the loop has observers or exact propagation fits
-    /// (4000 states and the budget), else sparse.
-    #[arg(long, value_enum, default_value_t)]
+    /// Engine: dense (exact propagation in error coordinates, every loop, up to 4000 states),
+    /// sparse (the sparse design and adaptive integration over the sparse Laplacian, output or
+    /// state feedback at any size), auto (dense while the loop has observers or exact
+    /// propagation fits 4000 states and the budget, else sparse). [possible values: auto,
+    /// dense, sparse]
+    #[arg(long, value_enum, default_value_t, hide_possible_values = true)]
     pub engine: Engine,
     /// Nodes (1-based, comma-separated) whose states the trace keeps (default: every node on
     /// the dense engine; on the sparse engine the compromised, actuated and sensed nodes and 8
