@@ -42,6 +42,44 @@ fn relative(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
     (a - b).amax() / b.amax().max(f64::MIN_POSITIVE)
 }
 
+/// The two engines' answers to one question: the closed-loop difference at rounding level on
+/// both (not for the open loop), the open-loop and operator differences to 1e-7 relative, the
+/// same shift, and the recorded states, inputs and outputs to the integration's tolerance.
+fn assert_agree(dense: &Simulation, sparse: &Simulation, approach: Loop, what: &str) {
+    let (d, p) = (&dense.check, &sparse.check);
+    if approach != Loop::Open {
+        for (engine, c) in [("dense", d), ("sparse", p)] {
+            let diff = c.adversary_difference;
+            assert!(diff < 1e-10, "{what}: {engine} {diff:e}");
+        }
+    }
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-7 * b.abs().max(1e-300);
+    assert!(
+        close(p.open_loop_difference, d.open_loop_difference),
+        "{what}: {} {}",
+        p.open_loop_difference,
+        d.open_loop_difference
+    );
+    assert!(
+        close(p.operator_difference, d.operator_difference),
+        "{what}"
+    );
+    assert_eq!(p.shift, d.shift, "{what}");
+    let (dt, pt) = (&dense.trace, &sparse.trace);
+    assert_eq!(pt.state_nodes, dt.state_nodes, "{what}");
+    let mut traces = vec![
+        (&pt.states, &dt.states),
+        (&pt.adversary_outputs, &dt.adversary_outputs),
+        (&pt.operator_outputs, &dt.operator_outputs),
+    ];
+    if approach != Loop::Open {
+        traces.push((&pt.inputs, &dt.inputs));
+    }
+    for (a, b) in traces {
+        assert!(relative(a, b) < 1e-6, "{what}: {:e}", relative(a, b));
+    }
+}
+
 #[test]
 fn both_engines_give_the_same_simulation() {
     let s = scenario(3);
@@ -54,49 +92,13 @@ fn both_engines_give_the_same_simulation() {
         assert_eq!((dense.engine.name, sparse.engine.name), ("dense", "sparse"));
         assert_eq!(sparse.engine.propagation, "adaptive");
         assert!(sparse.eigenvalues.is_none() && dense.eigenvalues.is_some());
-        let (d, p) = (&dense.check, &sparse.check);
-        if approach != Loop::Open {
-            assert!(
-                d.adversary_difference < 1e-10,
-                "{what}: dense {:e}",
-                d.adversary_difference
-            );
-            assert!(
-                p.adversary_difference < 1e-10,
-                "{what}: sparse {:e}",
-                p.adversary_difference
-            );
-        }
-        let close = |a: f64, b: f64| (a - b).abs() <= 1e-7 * b.abs().max(1e-300);
-        assert!(
-            close(p.open_loop_difference, d.open_loop_difference),
-            "{what}: {} {}",
-            p.open_loop_difference,
-            d.open_loop_difference
-        );
-        assert!(
-            close(p.operator_difference, d.operator_difference),
-            "{what}"
-        );
+        assert_agree(&dense, &sparse, approach, &what);
+        let p = &sparse.check;
         assert!(
             p.open_loop_difference > 1e-3,
             "{what}: the open loop shows the shift"
         );
-        assert_eq!(p.shift, d.shift, "{what}");
-        // The traces: the recorded nodes, the inputs and both kinds of output.
-        let (dt, pt) = (&dense.trace, &sparse.trace);
-        assert_eq!(dt.state_nodes, vec![0, 249, 599]);
-        assert_eq!(pt.state_nodes, dt.state_nodes);
-        for (a, b) in [
-            (&pt.states, &dt.states),
-            (&pt.adversary_outputs, &dt.adversary_outputs),
-            (&pt.operator_outputs, &dt.operator_outputs),
-        ] {
-            assert!(relative(a, b) < 1e-6, "{what}: {:e}", relative(a, b));
-        }
-        if approach != Loop::Open {
-            assert!(relative(&pt.inputs, &dt.inputs) < 1e-6, "{what}");
-        }
+        assert_eq!(dense.trace.state_nodes, vec![0, 249, 599]);
     }
 }
 
@@ -110,27 +112,7 @@ fn both_engines_agree_on_a_directed_network() {
     let s = Scenario::new(network, roles).unwrap();
     let dense = run(&s, Loop::State, Engine::Dense, Some(vec![1, 300]));
     let sparse = run(&s, Loop::State, Engine::Sparse, Some(vec![1, 300]));
-    let (d, p) = (&dense.check, &sparse.check);
-    assert!(
-        d.adversary_difference < 1e-10,
-        "dense {:e}",
-        d.adversary_difference
-    );
-    assert!(
-        p.adversary_difference < 1e-10,
-        "sparse {:e}",
-        p.adversary_difference
-    );
-    assert!(
-        (p.open_loop_difference - d.open_loop_difference).abs() <= 1e-7 * d.open_loop_difference
-    );
-    assert!(relative(&sparse.trace.states, &dense.trace.states) < 1e-6);
-    assert!(
-        relative(
-            &sparse.trace.adversary_outputs,
-            &dense.trace.adversary_outputs
-        ) < 1e-6
-    );
+    assert_agree(&dense, &sparse, Loop::State, "directed");
 }
 
 #[test]
