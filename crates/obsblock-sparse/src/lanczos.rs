@@ -45,7 +45,11 @@ pub struct LanczosParams {
     pub accurate: Option<usize>,
     /// The tolerance of the other wanted modes (a window above the accurate ones).
     pub window_tolerance: f64,
-    /// Basis size `m` (`None`: `max(2k + 16, k + 32)`, at most `n`).
+    /// Basis size `m` (`None`: `max(4k + 16, k + 32)`, at most `n`). The `k + 32` serves a
+    /// design's few modes; `4k + 16` a check's ten, whose crowded low spectrum a small basis
+    /// converges slowly: at 10^5 nodes and `k = 11`, `m = 60` took 12-43% fewer products than
+    /// the earlier `max(2k + 16, k + 32) = 43` on WS, grid and BA networks (BA: 36 s instead of
+    /// 59 s), and `m = 80` no fewer seconds.
     pub basis: Option<usize>,
     /// Give up after this many products with `L`.
     pub max_matvecs: usize,
@@ -179,7 +183,7 @@ pub fn smallest_symmetric(
     let scale = plant.scale().max(f64::MIN_POSITIVE);
     let m = params
         .basis
-        .unwrap_or((2 * k + 16).max(k + 32))
+        .unwrap_or((4 * k + 16).max(k + 32))
         .clamp((k + 2).min(n), n);
     let mut rng = Rng::seed_from_u64(params.seed);
     let mut start: Vec<f64> = (0..n).map(|_| rng.uniform(-1.0, 1.0)).collect();
@@ -190,8 +194,11 @@ pub fn smallest_symmetric(
         // One plain cycle bounds the wanted eigenvalues from above (Cauchy interlacing).
         let probe = thick_restart(&plain, &start, k, m, params, scale, Some(m), &mut rng)?;
         matvecs += probe.matvecs;
-        let a_index = (k + 2).min(probe.ritz.len() - 1);
-        let a = probe.ritz[a_index].max(probe.ritz[k - 1] + 1e-3 * scale);
+        // a just above the k-th Ritz value, which bounds the k-th eigenvalue from above: the
+        // tighter a, the more the filter separates the wanted modes from the ones above them.
+        // (It once sat at the (k+3)-th Ritz value: at 10^5 nodes 20-30% more products on WS,
+        // ER and grid networks, as many on BA.)
+        let a = probe.ritz[k - 1] + 1e-3 * scale;
         // b must cover lambda_max: the probe's top Ritz value plus its residual does in practice
         // (see the module documentation for why an odd degree makes a miss harmless) and is far
         // tighter than the Gershgorin `scale` (10^6-node WS: 13.0 vs 22.2, 15% fewer products).

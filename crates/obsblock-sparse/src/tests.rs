@@ -50,9 +50,10 @@ fn lanczos_window_modes_meet_their_looser_tolerance_only() {
         ..Default::default()
     };
     let modes = smallest_symmetric(&plant, 5, &params).unwrap();
-    assert_eq!(modes.accurate, 2);
+    // The two asked for, and any window mode that met the full tolerance anyway; not all five.
+    assert!((2..5).contains(&modes.accurate), "{}", modes.accurate);
     for (i, &r) in modes.residuals.iter().enumerate() {
-        let goal = if i < 2 { 1e-12 } else { 1e-5 };
+        let goal = if i < modes.accurate { 1e-12 } else { 1e-5 };
         assert!(r < goal, "mode {i}: residual {r:e}");
     }
     // Each Ritz value is within its residual bound of an eigenvalue, so the window still
@@ -60,7 +61,7 @@ fn lanczos_window_modes_meet_their_looser_tolerance_only() {
     assert!(modes.values[2] - modes.residuals[2] * plant.scale() > modes.values[1]);
     let all = smallest_symmetric(&plant, 5, &LanczosParams::default()).unwrap();
     assert_eq!(all.accurate, 5);
-    assert!(all.matvecs >= modes.matvecs);
+    assert!(all.matvecs > modes.matvecs);
     for i in 0..5 {
         let bound = (modes.residuals[i] + all.residuals[i]) * plant.scale();
         assert!((modes.values[i] - all.values[i]).abs() <= bound + 1e-12);
