@@ -174,8 +174,11 @@ def check(
     ``"auto"`` (default: dense while its cost is within ``dense_flop_limit``),
     ``"dense"`` (the whole spectrum) or ``"sparse"`` (the ``slowest`` slowest
     modes, default 10, at any size; ``report["engine"]`` says which and how much
-    of the spectrum the gaps and margins cover); ``lu_flop_limit`` as for
-    :func:`design` (directed networks on the sparse engine)."""
+    of the spectrum the gaps and margins cover); ``lu_flop_limit``: directed
+    networks on the sparse engine are checked by shift-invert Arnoldi on a sparse
+    LU while one factorization is estimated within this many operations (and
+    within the work of 1000 Arnoldi steps by products), and by Arnoldi with
+    products alone beyond (``0``: always)."""
     text, is_json = source(scenario)
     out = _obsblock.check(
         text,

@@ -1,6 +1,7 @@
 //! `obsblock check` on the sparse engine answers what the dense engine answers, for the modes it
 //! computes: on seeded networks both can run (undirected Watts–Strogatz on the Lanczos path,
-//! directed Erdős–Rényi on the shift-invert path) the slowest eigenvalues agree to 1e-9 of
+//! directed Erdős–Rényi on the shift-invert path and by Arnoldi with products alone) the slowest
+//! eigenvalues agree to 1e-9 of
 //! `||L||`, the PBH margins of those modes (the dense engine's own eigenvectors through the same
 //! modal test) to 1e-7 relative, the cutset and the actuator counts exactly; the automatic rule
 //! and the refusals say why in words.
@@ -15,6 +16,7 @@ use obsblock_graph::{Network, Rng, Scenario};
 use obsblock_linalg::{C64, Faer};
 use obsblock_observer::output_matrix;
 use obsblock_observer::pbh::{DEFAULT_PBH_THRESHOLD, modal_margins_clustered};
+use obsblock_sparse::LU_FLOP_LIMIT;
 
 const SLOWEST: usize = 8;
 
@@ -24,10 +26,11 @@ fn scenario(network: Network, seed: u64) -> Scenario {
     Scenario::new(network, roles).unwrap()
 }
 
-fn check(s: &Scenario, engine: Engine) -> CheckReport {
+fn check(s: &Scenario, engine: Engine, lu_flop_limit: f64) -> CheckReport {
     let options = CheckOptions {
         engine,
         slowest: SLOWEST,
+        lu_flop_limit,
         ..CheckOptions::default()
     };
     check_with(s, &options, "test").unwrap_or_else(|e| panic!("{engine:?}: {e}"))
@@ -62,10 +65,11 @@ fn dense_margin(
     (report.worst.margin, -report.worst.mode)
 }
 
-/// Both engines' checks of `s`, after asserting that they agree; returned as (dense, sparse).
-fn assert_agree(s: &Scenario) -> (CheckReport, CheckReport) {
-    let dense = check(s, Engine::Dense);
-    let sparse = check(s, Engine::Sparse);
+/// Both engines' checks of `s` (the sparse one with this LU limit), after asserting that they
+/// agree; returned as (dense, sparse).
+fn assert_agree(s: &Scenario, lu_flop_limit: f64) -> (CheckReport, CheckReport) {
+    let dense = check(s, Engine::Dense, lu_flop_limit);
+    let sparse = check(s, Engine::Sparse, lu_flop_limit);
     assert_eq!(dense.engine.name, "dense");
     assert!(dense.engine.whole_spectrum);
     assert_eq!(sparse.engine.name, "sparse");
@@ -158,7 +162,7 @@ fn assert_agree(s: &Scenario) -> (CheckReport, CheckReport) {
 fn undirected_checks_agree_on_the_slowest_modes() {
     for seed in [1, 2] {
         let net = watts_strogatz(&mut Rng::seed_from_u64(seed), 600, 6, 0.1).unwrap();
-        assert_agree(&scenario(net, seed + 10));
+        assert_agree(&scenario(net, seed + 10), LU_FLOP_LIMIT);
     }
 }
 
@@ -166,7 +170,7 @@ fn undirected_checks_agree_on_the_slowest_modes() {
 fn directed_checks_agree_on_the_slowest_modes() {
     let net = erdos_renyi(&mut Rng::seed_from_u64(3), 300, 900, true, true).unwrap();
     let s = scenario(net, 13);
-    let (dense, sparse) = assert_agree(&s);
+    let (dense, sparse) = assert_agree(&s, LU_FLOP_LIMIT);
     assert_eq!(sparse.engine.solver, "shift-invert Arnoldi");
     // A mode above the window may be complex: the count assumes so on a directed network.
     let complex = dense.eigenvalues.iter().any(|z| C64::from(*z).im != 0.0);
@@ -178,10 +182,31 @@ fn directed_checks_agree_on_the_slowest_modes() {
 }
 
 #[test]
+fn directed_checks_agree_by_products_beyond_the_lu_limit() {
+    // Mean degree 6 with the generator's cycle: the slowest nontrivial modes crowd near 1.
+    // At 300 nodes a limit of 0 refuses every LU; at 1500 the automatic rule does (one
+    // factorization would cost more than the products' route).
+    for (n, seed, limit) in [(300, 3, 0.0), (1500, 4, LU_FLOP_LIMIT)] {
+        let net = erdos_renyi(&mut Rng::seed_from_u64(seed), n, 6 * n, true, true).unwrap();
+        let s = scenario(net, seed + 10);
+        let (_, sparse) = assert_agree(&s, limit);
+        assert_eq!(sparse.engine.solver, "thick-restart Arnoldi by products");
+        // Only the consensus mode is proven slowest (Gershgorin's left edge).
+        assert_eq!(sparse.engine.proven_slowest, 1);
+    }
+    // A directed ring factors almost for free, and shift-invert proves its whole window,
+    // where products would not converge (its slowest modes crowd near 0 on a circle).
+    let s = scenario(obsblock_graph::generate::ring(400, true).unwrap(), 5);
+    let sparse = check(&s, Engine::Sparse, LU_FLOP_LIMIT);
+    assert_eq!(sparse.engine.solver, "shift-invert Arnoldi");
+    assert_eq!(sparse.engine.proven_slowest, sparse.engine.modes_computed);
+}
+
+#[test]
 fn the_automatic_rule_and_the_refusals_say_why() {
     let net = watts_strogatz(&mut Rng::seed_from_u64(4), 600, 6, 0.1).unwrap();
     let s = scenario(net, 14);
-    let auto = check(&s, Engine::Auto);
+    let auto = check(&s, Engine::Auto, LU_FLOP_LIMIT);
     assert_eq!(auto.engine.name, "dense");
     assert!(
         auto.engine
@@ -249,7 +274,10 @@ fn the_automatic_rule_and_the_refusals_say_why() {
     };
     let e = check_with(&two, &sparse, "test").unwrap_err();
     assert!(e.to_string().contains("not connected"), "{e}");
-    assert_eq!(check(&two, Engine::Dense).gaps_below_tolerance, 2);
+    assert_eq!(
+        check(&two, Engine::Dense, LU_FLOP_LIMIT).gaps_below_tolerance,
+        2
+    );
     // More modes than nodes: the whole spectrum, said so.
     let net = watts_strogatz(&mut Rng::seed_from_u64(5), 12, 4, 0.1).unwrap();
     let small = scenario(net, 15);

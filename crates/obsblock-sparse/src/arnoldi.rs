@@ -1,8 +1,16 @@
-//! Eigenvalues of `L` nearest a real shift `sigma`, with right and left eigenvectors, by
-//! shift-invert Arnoldi: the Krylov space of `(L - sigma I)^{-1}` (one sparse LU, then one solve
-//! per step) for the right vectors and of `(L - sigma I)^{-T}` (the same LU, transposed solves)
-//! for the left ones, the two runs in parallel. Real arithmetic throughout, so conjugate pairs
-//! come out exactly conjugate and real eigenvalues exactly real, as on the dense path.
+//! A few eigenvalues of `L` with right and left eigenvectors by thick-restart Arnoldi, on one of
+//! two operators ([`Transform`]):
+//! * shift-invert: the Krylov space of `(L - sigma I)^{-1}` (one sparse LU, then one solve per
+//!   step) for the right vectors and of `(L - sigma I)^{-T}` (the same LU, transposed solves) for
+//!   the left ones: the modes nearest a real shift `sigma`;
+//! * products: the Krylov space of `L` (and `L^T`) itself, for the modes of smallest real part
+//!   with nothing factored. Random directed networks fill in an LU almost densely (the LU path
+//!   refuses 2 * 10^4 nodes), while their slowest modes sit at the edge of the spectrum, where a
+//!   Krylov space of `L` finds them: a directed Erdős–Rényi network of 10^4 nodes took 141 s
+//!   for `obsblock check` by shift-invert and 1.1 s by products (BENCHMARKS.md).
+//!
+//! The two runs go in parallel. Real arithmetic throughout, so conjugate pairs come out exactly
+//! conjugate and real eigenvalues exactly real, as on the dense path.
 //!
 //! The basis grows to `m` vectors; when the wanted Ritz pairs have not converged, the run
 //! restarts thickly, keeping an invariant subspace of the best Ritz vectors (see `run`). An
@@ -10,6 +18,11 @@
 //! subspace away: on a directed 2000-node network it spent 1100 solves where the thick restart
 //! needs 167, and failed to converge at all when five sensors asked for six modes.
 //! The LU path refines `lambda_p` further by Newton steps (`bordered`).
+//!
+//! A run by products judges convergence by the Arnoldi estimate `|beta y_m|` of each Ritz
+//! residual, and confirms it by the true residuals (two products per mode) only when the
+//! estimate is met: true residuals at every restart would cost as many products as the
+//! restart's new steps.
 
 use nalgebra::{DMatrix, DVector};
 use obsblock_graph::Rng;
@@ -28,8 +41,10 @@ pub struct ArnoldiParams {
     pub tolerance: f64,
     /// Basis size `m` (`None`: `max(3k, k + 40)`, at most `n`).
     pub basis: Option<usize>,
-    /// Explicit restarts allowed.
+    /// Restarts allowed by shift-invert.
     pub max_restarts: usize,
+    /// Products with `L` allowed by the products-only run (each direction).
+    pub max_products: usize,
     /// Seed of the start vector.
     pub seed: u64,
     /// The shift is `Re(target) + shift_offset * scale`.
@@ -42,6 +57,7 @@ impl Default for ArnoldiParams {
             tolerance: 1e-12,
             basis: None,
             max_restarts: 30,
+            max_products: 200_000,
             seed: 0x5eed_a5d1,
             shift_offset: 1.37e-4,
         }
@@ -53,6 +69,73 @@ struct Run {
     vectors: DMatrix<C64>,
     residuals: Vec<f64>,
     solves: usize,
+}
+
+/// The operator of one Arnoldi run.
+#[derive(Clone, Copy)]
+enum Transform<'a> {
+    /// `(L - sigma I)^{-1}` by the LU's solves: the modes nearest `sigma` have the largest
+    /// `|mu|`, and `lambda = sigma + 1 / mu`.
+    ShiftInvert { lu: &'a SparseLu<f64>, sigma: f64 },
+    /// `L` itself: the wanted modes have the smallest real part, and `lambda = mu`.
+    Products,
+}
+
+impl Transform<'_> {
+    /// The eigenvalue of `L` of the operator's eigenvalue `mu` (real when `mu` is).
+    fn lambda(&self, mu: C64) -> C64 {
+        let lambda = match self {
+            Transform::ShiftInvert { sigma, .. } => C64::new(*sigma, 0.0) + C64::new(1.0, 0.0) / mu,
+            Transform::Products => mu,
+        };
+        if mu.im == 0.0 {
+            C64::new(lambda.re, 0.0)
+        } else {
+            lambda
+        }
+    }
+
+    /// The operator's eigenvalues, wanted first: largest `|mu|` (shift-invert), or smallest
+    /// real part, a conjugate pair's positive imaginary part first (products).
+    fn order(&self, mu: &DVector<C64>) -> Vec<usize> {
+        let mut order: Vec<usize> = (0..mu.len()).collect();
+        match self {
+            Transform::ShiftInvert { .. } => {
+                order.sort_by(|&a, &b| mu[b].norm().total_cmp(&mu[a].norm()));
+            }
+            Transform::Products => order.sort_by(|&a, &b| {
+                mu[a]
+                    .re
+                    .total_cmp(&mu[b].re)
+                    .then(mu[b].im.total_cmp(&mu[a].im))
+            }),
+        }
+        order
+    }
+}
+
+/// The `k` modes of `L` of smallest real part, right and left, by Arnoldi on `L` and `L^T`:
+/// products only, nothing factored ([`crate::EigenMethod::Arnoldi`]). Unsorted, and with
+/// `ordered` still to be set by the caller.
+pub(crate) fn products_modes(
+    plant: &SparsePlant,
+    k: usize,
+    params: &ArnoldiParams,
+) -> Result<SparseModes, SparseError> {
+    if plant.is_symmetric() {
+        let right = run(plant, Transform::Products, k, k, false, params)?;
+        return Ok(symmetric_modes(right, EigenMethod::Arnoldi));
+    }
+    let (right, left) = right_and_left(plant, Transform::Products, k, params);
+    paired_modes(
+        plant,
+        right?,
+        left?,
+        k,
+        params,
+        EigenMethod::Arnoldi,
+        "Arnoldi on L and L^T (left and right eigenvalues disagree)",
+    )
 }
 
 /// The `k` eigenpairs of `L` nearest the real part of `target` (offset, see
@@ -68,45 +151,94 @@ pub(crate) fn shift_invert_modes(
     // rounding of an eigenvalue the inverse swamps every other direction.
     let sigma = target.re + params.shift_offset * plant.scale();
     let lu = SparseLu::<f64>::new(n, &shifted_entries(plant, sigma))?;
+    let transform = Transform::ShiftInvert { lu: &lu, sigma };
     let (right, left) = if plant.is_symmetric() {
-        (run(plant, &lu, sigma, k, k, false, params)?, None)
+        (run(plant, transform, k, k, false, params)?, None)
     } else {
-        // One more mode each: a conjugate pair ties in distance to a real shift, so the window's
-        // edge may split it; the unpaired one is dropped below.
-        let extra = (k + 1).min(n);
-        let (r, l) = rayon::join(
-            || run(plant, &lu, sigma, k, extra, false, params),
-            || run(plant, &lu, sigma, k, extra, true, params),
-        );
-        // The two runs' own reports may come from rayon's threads, which nobody listens on.
-        obsblock_graph::progress::report(|| {
-            let solves = |r: &Result<Run, SparseError>| r.as_ref().map_or(0, |r| r.solves);
-            format!(
-                "shift-invert Arnoldi: right and left modes, {} + {} solves",
-                solves(&r),
-                solves(&l)
-            )
-        });
+        let (r, l) = right_and_left(plant, transform, k, params);
         (r?, Some(l?))
     };
     let Some(left) = left else {
-        // Symmetric: real values and vectors, w = v.
-        let values: Vec<C64> = right.values.iter().map(|z| C64::new(z.re, 0.0)).collect();
-        let vectors = real_vectors(&right.vectors);
-        return Ok(SparseModes {
-            values,
-            left: vectors.clone(),
-            right: vectors.clone(),
-            symmetric: true,
-            left_residuals: right.residuals.clone(),
-            accurate: right.values.len(),
-            residuals: right.residuals,
-            work: right.solves,
-            method: EigenMethod::ShiftInvert,
-            ordered: right.values.len(),
-            real_vectors: Some(vectors.map(|z| z.re)),
-        });
+        return Ok(symmetric_modes(right, EigenMethod::ShiftInvert));
     };
+    paired_modes(
+        plant,
+        right,
+        left,
+        k,
+        params,
+        EigenMethod::ShiftInvert,
+        "shift-invert Arnoldi (left and right eigenvalues disagree)",
+    )
+}
+
+/// The right and left runs in parallel, `k` modes wanted and one more each: a conjugate pair
+/// ties in distance to a real shift (or in real part), so the window's edge may split it; the
+/// unpaired one is dropped by [`paired_modes`]. The right run stays on the calling thread, so
+/// its progress reaches the caller's listener (a pool thread's would reach nobody).
+fn right_and_left(
+    plant: &SparsePlant,
+    transform: Transform<'_>,
+    k: usize,
+    params: &ArnoldiParams,
+) -> (Result<Run, SparseError>, Result<Run, SparseError>) {
+    let extra = (k + 1).min(plant.node_count());
+    let (right, left) = std::thread::scope(|scope| {
+        let left = scope.spawn(|| run(plant, transform, k, extra, true, params));
+        let right = run(plant, transform, k, extra, false, params);
+        let left = left
+            .join()
+            .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+        (right, left)
+    });
+    obsblock_graph::progress::report(|| {
+        let work = |r: &Result<Run, SparseError>| r.as_ref().map_or(0, |r| r.solves);
+        let (name, unit) = match transform {
+            Transform::ShiftInvert { .. } => ("shift-invert Arnoldi", "solves"),
+            Transform::Products => ("Arnoldi", "products"),
+        };
+        format!(
+            "{name}: right and left modes, {} + {} {unit}",
+            work(&right),
+            work(&left)
+        )
+    });
+    (right, left)
+}
+
+/// The modes of a symmetric `L` from its one run: real values and vectors, `w = v`.
+fn symmetric_modes(right: Run, method: EigenMethod) -> SparseModes {
+    let values: Vec<C64> = right.values.iter().map(|z| C64::new(z.re, 0.0)).collect();
+    let vectors = real_vectors(&right.vectors);
+    SparseModes {
+        values,
+        left: vectors.clone(),
+        right: vectors.clone(),
+        symmetric: true,
+        left_residuals: right.residuals.clone(),
+        accurate: right.values.len(),
+        residuals: right.residuals,
+        work: right.solves,
+        method,
+        ordered: right.values.len(),
+        real_vectors: Some(vectors.map(|z| z.re)),
+    }
+}
+
+/// The modes of a non-symmetric `L` from its right and left runs: each right eigenvalue paired
+/// with the nearest unused left one (`what` names the failure when one has no partner), the
+/// extra (`k+1`-th) mode only when it converged and pairs, and a complex mode whose conjugate
+/// fell outside the window dropped.
+fn paired_modes(
+    plant: &SparsePlant,
+    right: Run,
+    left: Run,
+    k: usize,
+    params: &ArnoldiParams,
+    method: EigenMethod,
+    what: &'static str,
+) -> Result<SparseModes, SparseError> {
+    let n = plant.node_count();
     // Pair each right eigenvalue with the nearest unused left one; the extra (k+1-th) mode
     // only when it converged and pairs.
     let scale = plant.scale().max(1.0);
@@ -132,7 +264,7 @@ pub(crate) fn shift_invert_modes(
             _ if c >= k => {}
             _ => {
                 return Err(SparseError::NotConverged {
-                    what: "shift-invert Arnoldi (left and right eigenvalues disagree)",
+                    what,
                     iterations: left.solves + right.solves,
                     residual: best.map_or(f64::INFINITY, |j| (left.values[j] - z).norm()),
                 });
@@ -161,7 +293,7 @@ pub(crate) fn shift_invert_modes(
         left_residuals: chosen.iter().map(|&(_, j)| left.residuals[j]).collect(),
         accurate: chosen.len(),
         work: right.solves + left.solves,
-        method: EigenMethod::ShiftInvert,
+        method,
         ordered: chosen.len(),
         real_vectors: None,
     })
@@ -189,7 +321,7 @@ fn real_phase(entries: impl Iterator<Item = C64>) -> C64 {
     big.conj() / big.norm().max(f64::MIN_POSITIVE)
 }
 
-/// One Arnoldi run on `(L - sigma I)^{-1}` (or its transpose): the `k` nearest pairs (the
+/// One Arnoldi run on the operator of `transform` (or its transpose): the `k` wanted pairs (the
 /// first `required` of them converged).
 ///
 /// Thick restart (Stewart's Krylov–Schur idea without the reordered Schur form): after `m`
@@ -201,8 +333,7 @@ fn real_phase(entries: impl Iterator<Item = C64>) -> C64 {
 /// does not mind.
 fn run(
     plant: &SparsePlant,
-    lu: &SparseLu<f64>,
-    sigma: f64,
+    transform: Transform<'_>,
     required: usize,
     k: usize,
     transpose: bool,
@@ -210,10 +341,7 @@ fn run(
 ) -> Result<Run, SparseError> {
     let n = plant.node_count();
     let scale = plant.scale().max(f64::MIN_POSITIVE);
-    let m = params
-        .basis
-        .unwrap_or((3 * k).max(k + 40))
-        .clamp(k.min(n), n);
+    let m = basis_size(k, n, params);
     let keep_target = (k + (m - k) / 2).min(m.saturating_sub(2)).max(k.min(m));
     let mut rng = Rng::seed_from_u64(params.seed ^ u64::from(transpose));
     let mut start: Vec<f64> = (0..n).map(|_| rng.uniform(-1.0, 1.0)).collect();
@@ -234,19 +362,32 @@ fn run(
     let mut h = DMatrix::<f64>::zeros(m + 1, m);
     let mut spare = crate::basis::reserve(n, m + 1, "the Arnoldi restart buffer")?;
     let mut worst = f64::INFINITY;
-    for _restart in 0..=params.max_restarts {
+    let mut w = vec![0.0; n];
+    for restart in 0.. {
+        let exhausted = match transform {
+            Transform::ShiftInvert { .. } => restart > params.max_restarts,
+            Transform::Products => solves >= params.max_products,
+        };
+        if exhausted {
+            break;
+        }
         let mut size = m;
         for j in basis.len() - 1..m {
-            let mut w = basis.column(j).to_vec();
-            lu.solve_in_place(&mut w, 1, transpose)?;
-            solves += 1;
-            if w.iter().any(|x| !x.is_finite()) {
-                return Err(SparseError::Factorization {
-                    reason: format!(
-                        "L - sigma I is singular at sigma = {sigma:.6e}; choose another target"
-                    ),
-                });
+            match transform {
+                Transform::ShiftInvert { lu, sigma } => {
+                    w.copy_from_slice(basis.column(j));
+                    lu.solve_in_place(&mut w, 1, transpose)?;
+                    if w.iter().any(|x| !x.is_finite()) {
+                        return Err(SparseError::Factorization {
+                            reason: format!(
+                                "L - sigma I is singular at sigma = {sigma:.6e}; choose another target"
+                            ),
+                        });
+                    }
+                }
+                Transform::Products => apply_l(basis.column(j), &mut w),
             }
+            solves += 1;
             let (coeffs, beta) = basis.orthogonalize(&mut w);
             for (i, c) in coeffs.iter().enumerate() {
                 h[(i, j)] = *c;
@@ -262,58 +403,116 @@ fn run(
         let hm = h.view((0, 0), (size, size)).into_owned();
         let eig = Faer.eigen(&hm, EigenVectors::Right)?;
         let y = eig.right.unwrap_or_else(|| DMatrix::zeros(size, size));
-        // Largest |mu| first: eigenvalues of L nearest sigma.
-        let mut order: Vec<usize> = (0..size).collect();
-        order.sort_by(|&a, &b| eig.values[b].norm().total_cmp(&eig.values[a].norm()));
+        let order = transform.order(&eig.values);
         let want = k.min(size);
-        let run = ritz_pairs(
-            &basis,
-            &eig.values,
-            &y,
-            &order[..want],
-            sigma,
-            &apply_l,
-            scale,
-        );
-        worst = run.1.iter().take(required).copied().fold(0.0, f64::max);
         // A breakdown (size < m), or a basis of the whole space (size == n: the Ritz pairs are
         // all there is; a restart would need a column beyond the last), ends the run; the
         // caller judges the residuals.
-        if worst <= params.tolerance || size < m || size == n {
-            let (values, residuals, vectors) = run;
-            return Ok(Run {
-                values,
-                vectors,
-                residuals,
-                solves,
-            });
+        let last = size < m || size == n;
+        // By products, the true residuals (two products per mode) only once the estimate
+        // ||L V y - mu V y|| = |beta y_m| (y unit) is met.
+        let estimate_fails = match transform {
+            Transform::Products => {
+                let beta = h[(size, size - 1)];
+                worst = order[..required.min(size)]
+                    .iter()
+                    .map(|&c| (beta * y[(size - 1, c)]).norm() / y.column(c).norm() / scale)
+                    .fold(0.0, f64::max);
+                worst > params.tolerance && !last
+            }
+            Transform::ShiftInvert { .. } => false,
+        };
+        if !estimate_fails {
+            let run = ritz_pairs(
+                &basis,
+                &eig.values,
+                &y,
+                &order[..want],
+                transform,
+                &apply_l,
+                scale,
+            );
+            worst = run.1.iter().take(required).copied().fold(0.0, f64::max);
+            if worst <= params.tolerance || last {
+                let (values, residuals, vectors) = run;
+                return Ok(Run {
+                    values,
+                    vectors,
+                    residuals,
+                    solves,
+                });
+            }
         }
-        obsblock_graph::progress::report(|| {
-            format!("shift-invert Arnoldi: {solves} solves, largest residual {worst:.1e}")
+        obsblock_graph::progress::report(|| match transform {
+            Transform::Products => {
+                format!("Arnoldi: {solves} products, largest residual {worst:.1e}")
+            }
+            Transform::ShiftInvert { .. } => {
+                format!("shift-invert Arnoldi: {solves} solves, largest residual {worst:.1e}")
+            }
         });
-        // Thick restart on the wanted Ritz vectors and half the rest of the basis' best.
-        let mut keep = keep_target;
-        if keep < size && is_split_pair(&eig.values, &order, keep) {
-            keep += 1;
-        }
-        let q = real_invariant_basis(&y, &eig.values, &order[..keep]);
-        let keep = q.ncols();
-        let t = q.transpose() * &hm * &q;
-        let beta = h[(m, m - 1)];
-        let last = basis.column(m).to_vec();
-        basis.recombine(q.as_slice(), keep, &mut spare);
-        basis.push(&last);
-        h.fill(0.0);
-        h.view_mut((0, 0), (keep, keep)).copy_from(&t);
-        for c in 0..keep {
-            h[(keep, c)] = beta * q[(m - 1, c)];
-        }
+        restart_thickly(
+            &mut basis,
+            &mut h,
+            &hm,
+            &eig.values,
+            &y,
+            &order,
+            keep_target,
+            m,
+            &mut spare,
+        );
     }
     Err(SparseError::NotConverged {
-        what: "shift-invert Arnoldi",
+        what: match transform {
+            Transform::ShiftInvert { .. } => "shift-invert Arnoldi",
+            Transform::Products => "Arnoldi on L",
+        },
         iterations: solves,
         residual: worst,
     })
+}
+
+/// Thick restart on the wanted Ritz vectors and half the rest of the basis' best (`keep` of
+/// them, one more when that would split a conjugate pair): the Krylov decomposition of the kept
+/// vectors (see [`run`]), ready to be extended from the last basis vector.
+#[allow(clippy::too_many_arguments)]
+fn restart_thickly(
+    basis: &mut Basis,
+    h: &mut DMatrix<f64>,
+    hm: &DMatrix<f64>,
+    values: &DVector<C64>,
+    y: &DMatrix<C64>,
+    order: &[usize],
+    keep: usize,
+    m: usize,
+    spare: &mut Vec<f64>,
+) {
+    let size = hm.nrows();
+    let mut keep = keep;
+    if keep < size && is_split_pair(values, order, keep) {
+        keep += 1;
+    }
+    let q = real_invariant_basis(y, values, &order[..keep]);
+    let keep = q.ncols();
+    let t = q.transpose() * hm * &q;
+    let beta = h[(m, m - 1)];
+    let last = basis.column(m).to_vec();
+    basis.recombine(q.as_slice(), keep, spare);
+    basis.push(&last);
+    h.fill(0.0);
+    h.view_mut((0, 0), (keep, keep)).copy_from(&t);
+    for c in 0..keep {
+        h[(keep, c)] = beta * q[(m - 1, c)];
+    }
+}
+
+/// The basis size `m` of a run for `k` wanted modes of `n` ([`ArnoldiParams::basis`]).
+pub(crate) fn basis_size(k: usize, n: usize, params: &ArnoldiParams) -> usize {
+    params
+        .basis
+        .unwrap_or((3 * k).max(k + 40))
+        .clamp(k.min(n), n)
 }
 
 /// Whether positions `keep - 1` and `keep` of `order` hold the two halves of a conjugate pair.
@@ -362,14 +561,15 @@ fn real_invariant_basis(y: &DMatrix<C64>, values: &DVector<C64>, chosen: &[usize
     DMatrix::from_fn(size, basis.len(), |i, j| basis[j][i])
 }
 
-/// The Ritz pairs of `L` for the chosen eigenpairs `(mu, y)` of `H`: `lambda = sigma + 1/mu`,
-/// unit vectors `V y`, and their residuals `||L v - lambda v|| / scale` from two real products.
+/// The Ritz pairs of `L` for the chosen eigenpairs `(mu, y)` of `H`: `lambda` of `mu` by the
+/// transform, unit vectors `V y`, and their residuals `||L v - lambda v|| / scale` from two real
+/// products.
 fn ritz_pairs(
     basis: &Basis,
     mu: &DVector<C64>,
     y: &DMatrix<C64>,
     chosen: &[usize],
-    sigma: f64,
+    transform: Transform<'_>,
     apply_l: &impl Fn(&[f64], &mut [f64]),
     scale: f64,
 ) -> (Vec<C64>, Vec<f64>, DMatrix<C64>) {
@@ -397,12 +597,7 @@ fn ritz_pairs(
             .sum::<f64>()
             .sqrt()
             .max(f64::MIN_POSITIVE);
-        let lambda = C64::new(sigma, 0.0) + C64::new(1.0, 0.0) / mu[i];
-        let lambda = if mu[i].im == 0.0 {
-            C64::new(lambda.re, 0.0)
-        } else {
-            lambda
-        };
+        let lambda = transform.lambda(mu[i]);
         let v = DVector::from_iterator(
             n,
             re.iter().zip(im).map(|(a, b)| C64::new(a / nrm, b / nrm)),

@@ -64,7 +64,7 @@ pub use error::SparseError;
 pub use gain::LowRankGain;
 pub use lanczos::{LanczosParams, SymmetricModes, smallest_symmetric};
 pub use lu::LuCost;
-pub use modes::{EigenMethod, EigenParams, ModeWindow, SparseModes};
+pub use modes::{EigenMethod, EigenParams, ModeWindow, SHIFT_INVERT_PRODUCTS, SparseModes};
 pub use null_space::{SparseNullSpace, SparseNullSpaceParams};
 pub use plant::SparsePlant;
 

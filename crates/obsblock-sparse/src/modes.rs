@@ -6,7 +6,7 @@
 use nalgebra::{DMatrix, DVector};
 use obsblock_linalg::C64;
 
-use crate::arnoldi::{ArnoldiParams, shift_invert_modes};
+use crate::arnoldi::{ArnoldiParams, products_modes, shift_invert_modes};
 use crate::lanczos::{LanczosParams, smallest_symmetric};
 use crate::{SparseError, SparsePlant};
 use obsblock_assign::Modes;
@@ -31,6 +31,11 @@ pub enum EigenMethod {
     /// Lanczos for symmetric `L` with the slowest window, shift-invert Arnoldi otherwise.
     #[default]
     Auto,
+    /// Thick-restart Arnoldi on `L` and `L^T` themselves (any `L`, slowest window only; no
+    /// factorization): for directed networks whose LU would fill in. Only the modes at the
+    /// left edge of Gershgorin's discs (the consensus mode of a Laplacian) are proven slowest
+    /// ([`SparseModes::ordered`]).
+    Arnoldi,
     /// Thick-restart Lanczos on `L` itself (symmetric `L`, slowest window only; no factorization).
     Lanczos,
     /// Shift-invert Arnoldi on a sparse LU of `L - sigma I` (any `L`, any window).
@@ -44,7 +49,7 @@ pub struct EigenParams {
     pub method: EigenMethod,
     /// Lanczos settings.
     pub lanczos: LanczosParams,
-    /// Shift-invert Arnoldi settings.
+    /// Arnoldi settings (shift-invert and products alike).
     pub arnoldi: ArnoldiParams,
 }
 
@@ -75,7 +80,8 @@ pub struct SparseModes {
     /// their indices are the dense engine's: all of them for a symmetric `L`, a window of every
     /// mode or a nearest-target window; for a non-symmetric `L` those of real part below the
     /// bound [`SparseModes::ordered_below`] proves (shift-invert finds the modes nearest the
-    /// shift, which a mode of small real part but large imaginary part can escape).
+    /// shift, which a mode of small real part but large imaginary part can escape); by
+    /// [`EigenMethod::Arnoldi`], the leading modes at the left edge of Gershgorin's discs.
     pub ordered: usize,
     /// The real symmetric eigenvectors (n x k) for the deflated solves (symmetric only).
     pub(crate) real_vectors: Option<DMatrix<f64>>,
@@ -88,8 +94,10 @@ pub const WINDOW_GROWTH: usize = 8;
 impl SparseModes {
     /// The `k` slowest modes (all to full accuracy), by the eigensolver a design with `params`
     /// would use: Lanczos for a symmetric `L` (unless `params.path` asks for the LU path),
-    /// shift-invert Arnoldi otherwise, refused in words beyond the LU path's limits before
-    /// anything is factored. A directed window may have grown to prove its numbering
+    /// shift-invert Arnoldi otherwise while one factorization is estimated within the LU path's
+    /// limits and within [`SHIFT_INVERT_PRODUCTS`] products' worth of work (estimated before
+    /// anything is factored), and beyond them (or with [`crate::SolverPath::Krylov`]) Arnoldi
+    /// on `L` by products alone. A shift-invert window may have grown to prove its numbering
     /// ([`SparseModes::ordered`]); it is cut back to `k`. What `obsblock check` reports on the
     /// sparse engine.
     pub fn slowest(
@@ -105,9 +113,8 @@ impl SparseModes {
             mode: crate::SparseModeChoice::Index(0),
             ..params.clone()
         };
-        let krylov = crate::design::krylov_path(plant, &index_choice)?;
         let eigen = EigenParams {
-            method: crate::design::method_of(krylov),
+            method: slowest_method(plant, k, &index_choice)?,
             lanczos: LanczosParams {
                 accurate: None,
                 ..params.eigen.lanczos
@@ -131,6 +138,21 @@ impl SparseModes {
                 return Err(SparseError::Unsupported {
                     reason: "Lanczos computes the slowest modes only; use the shift-invert method for a target value".into(),
                 });
+            }
+            (EigenMethod::Arnoldi, ModeWindow::Nearest { .. }) => {
+                return Err(SparseError::Unsupported {
+                    reason: "Arnoldi by products computes the slowest modes only; use the shift-invert method for a target value".into(),
+                });
+            }
+            (EigenMethod::Arnoldi, ModeWindow::Slowest(k)) => {
+                let mut modes = products_modes(plant, k.min(n), &params.arnoldi)?;
+                modes.sort_like_dense();
+                if !modes.symmetric {
+                    let edge =
+                        gershgorin(plant).low + 10.0 * params.arnoldi.tolerance * plant.scale();
+                    modes.ordered = modes.values.iter().take_while(|z| z.re <= edge).count();
+                }
+                return Ok(modes);
             }
             (EigenMethod::Lanczos, _) => true,
             (EigenMethod::Auto, ModeWindow::Slowest(_)) => plant.is_symmetric(),
@@ -200,38 +222,7 @@ impl SparseModes {
     /// `|z - sigma| >= R` (the window's farthest), and both together give
     /// `Re z >= (R^2 - sigma^2 - rho^2 + c^2) / (2 (c - sigma))`. `O(nnz)`.
     pub fn ordered_below(&self, plant: &SparsePlant, sigma: f64) -> f64 {
-        let l = plant.laplacian();
-        let discs: Vec<(f64, f64)> = (0..plant.node_count())
-            .map(|r| {
-                let (cols, vals) = l.row(r);
-                let diagonal: f64 = cols
-                    .iter()
-                    .zip(vals)
-                    .filter(|(c, _)| **c == r)
-                    .map(|(_, v)| v)
-                    .sum();
-                let radius: f64 = cols
-                    .iter()
-                    .zip(vals)
-                    .filter(|(c, _)| **c != r)
-                    .map(|(_, v)| v.abs())
-                    .sum();
-                (diagonal, radius)
-            })
-            .collect();
-        let low = discs
-            .iter()
-            .map(|(d, r)| d - r)
-            .fold(f64::INFINITY, f64::min);
-        let high = discs
-            .iter()
-            .map(|(d, r)| d + r)
-            .fold(f64::NEG_INFINITY, f64::max);
-        let c = 0.5 * (low + high);
-        let rho = discs
-            .iter()
-            .map(|(d, r)| (d - c).abs() + r)
-            .fold(0.0, f64::max);
+        let Gershgorin { c, rho, .. } = gershgorin(plant);
         let reach = self
             .values
             .iter()
@@ -274,6 +265,86 @@ impl SparseModes {
         self.right = DMatrix::from_fn(n, k, |r, c| self.right[(r, order[c])]);
         self.left = DMatrix::from_fn(n, k, |r, c| self.left[(r, order[c])]);
     }
+}
+
+/// Gershgorin's discs of `L` summed up: every eigenvalue has real part at least `low`, and lies
+/// in the disc `|z - c| <= rho` (`c` the midpoint of the discs' real extent).
+struct Gershgorin {
+    low: f64,
+    c: f64,
+    rho: f64,
+}
+
+/// [`Gershgorin`] of the plant's `L`, `O(nnz)`.
+fn gershgorin(plant: &SparsePlant) -> Gershgorin {
+    let l = plant.laplacian();
+    let discs: Vec<(f64, f64)> = (0..plant.node_count())
+        .map(|r| {
+            let (cols, vals) = l.row(r);
+            let diagonal: f64 = cols
+                .iter()
+                .zip(vals)
+                .filter(|(c, _)| **c == r)
+                .map(|(_, v)| v)
+                .sum();
+            let radius: f64 = cols
+                .iter()
+                .zip(vals)
+                .filter(|(c, _)| **c != r)
+                .map(|(_, v)| v.abs())
+                .sum();
+            (diagonal, radius)
+        })
+        .collect();
+    let low = discs
+        .iter()
+        .map(|(d, r)| d - r)
+        .fold(f64::INFINITY, f64::min);
+    let high = discs
+        .iter()
+        .map(|(d, r)| d + r)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let c = 0.5 * (low + high);
+    let rho = discs
+        .iter()
+        .map(|(d, r)| (d - c).abs() + r)
+        .fold(0.0, f64::max);
+    Gershgorin { low, c, rho }
+}
+
+/// [`SparseModes::slowest`] of a directed `L` factors `L - sigma I` only when one factorization
+/// costs at most this many Arnoldi steps by products (a product and the orthogonalisation
+/// against the basis, `nnz + m n` operations each). Shift-invert converges in a few hundred
+/// solves and proves more of the window's numbering, but random directed networks fill in: at
+/// mean degree 6, 1000 nodes estimate 1.4e8 operations per factorization and check in 0.64 s
+/// against 0.04 s by products (785 of them), 5000 nodes 1.6e10, 41 s against 0.25 s. A directed
+/// ring (5.4e4 at 3000 nodes) keeps shift-invert, which proves all of its window in 0.02 s; by
+/// products its crowded low spectrum does not converge in 2 * 10^5 products.
+pub const SHIFT_INVERT_PRODUCTS: f64 = 1000.0;
+
+/// The eigensolver of the `k` slowest modes by the rule of [`SparseModes::slowest`].
+fn slowest_method(
+    plant: &SparsePlant,
+    k: usize,
+    params: &crate::SparseParams,
+) -> Result<EigenMethod, SparseError> {
+    use crate::SolverPath;
+    if plant.is_symmetric() || params.path == SolverPath::Lu {
+        return Ok(crate::design::method_of(crate::design::krylov_path(
+            plant, params,
+        )?));
+    }
+    let n = plant.node_count();
+    if params.path == SolverPath::Krylov || n > params.lu_node_limit {
+        return Ok(EigenMethod::Arnoldi);
+    }
+    let m = crate::arnoldi::basis_size(k + 1, n, &params.eigen.arnoldi) as f64;
+    let step = plant.laplacian().nnz() as f64 + m * n as f64;
+    let limit = params.lu_flop_limit.min(SHIFT_INVERT_PRODUCTS * step);
+    Ok(match crate::LuCost::estimate(plant)?.flops <= limit {
+        true => EigenMethod::ShiftInvert,
+        false => EigenMethod::Arnoldi,
+    })
 }
 
 impl Modes for SparseModes {

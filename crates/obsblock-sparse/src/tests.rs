@@ -128,6 +128,65 @@ fn shift_invert_finds_left_and_right_vectors_of_a_directed_laplacian() {
 }
 
 #[test]
+fn arnoldi_by_products_finds_the_slowest_modes_of_a_directed_laplacian_in_order() {
+    use crate::EigenMethod;
+    // Mean degree 6 with the generator's cycle, as `obsblock generate --family er --directed
+    // --connected`: the slowest nontrivial modes crowd near 1 (nodes of in-degree 1).
+    let n = 2000;
+    let net = erdos_renyi(&mut Rng::seed_from_u64(7), n, 6 * n, true, true).unwrap();
+    let plant = SparsePlant::from_network(&net, &[0, 1], &[], &[2]).unwrap();
+    let params = EigenParams {
+        method: EigenMethod::Arnoldi,
+        ..Default::default()
+    };
+    let k = 8;
+    let modes = SparseModes::compute(&plant, ModeWindow::Slowest(k), &params).unwrap();
+    assert_eq!(modes.method, EigenMethod::Arnoldi);
+    // Only the consensus mode, at the left edge of Gershgorin's discs, is proven slowest.
+    assert_eq!(modes.ordered, 1);
+    assert!(modes.work > 0);
+    let mut dense: Vec<C64> = Faer
+        .eigen(&plant.laplacian().to_dense(), EigenVectors::None)
+        .unwrap()
+        .values
+        .iter()
+        .copied()
+        .collect();
+    dense.sort_by(|x, y| x.re.total_cmp(&y.re).then(y.im.total_cmp(&x.im)));
+    let l = plant.laplacian().to_dense().map(|x| C64::new(x, 0.0));
+    let scale = plant.scale();
+    // The window may drop a pair split at its edge; what it keeps is the dense spectrum's head.
+    assert!(
+        modes.len() >= k - 1 && modes.len() <= k + 1,
+        "{}",
+        modes.len()
+    );
+    for (i, (&z, &exact)) in modes.values.iter().zip(&dense).enumerate() {
+        assert!(
+            (z - exact).norm() < 1e-9 * scale,
+            "mode {i}: {z} vs {exact}"
+        );
+        let (v, w) = (modes.right_vector(i), modes.left_vector(i));
+        assert!((&l * &v - &v * z).norm() < 1e-11 * scale);
+        assert!((l.transpose() * &w - &w * z).norm() < 1e-11 * scale);
+        assert!(modes.residuals[i].max(modes.left_residuals[i]) < 1e-11);
+        if z.im != 0.0 {
+            assert!(
+                modes.conjugate_of(i).is_some(),
+                "mode {i} lost its conjugate"
+            );
+        }
+    }
+    // A target value is shift-invert's job, not this method's.
+    let nearest = ModeWindow::Nearest {
+        target: C64::new(1.0, 0.0),
+        count: 3,
+    };
+    let err = SparseModes::compute(&plant, nearest, &params).unwrap_err();
+    assert!(err.to_string().contains("slowest modes only"), "{err}");
+}
+
+#[test]
 fn bordered_newton_refines_a_perturbed_eigenpair_to_rounding_level() {
     use crate::bordered::BorderedLu;
     let net = erdos_renyi(&mut Rng::seed_from_u64(5), 300, 900, true, true).unwrap();

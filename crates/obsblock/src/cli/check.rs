@@ -39,8 +39,10 @@ pub struct Args {
     /// what the report covers).
     #[arg(long, value_name = "K", default_value_t = obsblock::pipeline::SPARSE_CHECK_MODES)]
     pub slowest: usize,
-    /// Sparse engine, directed networks: refuse when one LU factorization would cost more than
-    /// this many operations (estimated before factoring; 1.5e11 is about a minute here).
+    /// Sparse engine, directed networks: shift-invert Arnoldi on a sparse LU while one
+    /// factorization is estimated within this many operations (1.5e11 is about a minute
+    /// here) and within the work of 1000 Arnoldi steps by products; beyond, Arnoldi by
+    /// products with L alone, nothing factored (0: always).
     #[arg(long, value_name = "OPS", default_value_t = obsblock_sparse::LU_FLOP_LIMIT, value_parser = finite)]
     pub lu_flop_limit: f64,
     /// Write the feasibility map's figure (feasibility.svg and feasibility.png: the gain of

@@ -85,7 +85,8 @@ pub struct CheckEngine {
     pub name: String,
     /// Why this engine (`asked for`, or the automatic rule and the numbers it compared).
     pub chosen_because: String,
-    /// `dense eigendecomposition`, `thick-restart Lanczos` or `shift-invert Arnoldi`.
+    /// `dense eigendecomposition`, `thick-restart Lanczos`, `shift-invert Arnoldi` or
+    /// `thick-restart Arnoldi by products` (a directed network beyond the LU limits).
     pub solver: String,
     /// Whether `eigenvalues` is the whole spectrum (dense) or only its slowest part (sparse).
     pub whole_spectrum: bool,
@@ -94,7 +95,8 @@ pub struct CheckEngine {
     /// How many of them (the first) are proven to be the slowest of the whole spectrum, so
     /// that their indices are the dense engine's: all for a symmetric `L` or on the dense
     /// engine; on a directed network those below the bound of
-    /// [`obsblock_sparse::SparseModes::ordered_below`].
+    /// [`obsblock_sparse::SparseModes::ordered_below`] (shift-invert), or the consensus mode
+    /// alone (Arnoldi by products: nothing bounds what a Krylov space of `L` may have missed).
     pub proven_slowest: usize,
     /// Largest eigen-residual `||L v - lambda v|| / scale` of the computed modes (sparse;
     /// `null` on the dense engine, whose backward error is that of the full decomposition).
@@ -202,8 +204,11 @@ pub struct CheckOptions {
     pub engine: Engine,
     /// How many of the slowest modes the sparse engine computes (at least 1; at most `n`).
     pub slowest: usize,
-    /// Sparse engine, directed networks: the LU path's operation limit
-    /// ([`obsblock_sparse::LU_FLOP_LIMIT`]).
+    /// Sparse engine, directed networks: shift-invert Arnoldi on a sparse LU while one
+    /// factorization is estimated within this many operations
+    /// ([`obsblock_sparse::LU_FLOP_LIMIT`]) and within the work of
+    /// [`obsblock_sparse::SHIFT_INVERT_PRODUCTS`] Arnoldi steps by products; Arnoldi by
+    /// products with `L` beyond (0: always).
     pub lu_flop_limit: f64,
 }
 

@@ -1,6 +1,7 @@
 //! The sparse engine's [`CheckReport`]: the slowest modes of `L` by the sparse design's own
 //! eigensolvers ([`obsblock_sparse::SparseModes::slowest`]: Lanczos with products only for a
-//! symmetric `L`, shift-invert Arnoldi within the LU limits otherwise), their gaps, the modal
+//! symmetric `L`; for a directed one shift-invert Arnoldi within the LU limits, Arnoldi on `L`
+//! and `L^T` by products beyond them), their gaps, the modal
 //! PBH margins of those modes at the actuators, sensors and compromised nodes, and the minimum
 //! vertex cutset (`O(c (n + arcs))`). Nothing `n x n` is formed, so it runs wherever a sparse
 //! design does.
@@ -80,6 +81,7 @@ pub(super) fn run<B: Backend>(
         chosen_because: String::new(),
         solver: match modes.method {
             EigenMethod::Lanczos => "thick-restart Lanczos",
+            EigenMethod::Arnoldi => "thick-restart Arnoldi by products",
             _ => "shift-invert Arnoldi",
         }
         .into(),
