@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import obsblock
-from conftest import ROOT, cli_json, stray_lists
+from conftest import ROOT, cli_json, run_cli, stray_lists
 
 
 def to_json_values(value):
@@ -96,6 +96,25 @@ def test_the_sparse_check_covers_the_slowest_modes_as_the_cli_does(cli):
     assert dense["engine"]["whole_spectrum"]
     assert np.allclose(report["eigenvalues"], dense["eigenvalues"][:4], atol=1e-10)
     assert report["cutset"] == dense["cutset"]
+
+
+def test_a_directed_check_by_products_equals_the_cli_and_the_dense_check(cli, tmp_path):
+    # A random directed network whose LU would cost more than the products' route: the sparse
+    # check's Arnoldi on L and L^T, nothing factored.
+    path = tmp_path / "er.json"
+    done = run_cli(cli, "generate", "--family", "er", "--directed", "--connected", "--nodes",
+                   "1500", "--degree", "6", "--actuators", "3", "--sensors", "2",
+                   "--compromised", "2", "--seed", "7", "--out", str(path))
+    assert done.returncode == 0, done.stderr
+    report = obsblock.check(str(path), engine="sparse", slowest=6)
+    assert to_json_values(report) == cli_json(
+        cli, "check", str(path), "--engine", "sparse", "--slowest", "6"
+    )
+    assert report["engine"]["solver"] == "thick-restart Arnoldi by products"
+    assert report["engine"]["proven_slowest"] == 1
+    dense = obsblock.check(str(path), engine="dense")
+    k = report["engine"]["modes_computed"]
+    assert np.allclose(report["eigenvalues"], dense["eigenvalues"][:k], atol=1e-9 * dense["scale"])
 
 
 def same_design(a, b):
