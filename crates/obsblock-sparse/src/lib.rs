@@ -7,7 +7,9 @@
 //!   with actuators, sensors and compromised nodes.
 //! * [`SparseModes`]: the few eigenpairs needed (`lambda_p` with right and left eigenvectors, the
 //!   `h` modes of `Lambda_D`, the `k` slowest for partial observer placement) by thick-restart
-//!   Lanczos on `L` (symmetric) or shift-invert Arnoldi on a sparse LU of `L - sigma I`.
+//!   Lanczos on `L` (symmetric) or shift-invert Arnoldi on a sparse LU of `L - sigma I`; the
+//!   slowest window of a directed `L` also by Arnoldi on `L` and `L^T` with products alone
+//!   ([`EigenMethod::Arnoldi`], what `obsblock check` takes where the LU would fill in).
 //! * [`SparseDesign`]: `lambda_p` by index from the low end or by target value, the null-space step
 //!   by bordered solves (deflated conjugate gradients, or a sparse LU of the bordered matrix),
 //!   then [`SparseDesign::state_feedback`] ([`LowRankGain`], applied in `O(n)`) and
