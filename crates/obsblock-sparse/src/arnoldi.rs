@@ -82,6 +82,14 @@ enum Transform<'a> {
 }
 
 impl Transform<'_> {
+    /// The method's name in progress lines and errors, and what its steps are.
+    fn name(&self) -> (&'static str, &'static str) {
+        match self {
+            Transform::ShiftInvert { .. } => ("shift-invert Arnoldi", "solves"),
+            Transform::Products => ("Arnoldi on L", "products"),
+        }
+    }
+
     /// The eigenvalue of `L` of the operator's eigenvalue `mu` (real when `mu` is).
     fn lambda(&self, mu: C64) -> C64 {
         let lambda = match self {
@@ -193,10 +201,7 @@ fn right_and_left(
     });
     obsblock_graph::progress::report(|| {
         let work = |r: &Result<Run, SparseError>| r.as_ref().map_or(0, |r| r.solves);
-        let (name, unit) = match transform {
-            Transform::ShiftInvert { .. } => ("shift-invert Arnoldi", "solves"),
-            Transform::Products => ("Arnoldi", "products"),
-        };
+        let (name, unit) = transform.name();
         format!(
             "{name}: right and left modes, {} + {} {unit}",
             work(&right),
@@ -443,13 +448,9 @@ fn run(
                 });
             }
         }
-        obsblock_graph::progress::report(|| match transform {
-            Transform::Products => {
-                format!("Arnoldi: {solves} products, largest residual {worst:.1e}")
-            }
-            Transform::ShiftInvert { .. } => {
-                format!("shift-invert Arnoldi: {solves} solves, largest residual {worst:.1e}")
-            }
+        obsblock_graph::progress::report(|| {
+            let (name, unit) = transform.name();
+            format!("{name}: {solves} {unit}, largest residual {worst:.1e}")
         });
         restart_thickly(
             &mut basis,
@@ -464,10 +465,7 @@ fn run(
         );
     }
     Err(SparseError::NotConverged {
-        what: match transform {
-            Transform::ShiftInvert { .. } => "shift-invert Arnoldi",
-            Transform::Products => "Arnoldi on L",
-        },
+        what: transform.name().0,
         iterations: solves,
         residual: worst,
     })

@@ -334,17 +334,24 @@ fn slowest_method(
             plant, params,
         )?));
     }
-    let n = plant.node_count();
-    if params.path == SolverPath::Krylov || n > params.lu_node_limit {
+    if params.path == SolverPath::Krylov {
         return Ok(EigenMethod::Arnoldi);
     }
+    // The LU path's own limits, its operation limit lowered to the products' budget.
+    let n = plant.node_count();
     let m = crate::arnoldi::basis_size(k + 1, n, &params.eigen.arnoldi) as f64;
     let step = plant.laplacian().nnz() as f64 + m * n as f64;
-    let limit = params.lu_flop_limit.min(SHIFT_INVERT_PRODUCTS * step);
-    Ok(match crate::LuCost::estimate(plant)?.flops <= limit {
-        true => EigenMethod::ShiftInvert,
-        false => EigenMethod::Arnoldi,
-    })
+    let budget = crate::SparseParams {
+        lu_flop_limit: params.lu_flop_limit.min(SHIFT_INVERT_PRODUCTS * step),
+        ..params.clone()
+    };
+    match crate::design::krylov_path(plant, &budget) {
+        Ok(krylov) => Ok(crate::design::method_of(krylov)),
+        Err(SparseError::Unsupported { .. } | SparseError::FactorsTooCostly { .. }) => {
+            Ok(EigenMethod::Arnoldi)
+        }
+        Err(e) => Err(e),
+    }
 }
 
 impl Modes for SparseModes {
