@@ -24,7 +24,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use obsblock_benches::{Family, bench_id, configure, group_settings, quick, sizes};
 use obsblock_graph::generate::{RoleOverlap, random_roles, watts_strogatz};
 use obsblock_graph::{Network, Rng, Roles};
-use obsblock_sparse::{CgParams, SparseDesign, SparseModeChoice, SparseParams, SparsePlant};
+use obsblock_sparse::{SparseDesign, SparseModeChoice, SparseParams, SparsePlant};
 
 const FULL: [usize; 3] = [10_000, 100_000, 1_000_000];
 const QUICK: [usize; 1] = [10_000];
@@ -159,7 +159,7 @@ fn sparse_leak(c: &mut Criterion) {
         };
         let leak_of = |design: &SparseDesign, sf: &obsblock_sparse::SparseStateFeedback| {
             design
-                .leak(&net, &sf.gain, 0, 10, &CgParams::default())
+                .leak(&net, &sf.gain, 0, 10, &SparseParams::default())
                 .expect("leak Jacobian")
         };
         if n > SAMPLED_LIMIT {

@@ -112,8 +112,11 @@ def design(
             (``report["state_feedback"]["robustness"]``: the leak Jacobian, its
             worst case, the critical edges; first order, controller fixed).
             Both engines.
-        lu_flop_limit: sparse engine, directed networks: refuse an LU that would
-            cost more operations than this.
+        lu_flop_limit: sparse engine, directed networks: factor (shift-invert
+            Arnoldi, bordered LU) while one LU is estimated within this many
+            operations and within the work of 1000 Arnoldi steps by products;
+            beyond, Arnoldi and preconditioned GMRES by products alone (``0``:
+            always). A mode by value needs the LU and is refused beyond it.
         dense_flop_limit: dense engine: refuse a design estimated to cost more
             operations than this (default 2e12, about a minute on 2 cores).
 

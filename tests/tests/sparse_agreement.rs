@@ -245,10 +245,11 @@ fn output_feedback_with_given_lambda_d_agrees() {
 /// The largest size on a directed network, the scenario of `obsblock generate --family er
 /// --nodes 2000 --degree 6 --directed --connected --actuators 4 --sensors 0 --compromised 2
 /// --disjoint --seed 7`: a complex `lambda_2` with `||F2||` about 250. Shift-invert Arnoldi alone
-/// stops at a residual of 1e-13, which that gain amplified to 9e-9 in `F2`; the LU path's Newton
-/// refinement of `lambda_p` brings the sparse design to the dense path's accuracy.
+/// stops at a residual of 1e-13, which that gain amplified to 9e-9 in `F2`; the Newton
+/// refinement of `lambda_p` brings the sparse design to the dense path's accuracy, by the LU and
+/// by GMRES alike. `Auto` designs it by products (its LU costs more than 1000 Arnoldi steps).
 #[test]
-fn directed_two_thousand_nodes_agree() {
+fn directed_two_thousand_nodes_agree_by_lu_and_by_products() {
     let mut rng = Rng::seed_from_u64(7);
     let family = Family::ErdosRenyi {
         nodes: 2000,
@@ -264,15 +265,21 @@ fn directed_two_thousand_nodes_agree() {
         compromised: roles.compromised().to_vec(),
         network,
     };
-    let sparse = sparse_design(&case, SparseModeChoice::Index(2), SolverPath::Auto);
-    assert_eq!(sparse.path, SolverPath::Lu);
-    assert!(
-        !sparse.modes.is_real(sparse.index),
-        "the scenario's lambda_2 is complex"
-    );
-    let r = sparse.modes.residuals[sparse.index];
-    assert!(r < 1e-15, "lambda_p's refined residual {r:e}");
-    assert_state_feedback_agrees(&case, ModeChoice::Index(2), &sparse);
+    for (asked, path) in [
+        (SolverPath::Lu, SolverPath::Lu),
+        (SolverPath::Auto, SolverPath::Krylov),
+    ] {
+        let sparse = sparse_design(&case, SparseModeChoice::Index(2), asked);
+        assert_eq!(sparse.path, path);
+        assert!(
+            !sparse.modes.is_real(sparse.index),
+            "the scenario's lambda_2 is complex"
+        );
+        let r = sparse.modes.residuals[sparse.index];
+        assert!(r < 1e-15, "{path:?}: lambda_p's refined residual {r:e}");
+        assert_eq!(sparse.step.solve_iterations > 0, path == SolverPath::Krylov);
+        assert_state_feedback_agrees(&case, ModeChoice::Index(2), &sparse);
+    }
 }
 
 /// Shift-invert finds the modes nearest 0 by modulus; on a directed network a mode of smaller

@@ -128,41 +128,74 @@ fn bad_requests_are_typed_errors() {
 }
 
 #[test]
-fn directed_networks_above_the_lu_limit_are_refused() {
+fn directed_networks_beyond_the_lu_limits_design_by_products_or_are_refused_by_the_lu_path() {
     let n = 400;
     let net = erdos_renyi(&mut Rng::seed_from_u64(4), n, 3 * n, true, true).unwrap();
     let plant = SparsePlant::from_network(&net, &[0, 100, 200], &[], &[50, 250]).unwrap();
-    let params = SparseParams {
-        lu_node_limit: 300,
-        ..Default::default()
-    };
-    let err = SparseDesign::new(plant.clone(), &params).unwrap_err();
-    assert!(matches!(err, SparseError::Unsupported { .. }), "{err}");
-    assert!(
-        err.to_string().contains("above the LU path's limit of 300"),
-        "{err}"
-    );
-    // A network whose factors would cost more than the flop limit fails before factoring.
     let cost = LuCost::estimate(&plant).unwrap();
-    let params = SparseParams {
-        lu_flop_limit: 0.5 * cost.flops,
-        ..Default::default()
-    };
-    let err = SparseDesign::new(plant.clone(), &params).unwrap_err();
-    assert!(
-        matches!(err, SparseError::FactorsTooCostly { flops, .. } if flops == cost.flops),
-        "{err}"
-    );
-    assert!(err.to_string().contains("lu_flop_limit"), "{err}");
-    // The Krylov path needs a symmetric L.
+    let reference = SparseDesign::new(
+        plant.clone(),
+        &SparseParams {
+            path: SolverPath::Lu,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    for (limits, why) in [
+        (
+            SparseParams {
+                lu_node_limit: 300,
+                ..Default::default()
+            },
+            "above the LU path's limit of 300",
+        ),
+        (
+            SparseParams {
+                lu_flop_limit: 0.5 * cost.flops,
+                ..Default::default()
+            },
+            "lu_flop_limit",
+        ),
+    ] {
+        // Asked for, the LU path fails before factoring, in words.
+        let lu = SparseParams {
+            path: SolverPath::Lu,
+            ..limits.clone()
+        };
+        let err = SparseDesign::new(plant.clone(), &lu).unwrap_err();
+        assert!(err.to_string().contains(why), "{err}");
+        if why == "lu_flop_limit" {
+            assert!(
+                matches!(err, SparseError::FactorsTooCostly { flops, .. } if flops == cost.flops),
+                "{err}"
+            );
+        }
+        // Automatically, the design runs by products and finds the LU path's design.
+        let d = SparseDesign::new(plant.clone(), &limits).unwrap();
+        assert_eq!(d.path, SolverPath::Krylov);
+        assert_eq!(d.index, reference.index);
+        let e = (d.lambda - reference.lambda).norm() / reference.lambda.norm();
+        assert!(e < 1e-12, "lambda_p differs by {e:e}");
+        let e = (&d.step.vhat - &reference.step.vhat).norm();
+        assert!(e < 1e-9, "vhat differs by {e:e}");
+        assert!(d.state_feedback().unwrap().certificate.passes(1e-10));
+        // A mode by value needs shift-invert, so it is refused beyond the limits.
+        let by_value = SparseParams {
+            mode: SparseModeChoice::Nearest(reference.lambda),
+            ..limits
+        };
+        let err = SparseDesign::new(plant.clone(), &by_value).unwrap_err();
+        assert!(err.to_string().contains(why), "{err}");
+    }
+    // Products alone cannot find a mode by value.
     let params = SparseParams {
         path: SolverPath::Krylov,
+        mode: SparseModeChoice::Nearest(reference.lambda),
         ..Default::default()
     };
-    assert!(matches!(
-        SparseDesign::new(plant, &params),
-        Err(SparseError::Unsupported { .. })
-    ));
+    let err = SparseDesign::new(plant, &params).unwrap_err();
+    assert!(matches!(err, SparseError::Unsupported { .. }), "{err}");
+    assert!(err.to_string().contains("by products"), "{err}");
 }
 
 #[test]

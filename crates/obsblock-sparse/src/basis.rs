@@ -1,16 +1,43 @@
 //! A block of long orthonormal vectors stored column-major (`n x len`), with the two dense
 //! operations Krylov methods spend their non-matvec time on: classical Gram–Schmidt against
 //! the block (a second pass only when the first cancelled much of the norm), and
-//! recombination `V S`. Both run through faer's parallel matrix products.
+//! recombination `V S`. Both run through faer's parallel matrix products, in real arithmetic
+//! (the eigensolvers, GMRES at a real `lambda`) or complex (GMRES at a complex one).
 
 use faer::linalg::matmul::matmul;
 use faer::{Accum, MatMut, MatRef, Par};
+use obsblock_graph::KernelScalar;
+
+/// The scalars of the Krylov solvers: `f64`, or `C64` where a shift is complex.
+pub(crate) trait Scalar:
+    faer::traits::ComplexField + nalgebra::ComplexField<RealField = f64> + KernelScalar
+{
+}
+
+impl<T> Scalar for T where
+    T: faer::traits::ComplexField + nalgebra::ComplexField<RealField = f64> + KernelScalar
+{
+}
+
+/// Euclidean norm, parallel for long vectors.
+pub(crate) fn norm_of<T: Scalar>(a: &[T]) -> f64 {
+    use rayon::prelude::*;
+    let squares = |x: &[T]| x.iter().map(|z| z.modulus_squared()).sum::<f64>();
+    if a.len() >= crate::kernel::PAR_CHUNK {
+        a.par_chunks(crate::kernel::PAR_CHUNK)
+            .map(squares)
+            .sum::<f64>()
+            .sqrt()
+    } else {
+        squares(a).sqrt()
+    }
+}
 
 /// Orthonormal columns `v_0..v_{len-1}` of length `n`.
 #[derive(Debug, Clone)]
-pub(crate) struct Basis {
+pub(crate) struct Basis<T = f64> {
     n: usize,
-    data: Vec<f64>,
+    data: Vec<T>,
 }
 
 fn par(n: usize) -> Par {
@@ -21,7 +48,7 @@ fn par(n: usize) -> Par {
     }
 }
 
-impl Basis {
+impl<T: Scalar> Basis<T> {
     /// An empty basis for vectors of length `n` with room for `capacity` columns, allocated
     /// up front (an error naming `what` and the size when the system refuses it).
     pub(crate) fn with_capacity(
@@ -40,21 +67,26 @@ impl Basis {
         self.data.len() / self.n.max(1)
     }
 
+    /// Remove every column, keeping the allocation.
+    pub(crate) fn clear(&mut self) {
+        self.data.clear();
+    }
+
     /// Column `j`.
-    pub(crate) fn column(&self, j: usize) -> &[f64] {
+    pub(crate) fn column(&self, j: usize) -> &[T] {
         &self.data[j * self.n..(j + 1) * self.n]
     }
 
     /// Append a column (assumed normalised and orthogonal to the others).
-    pub(crate) fn push(&mut self, v: &[f64]) {
+    pub(crate) fn push(&mut self, v: &[T]) {
         self.data.extend_from_slice(v);
     }
 
-    fn view(&self) -> MatRef<'_, f64> {
+    fn view(&self) -> MatRef<'_, T> {
         MatRef::from_column_major_slice(&self.data, self.n, self.len())
     }
 
-    /// Orthogonalise `w` against the basis; returns the accumulated coefficients `V^T w` and
+    /// Orthogonalise `w` against the basis; returns the accumulated coefficients `V^H w` and
     /// the norm of what is left.
     ///
     /// A Lanczos product is mostly along the newest two columns (the three-term recurrence; all
@@ -64,17 +96,17 @@ impl Basis {
     /// (the Daniel–Gragg–Kaufman–Stewart criterion: otherwise one pass is orthogonal to working
     /// precision). Each full pass reads the basis twice, so this halves the traffic of
     /// unconditional CGS2 on most steps.
-    pub(crate) fn orthogonalize(&self, w: &mut [f64]) -> (Vec<f64>, f64) {
+    pub(crate) fn orthogonalize(&self, w: &mut [T]) -> (Vec<T>, f64) {
         let k = self.len();
-        let mut total = vec![0.0; k];
+        let mut total = vec![T::zero(); k];
         if k > 2 {
             self.gram_schmidt_pass(k - 2, w, &mut total);
         }
-        let mut before = crate::plant::norm(w);
+        let mut before = norm_of(w);
         let mut after = before;
         for _pass in 0..2 {
             self.gram_schmidt_pass(0, w, &mut total);
-            after = crate::plant::norm(w);
+            after = norm_of(w);
             if after >= std::f64::consts::FRAC_1_SQRT_2 * before {
                 break;
             }
@@ -83,22 +115,22 @@ impl Basis {
         (total, after)
     }
 
-    /// One classical Gram–Schmidt pass against columns `first..`: `w -= V h` with `h = V^T w`,
+    /// One classical Gram–Schmidt pass against columns `first..`: `w -= V h` with `h = V^H w`,
     /// `h` added to `total`.
-    fn gram_schmidt_pass(&self, first: usize, w: &mut [f64], total: &mut [f64]) {
+    fn gram_schmidt_pass(&self, first: usize, w: &mut [T], total: &mut [T]) {
         let k = self.len() - first;
         if k == 0 {
             return;
         }
         let p = par(self.n);
         let v = self.view().subcols(first, k);
-        let mut h = vec![0.0; k];
+        let mut h = vec![T::zero(); k];
         matmul(
             MatMut::from_column_major_slice_mut(&mut h, k, 1),
             Accum::Replace,
-            v.transpose(),
+            v.adjoint(),
             MatRef::from_column_major_slice(w, self.n, 1),
-            1.0,
+            T::one(),
             p,
         );
         matmul(
@@ -106,17 +138,17 @@ impl Basis {
             Accum::Add,
             v,
             MatRef::from_column_major_slice(&h, k, 1),
-            -1.0,
+            -T::one(),
             p,
         );
-        for (t, x) in total[first..].iter_mut().zip(&h) {
+        for (t, &x) in total[first..].iter_mut().zip(&h) {
             *t += x;
         }
     }
 
     /// `V_k S` for `S` (k x cols, column-major, `k = s.len() / cols <= len`): the new basis of
     /// recombined columns, from the first `k` columns.
-    pub(crate) fn combine(&self, s: &[f64], cols: usize, capacity: usize) -> Basis {
+    pub(crate) fn combine(&self, s: &[T], cols: usize, capacity: usize) -> Basis<T> {
         let mut data = Vec::with_capacity(self.n * capacity.max(cols));
         self.combine_into(s, cols, &mut data);
         Basis { n: self.n, data }
@@ -124,23 +156,23 @@ impl Basis {
 
     /// `V_k S` into `out` (resized to `n x cols`), reusing its allocation: at a million nodes a
     /// fresh basis per restart costs more in page faults than the products it serves.
-    pub(crate) fn combine_into(&self, s: &[f64], cols: usize, out: &mut Vec<f64>) {
+    pub(crate) fn combine_into(&self, s: &[T], cols: usize, out: &mut Vec<T>) {
         let k = s.len() / cols.max(1);
         out.clear();
-        out.resize(self.n * cols, 0.0);
+        out.resize(self.n * cols, T::zero());
         matmul(
             MatMut::from_column_major_slice_mut(out, self.n, cols),
             Accum::Replace,
             self.view().subcols(0, k),
             MatRef::from_column_major_slice(s, k, cols),
-            1.0,
+            T::one(),
             par(self.n),
         );
     }
 
     /// Replace the basis by `V_k S` (see [`Basis::combine`]), computed into `spare`, which then
     /// receives the old columns' allocation for the next restart.
-    pub(crate) fn recombine(&mut self, s: &[f64], cols: usize, spare: &mut Vec<f64>) {
+    pub(crate) fn recombine(&mut self, s: &[T], cols: usize, spare: &mut Vec<T>) {
         self.combine_into(s, cols, spare);
         std::mem::swap(&mut self.data, spare);
     }
@@ -149,17 +181,17 @@ impl Basis {
 /// An empty vector with room for `columns` vectors of `n` entries, or an error naming `what`
 /// and the size: the Krylov bases are the largest arrays of a large design (gigabytes at 10^7
 /// nodes), and an allocation failure must be a message, not an abort.
-pub(crate) fn reserve(
+pub(crate) fn reserve<T>(
     n: usize,
     columns: usize,
     what: &str,
-) -> Result<Vec<f64>, crate::SparseError> {
+) -> Result<Vec<T>, crate::SparseError> {
     let len = n.saturating_mul(columns);
     let mut data = Vec::new();
     data.try_reserve_exact(len)
         .map_err(|_| crate::SparseError::OutOfMemory {
             what: format!("{what} ({columns} vectors of {n} entries)"),
-            bytes: len as f64 * 8.0,
+            bytes: len as f64 * std::mem::size_of::<T>() as f64,
         })?;
     Ok(data)
 }
@@ -168,7 +200,7 @@ pub(crate) fn reserve(
 mod tests {
     #[test]
     fn an_allocation_beyond_any_machine_is_an_error_naming_its_size() {
-        let err = super::reserve(1 << 50, 40, "the Lanczos basis").unwrap_err();
+        let err = super::reserve::<f64>(1 << 50, 40, "the Lanczos basis").unwrap_err();
         let message = err.to_string();
         assert!(
             message.starts_with(
@@ -176,6 +208,9 @@ mod tests {
             ),
             "{message}"
         );
-        assert_eq!(super::reserve(1000, 3, "x").unwrap().capacity(), 3000);
+        assert_eq!(
+            super::reserve::<f64>(1000, 3, "x").unwrap().capacity(),
+            3000
+        );
     }
 }

@@ -1,21 +1,32 @@
-//! The LU path's bordered matrix `K = [[L - lambda I, conj(w)], [v^H, 0]]` at `lambda_p`: one
-//! sparse factorization serves the refinement of the eigenpair and the `q - 1` null-space solves.
+//! The bordered matrix `K = [[L - lambda I, conj(w)], [v^H, 0]]` at `lambda_p` of a directed `L`
+//! (or a mode by value): one solver of `K` and `K^T` serves the refinement of the eigenpair and
+//! the `q - 1` null-space solves, by one of two methods:
+//! * a sparse LU of `K`, whose solves are direct, while the factors are affordable
+//!   ([`crate::SolverPath::Lu`]);
+//! * restarted GMRES on products with `L` (and `L^T`) and the Jacobi preconditioner
+//!   `diag(L) - lambda` ([`crate::gmres`]), where an LU would fill in
+//!   ([`crate::SolverPath::Krylov`]): random directed networks, whose iteration counts do not
+//!   grow with `n` (about 350 per solve at 10^4 and 10^5 nodes, mean degree 6).
 //!
-//! Why refine: shift-invert Arnoldi stops at a residual of about `1e-13 * scale`, and on a
-//! non-normal `L` the gain amplifies that (a directed 2000-node network with `||F2|| = 249`
-//! turned a `2.6e-13` error in `lambda_p` into `9e-9` in `F2`; the dense path, backward stable,
-//! was at `1e-11`). One Newton step on the eigenpair, with `K` kept fixed (the chord method: the
-//! factorization's `lambda` is off by the Arnoldi error, which slows the step by a factor of that
-//! error over the gap, nothing more), brings both residuals to rounding level; the solves are then
-//! made against the refined eigenpair by iterative refinement with the same factors.
+//! Why refine: Arnoldi stops at a residual of about `1e-13 * scale`, and on a non-normal `L` the
+//! gain amplifies that (a directed 2000-node network with `||F2|| = 249` turned a `2.6e-13` error
+//! in `lambda_p` into `9e-9` in `F2`; the dense path, backward stable, was at `1e-11`). One Newton
+//! step on the eigenpair, with `K` kept fixed (the chord method: `K`'s `lambda` is off by the
+//! Arnoldi error, which slows the step by a factor of that error over the gap, nothing more),
+//! brings both residuals to rounding level; the null-space solves are then made against the
+//! refined eigenpair (by iterative refinement with the LU, or GMRES on the refined `K`).
 //!
-//! `K` is nonsingular exactly when `lambda` is simple (`w^T v != 0`). Real `lambda` (and real
-//! `v`, `w`) factors in real arithmetic, so real designs stay exactly real.
+//! `K` is nonsingular exactly when `lambda` is simple (`w^T v != 0`). A real `lambda` (and real
+//! `v`, `w`) is solved in real arithmetic by either method, so real designs stay exactly real.
+
+use std::cell::Cell;
 
 use nalgebra::{DMatrix, DVector};
 use obsblock_assign::Modes;
 use obsblock_linalg::C64;
 
+use crate::basis::Scalar;
+use crate::gmres::{BorderedOperator, GmresParams, diagonal};
 use crate::kernel::Kernel;
 use crate::lu::{SparseLu, bordered_entries_complex, bordered_entries_real};
 use crate::plant::{norm_complex, residual_norm};
@@ -24,18 +35,34 @@ use crate::{SparseError, SparseModes, SparsePlant};
 /// Newton steps at most, and the relative residual (in units of `scale`) that ends them early.
 const NEWTON_STEPS: usize = 3;
 const NEWTON_TARGET: f64 = 4.0 * f64::EPSILON;
-/// Iterative-refinement steps of each null-space solve.
-const REFINEMENT_STEPS: usize = 2;
+/// Iterative-refinement corrections of each null-space solve with the LU at most.
+const REFINEMENT_STEPS: usize = 3;
 
-enum Factors {
+/// How `K` is solved.
+enum Inverse {
     Real(SparseLu<f64>),
     Complex(SparseLu<C64>),
+    Gmres {
+        params: GmresParams,
+        /// `L^T` for the transposed products.
+        transpose: Kernel,
+        /// `diag(L)`, the preconditioner's.
+        diagonal: Vec<f64>,
+    },
 }
 
-/// The factored bordered matrix.
-pub(crate) struct BorderedLu {
+/// The bordered matrix at an eigenpair, ready to solve.
+pub(crate) struct BorderedSolver<'a> {
+    plant: &'a SparsePlant,
+    /// `n + 1`.
     n: usize,
-    factors: Factors,
+    /// The eigenpair `K` was formed at.
+    lambda: C64,
+    v: DVector<C64>,
+    w: DVector<C64>,
+    inverse: Inverse,
+    /// GMRES iterations spent so far (0 with the LU).
+    iterations: Cell<usize>,
 }
 
 /// An eigenpair with its residuals `||L v - lambda v|| / scale`, `||w^T L - lambda w^T|| / scale`.
@@ -47,37 +74,62 @@ struct Eigenpair {
     left_residual: f64,
 }
 
-impl BorderedLu {
-    /// Factor `K` at `lambda` with borders `v` (row) and `w` (column).
+impl<'a> BorderedSolver<'a> {
+    /// `K` at `lambda` with borders `v` (row) and `w` (column), by a sparse LU (`gmres: None`)
+    /// or by GMRES with these settings.
     pub(crate) fn new(
-        plant: &SparsePlant,
+        plant: &'a SparsePlant,
         lambda: C64,
-        v: &DVector<C64>,
-        w: &DVector<C64>,
+        (v, w): (&DVector<C64>, &DVector<C64>),
+        gmres: Option<GmresParams>,
     ) -> Result<Self, SparseError> {
         let n = plant.node_count();
-        let factors = if lambda.im == 0.0 {
+        let inverse = if let Some(params) = gmres {
+            Inverse::Gmres {
+                params,
+                transpose: Kernel::new(&plant.laplacian().transpose())?,
+                diagonal: diagonal(plant.laplacian()),
+            }
+        } else if lambda.im == 0.0 {
             let vr: Vec<f64> = v.iter().map(|z| z.re).collect();
             let wr: Vec<f64> = w.iter().map(|z| z.re).collect();
-            Factors::Real(SparseLu::new(
+            Inverse::Real(SparseLu::new(
                 n + 1,
                 &bordered_entries_real(plant, lambda.re, &vr, &wr),
             )?)
         } else {
-            Factors::Complex(SparseLu::new(
+            Inverse::Complex(SparseLu::new(
                 n + 1,
                 &bordered_entries_complex(plant, lambda, v.as_slice(), w.as_slice()),
             )?)
         };
-        Ok(Self { n: n + 1, factors })
+        Ok(Self {
+            plant,
+            n: n + 1,
+            lambda,
+            v: v.clone(),
+            w: w.clone(),
+            inverse,
+            iterations: Cell::new(0),
+        })
     }
 
-    /// Solve `K X = B` (`transpose`: `K^T X = B`) in place, `b` column-major with `n + 1` rows.
-    fn solve(&self, b: &mut [C64], transpose: bool) -> Result<(), SparseError> {
+    /// GMRES iterations spent so far (0 with the LU).
+    pub(crate) fn iterations(&self) -> usize {
+        self.iterations.get()
+    }
+
+    /// Solve `K X = B` (`transpose`: `K^T X = B`) in place, `b` column-major with `n + 1` rows;
+    /// GMRES stops at a residual of `floor` when that is above its own goal.
+    fn solve(&self, b: &mut [C64], transpose: bool, floor: f64) -> Result<(), SparseError> {
         let cols = b.len() / self.n;
-        match &self.factors {
-            Factors::Complex(lu) => lu.solve_in_place(b, cols, transpose)?,
-            Factors::Real(lu) => {
+        match &self.inverse {
+            Inverse::Gmres { .. } => {
+                let pair = (self.lambda, &self.v, &self.w);
+                self.iterate(pair, b, transpose, floor)?;
+            }
+            Inverse::Complex(lu) => lu.solve_in_place(b, cols, transpose)?,
+            Inverse::Real(lu) => {
                 // Real and imaginary parts as 2 * cols real columns.
                 let mut parts: Vec<f64> = b.iter().map(|z| z.re).collect();
                 parts.extend(b.iter().map(|z| z.im));
@@ -110,20 +162,19 @@ impl BorderedLu {
                 .zip(column.iter())
                 .for_each(|(a, &z)| *a = z);
         }
-        self.solve(&mut b, true)?;
+        self.solve(&mut b, true, 0.0)?;
         let x = DMatrix::from_fn(n, cols, |i, j| b[j * self.n + i]);
         Ok((x, (0..cols).map(|j| b[j * self.n + n]).collect()))
     }
 
     /// Refine mode `p` of `modes` (and its conjugate) in place by Newton steps with these factors.
     /// The factors must be those at the mode's current value and vectors.
-    pub(crate) fn refine_mode(
-        &self,
-        plant: &SparsePlant,
-        modes: &mut SparseModes,
-        p: usize,
-    ) -> Result<(), SparseError> {
-        let transpose = Kernel::new(&plant.laplacian().transpose())?;
+    pub(crate) fn refine_mode(&self, modes: &mut SparseModes, p: usize) -> Result<(), SparseError> {
+        let plant = self.plant;
+        let transpose = match &self.inverse {
+            Inverse::Gmres { transpose, .. } => transpose.clone(),
+            _ => Kernel::new(&plant.laplacian().transpose())?,
+        };
         let mut pair = Eigenpair {
             lambda: modes.values[p],
             right: modes.right_vector(p),
@@ -190,7 +241,9 @@ impl BorderedLu {
         };
         let mut rhs: Vec<C64> = lv.iter().zip(v).map(|(a, b)| -(a - b * theta)).collect();
         rhs.push(C64::new(0.0, 0.0));
-        self.solve(&mut rhs, false)?;
+        // The step need not be more accurate than the residual it aims at.
+        let floor = NEWTON_TARGET * scale;
+        self.solve(&mut rhs, false, floor)?;
         let right = unit(v.iter().zip(&rhs).map(|(a, b)| a + b));
         let left = if symmetric {
             right.clone()
@@ -199,7 +252,7 @@ impl BorderedLu {
             transpose.apply(w, &mut lw);
             let mut rhs: Vec<C64> = lw.iter().zip(w).map(|(a, b)| -(a - b * theta)).collect();
             rhs.push(C64::new(0.0, 0.0));
-            self.solve(&mut rhs, true)?;
+            self.solve(&mut rhs, true, floor)?;
             unit(w.iter().zip(&rhs).map(|(a, b)| a + b))
         };
         // The new pair's quotient and residuals.
@@ -228,16 +281,17 @@ impl BorderedLu {
     }
 
     /// The `q - 1` particular solutions `(L - lambda I) x_j = -B u_j`, `v^H x_j = 0`, against the
-    /// (refined) eigenpair `lambda`, `v`, `w` by iterative refinement with these factors.
-    /// Returns `(xs, worst relative residual, 0)`.
+    /// (refined) eigenpair `lambda`, `v`, `w`: by iterative refinement with the LU, or by GMRES
+    /// on `K` at that eigenpair. Returns `(xs, worst relative residual, GMRES iterations of
+    /// this solver so far)`.
     pub(crate) fn null_solves(
         &self,
-        plant: &SparsePlant,
         lambda: C64,
         v: &DVector<C64>,
         w: &DVector<C64>,
         inputs: &DMatrix<C64>,
     ) -> Result<(DMatrix<C64>, f64, usize), SparseError> {
+        let plant = self.plant;
         let n = plant.node_count();
         let cols = inputs.ncols();
         let bordered = Bordered {
@@ -254,25 +308,122 @@ impl BorderedLu {
             }
         }
         let mut x = rhs.clone();
-        self.solve(&mut x, false)?;
+        // GMRES restarts from its true residual until that meets its goal: it refines itself.
+        let corrections = match &self.inverse {
+            Inverse::Gmres { .. } => {
+                self.iterate((lambda, v, w), &mut x, false, 0.0)?;
+                0
+            }
+            _ => {
+                self.solve(&mut x, false, 0.0)?;
+                REFINEMENT_STEPS
+            }
+        };
         let mut worst = 0.0;
-        for _step in 0..=REFINEMENT_STEPS {
+        for step in 0..=corrections {
             let mut correction = rhs.clone();
             worst = 0.0_f64;
             for (c, b) in x.chunks(n + 1).zip(correction.chunks_mut(n + 1)) {
                 worst = worst.max(bordered.subtract_product(c, b));
             }
-            if worst <= NEWTON_TARGET {
+            if worst <= NEWTON_TARGET || step == corrections {
                 break;
             }
-            self.solve(&mut correction, false)?;
+            self.solve(&mut correction, false, 0.0)?;
             for (a, b) in x.iter_mut().zip(&correction) {
                 *a += b;
             }
         }
         let xs = DMatrix::from_fn(n, cols, |i, j| x[j * (n + 1) + i]);
-        Ok((xs, worst, 0))
+        Ok((xs, worst, self.iterations()))
     }
+
+    /// GMRES on `K` (`transpose`: `K^T`) formed at the eigenpair `(lambda, v, w)`, every column
+    /// of `b` (`n + 1` rows) in place: in real arithmetic, real and imaginary parts apart, when
+    /// `lambda` is real.
+    fn iterate(
+        &self,
+        (lambda, v, w): (C64, &DVector<C64>, &DVector<C64>),
+        b: &mut [C64],
+        transpose: bool,
+        floor: f64,
+    ) -> Result<(), SparseError> {
+        let Inverse::Gmres {
+            params,
+            transpose: lt,
+            diagonal,
+        } = &self.inverse
+        else {
+            return Err(SparseError::Unsupported {
+                reason: "GMRES asked of a factored bordered matrix".into(),
+            });
+        };
+        let plant = self.plant;
+        let scale = plant.scale().max(f64::MIN_POSITIVE);
+        // K: column conj(w), row conj(v) (the row is applied without conjugation); K^T swaps them.
+        let (column, row) = if transpose { (v, w) } else { (w, v) };
+        let mut run = |solve: &mut dyn FnMut(&mut [C64]) -> Result<usize, SparseError>| {
+            for part in b.chunks_mut(self.n) {
+                let spent = solve(part)?;
+                self.iterations.set(self.iterations.get() + spent);
+            }
+            Ok(())
+        };
+        if lambda.im == 0.0 {
+            let real = |z: &DVector<C64>| z.iter().map(|c| c.re).collect::<Vec<f64>>();
+            let (column, row) = (real(column), real(row));
+            let product = |x: &[f64], y: &mut [f64]| apply(plant, lt, transpose, x, y);
+            let op = BorderedOperator::new(&product, diagonal, lambda.re, (&column, &row), scale);
+            run(&mut |part| {
+                let mut spent = 0;
+                for imaginary in [false, true] {
+                    let pick = |z: &C64| if imaginary { z.im } else { z.re };
+                    let rhs: Vec<f64> = part.iter().map(pick).collect();
+                    let (x, k) = solve_one(&op, &rhs, scale, floor, params)?;
+                    spent += k;
+                    for (z, a) in part.iter_mut().zip(x) {
+                        if imaginary { z.im = a } else { z.re = a }
+                    }
+                }
+                Ok(spent)
+            })
+        } else {
+            let conj = |z: &DVector<C64>| z.iter().map(|c| c.conj()).collect::<Vec<C64>>();
+            let (column, row) = (conj(column), conj(row));
+            let product = |x: &[C64], y: &mut [C64]| apply(plant, lt, transpose, x, y);
+            let op = BorderedOperator::new(&product, diagonal, lambda, (&column, &row), scale);
+            run(&mut |part| {
+                let (x, k) = solve_one(&op, part, scale, floor, params)?;
+                part.copy_from_slice(&x);
+                Ok(k)
+            })
+        }
+    }
+}
+
+/// `y = L x`, or `L^T x` by its kernel.
+fn apply<T: Scalar>(plant: &SparsePlant, lt: &Kernel, transpose: bool, x: &[T], y: &mut [T]) {
+    if transpose {
+        lt.apply(x, y);
+    } else {
+        plant.update(x, y, |lx, _, _| lx);
+    }
+}
+
+/// One GMRES solve from zero (none for a zero right side): the solution and its iterations.
+fn solve_one<T: Scalar>(
+    op: &BorderedOperator<'_, T>,
+    rhs: &[T],
+    scale: f64,
+    floor: f64,
+    params: &GmresParams,
+) -> Result<(Vec<T>, usize), SparseError> {
+    let mut x = vec![T::zero(); rhs.len()];
+    if rhs.iter().all(|z| z.is_zero()) {
+        return Ok((x, 0));
+    }
+    let solved = crate::gmres::solve(op, rhs, &mut x, scale, floor, params, "a bordered solve")?;
+    Ok((x, solved.iterations))
 }
 
 /// `K` at an eigenpair, applied by products with `L`.

@@ -3,21 +3,31 @@
 //! their certificates.
 //!
 //! Which solver runs ([`SolverPath`]):
-//! * symmetric `L` and a mode by index: thick-restart Lanczos for the slowest modes and deflated
-//!   conjugate gradients for the bordered solves. Only products with `L`: `O(nnz)` memory, so it
-//!   reaches a million nodes on small-world networks, whose LU factors would fill in.
-//! * otherwise (directed `L`, or a target value): shift-invert Arnoldi on a sparse LU of
-//!   `L - sigma I` and a sparse LU of the bordered matrix, up to [`LU_NODE_LIMIT`] nodes and
-//!   [`LU_FLOP_LIMIT`] estimated operations per factorization.
+//! * by products alone ([`SolverPath::Krylov`]), for a mode by index: on a symmetric `L`,
+//!   thick-restart Lanczos for the slowest modes and deflated conjugate gradients for the
+//!   bordered solves; on a directed `L`, thick-restart Arnoldi on `L` and `L^T` and
+//!   Jacobi-preconditioned GMRES ([`crate::bordered`]). `O(nnz + m n)` memory, so it reaches a
+//!   million nodes on small-world networks and random directed ones, whose LU factors fill in.
+//! * by factorizations ([`SolverPath::Lu`]), for any mode (a target value needs it):
+//!   shift-invert Arnoldi on a sparse LU of `L - sigma I` and a sparse LU of the bordered matrix,
+//!   up to [`LU_NODE_LIMIT`] nodes and [`LU_FLOP_LIMIT`] estimated operations per factorization.
+//!
+//! [`SolverPath::Auto`] takes products for a symmetric `L`, and for a directed one when a
+//! factorization is estimated beyond the LU limits or beyond
+//! [`crate::SHIFT_INVERT_PRODUCTS`] Arnoldi steps' worth of work (the rule `obsblock check`
+//! uses): a random directed network of 2000 nodes, mean degree 6, already designs faster by
+//! products, while a directed ring, whose crowded low spectrum defeats Arnoldi by products,
+//! keeps its cheap factorization.
 
 use nalgebra::DMatrix;
 use obsblock_assign::DesignError;
 use obsblock_assign::{ModeStep, Modes};
 use obsblock_linalg::{C64, Faer};
 
-use crate::bordered::BorderedLu;
+use crate::bordered::BorderedSolver;
 use crate::certificate::ClosedLoopOperator;
 use crate::deflated::{CgParams, Deflation};
+use crate::gmres::GmresParams;
 use crate::lu::LuCost;
 use crate::modes::{EigenMethod, EigenParams, ModeWindow};
 use crate::null_space::{controllability_margin, input_basis};
@@ -53,13 +63,15 @@ pub enum SparseModeChoice {
     Nearest(C64),
 }
 
-/// Which solver the design used or should use.
+/// Which solver the design used or should use (the module doc has the rule of `Auto`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum SolverPath {
-    /// Lanczos + deflated CG for symmetric `L` and an index; LU otherwise.
+    /// Products for a symmetric `L` and for a directed one whose LU would cost more than
+    /// products; the LU otherwise, and for a mode by value.
     #[default]
     Auto,
-    /// Thick-restart Lanczos and deflated conjugate gradients (symmetric `L`, index only).
+    /// Products with `L` alone (a mode by index only): Lanczos and deflated conjugate gradients
+    /// for a symmetric `L`, Arnoldi and preconditioned GMRES for a directed one.
     Krylov,
     /// Shift-invert Arnoldi and bordered sparse LU.
     Lu,
@@ -86,8 +98,10 @@ pub struct SparseParams {
     pub path: SolverPath,
     /// Eigensolver settings (the design sets [`crate::LanczosParams::accurate`] itself).
     pub eigen: EigenParams,
-    /// Deflated CG settings.
+    /// Deflated CG settings (symmetric `L`, by products).
     pub cg: CgParams,
+    /// GMRES settings (directed `L`, by products).
+    pub gmres: GmresParams,
     /// Null-space tolerances.
     pub null_space: SparseNullSpaceParams,
     /// `lambda_p` must be at least `gap_tolerance * scale` from every other computed mode,
@@ -112,6 +126,7 @@ impl Default for SparseParams {
             path: SolverPath::Auto,
             eigen: EigenParams::default(),
             cg: CgParams::default(),
+            gmres: GmresParams::default(),
             null_space: SparseNullSpaceParams::default(),
             gap_tolerance: GAP_TOLERANCE,
             lu_node_limit: LU_NODE_LIMIT,
@@ -205,10 +220,10 @@ impl SparseDesign {
         params: &SparseParams,
         choose: &mut BlockingChoice<'_>,
     ) -> Result<Self, SparseError> {
-        let krylov = krylov_path(&plant, params)?;
+        let krylov = krylov_path(&plant, params, window_estimate(params))?;
         let n = plant.node_count();
         let mut eigen = params.eigen;
-        eigen.method = method_of(krylov);
+        eigen.method = method_of(krylov, plant.is_symmetric());
         if !params.also_block.is_empty() && matches!(params.mode, SparseModeChoice::Nearest(_)) {
             return Err(SparseError::Unsupported {
                 reason:
@@ -382,8 +397,8 @@ pub type BlockingChoice<'a> =
 
 /// The null-space step of mode `p` of `modes` at the blocking set `choose` returns: the
 /// conditions of Theorems 1-3 for that mode (simple, enough actuators, controllable), then the
-/// `q - 1` bordered solves. On the LU path one factorization of the bordered matrix first refines
-/// the mode's eigenpair in `modes`.
+/// `q - 1` bordered solves. For a directed `L` (or a mode by value) the bordered matrix's solver
+/// (LU or GMRES) first refines the mode's eigenpair in `modes`.
 fn block_mode(
     plant: &SparsePlant,
     modes: &mut SparseModes,
@@ -417,17 +432,14 @@ fn block_mode(
         }
         .into());
     }
-    let bordered = if krylov {
+    let bordered = if krylov && plant.is_symmetric() {
         None
     } else {
-        let lu = BorderedLu::new(
-            plant,
-            modes.values[p],
-            &modes.right_vector(p),
-            &modes.left_vector(p),
-        )?;
-        lu.refine_mode(plant, modes, p)?;
-        Some(lu)
+        let (v, w) = (modes.right_vector(p), modes.left_vector(p));
+        let gmres = krylov.then_some(params.gmres);
+        let solver = BorderedSolver::new(plant, modes.values[p], (&v, &w), gmres)?;
+        solver.refine_mode(modes, p)?;
+        Some(solver)
     };
     let lambda = modes.values[p];
     let v = modes.right_vector(p);
@@ -444,7 +456,7 @@ fn block_mode(
     let inputs = input_basis(plant, &w);
     let (xs, solve_residual, solve_iterations) = match &bordered {
         None => deflated_solves(plant, modes, p, &inputs, &params.cg)?,
-        Some(lu) => lu.null_solves(plant, lambda, &v, &w, &inputs)?,
+        Some(solver) => solver.null_solves(lambda, &v, &w, &inputs)?,
     };
     SparseNullSpace::assemble(
         plant,
@@ -459,55 +471,85 @@ fn block_mode(
     )
 }
 
-/// Whether a design with `params` takes the Krylov path (else the LU path), or why it can take
-/// neither: the Krylov path asked for on a directed `L` or with a target value, or the LU path
-/// beyond its node limit or estimated factorization cost (checked before anything is factored).
-pub(crate) fn krylov_path(plant: &SparsePlant, params: &SparseParams) -> Result<bool, SparseError> {
-    let n = plant.node_count();
-    let krylov = match params.path {
-        SolverPath::Krylov => {
-            if !plant.is_symmetric() || matches!(params.mode, SparseModeChoice::Nearest(_)) {
-                return Err(SparseError::Unsupported {
-                    reason:
-                        "the Krylov path needs a symmetric L and a mode by index; use the LU path"
-                            .into(),
-                });
+/// Whether a design with `params` runs by products alone (else by factorizations), by the rule
+/// of the module doc, or why it can do neither: products asked for with a target value, or the
+/// LU beyond its node limit or estimated factorization cost (checked before anything is
+/// factored). `modes` is the size of the window to compute, for the cost of products.
+pub(crate) fn krylov_path(
+    plant: &SparsePlant,
+    params: &SparseParams,
+    modes: usize,
+) -> Result<bool, SparseError> {
+    let by_value = matches!(params.mode, SparseModeChoice::Nearest(_));
+    match params.path {
+        SolverPath::Krylov if by_value => Err(SparseError::Unsupported {
+            reason:
+                "by products the sparse engine finds the slowest modes only; a mode by value needs \
+                     the LU path (shift-invert)"
+                    .into(),
+        }),
+        SolverPath::Krylov => Ok(true),
+        SolverPath::Auto if plant.is_symmetric() && !by_value => Ok(true),
+        SolverPath::Auto if !by_value => {
+            let n = plant.node_count();
+            let m = crate::arnoldi::basis_size(modes, n, &params.eigen.arnoldi) as f64;
+            let step = plant.laplacian().nnz() as f64 + m * n as f64;
+            let budget = params
+                .lu_flop_limit
+                .min(crate::SHIFT_INVERT_PRODUCTS * step);
+            match lu_fits(plant, params, budget) {
+                Ok(()) => Ok(false),
+                Err(SparseError::Unsupported { .. } | SparseError::FactorsTooCostly { .. }) => {
+                    Ok(true)
+                }
+                Err(e) => Err(e),
             }
-            true
         }
-        SolverPath::Lu => false,
-        SolverPath::Auto => {
-            plant.is_symmetric() && !matches!(params.mode, SparseModeChoice::Nearest(_))
+        SolverPath::Auto | SolverPath::Lu => {
+            lu_fits(plant, params, params.lu_flop_limit).map(|()| false)
         }
-    };
-    if !krylov && n > params.lu_node_limit {
+    }
+}
+
+/// Whether the LU path may factor `plant`: within the node limit and the operation `limit`.
+fn lu_fits(plant: &SparsePlant, params: &SparseParams, limit: f64) -> Result<(), SparseError> {
+    let n = plant.node_count();
+    if n > params.lu_node_limit {
         return Err(SparseError::Unsupported {
             reason: format!(
                 "{n} nodes is above the LU path's limit of {} (sparse LU of L - sigma I fills in on networks \
-                 without small separators); for a symmetric L choose the mode by index to use the Krylov path",
+                 without small separators); choose the mode by index to design by products",
                 params.lu_node_limit
             ),
         });
     }
-    if !krylov {
-        let cost = LuCost::estimate(plant)?;
-        if cost.flops > params.lu_flop_limit {
-            return Err(SparseError::FactorsTooCostly {
-                flops: cost.flops,
-                entries: cost.entries,
-                limit: params.lu_flop_limit,
-            });
-        }
+    let cost = LuCost::estimate(plant)?;
+    if cost.flops > limit {
+        return Err(SparseError::FactorsTooCostly {
+            flops: cost.flops,
+            entries: cost.entries,
+            limit,
+        });
     }
-    Ok(krylov)
+    Ok(())
+}
+
+/// The window a design computes, as far as is known before its modes: for the cost of products.
+fn window_estimate(params: &SparseParams) -> usize {
+    let index = match params.mode {
+        SparseModeChoice::Index(i) => i,
+        _ => 1,
+    };
+    let top = params.also_block.iter().copied().fold(index, usize::max);
+    (top + 1).max(params.min_modes) + params.extra_modes
 }
 
 /// The eigensolver of a path.
-pub(crate) fn method_of(krylov: bool) -> EigenMethod {
-    if krylov {
-        EigenMethod::Lanczos
-    } else {
-        EigenMethod::ShiftInvert
+pub(crate) fn method_of(krylov: bool, symmetric: bool) -> EigenMethod {
+    match (krylov, symmetric) {
+        (true, true) => EigenMethod::Lanczos,
+        (true, false) => EigenMethod::Arnoldi,
+        (false, _) => EigenMethod::ShiftInvert,
     }
 }
 

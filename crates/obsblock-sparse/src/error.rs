@@ -101,8 +101,8 @@ impl fmt::Display for SparseError {
                 f,
                 "the LU path would spend about {flops:.1e} operations per factorization ({entries:.1e} factor \
                  entries, {:.1} GiB) on this network, above the limit of {limit:.1e}: without small vertex \
-                 separators the factors fill in; for a symmetric L choose the mode by index (the Krylov path \
-                 factors nothing), otherwise use the dense path (up to {} nodes) or raise the limit \
+                 separators the factors fill in; choose the mode by index to design by products (nothing is \
+                 factored), or use the dense path (up to {} nodes) or raise the limit \
                  (SparseParams::lu_flop_limit)",
                 entries * 16.0 / (1u64 << 30) as f64,
                 crate::DENSE_LIMIT

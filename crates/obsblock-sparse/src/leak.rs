@@ -8,8 +8,8 @@
 //! `(L^T - lambda I) y = e_s - right^T z`, whose solutions are `y = x(b) + alpha nu` (`nu` spans
 //! the null space of `L^T - lambda I`) when `mu(b) = 0`, where the engine's own bordered solve
 //! `(L^T - lambda I) x + c mu = b` gives `x(b)` and `mu(b)` (deflated conjugate gradients,
-//! `c = nu = v_p`, on the Krylov path; the bordered LU, `c = conj(v_p)`, `nu = w_p`, on the LU
-//! path). By linearity `m + r` solves (the `e_s` and the rows of `right`) and one consistent
+//! `c = nu = v_p`, for a symmetric `L` by products; the bordered solver, LU or GMRES,
+//! `c = conj(v_p)`, `nu = w_p`, otherwise). By linearity `m + r` solves (the `e_s` and the rows of `right`) and one consistent
 //! `(r + 2) x (r + 1)` system in `(z, alpha)` (rows: `z = left^T B^T y`, `mu = 0`, `v^T y = 0`;
 //! solved by QR) give every `y`. On the Krylov path the rows of a state-feedback `right` are
 //! combinations of the blocked modes' eigenvectors, which the deflation holds: their solves take
@@ -24,10 +24,10 @@ use obsblock_assign::{Leak, Modes};
 use obsblock_graph::Network;
 use obsblock_linalg::{Backend, C64, Faer};
 
-use crate::bordered::BorderedLu;
+use crate::bordered::BorderedSolver;
 use crate::deflated::{CgParams, Deflation};
 use crate::kernel::Kernel;
-use crate::{LowRankGain, SolverPath, SparseDesign, SparseError, SparsePlant};
+use crate::{LowRankGain, SolverPath, SparseDesign, SparseError, SparseParams, SparsePlant};
 
 /// A right side whose part outside the deflated eigenvectors is below this fraction of its norm
 /// is solved apart (it needs no conjugate-gradient steps).
@@ -35,10 +35,10 @@ const IN_SPAN: f64 = 1e-12;
 
 /// The bordered solves of `L^T - lambda I` at one blocked mode.
 enum Adjoint<'a> {
-    /// Krylov path (symmetric `L`): `c = nu = v_p`.
+    /// Symmetric `L` by products: `c = nu = v_p`.
     Deflated(Deflation<'a>),
-    /// LU path: `c = conj(v_p)`, `nu = w_p`.
-    Lu(Box<BorderedLu>, DVector<C64>),
+    /// The bordered solver (LU or GMRES): `c = conj(v_p)`, `nu = w_p`.
+    Bordered(Box<BorderedSolver<'a>>, DVector<C64>),
 }
 
 impl Adjoint<'_> {
@@ -50,7 +50,7 @@ impl Adjoint<'_> {
         cg: &CgParams,
     ) -> Result<(DMatrix<C64>, Vec<C64>), SparseError> {
         match self {
-            Adjoint::Lu(lu, _) => lu.transpose_solves(rhs),
+            Adjoint::Bordered(solver, _) => solver.transpose_solves(rhs),
             Adjoint::Deflated(deflation) => deflated(plant, deflation, rhs, cg),
         }
     }
@@ -58,7 +58,7 @@ impl Adjoint<'_> {
     /// `nu`.
     fn null_vector(&self) -> DVector<C64> {
         match self {
-            Adjoint::Lu(_, w) => w.clone(),
+            Adjoint::Bordered(_, w) => w.clone(),
             Adjoint::Deflated(d) => DVector::from_iterator(
                 d.blocked_vector().len(),
                 d.blocked_vector().iter().map(|&x| C64::new(x, 0.0)),
@@ -142,7 +142,8 @@ impl SparseDesign {
     /// The leak Jacobian of blocked mode `mode` (0 for the first, then [`SparseDesign::also`] in
     /// order) under the gain `gain` (q x n, actuator order: `F2`, or `F1 C_O` from
     /// [`LowRankGain::output_feedback`]) on `network`, the network whose Laplacian is the
-    /// plant's, keeping the `critical` most sensitive edges. The same [`Leak`] as the dense
+    /// plant's, keeping the `critical` most sensitive edges, the adjoint solves by `params`'s
+    /// solver settings (`cg`, `gmres`) on the design's path. The same [`Leak`] as the dense
     /// engine's `Leak::compute`, to rounding.
     ///
     /// # Errors
@@ -154,7 +155,7 @@ impl SparseDesign {
         gain: &LowRankGain,
         mode: usize,
         critical: usize,
-        cg: &CgParams,
+        params: &SparseParams,
     ) -> Result<Leak, SparseError> {
         let plant = &self.plant;
         let (index, lambda, step) =
@@ -175,15 +176,19 @@ impl SparseDesign {
             });
         }
         let v = step.vhat.unscale(norm);
-        let adjoint = match self.path {
-            SolverPath::Lu => {
-                let w = self.modes.left_vector(index);
-                let lu = BorderedLu::new(plant, lambda, &self.modes.right_vector(index), &w)?;
-                Adjoint::Lu(Box::new(lu), w)
-            }
-            _ => Adjoint::Deflated(Deflation::for_mode(plant, &self.modes, index)?),
+        let krylov = self.path == SolverPath::Krylov;
+        let adjoint = if krylov && plant.is_symmetric() {
+            Adjoint::Deflated(Deflation::for_mode(plant, &self.modes, index)?)
+        } else {
+            let (right, w) = (
+                self.modes.right_vector(index),
+                self.modes.left_vector(index),
+            );
+            let gmres = krylov.then_some(params.gmres);
+            let solver = BorderedSolver::new(plant, lambda, (&right, &w), gmres)?;
+            Adjoint::Bordered(Box::new(solver), w)
         };
-        let y = adjoint_solutions(plant, gain, &adjoint, &v, cg)?;
+        let y = adjoint_solutions(plant, gain, &adjoint, &v, &params.cg)?;
         let residual = backward_error(plant, gain, lambda, &v, &y)?;
         let tolerance = obsblock_assign::certificate_tolerance(
             plant.node_count(),

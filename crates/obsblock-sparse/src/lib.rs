@@ -9,9 +9,12 @@
 //!   `h` modes of `Lambda_D`, the `k` slowest for partial observer placement) by thick-restart
 //!   Lanczos on `L` (symmetric) or shift-invert Arnoldi on a sparse LU of `L - sigma I`; the
 //!   slowest window of a directed `L` also by Arnoldi on `L` and `L^T` with products alone
-//!   ([`EigenMethod::Arnoldi`], what `obsblock check` takes where the LU would fill in).
+//!   ([`EigenMethod::Arnoldi`], what designs and `obsblock check` take where the LU would fill
+//!   in).
 //! * [`SparseDesign`]: `lambda_p` by index from the low end or by target value, the null-space step
-//!   by bordered solves (deflated conjugate gradients, or a sparse LU of the bordered matrix),
+//!   by bordered solves (deflated conjugate gradients for a symmetric `L`; for a directed one
+//!   Jacobi-preconditioned GMRES by products, or a sparse LU of the bordered matrix while its
+//!   factors are affordable: [`SolverPath`]),
 //!   then [`SparseDesign::state_feedback`] ([`LowRankGain`], applied in `O(n)`) and
 //!   [`SparseDesign::output_feedback`].
 //! * [`Certificate`]: `||L_cl vhat - lambda_p vhat||`, `||C_A vhat||`, the PBH residual and the
@@ -45,6 +48,7 @@ mod dense;
 mod design;
 mod error;
 mod gain;
+mod gmres;
 mod kernel;
 mod lanczos;
 mod leak;
@@ -64,6 +68,7 @@ pub use design::{
 };
 pub use error::SparseError;
 pub use gain::LowRankGain;
+pub use gmres::GmresParams;
 pub use lanczos::{LanczosParams, SymmetricModes, smallest_symmetric};
 pub use lu::LuCost;
 pub use modes::{EigenMethod, EigenParams, ModeWindow, SHIFT_INVERT_PRODUCTS, SparseModes};

@@ -312,8 +312,8 @@ fn gershgorin(plant: &SparsePlant) -> Gershgorin {
     Gershgorin { low, c, rho }
 }
 
-/// [`SparseModes::slowest`] of a directed `L` factors `L - sigma I` only when one factorization
-/// costs at most this many Arnoldi steps by products (a product and the orthogonalisation
+/// A design or [`SparseModes::slowest`] on a directed `L` (by [`crate::SolverPath::Auto`])
+/// factors only when one factorization costs at most this many Arnoldi steps by products (a product and the orthogonalisation
 /// against the basis, `nnz + m n` operations each). Shift-invert converges in a few hundred
 /// solves and proves more of the window's numbering, but random directed networks fill in: at
 /// mean degree 6, 1000 nodes estimate 1.4e8 operations per factorization and check in 0.64 s
@@ -322,36 +322,15 @@ fn gershgorin(plant: &SparsePlant) -> Gershgorin {
 /// products its crowded low spectrum does not converge in 2 * 10^5 products.
 pub const SHIFT_INVERT_PRODUCTS: f64 = 1000.0;
 
-/// The eigensolver of the `k` slowest modes by the rule of [`SparseModes::slowest`].
+/// The eigensolver of the `k` slowest modes by the rule of [`SparseModes::slowest`]: the
+/// design's ([`crate::design`]).
 fn slowest_method(
     plant: &SparsePlant,
     k: usize,
     params: &crate::SparseParams,
 ) -> Result<EigenMethod, SparseError> {
-    use crate::SolverPath;
-    if plant.is_symmetric() || params.path == SolverPath::Lu {
-        return Ok(crate::design::method_of(crate::design::krylov_path(
-            plant, params,
-        )?));
-    }
-    if params.path == SolverPath::Krylov {
-        return Ok(EigenMethod::Arnoldi);
-    }
-    // The LU path's own limits, its operation limit lowered to the products' budget.
-    let n = plant.node_count();
-    let m = crate::arnoldi::basis_size(k + 1, n, &params.eigen.arnoldi) as f64;
-    let step = plant.laplacian().nnz() as f64 + m * n as f64;
-    let budget = crate::SparseParams {
-        lu_flop_limit: params.lu_flop_limit.min(SHIFT_INVERT_PRODUCTS * step),
-        ..params.clone()
-    };
-    match crate::design::krylov_path(plant, &budget) {
-        Ok(krylov) => Ok(crate::design::method_of(krylov)),
-        Err(SparseError::Unsupported { .. } | SparseError::FactorsTooCostly { .. }) => {
-            Ok(EigenMethod::Arnoldi)
-        }
-        Err(e) => Err(e),
-    }
+    let krylov = crate::design::krylov_path(plant, params, k + 1)?;
+    Ok(crate::design::method_of(krylov, plant.is_symmetric()))
 }
 
 impl Modes for SparseModes {

@@ -187,8 +187,8 @@ fn arnoldi_by_products_finds_the_slowest_modes_of_a_directed_laplacian_in_order(
 }
 
 #[test]
-fn bordered_newton_refines_a_perturbed_eigenpair_to_rounding_level() {
-    use crate::bordered::BorderedLu;
+fn bordered_newton_refines_a_perturbed_eigenpair_to_rounding_level_by_lu_and_by_gmres() {
+    use crate::bordered::BorderedSolver;
     let net = erdos_renyi(&mut Rng::seed_from_u64(5), 300, 900, true, true).unwrap();
     let plant = SparsePlant::from_network(&net, &[0, 1], &[], &[2]).unwrap();
     let exact =
@@ -196,7 +196,11 @@ fn bordered_newton_refines_a_perturbed_eigenpair_to_rounding_level() {
     let complex = (1..exact.len()).find(|&i| !exact.is_real(i)).unwrap();
     let real = (1..exact.len()).find(|&i| exact.is_real(i)).unwrap();
     let mut rng = Rng::seed_from_u64(3);
-    for p in [complex, real] {
+    let solvers = [None, Some(crate::GmresParams::default())];
+    for (p, gmres) in [complex, real]
+        .into_iter()
+        .flat_map(|p| solvers.map(|g| (p, g)))
+    {
         // Spoil lambda_p and its vectors by 1e-7 (relative), keeping real modes real.
         let mut modes = exact.clone();
         let noise = |rng: &mut Rng, real: bool| {
@@ -214,17 +218,21 @@ fn bordered_newton_refines_a_perturbed_eigenpair_to_rounding_level() {
         }
         modes.residuals[p] = 1.0;
         modes.left_residuals[p] = 1.0;
-        let lu = BorderedLu::new(
-            &plant,
-            modes.values[p],
-            &modes.right_vector(p),
-            &modes.left_vector(p),
-        )
-        .unwrap();
-        lu.refine_mode(&plant, &mut modes, p).unwrap();
+        let (v, w) = (modes.right_vector(p), modes.left_vector(p));
+        let solver = BorderedSolver::new(&plant, modes.values[p], (&v, &w), gmres).unwrap();
+        solver.refine_mode(&mut modes, p).unwrap();
         let e = (modes.values[p] - exact.values[p]).norm() / exact.values[p].norm();
-        assert!(e < 1e-13, "mode {p}: refined lambda off by {e:e}");
-        assert!(modes.residuals[p] < 1e-14 && modes.left_residuals[p] < 1e-14);
+        assert!(
+            e < 1e-13,
+            "mode {p} ({gmres:?}): refined lambda off by {e:e}"
+        );
+        assert!(
+            modes.residuals[p] < 1e-14 && modes.left_residuals[p] < 1e-14,
+            "mode {p} ({gmres:?}): residuals {:e}, {:e}",
+            modes.residuals[p],
+            modes.left_residuals[p]
+        );
+        assert_eq!(solver.iterations() > 0, gmres.is_some());
         assert_eq!(modes.values[p].im == 0.0, is_real);
         // The stored residuals are the true ones, and the conjugate follows.
         let l = plant.laplacian().to_dense().map(|x| C64::new(x, 0.0));

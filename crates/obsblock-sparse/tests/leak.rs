@@ -11,7 +11,7 @@ use obsblock_graph::generate::{erdos_renyi, watts_strogatz};
 use obsblock_graph::{Network, Rng};
 use obsblock_linalg::{C64, Faer};
 use obsblock_sparse::{
-    CgParams, LowRankGain, SolverPath, SparseDesign, SparseModeChoice, SparseParams, SparsePlant,
+    LowRankGain, SolverPath, SparseDesign, SparseModeChoice, SparseParams, SparsePlant,
 };
 
 struct Roles {
@@ -21,6 +21,15 @@ struct Roles {
 }
 
 fn design(network: &Network, roles: &Roles, mode: usize, also: Vec<usize>) -> SparseDesign {
+    design_by(network, roles, (mode, also), SolverPath::Auto)
+}
+
+fn design_by(
+    network: &Network,
+    roles: &Roles,
+    (mode, also): (usize, Vec<usize>),
+    path: SolverPath,
+) -> SparseDesign {
     let plant = SparsePlant::from_network(
         network,
         &roles.actuators,
@@ -31,6 +40,7 @@ fn design(network: &Network, roles: &Roles, mode: usize, also: Vec<usize>) -> Sp
     let params = SparseParams {
         mode: SparseModeChoice::Index(mode),
         also_block: also,
+        path,
         ..SparseParams::default()
     };
     SparseDesign::new(plant, &params).unwrap()
@@ -56,7 +66,7 @@ fn matches_finite_differences(
     let mut worst: f64 = 0.0;
     for (k, (_, lambda, step)) in design.blocked().enumerate() {
         let leak: Leak = design
-            .leak(network, gain, k, 10, &CgParams::default())
+            .leak(network, gain, k, 10, &SparseParams::default())
             .unwrap();
         assert!(leak.solve_residual < 1e-13, "{:e}", leak.solve_residual);
         let biggest = (0..w.len())
@@ -112,8 +122,9 @@ fn krylov_path_state_and_output_feedback() {
     }
 }
 
+/// By the LU and by products (GMRES for the adjoint solves) alike.
 #[test]
-fn lu_path_complex_pair_of_a_directed_network() {
+fn complex_pair_of_a_directed_network_by_lu_and_by_products() {
     let mut rng = Rng::seed_from_u64(5);
     let roles = Roles {
         actuators: vec![0, 1, 2, 3],
@@ -127,11 +138,13 @@ fn lu_path_complex_pair_of_a_directed_network() {
         let Some(pair) = (1..probe.modes.ordered).find(|&i| probe.modes.values[i].im > 1e-6) else {
             continue;
         };
-        let d = design(&network, &roles, pair, vec![]);
-        assert_eq!(d.path, SolverPath::Lu);
-        let sf = d.state_feedback().unwrap();
-        let err = matches_finite_differences(&network, &roles, &d, &sf.gain);
-        eprintln!("LU path, mode {}: largest error {err:.1e}", pair + 1);
+        for path in [SolverPath::Lu, SolverPath::Krylov] {
+            let d = design_by(&network, &roles, (pair, vec![]), path);
+            assert_eq!(d.path, path);
+            let sf = d.state_feedback().unwrap();
+            let err = matches_finite_differences(&network, &roles, &d, &sf.gain);
+            eprintln!("{path:?}, mode {}: largest error {err:.1e}", pair + 1);
+        }
         pairs += 1;
     }
     assert!(pairs >= 2, "{pairs} draws with a complex pair");

@@ -302,7 +302,7 @@ fn large_networks_default_to_the_sparse_path_and_dense_commands_refuse_them() {
 /// The sparse LU path refuses a directed network whose factors would cost more than
 /// `--lu-flop-limit`, before factoring, and the hint names the flag; within the limit it designs.
 #[test]
-fn lu_flop_limit_refuses_before_factoring_and_names_the_flag() {
+fn lu_flop_limit_chooses_products_and_refuses_a_mode_by_value_beyond_it() {
     let dir = std::env::temp_dir().join(format!("obsblock-cli-lu-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = generate_into(
@@ -311,6 +311,12 @@ fn lu_flop_limit_refuses_before_factoring_and_names_the_flag() {
         "--family er --nodes 300 --degree 6 --directed --connected --actuators 4 --sensors 0 \
          --compromised 2 --disjoint --seed 7",
     );
+    let design = |extra: &[&str]| {
+        let mut args = vec!["design", &path, "--approach", "state", "--path", "sparse"];
+        args.extend_from_slice(extra);
+        obsblock(&args)
+    };
+    // A mode by value needs shift-invert: beyond the limit it is refused before factoring.
     let refuse = [
         "design",
         &path,
@@ -318,20 +324,53 @@ fn lu_flop_limit_refuses_before_factoring_and_names_the_flag() {
         "state",
         "--path",
         "sparse",
+        "--lambda-p",
+        "1.5",
         "--lu-flop-limit",
         "1",
     ];
     assert_clean_failure(&refuse, "operations per factorization");
     assert!(stderr(&obsblock(&refuse)).contains("(--lu-flop-limit;"));
-    let out = obsblock(&[
-        "design",
-        &path,
-        "--approach",
-        "state",
-        "--path",
-        "sparse",
-        "--json",
-    ]);
-    assert!(out.status.success(), "{}", stderr(&out));
+    // A mode by index: factored within the limit, by products alone at limit 0, same design.
+    let report = |out: std::process::Output| -> Value {
+        assert!(out.status.success(), "{}", stderr(&out));
+        serde_json::from_str(&stdout(&out)).unwrap()
+    };
+    let lu = report(design(&["--json"]));
+    let products = report(design(&["--lu-flop-limit", "0", "--json"]));
+    let solver = |r: &Value| r["engine"]["solver"].as_str().unwrap().to_string();
+    assert!(solver(&lu).contains("sparse LU"), "{}", solver(&lu));
+    assert!(solver(&products).contains("GMRES"), "{}", solver(&products));
+    assert!(
+        products["engine"]["work"]["cg_iterations"]
+            .as_u64()
+            .unwrap()
+            > 0
+    );
+    for r in [&lu, &products] {
+        assert_eq!(r["verification"]["state_feedback"]["passed"], true);
+    }
+    assert_eq!(
+        lu["blocked_mode"]["index"],
+        products["blocked_mode"]["index"]
+    );
+    let g = |r: &Value| -> Vec<f64> {
+        let g = r["blocked_mode"]["g"].as_array().unwrap();
+        g.iter().map(|z| z[0].as_f64().unwrap()).collect()
+    };
+    let (a, b) = (g(&lu), g(&products));
+    let diff = a
+        .iter()
+        .zip(&b)
+        .map(|(x, y)| (x - y).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    let size = a.iter().map(|x| x * x).sum::<f64>().sqrt();
+    assert!(diff <= 1e-9 * size, "g differs by {diff:e} of {size:e}");
+    // A negative limit is bad input.
+    assert_clean_failure(
+        &["design", &path, "--path", "sparse", "--lu-flop-limit=-1"],
+        "at least 0",
+    );
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -151,8 +151,11 @@ pub struct Args {
     /// size), auto (sparse from 500 nodes when it serves the whole request). Same answer, other speed.
     #[arg(long, visible_alias = "engine", value_enum, default_value_t)]
     pub path: Engine,
-    /// Sparse engine, directed networks: refuse when one LU factorization would cost more than
-    /// this many operations (estimated before factoring; 1.5e11 is about a minute here).
+    /// Sparse engine, directed networks: shift-invert Arnoldi and a bordered sparse LU while one
+    /// factorization is estimated within this many operations (1.5e11 is about a minute here)
+    /// and within the work of 1000 Arnoldi steps by products; beyond, Arnoldi and
+    /// Jacobi-preconditioned GMRES with products alone, nothing factored (0: always). A mode by
+    /// value needs the LU and is refused beyond the limit.
     #[arg(long, value_name = "OPS", default_value_t = obsblock_sparse::LU_FLOP_LIMIT, value_parser = finite)]
     pub lu_flop_limit: f64,
 }

@@ -185,8 +185,11 @@ pub struct DesignOptions {
     /// Add each gain's leak under edge-weight error (`robustness`: the leak Jacobian, its worst
     /// case, the critical edges; [`obsblock_assign::Leak`]). Both engines.
     pub robustness: bool,
-    /// Sparse engine, directed networks: refuse when one LU factorization would cost more than
-    /// this many operations (estimated before factoring).
+    /// Sparse engine, directed networks: factor (shift-invert Arnoldi, bordered LU) while one
+    /// LU factorization is estimated within this many operations and within the work of
+    /// [`obsblock_sparse::SHIFT_INVERT_PRODUCTS`] Arnoldi steps; by products alone (Arnoldi,
+    /// GMRES) beyond, for a mode by index (0: always). A mode by value needs the LU and is
+    /// refused beyond this limit.
     pub lu_flop_limit: f64,
     /// Dense engine: refuse a design estimated to cost more than this many operations
     /// ([`super::DENSE_FLOP_LIMIT`], about a minute on 2 cores).
@@ -322,9 +325,10 @@ impl DesignOptions {
         if let Some(poles) = &spec.observer_poles {
             check_self_conjugate(poles).map_err(|m| bad(format!("design.observer_poles: {m}")))?;
         }
-        if !(self.lu_flop_limit.is_finite() && self.lu_flop_limit > 0.0) {
+        if !(self.lu_flop_limit.is_finite() && self.lu_flop_limit >= 0.0) {
             return Err(bad(format!(
-                "the LU operation limit must be a positive number, not {}",
+                "the LU operation limit must be a number at least 0 (0 designs directed networks by \
+                 products alone), not {}",
                 obsblock_linalg::format::real(self.lu_flop_limit)
             )));
         }

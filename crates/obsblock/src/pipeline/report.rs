@@ -691,6 +691,7 @@ pub struct EngineReport {
 pub struct Work {
     /// Operator applications of the eigensolver.
     pub eigen: usize,
-    /// Conjugate-gradient iterations of the bordered solves.
+    /// Krylov iterations of the bordered solves: conjugate gradients (symmetric `L`) or GMRES
+    /// (directed `L` by products, the eigenpair's Newton refinement included); 0 with the LU.
     pub cg_iterations: usize,
 }

@@ -6,7 +6,7 @@ use nalgebra::{DMatrix, DVector};
 use obsblock_assign::{CRITICAL_EDGES, Leak, Plant};
 use obsblock_graph::Network;
 use obsblock_linalg::{Backend, C64};
-use obsblock_sparse::{CgParams, LowRankGain, SparseDesign};
+use obsblock_sparse::{LowRankGain, SparseDesign, SparseParams};
 
 use super::report::{Complex, CriticalEdge, LeakJacobian, RobustnessReport};
 
@@ -97,8 +97,8 @@ pub(crate) fn sparse_section(
     warnings: &mut Vec<String>,
 ) -> Option<RobustnessReport> {
     let modes: Vec<(usize, C64)> = design.blocked().map(|(i, l, _)| (i, l)).collect();
-    let cg = CgParams::default();
-    let leak = |k: usize| design.leak(network, gain, k, CRITICAL_EDGES, &cg);
+    let params = SparseParams::default();
+    let leak = |k: usize| design.leak(network, gain, k, CRITICAL_EDGES, &params);
     section(
         (network, design.plant.compromised()),
         &modes,

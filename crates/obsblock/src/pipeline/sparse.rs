@@ -416,9 +416,10 @@ impl Run<'_> {
             engine: EngineReport {
                 name: "sparse".into(),
                 chosen_because: String::new(),
-                solver: match design.path {
-                    SolverPath::Lu => "shift-invert Arnoldi + bordered sparse LU",
-                    _ => "thick-restart Lanczos + deflated CG",
+                solver: match (design.path, plant.is_symmetric()) {
+                    (SolverPath::Lu, _) => "shift-invert Arnoldi + bordered sparse LU",
+                    (_, true) => "thick-restart Lanczos + deflated CG",
+                    (_, false) => "thick-restart Arnoldi by products + Jacobi-preconditioned GMRES",
                 }
                 .into(),
                 computed_modes: modes.len(),
