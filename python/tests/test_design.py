@@ -98,14 +98,21 @@ def test_the_sparse_check_covers_the_slowest_modes_as_the_cli_does(cli):
     assert report["cutset"] == dense["cutset"]
 
 
+def directed_er_1500(cli, tmp_path, sensors):
+    """A random directed 1500-node network from the CLI's generator, its LU costlier than
+    products."""
+    path = tmp_path / "er.json"
+    done = run_cli(cli, "generate", "--family", "er", "--directed", "--connected", "--nodes",
+                   "1500", "--degree", "6", "--actuators", "3", "--sensors", str(sensors),
+                   "--compromised", "2", "--seed", "7", "--out", str(path))
+    assert done.returncode == 0, done.stderr
+    return path
+
+
 def test_a_directed_check_by_products_equals_the_cli_and_the_dense_check(cli, tmp_path):
     # A random directed network whose LU would cost more than the products' route: the sparse
     # check's Arnoldi on L and L^T, nothing factored.
-    path = tmp_path / "er.json"
-    done = run_cli(cli, "generate", "--family", "er", "--directed", "--connected", "--nodes",
-                   "1500", "--degree", "6", "--actuators", "3", "--sensors", "2",
-                   "--compromised", "2", "--seed", "7", "--out", str(path))
-    assert done.returncode == 0, done.stderr
+    path = directed_er_1500(cli, tmp_path, sensors=2)
     report = obsblock.check(str(path), engine="sparse", slowest=6)
     assert to_json_values(report) == cli_json(
         cli, "check", str(path), "--engine", "sparse", "--slowest", "6"
@@ -115,6 +122,25 @@ def test_a_directed_check_by_products_equals_the_cli_and_the_dense_check(cli, tm
     dense = obsblock.check(str(path), engine="dense")
     k = report["engine"]["modes_computed"]
     assert np.allclose(report["eigenvalues"], dense["eigenvalues"][:k], atol=1e-9 * dense["scale"])
+
+
+def test_a_directed_design_by_products_equals_the_cli_and_the_dense_design(cli, tmp_path):
+    # A random directed network whose LU would cost more than products: Arnoldi on L and L^T,
+    # then GMRES for the bordered solves, nothing factored.
+    path = directed_er_1500(cli, tmp_path, sensors=0)
+    report = obsblock.design(str(path), engine="sparse", approach="state")
+    assert to_json_values(report) == cli_json(
+        cli, "design", str(path), "--engine", "sparse", "--approach", "state"
+    )
+    assert "GMRES" in report["engine"]["solver"]
+    assert report["engine"]["work"]["cg_iterations"] > 0
+    dense = obsblock.design(str(path), engine="dense", approach="state")
+    a, b = report["blocked_mode"], dense["blocked_mode"]
+    assert a["index"] == b["index"]
+    assert np.allclose(a["lambda_p"], b["lambda_p"], rtol=1e-12, atol=0)
+    g_sparse, g_dense = np.array(a["g"]), np.array(b["g"])
+    assert np.linalg.norm(g_sparse - g_dense) <= 1e-9 * np.linalg.norm(g_dense)
+    assert report["verification"]["state_feedback"]["passed"]
 
 
 def same_design(a, b):

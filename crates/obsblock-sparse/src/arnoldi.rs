@@ -123,23 +123,38 @@ impl Transform<'_> {
 }
 
 /// The `k` modes of `L` of smallest real part, right and left, by Arnoldi on `L` and `L^T`:
-/// products only, nothing factored ([`crate::EigenMethod::Arnoldi`]). Unsorted, and with
-/// `ordered` still to be set by the caller.
+/// products only, nothing factored ([`crate::EigenMethod::Arnoldi`]). The first `accurate` of
+/// a directed `L` to full tolerance, the others to `window_tolerance` (a design's window above
+/// `lambda_p`: in the crowded low spectrum of a random directed network the last mode takes
+/// most of the products, 2.3 times as many for three modes as for two at 10^5 nodes).
+/// Unsorted, and with `ordered` still to be set by the caller.
 pub(crate) fn products_modes(
     plant: &SparsePlant,
-    k: usize,
+    (k, accurate): (usize, usize),
+    window_tolerance: f64,
     params: &ArnoldiParams,
 ) -> Result<SparseModes, SparseError> {
     if plant.is_symmetric() {
-        let right = run(plant, Transform::Products, k, k, false, params)?;
+        let right = run(
+            plant,
+            Transform::Products,
+            Required::all(k),
+            k,
+            false,
+            params,
+        )?;
         return Ok(symmetric_modes(right, EigenMethod::Arnoldi));
     }
-    let (right, left) = right_and_left(plant, Transform::Products, k, params);
+    let required = Required {
+        accurate: accurate.min(k),
+        window: k,
+        window_tolerance,
+    };
+    let (right, left) = right_and_left(plant, Transform::Products, required, k, params);
     paired_modes(
         plant,
-        right?,
-        left?,
-        k,
+        (right?, left?),
+        required,
         params,
         EigenMethod::Arnoldi,
         "Arnoldi on L and L^T (left and right eigenvalues disagree)",
@@ -161,9 +176,12 @@ pub(crate) fn shift_invert_modes(
     let lu = SparseLu::<f64>::new(n, &shifted_entries(plant, sigma))?;
     let transform = Transform::ShiftInvert { lu: &lu, sigma };
     let (right, left) = if plant.is_symmetric() {
-        (run(plant, transform, k, k, false, params)?, None)
+        (
+            run(plant, transform, Required::all(k), k, false, params)?,
+            None,
+        )
     } else {
-        let (r, l) = right_and_left(plant, transform, k, params);
+        let (r, l) = right_and_left(plant, transform, Required::all(k), k, params);
         (r?, Some(l?))
     };
     let Some(left) = left else {
@@ -171,9 +189,8 @@ pub(crate) fn shift_invert_modes(
     };
     paired_modes(
         plant,
-        right,
-        left,
-        k,
+        (right, left),
+        Required::all(k),
         params,
         EigenMethod::ShiftInvert,
         "shift-invert Arnoldi (left and right eigenvalues disagree)",
@@ -187,13 +204,14 @@ pub(crate) fn shift_invert_modes(
 fn right_and_left(
     plant: &SparsePlant,
     transform: Transform<'_>,
+    required: Required,
     k: usize,
     params: &ArnoldiParams,
 ) -> (Result<Run, SparseError>, Result<Run, SparseError>) {
     let extra = (k + 1).min(plant.node_count());
     let (right, left) = std::thread::scope(|scope| {
-        let left = scope.spawn(|| run(plant, transform, k, extra, true, params));
-        let right = run(plant, transform, k, extra, false, params);
+        let left = scope.spawn(|| run(plant, transform, required, extra, true, params));
+        let right = run(plant, transform, required, extra, false, params);
         let left = left
             .join()
             .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
@@ -232,18 +250,23 @@ fn symmetric_modes(right: Run, method: EigenMethod) -> SparseModes {
 
 /// The modes of a non-symmetric `L` from its right and left runs: each right eigenvalue paired
 /// with the nearest unused left one (`what` names the failure when one has no partner), the
-/// extra (`k+1`-th) mode only when it converged and pairs, and a complex mode whose conjugate
-/// fell outside the window dropped.
+/// extra (`k+1`-th) mode only when it converged (to the last wanted mode's tolerance) and pairs,
+/// and a complex mode whose conjugate fell outside the window dropped.
 fn paired_modes(
     plant: &SparsePlant,
-    right: Run,
-    left: Run,
-    k: usize,
+    (right, left): (Run, Run),
+    required: Required,
     params: &ArnoldiParams,
     method: EigenMethod,
     what: &'static str,
 ) -> Result<SparseModes, SparseError> {
     let n = plant.node_count();
+    let k = required.window;
+    let last_tolerance = if required.window > required.accurate {
+        required.window_tolerance.max(params.tolerance)
+    } else {
+        params.tolerance
+    };
     // Pair each right eigenvalue with the nearest unused left one; the extra (k+1-th) mode
     // only when it converged and pairs.
     let scale = plant.scale().max(1.0);
@@ -257,11 +280,15 @@ fn paired_modes(
                     .norm()
                     .total_cmp(&(left.values[b] - z).norm())
             });
-        let paired = best.filter(|&j| (left.values[j] - z).norm() <= 1e-6 * scale);
+        // A window mode's values agree only to about its residuals.
+        let close = |j: usize| {
+            let loose = 10.0 * (right.residuals[c] + left.residuals[j]) * plant.scale();
+            (left.values[j] - z).norm() <= 1e-6 * scale + loose
+        };
+        let paired = best.filter(|&j| close(j));
         match paired {
             Some(j)
-                if c < k
-                    || right.residuals[c].max(left.residuals[j]) <= 10.0 * params.tolerance =>
+                if c < k || right.residuals[c].max(left.residuals[j]) <= 10.0 * last_tolerance =>
             {
                 used[j] = true;
                 chosen.push((c, j));
@@ -296,7 +323,10 @@ fn paired_modes(
         symmetric: false,
         residuals: chosen.iter().map(|&(c, _)| right.residuals[c]).collect(),
         left_residuals: chosen.iter().map(|&(_, j)| left.residuals[j]).collect(),
-        accurate: chosen.len(),
+        accurate: chosen
+            .iter()
+            .take_while(|&&(c, j)| right.residuals[c].max(left.residuals[j]) <= params.tolerance)
+            .count(),
         work: right.solves + left.solves,
         method,
         ordered: chosen.len(),
@@ -326,8 +356,46 @@ fn real_phase(entries: impl Iterator<Item = C64>) -> C64 {
     big.conj() / big.norm().max(f64::MIN_POSITIVE)
 }
 
-/// One Arnoldi run on the operator of `transform` (or its transpose): the `k` wanted pairs (the
-/// first `required` of them converged).
+/// Which of a run's pairs must converge, and how far: the first `accurate` (in the transform's
+/// order) to [`ArnoldiParams::tolerance`], the rest of the first `window` to `window_tolerance`
+/// (a window that shows `lambda_p` simple and enters no gain; [`crate::LanczosParams::accurate`]).
+#[derive(Debug, Clone, Copy)]
+struct Required {
+    accurate: usize,
+    window: usize,
+    window_tolerance: f64,
+}
+
+impl Required {
+    /// All of the first `k` to full tolerance.
+    fn all(k: usize) -> Self {
+        Self {
+            accurate: k,
+            window: k,
+            window_tolerance: 0.0,
+        }
+    }
+
+    /// Whether these residuals (in order) meet their tolerances, and the largest of the
+    /// accurate ones (the window's, when there are none).
+    fn met(&self, residuals: &[f64], tolerance: f64) -> (bool, f64) {
+        let mut met = true;
+        let (mut accurate, mut window) = (0.0_f64, 0.0_f64);
+        for (i, &r) in residuals.iter().take(self.window).enumerate() {
+            if i < self.accurate {
+                met &= r <= tolerance;
+                accurate = accurate.max(r);
+            } else {
+                met &= r <= self.window_tolerance.max(tolerance);
+                window = window.max(r);
+            }
+        }
+        (met, if self.accurate > 0 { accurate } else { window })
+    }
+}
+
+/// One Arnoldi run on the operator of `transform` (or its transpose): the `k` wanted pairs
+/// (the `required` of them converged).
 ///
 /// Thick restart (Stewart's Krylov–Schur idea without the reordered Schur form): after `m`
 /// steps, `Op V_m = V_m H_m + beta v_{m+1} e_m^T`. The wanted Ritz vectors of `H_m` (real and
@@ -339,7 +407,7 @@ fn real_phase(entries: impl Iterator<Item = C64>) -> C64 {
 fn run(
     plant: &SparsePlant,
     transform: Transform<'_>,
-    required: usize,
+    required: Required,
     k: usize,
     transpose: bool,
     params: &ArnoldiParams,
@@ -419,11 +487,13 @@ fn run(
         let estimate_fails = match transform {
             Transform::Products => {
                 let beta = h[(size, size - 1)];
-                worst = order[..required.min(size)]
+                let estimates: Vec<f64> = order[..required.window.min(size)]
                     .iter()
                     .map(|&c| (beta * y[(size - 1, c)]).norm() / y.column(c).norm() / scale)
-                    .fold(0.0, f64::max);
-                worst > params.tolerance && !last
+                    .collect();
+                let (met, largest) = required.met(&estimates, params.tolerance);
+                worst = largest;
+                !met && !last
             }
             Transform::ShiftInvert { .. } => false,
         };
@@ -437,8 +507,9 @@ fn run(
                 &apply_l,
                 scale,
             );
-            worst = run.1.iter().take(required).copied().fold(0.0, f64::max);
-            if worst <= params.tolerance || last {
+            let (met, largest) = required.met(&run.1, params.tolerance);
+            worst = largest;
+            if met || last {
                 let (values, residuals, vectors) = run;
                 return Ok(Run {
                     values,

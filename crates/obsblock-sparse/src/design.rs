@@ -258,8 +258,19 @@ impl SparseDesign {
             });
         }
         let tolerance = params.gap_tolerance * plant.scale();
+        // A directed L has no residual bound on its eigenvalues' errors (`separation` is the
+        // plain gap): its window counts as close within its own residuals, with room to spare.
+        let loose = (modes.accurate..modes.len())
+            .map(|j| modes.residuals[j].max(modes.left_residuals[j]))
+            .fold(0.0, f64::max)
+            * plant.scale();
         let close = |modes: &SparseModes, i: usize| {
-            modes.separation(i, plant.scale()) < tolerance && modes.gap(i) >= tolerance
+            let within = if modes.symmetric {
+                modes.separation(i, plant.scale())
+            } else {
+                modes.gap(i) - 100.0 * loose
+            };
+            within < tolerance && modes.gap(i) >= tolerance
         };
         if modes.accurate < modes.len() && blocked.iter().any(|&i| close(&modes, i)) {
             // A close neighbour within the window's residual bound: compute it accurately.

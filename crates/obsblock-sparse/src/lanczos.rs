@@ -42,6 +42,8 @@ pub struct LanczosParams {
     /// A Ritz pair is converged when `||L v - lambda v||` is below `tolerance * scale`.
     pub tolerance: f64,
     /// How many of the wanted modes (the smallest) must reach `tolerance` (`None`: all).
+    /// Arnoldi by products ([`crate::EigenMethod::Arnoldi`]) honours it and
+    /// `window_tolerance` too.
     pub accurate: Option<usize>,
     /// The tolerance of the other wanted modes (a window above the accurate ones).
     pub window_tolerance: f64,

@@ -145,7 +145,10 @@ impl SparseModes {
                 });
             }
             (EigenMethod::Arnoldi, ModeWindow::Slowest(k)) => {
-                let mut modes = products_modes(plant, k.min(n), &params.arnoldi)?;
+                let k = k.min(n);
+                let accurate = params.lanczos.accurate.unwrap_or(k).min(k);
+                let window = params.lanczos.window_tolerance;
+                let mut modes = products_modes(plant, (k, accurate), window, &params.arnoldi)?;
                 modes.sort_like_dense();
                 if !modes.symmetric {
                     let edge =

@@ -187,6 +187,38 @@ fn arnoldi_by_products_finds_the_slowest_modes_of_a_directed_laplacian_in_order(
 }
 
 #[test]
+fn arnoldi_by_products_takes_a_window_above_the_accurate_modes_to_its_own_tolerance() {
+    use crate::EigenMethod;
+    let n = 2000;
+    let net = erdos_renyi(&mut Rng::seed_from_u64(7), n, 6 * n, true, true).unwrap();
+    let plant = SparsePlant::from_network(&net, &[0, 1], &[], &[2]).unwrap();
+    let all = EigenParams {
+        method: EigenMethod::Arnoldi,
+        ..Default::default()
+    };
+    let mut window = all;
+    window.lanczos.accurate = Some(2);
+    let k = 5;
+    let exact = SparseModes::compute(&plant, ModeWindow::Slowest(k), &all).unwrap();
+    let modes = SparseModes::compute(&plant, ModeWindow::Slowest(k), &window).unwrap();
+    assert!(modes.work < exact.work, "{} vs {}", modes.work, exact.work);
+    assert!(modes.accurate >= 2 && modes.accurate <= modes.len());
+    assert_eq!(modes.len(), exact.len());
+    let tolerance = all.lanczos.window_tolerance;
+    for i in 0..modes.len() {
+        let r = modes.residuals[i].max(modes.left_residuals[i]);
+        let bound = if i < modes.accurate {
+            all.arnoldi.tolerance
+        } else {
+            tolerance
+        };
+        assert!(r <= bound, "mode {i}: residual {r:e} above {bound:e}");
+        let e = (modes.values[i] - exact.values[i]).norm() / plant.scale();
+        assert!(e < if i < 2 { 1e-11 } else { 1e-5 }, "mode {i}: {e:e}");
+    }
+}
+
+#[test]
 fn bordered_newton_refines_a_perturbed_eigenpair_to_rounding_level_by_lu_and_by_gmres() {
     use crate::bordered::BorderedSolver;
     let net = erdos_renyi(&mut Rng::seed_from_u64(5), 300, 900, true, true).unwrap();
