@@ -76,6 +76,7 @@ def design(
     robustness: bool = False,
     lu_flop_limit: Optional[float] = None,
     dense_flop_limit: Optional[float] = None,
+    solver: Optional[str] = None,
 ) -> dict:
     """Design observability-blocking controllers for a scenario.
 
@@ -119,6 +120,10 @@ def design(
             always). A mode by value needs the LU and is refused beyond it.
         dense_flop_limit: dense engine: refuse a design estimated to cost more
             operations than this (default 2e12, about a minute on 2 cores).
+        solver: sparse engine: ``"auto"`` (default: the rule of
+            ``lu_flop_limit``), ``"products"`` (products with L alone, a mode by
+            index) or ``"lu"`` (shift-invert Arnoldi and a bordered sparse LU,
+            within the LU limits). Same answer, other speed.
 
     Returns:
         The report of ``obsblock design --json`` (every key; schema in
@@ -152,6 +157,7 @@ def design(
         robustness=bool(robustness),
         lu_flop_limit=_limit(lu_flop_limit),
         dense_flop_limit=_limit(dense_flop_limit),
+        solver=solver,
     )
     return convert(json.loads(report))
 
@@ -165,6 +171,7 @@ def check(
     engine: Optional[str] = None,
     slowest: Optional[int] = None,
     lu_flop_limit: Optional[float] = None,
+    solver: Optional[str] = None,
 ) -> dict:
     """What a scenario allows before designing: the report of ``obsblock check
     --json`` (spectrum and gaps, PBH controllability and observability margins,
@@ -181,7 +188,8 @@ def check(
     networks on the sparse engine are checked by shift-invert Arnoldi on a sparse
     LU while one factorization is estimated within this many operations (and
     within the work of 1000 Arnoldi steps by products), and by Arnoldi with
-    products alone beyond (``0``: always)."""
+    products alone beyond (``0``: always); ``solver`` (``"auto"``,
+    ``"products"``, ``"lu"``) as for :func:`design`."""
     text, is_json = source(scenario)
     out = _obsblock.check(
         text,
@@ -192,6 +200,7 @@ def check(
         engine=engine,
         slowest=slowest,
         lu_flop_limit=_limit(lu_flop_limit),
+        solver=solver,
     )
     return convert(json.loads(out))
 

@@ -28,6 +28,7 @@ def design(
     robustness: bool = False,
     lu_flop_limit: Optional[float] = None,
     dense_flop_limit: Optional[float] = None,
+    solver: Optional[str] = None,
 ) -> str: ...
 def check(
     scenario_text: str,
@@ -36,6 +37,10 @@ def check(
     backend: Optional[str] = None,
     dense_flop_limit: Optional[float] = None,
     modes: Optional[int] = None,
+    engine: Optional[str] = None,
+    slowest: Optional[int] = None,
+    lu_flop_limit: Optional[float] = None,
+    solver: Optional[str] = None,
 ) -> str: ...
 def simulate(
     scenario_text: str,

@@ -22,7 +22,7 @@ fn to_json<T: serde::Serialize>(value: &T) -> Result<String, Failure> {
     scenario_text, is_json, *, approach=None, engine=None, backend=None, mode_index=None,
     lambda_p=None, block=None, block_count=None, block_among=None, blocking=None, sensors=None,
     direction=None, formula=None, full=false, robustness=false, lu_flop_limit=None,
-    dense_flop_limit=None
+    dense_flop_limit=None, solver=None
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn design(
@@ -45,6 +45,7 @@ pub fn design(
     robustness: bool,
     lu_flop_limit: Option<f64>,
     dense_flop_limit: Option<f64>,
+    solver: Option<&str>,
 ) -> PyResult<String> {
     let choices = Choices {
         backend,
@@ -68,6 +69,7 @@ pub fn design(
             full,
             robustness,
             lu_flop_limit: lu_flop_limit.unwrap_or(defaults.lu_flop_limit),
+            solver: choice("solver", solver)?.unwrap_or(defaults.solver),
             ..choices.options(&label)?
         };
         to_json(&pipeline::design(&scenario, &options)?)
@@ -143,7 +145,7 @@ pub fn robustness(
 #[pyfunction]
 #[pyo3(signature = (
     scenario_text, is_json, *, backend=None, dense_flop_limit=None, modes=None, engine=None,
-    slowest=None, lu_flop_limit=None
+    slowest=None, lu_flop_limit=None, solver=None
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn check(
@@ -156,6 +158,7 @@ pub fn check(
     engine: Option<&str>,
     slowest: Option<usize>,
     lu_flop_limit: Option<f64>,
+    solver: Option<&str>,
 ) -> PyResult<String> {
     detached(py, || {
         let (scenario, label) = scenario(scenario_text, is_json)?;
@@ -167,6 +170,7 @@ pub fn check(
             engine: choice("engine", engine)?.unwrap_or(defaults.engine),
             slowest: slowest.unwrap_or(defaults.slowest),
             lu_flop_limit: lu_flop_limit.unwrap_or(defaults.lu_flop_limit),
+            solver: choice("solver", solver)?.unwrap_or(defaults.solver),
         };
         to_json(&pipeline::check_with(&scenario, &options, &label)?)
     })

@@ -141,6 +141,11 @@ def test_a_directed_design_by_products_equals_the_cli_and_the_dense_design(cli, 
     g_sparse, g_dense = np.array(a["g"]), np.array(b["g"])
     assert np.linalg.norm(g_sparse - g_dense) <= 1e-9 * np.linalg.norm(g_dense)
     assert report["verification"]["state_feedback"]["passed"]
+    # The LU path, asked for, designs the same.
+    lu = obsblock.design(str(path), engine="sparse", approach="state", solver="lu")
+    assert lu["engine"]["solver"] == "shift-invert Arnoldi + bordered sparse LU"
+    g_lu = np.array(lu["blocked_mode"]["g"])
+    assert np.linalg.norm(g_sparse - g_lu) <= 1e-9 * np.linalg.norm(g_lu)
 
 
 def same_design(a, b):

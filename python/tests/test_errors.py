@@ -49,6 +49,7 @@ def test_bad_input_raises_value_error_with_the_cli_message(cli, call, args):
     (lambda: obsblock.design("paper", lambda_p=math.nan), "finite"),
     (lambda: obsblock.design("paper", lambda_p=math.inf), "finite"),
     (lambda: obsblock.design("paper", lu_flop_limit=-1), "LU operation limit"),
+    (lambda: obsblock.design("paper", solver="fast"), "solver must be one of auto, products, lu"),
     (lambda: obsblock.check("paper", dense_flop_limit=math.nan), "dense operation limit"),
     (lambda: obsblock.simulate("paper", dense_flop_limit=0), "dense operation limit"),
     (lambda: obsblock.design({"network": {"nodes": 2, "edges": [[1, 5]]}, "actuators": [1],

@@ -496,7 +496,7 @@ pub(crate) fn krylov_path(
         SolverPath::Krylov if by_value => Err(SparseError::Unsupported {
             reason:
                 "by products the sparse engine finds the slowest modes only; a mode by value needs \
-                     the LU path (shift-invert)"
+                     the LU path (shift-invert; solver lu or auto)"
                     .into(),
         }),
         SolverPath::Krylov => Ok(true),

@@ -367,6 +367,49 @@ fn lu_flop_limit_chooses_products_and_refuses_a_mode_by_value_beyond_it() {
         .sqrt();
     let size = a.iter().map(|x| x * x).sum::<f64>().sqrt();
     assert!(diff <= 1e-9 * size, "g differs by {diff:e} of {size:e}");
+    // --solver names the same two paths.
+    assert_eq!(
+        report(design(&["--solver", "products", "--json"])),
+        products
+    );
+    let forced = report(design(&["--solver", "lu", "--json"]));
+    assert_eq!(forced["engine"]["solver"], lu["engine"]["solver"]);
+    assert_clean_failure(
+        &[
+            "design",
+            &path,
+            "--path",
+            "sparse",
+            "--solver",
+            "products",
+            "--lambda-p",
+            "1.5",
+        ],
+        "a mode by value needs the LU path",
+    );
+    let check = |solver: &str| {
+        report(obsblock(&[
+            "check", &path, "--engine", "sparse", "--solver", solver, "--json",
+        ]))
+    };
+    let (by_lu, by_products) = (check("lu"), check("products"));
+    assert!(
+        by_products["engine"]["solver"]
+            .as_str()
+            .unwrap()
+            .contains("by products")
+    );
+    let values = |r: &Value| -> Vec<f64> {
+        let values = r["eigenvalues"].as_array().unwrap();
+        values
+            .iter()
+            .take(3)
+            .map(|z| z[0].as_f64().unwrap())
+            .collect()
+    };
+    for (x, y) in values(&by_lu).iter().zip(values(&by_products)) {
+        assert!((x - y).abs() <= 1e-10, "{x} vs {y}");
+    }
     // A negative limit is bad input.
     assert_clean_failure(
         &["design", &path, "--path", "sparse", "--lu-flop-limit=-1"],

@@ -3,7 +3,7 @@
 
 use std::fmt::Write as _;
 
-use obsblock::pipeline::{CheckOptions, CheckReport, Engine, PbhCheck, check_with};
+use obsblock::pipeline::{CheckOptions, CheckReport, Engine, PbhCheck, SparseSolver, check_with};
 use obsblock::sim::figures::{ModeFeasibilityPoint, feasibility_figure};
 
 use super::common::{finite, fmt_c, fmt_ids, load_scenario, print_json};
@@ -45,6 +45,9 @@ pub struct Args {
     /// products with L alone, nothing factored (0: always).
     #[arg(long, value_name = "OPS", default_value_t = obsblock_sparse::LU_FLOP_LIMIT, value_parser = finite)]
     pub lu_flop_limit: f64,
+    /// Sparse engine: how to compute the modes. Same answer, other speed.
+    #[arg(long, value_enum, default_value_t)]
+    pub solver: SparseSolver,
     /// Write the feasibility map's figure (feasibility.svg and feasibility.png: the gain of
     /// blocking each mode alone, and how visible each mode is today) into this folder.
     #[arg(long, value_name = "DIR")]
@@ -61,6 +64,7 @@ pub fn run(args: Args) -> CliResult {
         engine: args.engine,
         slowest: args.slowest,
         lu_flop_limit: args.lu_flop_limit,
+        solver: args.solver,
     };
     let report = check_with(&scenario, &options, &args.scenario)
         .map_err(|e| CliError::pipeline(&e).print_json_if(args.json))?;

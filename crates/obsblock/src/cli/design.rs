@@ -4,7 +4,7 @@
 
 use obsblock::pipeline::{
     Approach, BackendChoice, DesignOptions, DirectionChoice, Engine, Formula, ModeRequest,
-    PipelineError, design,
+    PipelineError, SparseSolver, design,
 };
 use obsblock_graph::Blocking;
 use obsblock_linalg::C64;
@@ -158,6 +158,9 @@ pub struct Args {
     /// value needs the LU and is refused beyond the limit.
     #[arg(long, value_name = "OPS", default_value_t = obsblock_sparse::LU_FLOP_LIMIT, value_parser = finite)]
     pub lu_flop_limit: f64,
+    /// Sparse engine: how to solve. Same answer, other speed.
+    #[arg(long, value_enum, default_value_t)]
+    pub solver: SparseSolver,
 }
 
 /// Run `obsblock design`.
@@ -170,6 +173,7 @@ pub fn run(args: Args) -> CliResult {
         full: args.full,
         robustness: args.robustness,
         lu_flop_limit: args.lu_flop_limit,
+        solver: args.solver,
         ..args.choice.options(&args.scenario)
     };
     match design(&scenario, &options) {

@@ -210,6 +210,8 @@ pub struct CheckOptions {
     /// [`obsblock_sparse::SHIFT_INVERT_PRODUCTS`] Arnoldi steps by products; Arnoldi by
     /// products with `L` beyond (0: always).
     pub lu_flop_limit: f64,
+    /// Sparse engine: products, factorizations, or the automatic rule.
+    pub solver: super::SparseSolver,
 }
 
 /// The default [`CheckOptions::slowest`].
@@ -224,6 +226,7 @@ impl Default for CheckOptions {
             engine: Engine::Auto,
             slowest: SPARSE_CHECK_MODES,
             lu_flop_limit: obsblock_sparse::LU_FLOP_LIMIT,
+            solver: super::SparseSolver::Auto,
         }
     }
 }

@@ -36,6 +36,7 @@ pub(super) fn run<B: Backend>(
     zero_is_simple(scenario)?;
     let params = SparseParams {
         lu_flop_limit: options.lu_flop_limit,
+        path: options.solver.path(),
         ..SparseParams::default()
     };
     let scale = plant.scale();

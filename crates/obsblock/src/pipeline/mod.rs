@@ -60,6 +60,7 @@ pub use obsblock_assign::MonteCarloParams;
 pub use obsblock_observer::pbh::SVD_PBH_LIMIT;
 pub use options::{
     Approach, BackendChoice, DesignOptions, DirectionChoice, Engine, Formula, ModeRequest,
+    SparseSolver,
 };
 pub use place::{PartialReport, PlaceOptions, PlaceReport, place};
 pub use report::*;

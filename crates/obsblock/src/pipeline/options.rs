@@ -76,6 +76,32 @@ pub enum Engine {
     Auto,
 }
 
+/// How the sparse engine solves (the dense engine ignores it). Same answer, other speed: the
+/// automatic rule is `obsblock_sparse::SolverPath::Auto`'s.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum SparseSolver {
+    /// Products for a symmetric `L`, and for a directed one whose LU would cost more than
+    /// products (see `lu_flop_limit`); factorizations otherwise and for a mode by value.
+    #[default]
+    Auto,
+    /// Products with `L` alone (a mode by index): Lanczos and conjugate gradients, or Arnoldi
+    /// and GMRES for a directed `L`.
+    Products,
+    /// Shift-invert Arnoldi and a bordered sparse LU, within the LU limits.
+    Lu,
+}
+
+impl SparseSolver {
+    /// The sparse engine's path.
+    pub fn path(self) -> obsblock_sparse::SolverPath {
+        match self {
+            SparseSolver::Auto => obsblock_sparse::SolverPath::Auto,
+            SparseSolver::Products => obsblock_sparse::SolverPath::Krylov,
+            SparseSolver::Lu => obsblock_sparse::SolverPath::Lu,
+        }
+    }
+}
+
 /// Which linear-algebra backend runs the dense steps.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
 pub enum BackendChoice {
@@ -191,6 +217,8 @@ pub struct DesignOptions {
     /// GMRES) beyond, for a mode by index (0: always). A mode by value needs the LU and is
     /// refused beyond this limit.
     pub lu_flop_limit: f64,
+    /// Sparse engine: products, factorizations, or the automatic rule.
+    pub solver: SparseSolver,
     /// Dense engine: refuse a design estimated to cost more than this many operations
     /// ([`super::DENSE_FLOP_LIMIT`], about a minute on 2 cores).
     pub dense_flop_limit: f64,
@@ -215,6 +243,7 @@ impl Default for DesignOptions {
             full: false,
             robustness: false,
             lu_flop_limit: obsblock_sparse::LU_FLOP_LIMIT,
+            solver: SparseSolver::Auto,
             dense_flop_limit: super::DENSE_FLOP_LIMIT,
             label: None,
         }
@@ -240,6 +269,7 @@ pub(crate) struct Request {
     pub full: bool,
     pub robustness: bool,
     pub lu_flop_limit: f64,
+    pub solver: SparseSolver,
     pub dense_flop_limit: f64,
     pub label: String,
 }
@@ -351,6 +381,7 @@ impl DesignOptions {
             full: self.full,
             robustness: self.robustness,
             lu_flop_limit: self.lu_flop_limit,
+            solver: self.solver,
             dense_flop_limit: self.dense_flop_limit,
             label,
         })

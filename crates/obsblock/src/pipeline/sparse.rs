@@ -47,6 +47,7 @@ pub(crate) fn run(scenario: &Scenario, request: &Request) -> Result<DesignReport
         },
         also_block,
         lu_flop_limit: request.lu_flop_limit,
+        path: request.solver.path(),
         null_space: obsblock_sparse::SparseNullSpaceParams {
             direction: request.direction.rule(),
             ..Default::default()
