@@ -5,8 +5,8 @@
 //!   ([`crate::SolverPath::Lu`]);
 //! * restarted GMRES on products with `L` (and `L^T`) and the Jacobi preconditioner
 //!   `diag(L) - lambda` ([`crate::gmres`]), where an LU would fill in
-//!   ([`crate::SolverPath::Krylov`]): random directed networks, whose iteration counts do not
-//!   grow with `n` (about 350 per solve at 10^4 and 10^5 nodes, mean degree 6).
+//!   ([`crate::SolverPath::Krylov`]): random directed networks (about 350 iterations per solve
+//!   at 10^4 and at 10^5 nodes, mean degree 6).
 //!
 //! Why refine: Arnoldi stops at a residual of about `1e-13 * scale`, and on a non-normal `L` the
 //! gain amplifies that (a directed 2000-node network with `||F2|| = 249` turned a `2.6e-13` error
@@ -167,13 +167,17 @@ impl<'a> BorderedSolver<'a> {
         Ok((x, (0..cols).map(|j| b[j * self.n + n]).collect()))
     }
 
-    /// Refine mode `p` of `modes` (and its conjugate) in place by Newton steps with these factors.
-    /// The factors must be those at the mode's current value and vectors.
+    /// Refine mode `p` of `modes` (and its conjugate) in place by Newton steps with this solver,
+    /// which must have been formed at the mode's current value and vectors.
     pub(crate) fn refine_mode(&self, modes: &mut SparseModes, p: usize) -> Result<(), SparseError> {
         let plant = self.plant;
+        let owned;
         let transpose = match &self.inverse {
-            Inverse::Gmres { transpose, .. } => transpose.clone(),
-            _ => Kernel::new(&plant.laplacian().transpose())?,
+            Inverse::Gmres { transpose, .. } => transpose,
+            _ => {
+                owned = Kernel::new(&plant.laplacian().transpose())?;
+                &owned
+            }
         };
         let mut pair = Eigenpair {
             lambda: modes.values[p],
@@ -183,7 +187,7 @@ impl<'a> BorderedSolver<'a> {
             left_residual: modes.left_residuals[p],
         };
         for _step in 0..NEWTON_STEPS {
-            let next = self.newton_step(plant, &transpose, &pair, modes.symmetric)?;
+            let next = self.newton_step(plant, transpose, &pair, modes.symmetric)?;
             let before = pair.residual.max(pair.left_residual);
             let after = next.residual.max(next.left_residual);
             if after >= before {

@@ -30,8 +30,9 @@ pub struct GmresParams {
 
 impl Default for GmresParams {
     /// A 10^5-node directed Erdős–Rényi network's bordered systems, Jacobi-preconditioned, took
-    /// 330-350 iterations at restart 50 to a relative `1e-12`, and the count did not grow from
-    /// 10^4 nodes (BENCHMARKS.md); restart 30 took half as many again.
+    /// 330-350 iterations at restart 50 to a relative `1e-12`, as many as at 10^4 nodes (at 10^6
+    /// about ten times as many: more localized modes crowd near `lambda`; BENCHMARKS.md);
+    /// restart 30 took 1.6 times as many.
     fn default() -> Self {
         Self {
             tolerance: 1e-13,
