@@ -26,10 +26,10 @@ use obsblock_assign::Modes;
 use obsblock_linalg::C64;
 
 use crate::basis::Scalar;
-use crate::gmres::{BorderedOperator, GmresParams, diagonal};
+use crate::gmres::{BorderedOperator, GmresParams};
 use crate::kernel::Kernel;
 use crate::lu::{SparseLu, bordered_entries_complex, bordered_entries_real};
-use crate::plant::{norm_complex, residual_norm};
+use crate::plant::{diagonal, norm_complex, residual_norm};
 use crate::{SparseError, SparseModes, SparsePlant};
 
 /// Newton steps at most, and the relative residual (in units of `scale`) that ends them early.
@@ -426,8 +426,9 @@ fn solve_one<T: Scalar>(
     if rhs.iter().all(|z| z.is_zero()) {
         return Ok((x, 0));
     }
-    let solved = crate::gmres::solve(op, rhs, &mut x, scale, floor, params, "a bordered solve")?;
-    Ok((x, solved.iterations))
+    let iterations =
+        crate::gmres::solve(op, rhs, &mut x, scale, floor, params, "a bordered solve")?;
+    Ok((x, iterations))
 }
 
 /// `K` at an eigenpair, applied by products with `L`.

@@ -52,18 +52,10 @@ pub(crate) trait Preconditioned<T> {
     fn precondition(&self, x: &mut [T]);
 }
 
-/// What a solve took.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct Solved {
-    /// Products with `K`.
-    pub iterations: usize,
-    /// `||b - K x|| / max(||b||, scale ||x||)`.
-    pub residual: f64,
-}
-
 /// Solve `K x = b` from the given `x`, the residual goal relative to `max(||b||, scale ||x||)`;
 /// an iterative-refinement solve passes an absolute `floor` below which no further gain matters
-/// (0 for none). `what` names the system in errors and progress lines.
+/// (0 for none). `what` names the system in errors and progress lines. Returns the iterations
+/// (products with `K`) taken.
 pub(crate) fn solve<T: Scalar>(
     op: &impl Preconditioned<T>,
     b: &[T],
@@ -72,7 +64,7 @@ pub(crate) fn solve<T: Scalar>(
     floor: f64,
     params: &GmresParams,
     what: &'static str,
-) -> Result<Solved, SparseError> {
+) -> Result<usize, SparseError> {
     let n = op.order();
     let m = params.restart.clamp(1, n.max(1));
     let b_norm = norm_of(b);
@@ -93,15 +85,7 @@ pub(crate) fn solve<T: Scalar>(
             });
         }
         if beta <= goal {
-            let residual = if reference > 0.0 {
-                beta / reference
-            } else {
-                0.0
-            };
-            return Ok(Solved {
-                iterations,
-                residual,
-            });
+            return Ok(iterations);
         }
         // A cycle that did not lower the true residual will not (restarted GMRES stagnates).
         if iterations >= params.max_iterations || beta >= last {
@@ -306,18 +290,4 @@ impl<T: Scalar> Preconditioned<T> for BorderedOperator<'_, T> {
             *a *= d;
         }
     }
-}
-
-/// `A`'s diagonal.
-pub(crate) fn diagonal(a: &obsblock_graph::CsrMatrix) -> Vec<f64> {
-    (0..a.nrows())
-        .map(|r| {
-            let (cols, vals) = a.row(r);
-            cols.iter()
-                .zip(vals)
-                .filter(|(c, _)| **c == r)
-                .map(|(_, v)| v)
-                .sum()
-        })
-        .collect()
 }

@@ -281,15 +281,11 @@ struct Gershgorin {
 /// [`Gershgorin`] of the plant's `L`, `O(nnz)`.
 fn gershgorin(plant: &SparsePlant) -> Gershgorin {
     let l = plant.laplacian();
-    let discs: Vec<(f64, f64)> = (0..plant.node_count())
-        .map(|r| {
+    let discs: Vec<(f64, f64)> = crate::plant::diagonal(l)
+        .into_iter()
+        .enumerate()
+        .map(|(r, diagonal)| {
             let (cols, vals) = l.row(r);
-            let diagonal: f64 = cols
-                .iter()
-                .zip(vals)
-                .filter(|(c, _)| **c == r)
-                .map(|(_, v)| v)
-                .sum();
             let radius: f64 = cols
                 .iter()
                 .zip(vals)

@@ -145,6 +145,20 @@ impl SparsePlant {
     }
 }
 
+/// The diagonal of `a` (GMRES's Jacobi preconditioner, Gershgorin's disc centres).
+pub(crate) fn diagonal(a: &obsblock_graph::CsrMatrix) -> Vec<f64> {
+    (0..a.nrows())
+        .map(|r| {
+            let (cols, vals) = a.row(r);
+            cols.iter()
+                .zip(vals)
+                .filter(|(c, _)| **c == r)
+                .map(|(_, v)| v)
+                .sum()
+        })
+        .collect()
+}
+
 /// Dot product, parallel for long vectors.
 pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     if a.len() >= PAR_CHUNK {

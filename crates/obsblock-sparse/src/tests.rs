@@ -127,18 +127,25 @@ fn shift_invert_finds_left_and_right_vectors_of_a_directed_laplacian() {
     }
 }
 
+/// A directed Erdős–Rényi network of 2000 nodes, mean degree 6 with the generator's cycle, and
+/// the eigensolver settings of Arnoldi by products.
+fn directed_er_by_products() -> (SparsePlant, EigenParams) {
+    let n = 2000;
+    let net = erdos_renyi(&mut Rng::seed_from_u64(7), n, 6 * n, true, true).unwrap();
+    let plant = SparsePlant::from_network(&net, &[0, 1], &[], &[2]).unwrap();
+    let params = EigenParams {
+        method: crate::EigenMethod::Arnoldi,
+        ..Default::default()
+    };
+    (plant, params)
+}
+
 #[test]
 fn arnoldi_by_products_finds_the_slowest_modes_of_a_directed_laplacian_in_order() {
     use crate::EigenMethod;
     // Mean degree 6 with the generator's cycle, as `obsblock generate --family er --directed
     // --connected`: the slowest nontrivial modes crowd near 1 (nodes of in-degree 1).
-    let n = 2000;
-    let net = erdos_renyi(&mut Rng::seed_from_u64(7), n, 6 * n, true, true).unwrap();
-    let plant = SparsePlant::from_network(&net, &[0, 1], &[], &[2]).unwrap();
-    let params = EigenParams {
-        method: EigenMethod::Arnoldi,
-        ..Default::default()
-    };
+    let (plant, params) = directed_er_by_products();
     let k = 8;
     let modes = SparseModes::compute(&plant, ModeWindow::Slowest(k), &params).unwrap();
     assert_eq!(modes.method, EigenMethod::Arnoldi);
@@ -188,14 +195,7 @@ fn arnoldi_by_products_finds_the_slowest_modes_of_a_directed_laplacian_in_order(
 
 #[test]
 fn arnoldi_by_products_takes_a_window_above_the_accurate_modes_to_its_own_tolerance() {
-    use crate::EigenMethod;
-    let n = 2000;
-    let net = erdos_renyi(&mut Rng::seed_from_u64(7), n, 6 * n, true, true).unwrap();
-    let plant = SparsePlant::from_network(&net, &[0, 1], &[], &[2]).unwrap();
-    let all = EigenParams {
-        method: EigenMethod::Arnoldi,
-        ..Default::default()
-    };
+    let (plant, all) = directed_er_by_products();
     let mut window = all;
     window.lanczos.accurate = Some(2);
     let k = 5;
