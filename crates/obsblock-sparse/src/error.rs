@@ -60,6 +60,17 @@ pub enum SparseError {
         /// Relative residual reached.
         residual: f64,
     },
+    /// Restarted GMRES made no progress over a whole cycle: more iterations will not help.
+    Stagnated {
+        /// Which solve.
+        what: &'static str,
+        /// Iterations spent.
+        iterations: usize,
+        /// Relative residual reached.
+        residual: f64,
+        /// Basis vectors per cycle ([`crate::GmresParams::restart`]).
+        restart: usize,
+    },
     /// A sparse factorization failed (exactly singular shifted matrix, out of memory).
     Factorization {
         /// What failed.
@@ -121,6 +132,20 @@ impl fmt::Display for SparseError {
                 f,
                 "{what} did not converge in {iterations} iterations (relative residual {residual:.2e}); \
                  raise the iteration limit or loosen the tolerance"
+            ),
+            Self::Stagnated {
+                what,
+                iterations,
+                residual,
+                restart,
+            } => write!(
+                f,
+                "{what} stagnated: restarted GMRES({restart}) with the Jacobi preconditioner reached a \
+                 relative residual of {residual:.2e} after {iterations} iterations and, at its last \
+                 cycle's rate, would not reach its goal within its iteration limit; the bordered \
+                 matrix at lambda_p is too ill-conditioned for it (many slow modes crowding near \
+                 lambda_p, as in random directed networks of 10^6 nodes): use --solver lu where its \
+                 factors fit (--lu-flop-limit), or a larger restart (SparseParams::gmres)"
             ),
             Self::Factorization { reason } => write!(f, "sparse factorization failed: {reason}"),
             Self::SingularSensing {

@@ -10,6 +10,12 @@
 //! it. A restart is iterative refinement: a cycle that ends early stops at the estimate, the
 //! restart finds any loss of accuracy in it, and the run ends only on the true residual.
 //!
+//! Restarted GMRES can stagnate on an ill-conditioned `K` (a random directed network of 10^6
+//! nodes, whose slow modes crowd near `lambda_p`): a cycle that does not lower the true
+//! residual, or from the third cycle on one whose rate would not reach the goal within the
+//! iteration limit, ends the solve with [`SparseError::Stagnated`], whose advice differs from
+//! the iteration limit's ([`SparseError::NotConverged`]).
+//!
 //! Work per iteration: one product with `K`, one with `M^{-1}`, and the orthogonalisation against
 //! the cycle's basis (on average `restart / 2` vectors, read twice when a second pass runs).
 
@@ -72,6 +78,7 @@ pub(crate) fn solve<T: Scalar>(
     let mut r = vec![T::zero(); n];
     let mut iterations = 0;
     let mut last = f64::INFINITY;
+    let mut spent = 0;
     loop {
         residual_into(op, b, x, &mut r);
         let beta = norm_of(&r);
@@ -87,8 +94,23 @@ pub(crate) fn solve<T: Scalar>(
         if beta <= goal {
             return Ok(iterations);
         }
-        // A cycle that did not lower the true residual will not (restarted GMRES stagnates).
-        if iterations >= params.max_iterations || beta >= last {
+        // Restarted GMRES can stagnate: a cycle that did not lower the true residual will not,
+        // and from the third cycle on, one whose rate would not reach the goal within the
+        // iteration limit stops the solve (at 10^6 nodes a cycle of 50 costs seconds).
+        let cycles_run = iterations / m.max(1);
+        let rate_fails = cycles_run >= 3 && {
+            let needed = (goal / beta).ln() / (beta / last).ln() * spent as f64;
+            iterations as f64 + needed > params.max_iterations as f64
+        };
+        if beta >= last || rate_fails {
+            return Err(SparseError::Stagnated {
+                what,
+                iterations,
+                residual: beta / reference,
+                restart: m,
+            });
+        }
+        if iterations >= params.max_iterations {
             return Err(SparseError::NotConverged {
                 what,
                 iterations,
@@ -105,7 +127,8 @@ pub(crate) fn solve<T: Scalar>(
         }
         last = beta;
         let budget = m.min(params.max_iterations - iterations);
-        iterations += cycle(op, &mut basis, &mut r, (beta, goal), x, budget);
+        spent = cycle(op, &mut basis, &mut r, (beta, goal), x, budget);
+        iterations += spent;
     }
 }
 
@@ -289,5 +312,64 @@ impl<T: Scalar> Preconditioned<T> for BorderedOperator<'_, T> {
         for (a, &d) in x.iter_mut().zip(&self.inverse_diagonal) {
             *a *= d;
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The cyclic shift `K e_i = e_{i+1 mod n}`, unpreconditioned: GMRES(m) with `m < n` makes
+    /// no progress on `K x = e_0` (the residual of its Krylov space is `e_0` itself).
+    struct Shift(usize);
+
+    impl Preconditioned<f64> for Shift {
+        fn order(&self) -> usize {
+            self.0
+        }
+        fn apply(&self, x: &[f64], y: &mut [f64]) {
+            for i in 0..self.0 {
+                y[(i + 1) % self.0] = x[i];
+            }
+        }
+        fn precondition(&self, _x: &mut [f64]) {}
+    }
+
+    #[test]
+    fn a_cycle_without_progress_is_stagnation_not_an_iteration_limit() {
+        let op = Shift(6);
+        let mut b = vec![0.0; 6];
+        b[0] = 1.0;
+        let params = GmresParams {
+            restart: 2,
+            ..GmresParams::default()
+        };
+        let mut x = vec![0.0; 6];
+        let err = solve(&op, &b, &mut x, 1.0, 0.0, &params, "a test solve").unwrap_err();
+        assert!(
+            matches!(
+                err,
+                SparseError::Stagnated {
+                    iterations: 2,
+                    restart: 2,
+                    ..
+                }
+            ),
+            "{err:?}"
+        );
+        let message = err.to_string();
+        assert!(
+            message.starts_with("a test solve stagnated: restarted GMRES(2)"),
+            "{message}"
+        );
+        assert!(!message.contains("raise the iteration limit"), "{message}");
+        // With the whole space in one cycle it converges.
+        let params = GmresParams {
+            restart: 6,
+            ..GmresParams::default()
+        };
+        let mut x = vec![0.0; 6];
+        solve(&op, &b, &mut x, 1.0, 0.0, &params, "a test solve").unwrap();
+        assert!((x[5] - 1.0).abs() < 1e-12 && x[..5].iter().all(|a| a.abs() < 1e-12));
     }
 }
