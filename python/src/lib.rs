@@ -14,10 +14,6 @@ mod args;
 mod errors;
 mod functions;
 
-/// Large arrays on transparent huge pages, as in the `obsblock` binary (obsblock-graph's memory.rs).
-#[global_allocator]
-static ALLOCATOR: obsblock_graph::LargePages = obsblock_graph::LargePages;
-
 /// The native module.
 #[pymodule]
 fn _obsblock(m: &Bound<'_, PyModule>) -> PyResult<()> {

@@ -4,10 +4,6 @@
 
 mod cli;
 
-/// Large arrays on transparent huge pages: 18% off a 10^7-node design (obsblock-graph's memory.rs).
-#[global_allocator]
-static ALLOCATOR: obsblock_graph::LargePages = obsblock_graph::LargePages;
-
 fn main() -> std::process::ExitCode {
     cli::main()
 }
