@@ -44,7 +44,7 @@ fn relative(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
 
 /// The two engines' answers to one question: the closed-loop difference at rounding level on
 /// both (not for the open loop), the open-loop and operator differences to 1e-7 relative, the
-/// same shift, and the recorded states, inputs and outputs to the integration's tolerance.
+/// same shift (to rounding), and the recorded states, inputs and outputs to the integration's tolerance.
 fn assert_agree(dense: &Simulation, sparse: &Simulation, approach: Loop, what: &str) {
     let (d, p) = (&dense.check, &sparse.check);
     if approach != Loop::Open {
@@ -64,7 +64,13 @@ fn assert_agree(dense: &Simulation, sparse: &Simulation, approach: Loop, what: &
         close(p.operator_difference, d.operator_difference),
         "{what}"
     );
-    assert_eq!(p.shift, d.shift, "{what}");
+    // `||x(0)|| / ||vhat||`, each engine's own unit `vhat`: equal to rounding.
+    assert!(
+        (p.shift - d.shift).abs() <= 4.0 * f64::EPSILON * d.shift.abs(),
+        "{what}: {} {}",
+        p.shift,
+        d.shift
+    );
     let (dt, pt) = (&dense.trace, &sparse.trace);
     assert_eq!(pt.state_nodes, dt.state_nodes, "{what}");
     let mut traces = vec![

@@ -1,8 +1,10 @@
 //! A block of long orthonormal vectors stored column-major (`n x len`), with the two dense
 //! operations Krylov methods spend their non-matvec time on: classical Gram–Schmidt against
 //! the block (a second pass only when the first cancelled much of the norm), and
-//! recombination `V S`. Both run through faer's parallel matrix products, in real arithmetic
-//! (the eigensolvers, GMRES at a real `lambda`) or complex (GMRES at a complex one).
+//! recombination `V S`, in real arithmetic (the eigensolvers, GMRES at a real `lambda`) or
+//! complex (GMRES at a complex one). The products with many columns run through faer's
+//! parallel matrix products; `w -= V h` and `V s` with one column through an own kernel over
+//! row blocks ([`Basis::accumulate`]'s note says why).
 
 use faer::linalg::matmul::matmul;
 use faer::{Accum, MatMut, MatRef, Par};
@@ -133,16 +135,36 @@ impl<T: Scalar> Basis<T> {
             T::one(),
             p,
         );
-        matmul(
-            MatMut::from_column_major_slice_mut(w, self.n, 1),
-            Accum::Add,
-            v,
-            MatRef::from_column_major_slice(&h, k, 1),
-            -T::one(),
-            p,
-        );
+        self.accumulate(first, &h, -T::one(), w);
         for (t, &x) in total[first..].iter_mut().zip(&h) {
             *t += x;
+        }
+    }
+
+    /// `out += sign * V_{first..first+c} c` for the coefficients `c`, parallel over blocks of
+    /// rows: each block of `out` stays in cache while the columns stream past, so the basis is
+    /// read once and `out` read and written once. (faer's parallel column-major product gives
+    /// each thread a copy of the whole `out` and sums them: two fresh vectors per call, whose
+    /// page faults and zeroing took 10% of a 10^7-node Lanczos run.)
+    fn accumulate(&self, first: usize, c: &[T], sign: T, out: &mut [T]) {
+        use rayon::prelude::*;
+        let n = self.n;
+        let scaled: Vec<T> = c.iter().map(|&x| x * sign).collect();
+        let rows = |start: usize, block: &mut [T]| {
+            for (j, &a) in scaled.iter().enumerate() {
+                let column = &self.data[(first + j) * n + start..][..block.len()];
+                for (y, &v) in block.iter_mut().zip(column) {
+                    *y += v * a;
+                }
+            }
+        };
+        let chunk = crate::kernel::PAR_CHUNK;
+        if n >= chunk {
+            out.par_chunks_mut(chunk)
+                .enumerate()
+                .for_each(|(b, block)| rows(b * chunk, block));
+        } else {
+            rows(0, out);
         }
     }
 
@@ -160,6 +182,10 @@ impl<T: Scalar> Basis<T> {
         let k = s.len() / cols.max(1);
         out.clear();
         out.resize(self.n * cols, T::zero());
+        if cols == 1 {
+            self.accumulate(0, s, T::one(), out);
+            return;
+        }
         matmul(
             MatMut::from_column_major_slice_mut(out, self.n, cols),
             Accum::Replace,
