@@ -65,9 +65,8 @@ impl BlockingSet {
         rule: BlockingRule,
         spectral_tolerance: f64,
     ) -> Result<Self, DesignError> {
-        let structure = structure_network(plant)?;
         let request = BlockingRequest {
-            structure: &structure,
+            structure: &|| structure_network(plant),
             actuators: plant.actuators(),
             compromised: plant.compromised(),
             lambda: spectrum.values[p],
@@ -104,10 +103,13 @@ impl BlockingSet {
         let q = actuators.len();
         let m = compromised.len();
         let need = actuators_needed(m, complex);
-        let cutset = || minimum_vertex_cutset(structure, actuators, compromised);
+        // The structure only when the rule reaches the cutset.
+        let cutset = || -> Result<_, DesignError> {
+            Ok(minimum_vertex_cutset(&structure()?, actuators, compromised))
+        };
         if rule == BlockingRule::Compromised || (rule == BlockingRule::Auto && q >= need) {
             if q < need {
-                let cutset_would_need = cutset().ok().map(|c| actuators_needed(c.size(), complex));
+                let cutset_would_need = cutset()?.ok().map(|c| actuators_needed(c.size(), complex));
                 return Err(DesignError::TooFewActuators {
                     have: q,
                     need,
@@ -126,7 +128,7 @@ impl BlockingSet {
                 ),
             });
         }
-        let cutset = match cutset() {
+        let cutset = match cutset()? {
             Ok(c) => c,
             Err(_) if rule == BlockingRule::Auto => {
                 return Err(DesignError::TooFewActuators {
@@ -200,10 +202,12 @@ impl BlockingSet {
 }
 
 /// What [`BlockingSet::decide`] needs to know, on either engine.
-#[derive(Debug, Clone, Copy)]
+#[derive(Clone, Copy)]
 pub struct BlockingRequest<'a> {
-    /// The network's arcs (`i -> k` for every nonzero `L[k][i]`, `i != k`).
-    pub structure: &'a Network,
+    /// The network's arcs (`i -> k` for every nonzero `L[k][i]`, `i != k`), built only when
+    /// the rule needs the cutset: the compromised nodes need no structure, and a 10^7-node
+    /// network's takes seconds and gigabytes.
+    pub structure: &'a dyn Fn() -> Result<Network, DesignError>,
     /// Actuation nodes.
     pub actuators: &'a [usize],
     /// Compromised nodes.
@@ -216,6 +220,19 @@ pub struct BlockingRequest<'a> {
     pub rule: BlockingRule,
     /// Absolute distance below which `lambda_p` counts as an eigenvalue of `L[V_2, V_2]`.
     pub tolerance: f64,
+}
+
+impl std::fmt::Debug for BlockingRequest<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("BlockingRequest")
+            .field("actuators", &self.actuators)
+            .field("compromised", &self.compromised)
+            .field("lambda", &self.lambda)
+            .field("complex", &self.complex)
+            .field("rule", &self.rule)
+            .field("tolerance", &self.tolerance)
+            .finish_non_exhaustive()
+    }
 }
 
 /// The network structure behind `L`: an arc `i -> k` for every nonzero `L[k][i]`, `i != k`.

@@ -459,16 +459,18 @@ fn choose_blocking(
     complex: bool,
 ) -> Result<BlockingSet, obsblock_sparse::SparseError> {
     let l = plant.laplacian();
-    let arcs = (0..plant.node_count())
-        .flat_map(|k| {
-            let (cols, vals) = l.row(k);
-            cols.iter()
-                .zip(vals)
-                .filter(move |&(&i, &a)| i != k && a != 0.0)
-                .map(move |(&i, _)| (i, k))
-        })
-        .collect();
-    let structure = obsblock_assign::structure(plant.node_count(), arcs)?;
+    let structure = || {
+        let arcs = (0..plant.node_count())
+            .flat_map(|k| {
+                let (cols, vals) = l.row(k);
+                cols.iter()
+                    .zip(vals)
+                    .filter(move |&(&i, &a)| i != k && a != 0.0)
+                    .map(move |(&i, _)| (i, k))
+            })
+            .collect();
+        obsblock_assign::structure(plant.node_count(), arcs)
+    };
     let request = BlockingRequest {
         structure: &structure,
         actuators: plant.actuators(),
