@@ -44,7 +44,8 @@ fn relative(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
 
 /// The two engines' answers to one question: the closed-loop difference at rounding level on
 /// both (not for the open loop), the open-loop and operator differences to 1e-7 relative, the
-/// same shift (to rounding), and the recorded states, inputs and outputs to the integration's tolerance.
+/// same shift (to rounding), and the recorded states, inputs and outputs to the integration's
+/// tolerance.
 fn assert_agree(dense: &Simulation, sparse: &Simulation, approach: Loop, what: &str) {
     let (d, p) = (&dense.check, &sparse.check);
     if approach != Loop::Open {

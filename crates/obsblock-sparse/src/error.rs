@@ -60,7 +60,8 @@ pub enum SparseError {
         /// Relative residual reached.
         residual: f64,
     },
-    /// Restarted GMRES made no progress over a whole cycle: more iterations will not help.
+    /// Restarted GMRES made no progress over a cycle, or too little to reach its goal within
+    /// its iteration limit: more iterations will not help.
     Stagnated {
         /// Which solve.
         what: &'static str,
@@ -144,8 +145,8 @@ impl fmt::Display for SparseError {
                  relative residual of {residual:.2e} after {iterations} iterations and, at its last \
                  cycle's rate, would not reach its goal within its iteration limit; the bordered \
                  matrix at lambda_p is too ill-conditioned for it (many slow modes crowding near \
-                 lambda_p, as in random directed networks of 10^6 nodes): use --solver lu where its \
-                 factors fit (--lu-flop-limit), or a larger restart (SparseParams::gmres)"
+                 lambda_p, as in random directed networks of 10^6 nodes): use the LU where its factors \
+                 fit (--solver lu, SolverPath::Lu), or a larger restart (SparseParams::gmres)"
             ),
             Self::Factorization { reason } => write!(f, "sparse factorization failed: {reason}"),
             Self::SingularSensing {
