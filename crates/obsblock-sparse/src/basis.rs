@@ -147,25 +147,16 @@ impl<T: Scalar> Basis<T> {
     /// each thread a copy of the whole `out` and sums them: two fresh vectors per call, whose
     /// page faults and zeroing took 10% of a 10^7-node Lanczos run.)
     fn accumulate(&self, first: usize, c: &[T], sign: T, out: &mut [T]) {
-        use rayon::prelude::*;
         let n = self.n;
         let scaled: Vec<T> = c.iter().map(|&x| x * sign).collect();
-        let rows = |start: usize, block: &mut [T]| {
+        crate::kernel::row_blocks(out, |start, block| {
             for (j, &a) in scaled.iter().enumerate() {
                 let column = &self.data[(first + j) * n + start..][..block.len()];
                 for (y, &v) in block.iter_mut().zip(column) {
                     *y += v * a;
                 }
             }
-        };
-        let chunk = crate::kernel::PAR_CHUNK;
-        if n >= chunk {
-            out.par_chunks_mut(chunk)
-                .enumerate()
-                .for_each(|(b, block)| rows(b * chunk, block));
-        } else {
-            rows(0, out);
-        }
+        });
     }
 
     /// `V_k S` for `S` (k x cols, column-major, `k = s.len() / cols <= len`): the new basis of

@@ -29,17 +29,23 @@ impl Kernel {
         y: &mut [T],
         f: impl Fn(T, T, T) -> T + Sync,
     ) {
-        if y.len() >= PAR_CHUNK {
-            y.par_chunks_mut(PAR_CHUNK)
-                .enumerate()
-                .for_each(|(b, ys)| self.0.update_rows(b * PAR_CHUNK, x, ys, &f));
-        } else {
-            self.0.update_rows(0, x, y, f);
-        }
+        row_blocks(y, |first, ys| self.0.update_rows(first, x, ys, &f));
     }
 
     /// `y = L x`.
     pub(crate) fn apply<T: KernelScalar>(&self, x: &[T], y: &mut [T]) {
         self.update(x, y, |lx, _, _| lx);
+    }
+}
+
+/// `f(first, block)` over consecutive blocks of `PAR_CHUNK` rows of `y` (`first`: the block's
+/// first row) on rayon's pool, or over all of `y` at once when it is shorter.
+pub(crate) fn row_blocks<T: Send>(y: &mut [T], f: impl Fn(usize, &mut [T]) + Sync) {
+    if y.len() >= PAR_CHUNK {
+        y.par_chunks_mut(PAR_CHUNK)
+            .enumerate()
+            .for_each(|(b, ys)| f(b * PAR_CHUNK, ys));
+    } else {
+        f(0, y);
     }
 }

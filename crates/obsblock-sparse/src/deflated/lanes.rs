@@ -110,14 +110,9 @@ pub(crate) fn for_rows<const N: usize>(
     y: &mut [Lanes<N>],
     f: impl Fn(usize, &mut Lanes<N>) + Sync,
 ) {
-    if y.len() < PAR_CHUNK {
-        y.iter_mut().enumerate().for_each(|(r, a)| f(r, a));
-    } else {
-        y.par_chunks_mut(PAR_CHUNK).enumerate().for_each(|(b, ys)| {
-            let first = b * PAR_CHUNK;
-            ys.iter_mut().enumerate().for_each(|(i, a)| f(first + i, a));
-        });
-    }
+    crate::kernel::row_blocks(y, |first, ys| {
+        ys.iter_mut().enumerate().for_each(|(i, a)| f(first + i, a));
+    });
 }
 
 /// `f(r, &mut a_r, &mut b_r)` for every row `r` in one pass (parallel for long vectors); returns
