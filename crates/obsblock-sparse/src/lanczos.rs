@@ -111,9 +111,9 @@ struct Operator<'a> {
     l: &'a SparsePlant,
     /// `(degree, c, e)`.
     filter: Option<(usize, f64, f64)>,
-    /// Two work vectors of the recurrence, reused (fresh 8 MB buffers per product at a million
-    /// nodes cost more in page faults than the product itself).
-    scratch: std::cell::RefCell<[Vec<f64>; 2]>,
+    /// The recurrence's second vector (the output is the first), reused (fresh 8 MB buffers per
+    /// product at a million nodes cost more in page faults than the product itself).
+    scratch: std::cell::RefCell<Vec<f64>>,
 }
 
 impl<'a> Operator<'a> {
@@ -122,7 +122,7 @@ impl<'a> Operator<'a> {
         Self {
             l,
             filter,
-            scratch: std::cell::RefCell::new([vec![0.0; n], vec![0.0; n]]),
+            scratch: std::cell::RefCell::new(vec![0.0; n]),
         }
     }
 }
@@ -135,17 +135,21 @@ impl Operator<'_> {
             return 1;
         };
         // y_0 = x, y_1 = (c x - L x) / e, y_{j+1} = 2 (c y_j - L y_j) / e - y_{j-1}: each step
-        // one fused pass that overwrites y_{j-1} with y_{j+1}.
+        // one fused pass that overwrites y_{j-1} with y_{j+1}. The two vectors alternate between
+        // `y` and the scratch, starting (by the parity of `d`) so that y_d lands in `y`.
         let mut scratch = self.scratch.borrow_mut();
-        let [prev, cur] = &mut *scratch;
+        let (mut prev, mut cur): (&mut [f64], &mut [f64]) = if d % 2 == 1 {
+            (&mut scratch[..], y)
+        } else {
+            (y, &mut scratch[..])
+        };
         prev.copy_from_slice(x);
         self.l.update(x, cur, |lx, xr, _| (c * xr - lx) / e);
         for _ in 1..d {
             self.l
                 .update(cur, prev, |lx, xr, pr| 2.0 * (c * xr - lx) / e - pr);
-            std::mem::swap(prev, cur);
+            std::mem::swap(&mut prev, &mut cur);
         }
-        y.copy_from_slice(cur);
         d
     }
 
