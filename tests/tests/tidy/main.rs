@@ -11,7 +11,9 @@
 //!   (`crates/obsblock-graph/src/compact.rs`);
 //! * a file whose first line is not a `//!` doc;
 //! * a `#[path = ...]` attribute (or an `include!` of Rust code) in `crates/`;
-//! * a PRNG other than `obsblock_graph::Rng` (`crates/obsblock-graph/src/rng.rs`).
+//! * a PRNG other than `obsblock_graph::Rng` (`crates/obsblock-graph/src/rng.rs`);
+//! * an engine choice (a function returning `(Engine, String)`: the engine and why) outside
+//!   `crates/obsblock/src/pipeline/rules.rs`.
 //!
 //! Known violations live in [`ALLOWED`], each with its reason. An entry that no longer matches
 //! anything fails its test too, so the list can only shrink. `the_checks_catch_planted_samples`
@@ -40,10 +42,15 @@ enum Check {
     /// No `name[{i}]` in a message: positions are 1-based and in words (`edge 2`, `actuators,
     /// entry 3`), since an index in brackets reads as a 0-based one.
     IndexInMessages,
+    /// Every automatic engine choice (design, check, simulate) lives in the pipeline's
+    /// `rules.rs`, so the rules the user reads about are defined once, side by side.
+    EngineRules,
 }
 
 /// The only file that may hold a sparse product loop.
 const KERNEL_FILE: &str = "crates/obsblock-graph/src/compact.rs";
+/// The only file that may choose an engine.
+const RULES_FILE: &str = "crates/obsblock/src/pipeline/rules.rs";
 /// The only file that may hold a PRNG.
 const RNG_FILE: &str = "crates/obsblock-graph/src/rng.rs";
 /// The crate that wraps the dense decompositions.
@@ -128,6 +135,7 @@ tidy_tests! {
     one_prng: Prng,
     no_debug_formatting_in_messages: DebugInMessages,
     no_bracketed_positions_in_messages: IndexInMessages,
+    engine_choices_only_in_rules: EngineRules,
 }
 
 /// Run `check` over the workspace, drop the allowed violations, and fail with the rest and with
@@ -192,6 +200,9 @@ impl Check {
             Check::IndexInMessages => {
                 "no `name[{i}]` position in a message of library or program code: say it \
                  1-based in words (`edge 2`, `actuators, entry 3`)"
+            }
+            Check::EngineRules => {
+                "engine choices live in crates/obsblock/src/pipeline/rules.rs: add the rule                  there beside the others and call it"
             }
         }
     }
@@ -310,6 +321,7 @@ fn violations(check: Check, path: &str, text: &str) -> Vec<Violation> {
         Check::Prng => prngs(path, &tokenize(text)),
         Check::DebugInMessages => debug_in_messages(path, &tokenize(text)),
         Check::IndexInMessages => index_in_messages(path, &tokenize(text)),
+        Check::EngineRules => engine_rules(path, &tokenize(text)),
     };
     let lines: Vec<&str> = text.lines().collect();
     let mut out: Vec<Violation> = Vec::new();
@@ -804,6 +816,24 @@ fn prng_name(name: &str) -> bool {
 /// (e) A PRNG outside `rng.rs`: a generator constant, a type named like one that does not wrap
 /// `Rng`, xorshift steps or xoshiro rotations, a function stepping a bare `&mut u64` state, or a
 /// PRNG crate.
+/// (h) The type `(Engine, String)` (an engine with the reason it was chosen) outside
+/// [`RULES_FILE`].
+fn engine_rules(path: &str, toks: &[Token]) -> Vec<Found> {
+    if path == RULES_FILE {
+        return Vec::new();
+    }
+    let pattern = ["(", "Engine", ",", "String", ")"];
+    (0..toks.len().saturating_sub(pattern.len() - 1))
+        .filter(|&i| pattern.iter().enumerate().all(|(k, p)| toks[i + k].is(p)))
+        .map(|i| {
+            (
+                toks[i].line,
+                "an engine choice outside the pipeline's rules.rs".into(),
+            )
+        })
+        .collect()
+}
+
 fn prngs(path: &str, toks: &[Token]) -> Vec<Found> {
     if path == RNG_FILE {
         return Vec::new();

@@ -6,6 +6,25 @@ use super::*;
 /// `(check, path, source, violations expected)`.
 const SAMPLES: &[(Check, &str, &str, usize)] = &[
     (
+        Check::EngineRules,
+        "crates/obsblock/src/pipeline/check.rs",
+        r#"
+        //! Choosing an engine: `(Engine, String)` in a doc does not count.
+        fn engine_for(n: usize) -> Result<(Engine, String), PipelineError> {
+            let msg = "(Engine, String)";
+            let (engine, because): (Engine, String) = rules::check_engine(n)?;
+            let pair: (Engine, &str) = (Engine::Dense, "asked for");
+        }
+        "#,
+        2,
+    ),
+    (
+        Check::EngineRules,
+        "crates/obsblock/src/pipeline/rules.rs",
+        "pub(crate) fn check_engine(n: usize) -> Result<(Engine, String), PipelineError> {}",
+        0,
+    ),
+    (
         Check::DenseDecomposition,
         "crates/obsblock-assign/src/x.rs",
         r#"

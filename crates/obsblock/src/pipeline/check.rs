@@ -266,7 +266,8 @@ pub fn check_with(
         None if n <= FEASIBILITY_ALL_LIMIT => n,
         None => 0,
     };
-    let (engine, because) = engine_for(options, n, scenario.network().is_directed(), modes)?;
+    let (engine, because) =
+        super::rules::check_engine(options, n, scenario.network().is_directed(), modes)?;
     let mut report = match (engine, options.backend) {
         (Engine::Sparse, BackendChoice::Nalgebra) => {
             super::check_sparse::run(&obsblock_linalg::Nalgebra, scenario, label, options)
@@ -281,70 +282,6 @@ pub fn check_with(
     }?;
     report.engine.chosen_because = because;
     Ok(report)
-}
-
-/// The engine of a check and why: asked for, or by the automatic rule (dense while it fits
-/// the dense limit and the operation budget, and whenever a feasibility map is asked for).
-fn engine_for(
-    options: &CheckOptions,
-    n: usize,
-    directed: bool,
-    feasibility_modes: usize,
-) -> Result<(Engine, String), PipelineError> {
-    let cost = super::cost::check_cost(n, !directed, feasibility_modes);
-    let limit = obsblock_sparse::DENSE_LIMIT;
-    let dense = || -> Result<(), PipelineError> {
-        if n > limit {
-            return Err(PipelineError::bad_input_with_hint(
-                format!(
-                    "{n} nodes is above the dense check's limit of {limit} (a dense {n} x {n} \
-                     Laplacian and its eigendecomposition)"
-                ),
-                "check the slowest modes on the sparse engine (--engine sparse; without --modes)",
-            ));
-        }
-        cost.clone().within(options.dense_flop_limit)
-    };
-    match options.engine {
-        Engine::Dense => dense().map(|()| (Engine::Dense, "asked for (--engine dense)".into())),
-        Engine::Sparse if options.modes.is_some_and(|k| k > 0) => Err(feasibility_needs_dense()),
-        Engine::Sparse => Ok((Engine::Sparse, "asked for (--engine sparse)".into())),
-        Engine::Auto if options.modes.is_some_and(|k| k > 0) => dense().map(|()| {
-            (
-                Engine::Dense,
-                "auto: the feasibility map (--modes) needs the dense engine".into(),
-            )
-        }),
-        Engine::Auto if n > limit => Ok((
-            Engine::Sparse,
-            format!("auto: {n} nodes > {limit}, the dense limit"),
-        )),
-        Engine::Auto if cost.flops > options.dense_flop_limit => Ok((
-            Engine::Sparse,
-            format!(
-                "auto: the dense check would cost {:.1e} operations, above the budget of {:.1e}",
-                cost.flops, options.dense_flop_limit
-            ),
-        )),
-        Engine::Auto => dense().map(|()| {
-            (
-                Engine::Dense,
-                format!(
-                    "auto: the dense check costs {:.1e} operations, within the budget of {:.1e}",
-                    cost.flops, options.dense_flop_limit
-                ),
-            )
-        }),
-    }
-}
-
-/// Why the sparse engine refuses a feasibility map.
-fn feasibility_needs_dense() -> PipelineError {
-    PipelineError::bad_input_with_hint(
-        "the feasibility map (--modes) needs the dense engine: each row is a design of its own",
-        "leave out --modes for the sparse check, or design one mode with `obsblock design \
-         --engine sparse --mode-index K` to see its gain",
-    )
 }
 
 /// The minimum vertex cutset between the actuators and the compromised nodes, or why there is

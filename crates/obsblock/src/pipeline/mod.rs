@@ -84,7 +84,7 @@ pub const FULL_MATRIX_LIMIT: usize = 10_000;
 pub fn design(scenario: &Scenario, options: &DesignOptions) -> Result<DesignReport, PipelineError> {
     let request = options.validate(scenario)?;
     let n = scenario.network().node_count();
-    let (engine, because) = rules::engine_for(options.engine, n, &request, scenario)?;
+    let (engine, because) = rules::design_engine(options.engine, n, &request, scenario)?;
     if engine != Engine::Sparse && n <= obsblock_sparse::DENSE_LIMIT {
         // (Above, the dense engine refuses with the dense limit's reason.)
         let approach = request.approach;

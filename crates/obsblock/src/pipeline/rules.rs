@@ -2,8 +2,11 @@
 //! (default mode, `h`, `Lambda_D`) are rules of obsblock-assign that both engines evaluate on
 //! their modes; the ones here are about the request:
 //!
-//! * **engine** ([`engine_for`]): `auto` is sparse from [`AUTO_SPARSE_FROM`] nodes when the
-//!   sparse engine serves the request, dense otherwise;
+//! * **engine**, one rule per command: a design ([`design_engine`]) is sparse from
+//!   [`AUTO_SPARSE_FROM`] nodes when the sparse engine serves the request, dense otherwise; a
+//!   check ([`check_engine`]) is dense while it fits the dense limit and the operation budget,
+//!   and whenever a feasibility map is asked for; a simulation ([`simulate_engine`]) is dense
+//!   for observer-based loops and while exact propagation fits, sparse otherwise;
 //! * **snapping** ([`snap_warning`]): a `lambda_p` that is not an eigenvalue blocks the nearest
 //!   one, with a warning naming both when they differ by more than [`SNAP_TOLERANCE`];
 //! * **certificates** ([`certified_modes`], [`certified_output`]): a design whose verification
@@ -13,9 +16,10 @@ use obsblock_assign::InfeasibilityKind;
 use obsblock_graph::Scenario;
 use obsblock_linalg::C64;
 
-use super::PipelineError;
 use super::options::{Approach, Engine, Formula, ModeRequest, Request, fmt_value};
 use super::report::{OutputFeedbackReport, StateFeedbackReport, Status, VerificationReport};
+use super::simulate::{Loop, MAX_EXACT_DIM};
+use super::{CheckOptions, PipelineError, SimulateOptions};
 
 /// `--path auto` takes the sparse engine from this many nodes on (for requests it serves).
 /// Measured on this project's 2-core machine, process start to JSON (BENCHMARKS.md, "Engine
@@ -32,7 +36,7 @@ pub const SNAP_TOLERANCE: f64 = 1e-4;
 /// full pole placement (dense): asked for explicitly they need the dense engine; as parts of
 /// `--approach all` they keep a network up to the dense limit on the dense engine (so the report
 /// is complete) and are skipped, with the reason, above it.
-pub(crate) fn engine_for(
+pub(crate) fn design_engine(
     asked: Engine,
     n: usize,
     request: &Request,
@@ -79,6 +83,138 @@ pub(crate) fn engine_for(
                 format!("auto: {n} nodes >= {AUTO_SPARSE_FROM}"),
             )),
         },
+    }
+}
+
+/// The engine of a check and why: asked for, or by the automatic rule (dense while it fits
+/// the dense limit and the operation budget, and whenever a feasibility map is asked for).
+pub(crate) fn check_engine(
+    options: &CheckOptions,
+    n: usize,
+    directed: bool,
+    feasibility_modes: usize,
+) -> Result<(Engine, String), PipelineError> {
+    let cost = super::cost::check_cost(n, !directed, feasibility_modes);
+    let limit = obsblock_sparse::DENSE_LIMIT;
+    let dense = || -> Result<(), PipelineError> {
+        if n > limit {
+            return Err(PipelineError::bad_input_with_hint(
+                format!(
+                    "{n} nodes is above the dense check's limit of {limit} (a dense {n} x {n} \
+                     Laplacian and its eigendecomposition)"
+                ),
+                "check the slowest modes on the sparse engine (--engine sparse; without --modes)",
+            ));
+        }
+        cost.clone().within(options.dense_flop_limit)
+    };
+    match options.engine {
+        Engine::Dense => dense().map(|()| (Engine::Dense, "asked for (--engine dense)".into())),
+        Engine::Sparse if options.modes.is_some_and(|k| k > 0) => Err(feasibility_needs_dense()),
+        Engine::Sparse => Ok((Engine::Sparse, "asked for (--engine sparse)".into())),
+        Engine::Auto if options.modes.is_some_and(|k| k > 0) => dense().map(|()| {
+            (
+                Engine::Dense,
+                "auto: the feasibility map (--modes) needs the dense engine".into(),
+            )
+        }),
+        Engine::Auto if n > limit => Ok((
+            Engine::Sparse,
+            format!("auto: {n} nodes > {limit}, the dense limit"),
+        )),
+        Engine::Auto if cost.flops > options.dense_flop_limit => Ok((
+            Engine::Sparse,
+            format!(
+                "auto: the dense check would cost {:.1e} operations, above the budget of {:.1e}",
+                cost.flops, options.dense_flop_limit
+            ),
+        )),
+        Engine::Auto => dense().map(|()| {
+            (
+                Engine::Dense,
+                format!(
+                    "auto: the dense check costs {:.1e} operations, within the budget of {:.1e}",
+                    cost.flops, options.dense_flop_limit
+                ),
+            )
+        }),
+    }
+}
+
+/// Why the sparse engine refuses a feasibility map.
+fn feasibility_needs_dense() -> PipelineError {
+    PipelineError::bad_input_with_hint(
+        "the feasibility map (--modes) needs the dense engine: each row is a design of its own",
+        "leave out --modes for the sparse check, or design one mode with `obsblock design \
+         --engine sparse --mode-index K` to see its gain",
+    )
+}
+
+/// The simulation's engine and why: observers need the dense engine (pole placement, and exact
+/// propagation of a stiff loop), and so do the design requests only it serves; `auto` keeps the
+/// dense engine while exact propagation of the loop's states fits [`MAX_EXACT_DIM`] and the
+/// budget (for the automatic loop with sensors, the observer-based loop's `2 n`: it is the
+/// dense engine's loop when Algorithm 1 fails; the sparse engine's is state feedback).
+pub(crate) fn simulate_engine(
+    options: &SimulateOptions,
+    request: &Request,
+    scenario: &Scenario,
+    samples: usize,
+) -> Result<(Engine, String), PipelineError> {
+    let n = scenario.network().node_count();
+    let observers = options.approach.has_observers(scenario);
+    let states = match options.approach {
+        Loop::Auto if !observers && !request.sensors.is_empty() => 2 * n,
+        _ => n,
+    };
+    let loop_states = if states > n {
+        format!(
+            "{states} states (2n: the observer-based loop, the automatic loop when output feedback fails)"
+        )
+    } else {
+        format!("{states} states")
+    };
+    let exact = super::cost::propagation_cost(states, samples);
+    let fits = exact.flops <= options.design.dense_flop_limit;
+    if let (Engine::Auto, Some(why)) = (options.design.engine, dense_only_reason(request)) {
+        return Ok((Engine::Dense, format!("auto: {why}")));
+    }
+    match options.design.engine {
+        Engine::Dense => Ok((Engine::Dense, "asked for (--engine dense)".into())),
+        Engine::Sparse if observers => Err(PipelineError::bad_input_with_hint(
+            "the sparse engine simulates output and state feedback only: observer-based loops \
+             need full pole placement, and their gains make the loop too stiff for the adaptive \
+             integrator",
+            "simulate with the dense engine (--engine dense, up to 4000 states), or choose \
+             --approach output or state",
+        )),
+        Engine::Sparse => Ok((Engine::Sparse, "asked for (--engine sparse)".into())),
+        Engine::Auto if observers => Ok((
+            Engine::Dense,
+            "auto: the loop has observers (dense engine)".into(),
+        )),
+        Engine::Auto if states <= MAX_EXACT_DIM && fits => Ok((
+            Engine::Dense,
+            format!(
+                "auto: exact propagation of {loop_states} takes about {:.1e} operations, within \
+                 the budget",
+                exact.flops
+            ),
+        )),
+        Engine::Auto if states > MAX_EXACT_DIM => Ok((
+            Engine::Sparse,
+            format!(
+                "auto: {loop_states}, above the {MAX_EXACT_DIM} that exact propagation handles"
+            ),
+        )),
+        Engine::Auto => Ok((
+            Engine::Sparse,
+            format!(
+                "auto: exact propagation of {loop_states} takes about {:.1e} operations, above \
+                 the budget",
+                exact.flops
+            ),
+        )),
     }
 }
 

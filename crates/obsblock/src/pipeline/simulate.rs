@@ -46,12 +46,11 @@ pub enum Loop {
 impl Loop {
     /// Whether the loop has observers (full pole placement, and exact propagation: their gains
     /// make the loop stiff).
-    fn has_observers(self, scenario: &Scenario) -> bool {
-        match self {
-            Self::Observer | Self::Distributed => true,
-            Self::Auto => scenario.design().local_sensors.is_some(),
-            Self::Output | Self::State | Self::Open => false,
-        }
+    pub(super) fn has_observers(self, scenario: &Scenario) -> bool {
+        matches!(
+            resolve(self, scenario).0,
+            Self::Observer | Self::Distributed
+        )
     }
 }
 
@@ -197,12 +196,15 @@ pub fn simulate(
         .as_deref()
         .map(|ids| zero_based_nodes(ids, n))
         .transpose()?;
-    let (engine, chosen_because) = engine_for(options, scenario, grid.len())?;
+    let request = options.design.validate(scenario)?;
+    let (engine, chosen_because) =
+        super::rules::simulate_engine(options, &request, scenario, grid.len())?;
     // The sparse engine's checks that need no design come before it (a 10^6-node design takes
     // tens of seconds).
     let plan = match engine {
         Engine::Sparse => Some(super::simulate_sparse::Plan::new(
             scenario,
+            &request.sensors,
             &grid,
             nodes.as_deref(),
             options.design.dense_flop_limit,
@@ -234,77 +236,6 @@ pub fn simulate(
 
 pub(crate) fn sim_error(e: SimError) -> PipelineError {
     PipelineError::bad_input(e.to_string())
-}
-
-/// The simulation's engine and why: observers need the dense engine (pole placement, and exact
-/// propagation of a stiff loop), and so do the design requests only it serves; `auto` keeps the
-/// dense engine while exact propagation of the loop's states fits [`MAX_EXACT_DIM`] and the
-/// budget (for the automatic loop with sensors, the observer-based loop's `2 n`: it is the
-/// dense engine's loop when Algorithm 1 fails; the sparse engine's is state feedback).
-fn engine_for(
-    options: &SimulateOptions,
-    scenario: &Scenario,
-    samples: usize,
-) -> Result<(Engine, String), PipelineError> {
-    let n = scenario.network().node_count();
-    let request = options.design.validate(scenario)?;
-    let observers = options.approach.has_observers(scenario);
-    let states = match options.approach {
-        Loop::Auto if !observers && !request.sensors.is_empty() => 2 * n,
-        _ => n,
-    };
-    let loop_states = if states > n {
-        format!(
-            "{states} states (2n: the observer-based loop, the automatic loop when output feedback fails)"
-        )
-    } else {
-        format!("{states} states")
-    };
-    let exact = super::cost::propagation_cost(states, samples);
-    let fits = exact.flops <= options.design.dense_flop_limit;
-    if let (Engine::Auto, Some(why)) = (
-        options.design.engine,
-        super::rules::dense_only_reason(&request),
-    ) {
-        return Ok((Engine::Dense, format!("auto: {why}")));
-    }
-    match options.design.engine {
-        Engine::Dense => Ok((Engine::Dense, "asked for (--engine dense)".into())),
-        Engine::Sparse if observers => Err(PipelineError::bad_input_with_hint(
-            "the sparse engine simulates output and state feedback only: observer-based loops \
-             need full pole placement, and their gains make the loop too stiff for the adaptive \
-             integrator",
-            "simulate with the dense engine (--engine dense, up to 4000 states), or choose \
-             --approach output or state",
-        )),
-        Engine::Sparse => Ok((Engine::Sparse, "asked for (--engine sparse)".into())),
-        Engine::Auto if observers => Ok((
-            Engine::Dense,
-            "auto: the loop has observers (dense engine)".into(),
-        )),
-        Engine::Auto if states <= MAX_EXACT_DIM && fits => Ok((
-            Engine::Dense,
-            format!(
-                "auto: exact propagation of {loop_states} takes about {:.1e} operations, within \
-                 the budget",
-                exact.flops
-            ),
-        )),
-        Engine::Auto if states > MAX_EXACT_DIM => Ok((
-            Engine::Sparse,
-            format!(
-                "auto: {loop_states}, above the {MAX_EXACT_DIM} that exact propagation handles"
-            ),
-        )),
-        Engine::Auto => Ok((
-            Engine::Sparse,
-            format!(
-                "auto: exact propagation of {loop_states} takes about {:.1e} operations, above \
-                 the budget",
-                exact.flops
-            ),
-        )),
-    }
 }
 
 /// The dense engine: exact propagation in error coordinates.

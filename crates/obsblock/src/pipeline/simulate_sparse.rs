@@ -29,19 +29,24 @@ pub const RTOL: f64 = 1e-8;
 /// with the cap it is 9e-13, for 40% more steps.
 const STABLE_STEP: f64 = 3.0;
 
-/// The sparse engine's Laplacian and the checks that need no design, made before the design so
-/// that a horizon, a grid or a node list it cannot afford is refused at once, not after it.
+/// The sparse engine's Laplacian, the nodes its trace keeps, and the checks that need no design,
+/// made before the design so that a horizon, a grid or a node list it cannot afford is refused
+/// at once, not after it.
 pub(crate) struct Plan {
     laplacian: CompactCsr,
     /// Gershgorin's bound of `L` (the loop's for state feedback, which keeps the spectrum).
     rho: f64,
+    /// The traced nodes (0-based): those asked for, or [`default_nodes`].
+    nodes: Vec<usize>,
 }
 
 impl Plan {
-    /// The Laplacian and its bound; refuses what the integration of the loop without gain
-    /// cannot afford (the cheapest loop: a gain only adds steps) and traces beyond memory.
+    /// The Laplacian, its bound and the traced nodes (`sensors`: the request's, 0-based, which
+    /// the loop measures); refuses what the integration of the loop without gain cannot afford
+    /// (the cheapest loop: a gain only adds steps) and traces beyond memory.
     pub(crate) fn new(
         scenario: &Scenario,
+        sensors: &[usize],
         grid: &TimeGrid,
         nodes: Option<&[usize]>,
         limit: f64,
@@ -50,17 +55,23 @@ impl Plan {
             CompactCsr::from_graph(&scenario.network().laplacian_csr()).map_err(sim_error)?;
         let rho = laplacian.max_abs_row_sum();
         let roles = scenario.roles();
-        let recorded = nodes.map_or_else(
+        let nodes = nodes.map_or_else(
             || {
-                let all = [roles.actuators(), roles.sensors(), roles.compromised()];
-                default_nodes(laplacian.dim(), &all).len()
+                default_nodes(
+                    laplacian.dim(),
+                    &[roles.actuators(), sensors, roles.compromised()],
+                )
             },
-            <[usize]>::len,
+            <[usize]>::to_vec,
         );
-        let outputs = roles.actuators().len() + roles.sensors().len() + roles.compromised().len();
+        let outputs = roles.actuators().len() + sensors.len() + roles.compromised().len();
         integration_cost(&laplacian, integration_steps(grid, rho), grid).within(limit)?;
-        memory_needed(laplacian.dim(), recorded + outputs, grid.len())?;
-        Ok(Self { laplacian, rho })
+        memory_needed(laplacian.dim(), nodes.len() + outputs, grid.len())?;
+        Ok(Self {
+            laplacian,
+            rho,
+            nodes,
+        })
     }
 }
 
@@ -72,10 +83,6 @@ pub(crate) fn run(
     limit: f64,
 ) -> Result<Simulation, PipelineError> {
     let roles = scenario.roles();
-    let nodes = p.nodes.clone().unwrap_or_else(|| {
-        let all = [roles.actuators(), &p.sensors, roles.compromised()];
-        default_nodes(plan.laplacian.dim(), &all)
-    });
     let stiffness = plan.rho + gain_bound(&p.controller);
     let steps = integration_steps(&p.grid, stiffness);
     integration_cost(&plan.laplacian, steps, &p.grid).within(limit)?;
@@ -101,7 +108,7 @@ pub(crate) fn run(
         // Room for the rejected steps: the cap alone sets the count, and the budget bounds it.
         max_steps: ((4.0 * steps).min(1e15) as usize)
             .saturating_add(AdaptiveOptions::default().max_steps),
-        record: Record::Nodes(nodes),
+        record: Record::Nodes(plan.nodes),
         ..AdaptiveOptions::default()
     };
     let (check, stats) =
