@@ -195,10 +195,20 @@ pub fn smallest_symmetric(
     let mut start: Vec<f64> = (0..n).map(|_| rng.uniform(-1.0, 1.0)).collect();
     let plain = Operator::new(l, None);
     let filtered = params.filter_degree > 1 && n >= params.filter_min_nodes && m < n;
+    let mut space = Space::new(n, m)?;
     let mut matvecs = 0;
     let run = if filtered {
         // One plain cycle bounds the wanted eigenvalues from above (Cauchy interlacing).
-        let probe = thick_restart(&plain, &start, k, m, params, scale, Some(m), &mut rng)?;
+        let probe = thick_restart(
+            &plain,
+            &start,
+            k,
+            &mut space,
+            params,
+            scale,
+            Some(m),
+            &mut rng,
+        )?;
         matvecs += probe.matvecs;
         // a just above the k-th Ritz value, which bounds the k-th eigenvalue from above: the
         // tighter a, the more the filter separates the wanted modes from the ones above them.
@@ -210,7 +220,7 @@ pub fn smallest_symmetric(
         // tighter than the Gershgorin `scale` (10^6-node WS: 13.0 vs 22.2, 15% fewer products).
         let b = probe.upper.min(scale) * 1.01;
         if a >= b {
-            let run = thick_restart(&plain, &start, k, m, params, scale, None, &mut rng)?;
+            let run = thick_restart(&plain, &start, k, &mut space, params, scale, None, &mut rng)?;
             let total = matvecs + run.matvecs;
             return finish(plant, run, k, total, params, scale);
         }
@@ -223,11 +233,11 @@ pub fn smallest_symmetric(
             // An even degree is raised by one (see the module documentation).
             Some((params.filter_degree | 1, 0.5 * (a + b), 0.5 * (b - a))),
         );
-        let run = thick_restart(&op, &start, k, m, params, scale, None, &mut rng)?;
+        let run = thick_restart(&op, &start, k, &mut space, params, scale, None, &mut rng)?;
         matvecs += run.matvecs;
         run
     } else {
-        let run = thick_restart(&plain, &start, k, m, params, scale, None, &mut rng)?;
+        let run = thick_restart(&plain, &start, k, &mut space, params, scale, None, &mut rng)?;
         matvecs += run.matvecs;
         run
     };
@@ -304,22 +314,44 @@ fn rayleigh(
     (values, out, residuals)
 }
 
-/// Thick-restart Lanczos on `op` from `start`: the `k` wanted Ritz vectors. With `cycle_limit`,
-/// stop after that many steps (one cycle) whatever the convergence.
+/// The basis of at most `m` vectors and its restart buffer (see `Basis::recombine`), allocated
+/// once for an eigenproblem and reused by each of its runs (the probe, then the filtered run):
+/// at 10^7 nodes each is 3 GB, and the first touch of a fresh one is 730 000 page faults, taken
+/// on the serial `push` of each new Krylov vector.
+struct Space {
+    basis: Basis,
+    spare: Vec<f64>,
+    m: usize,
+}
+
+impl Space {
+    fn new(n: usize, m: usize) -> Result<Self, SparseError> {
+        Ok(Self {
+            basis: Basis::with_capacity(n, m + 1, "the Lanczos basis")?,
+            spare: crate::basis::reserve(n, m + 1, "the Lanczos restart buffer")?,
+            m,
+        })
+    }
+}
+
+/// Thick-restart Lanczos on `op` from `start` in `space`: the `k` wanted Ritz vectors. With
+/// `cycle_limit`, stop after that many steps (one cycle) whatever the convergence.
 #[allow(clippy::too_many_arguments)]
 fn thick_restart(
     op: &Operator<'_>,
     start: &[f64],
     k: usize,
-    m: usize,
+    space: &mut Space,
     params: &LanczosParams,
     scale: f64,
     cycle_limit: Option<usize>,
     rng: &mut Rng,
 ) -> Result<Run, SparseError> {
     let n = start.len();
+    let m = space.m;
     let keep = (k + (m - k) / 2).min(m - 1);
-    let mut basis = Basis::with_capacity(n, m + 1, "the Lanczos basis")?;
+    let Space { basis, spare, .. } = space;
+    basis.clear();
     let mut v = start.to_vec();
     let s = norm(&v);
     v.iter_mut().for_each(|x| *x /= s);
@@ -327,8 +359,6 @@ fn thick_restart(
     let mut t = DMatrix::<f64>::zeros(m, m);
     let mut matvecs = 0;
     let mut w = vec![0.0; n];
-    // Buffers reused across restarts (see `Basis::recombine`).
-    let mut spare = crate::basis::reserve(n, m + 1, "the Lanczos restart buffer")?;
     let mut candidate: Vec<f64> = Vec::new();
     let mut lv = vec![0.0; n];
     let l = op.l;
@@ -442,7 +472,7 @@ fn thick_restart(
             });
         }
         // Thick restart: keep the wanted `keep` Ritz vectors and the residual direction.
-        basis.recombine(&coefficients(keep), keep, &mut spare);
+        basis.recombine(&coefficients(keep), keep, spare);
         basis.push(&w);
         t.fill(0.0);
         for (i, &c) in order[..keep].iter().enumerate() {
