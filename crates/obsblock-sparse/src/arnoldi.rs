@@ -433,7 +433,6 @@ fn run(
     let mut basis = Basis::with_capacity(n, m + 1, "the Arnoldi basis")?;
     basis.push(&start);
     let mut h = DMatrix::<f64>::zeros(m + 1, m);
-    let mut spare = crate::basis::reserve(n, m + 1, "the Arnoldi restart buffer")?;
     let mut worst = f64::INFINITY;
     let mut w = vec![0.0; n];
     for restart in 0.. {
@@ -532,7 +531,6 @@ fn run(
             &order,
             keep_target,
             m,
-            &mut spare,
         );
     }
     Err(SparseError::NotConverged {
@@ -555,7 +553,6 @@ fn restart_thickly(
     order: &[usize],
     keep: usize,
     m: usize,
-    spare: &mut Vec<f64>,
 ) {
     let size = hm.nrows();
     let mut keep = keep;
@@ -567,7 +564,7 @@ fn restart_thickly(
     let t = q.transpose() * hm * &q;
     let beta = h[(m, m - 1)];
     let last = basis.column(m).to_vec();
-    basis.recombine(q.as_slice(), keep, spare);
+    basis.recombine(q.as_slice(), keep);
     basis.push(&last);
     h.fill(0.0);
     h.view_mut((0, 0), (keep, keep)).copy_from(&t);

@@ -79,9 +79,16 @@ impl<T: Scalar> Basis<T> {
         &self.data[j * self.n..(j + 1) * self.n]
     }
 
-    /// Append a column (assumed normalised and orthogonal to the others).
+    /// Append a column (assumed normalised and orthogonal to the others); parallel for long
+    /// columns, because the first write to a fresh column is where its pages fault in (at 10^7
+    /// nodes 20 000 faults per column, a fifth of a design's faults when taken serially).
     pub(crate) fn push(&mut self, v: &[T]) {
-        self.data.extend_from_slice(v);
+        if v.len() >= crate::kernel::PAR_CHUNK {
+            use rayon::prelude::*;
+            self.data.par_extend(v.par_iter().copied());
+        } else {
+            self.data.extend_from_slice(v);
+        }
     }
 
     fn view(&self) -> MatRef<'_, T> {
@@ -187,13 +194,57 @@ impl<T: Scalar> Basis<T> {
         );
     }
 
-    /// Replace the basis by `V_k S` (see [`Basis::combine`]), computed into `spare`, which then
-    /// receives the old columns' allocation for the next restart.
-    pub(crate) fn recombine(&mut self, s: &[T], cols: usize, spare: &mut Vec<T>) {
-        self.combine_into(s, cols, spare);
-        std::mem::swap(&mut self.data, spare);
+    /// Replace the basis by its `cols` columns `V_k S` (see [`Basis::combine`]), in place: block
+    /// by block of [`RECOMBINE_ROWS`] rows (in parallel), the block's old rows are copied out
+    /// (they fit in cache) and the new rows written over the first `cols` columns. So a restart
+    /// needs no second basis (at 10^7 nodes 3 GB, and 700 000 page faults to touch it first).
+    pub(crate) fn recombine(&mut self, s: &[T], cols: usize) {
+        use rayon::prelude::*;
+        let n = self.n;
+        let k = s.len() / cols.max(1);
+        assert!(
+            cols <= k && k <= self.len(),
+            "recombine {k} columns into {cols}"
+        );
+        // The first k columns split into row blocks, regrouped block by block.
+        let blocks_per_column = n.div_ceil(RECOMBINE_ROWS);
+        let mut blocks: Vec<Vec<&mut [T]>> = (0..blocks_per_column)
+            .map(|_| Vec::with_capacity(k))
+            .collect();
+        for column in self.data[..n * k].chunks_mut(n) {
+            for (block, rows) in blocks.iter_mut().zip(column.chunks_mut(RECOMBINE_ROWS)) {
+                block.push(rows);
+            }
+        }
+        let s = MatRef::from_column_major_slice(s, k, cols);
+        let recombine_block = |block: Vec<&mut [T]>| {
+            let rows = block[0].len();
+            let old: Vec<T> = block.iter().flat_map(|c| c.iter().copied()).collect();
+            let mut new = vec![T::zero(); rows * cols];
+            matmul(
+                MatMut::from_column_major_slice_mut(&mut new, rows, cols),
+                Accum::Replace,
+                MatRef::from_column_major_slice(&old, rows, k),
+                s,
+                T::one(),
+                Par::Seq,
+            );
+            for (column, fresh) in block.into_iter().zip(new.chunks(rows)) {
+                column.copy_from_slice(fresh);
+            }
+        };
+        if n >= crate::kernel::PAR_CHUNK {
+            blocks.into_par_iter().for_each(recombine_block);
+        } else {
+            blocks.into_iter().for_each(recombine_block);
+        }
+        self.data.truncate(n * cols);
     }
 }
+
+/// Rows per block of the in-place recombination ([`Basis::recombine`]): a block of a 40-column
+/// basis is 320 KB, within a core's L2 cache.
+const RECOMBINE_ROWS: usize = 1024;
 
 /// An empty vector with room for `columns` vectors of `n` entries, or an error naming `what`
 /// and the size: the Krylov bases are the largest arrays of a large design (gigabytes at 10^7
@@ -215,6 +266,36 @@ pub(crate) fn reserve<T>(
 
 #[cfg(test)]
 mod tests {
+    use super::Basis;
+
+    #[test]
+    fn recombining_in_place_equals_the_product_into_a_fresh_basis() {
+        // Serial (one partial block) and parallel sizes, the last block partial in both.
+        for n in [300, crate::kernel::PAR_CHUNK + 1037] {
+            let (k, cols) = (7, 4);
+            let mut basis = Basis::<f64>::with_capacity(n, k, "test").unwrap();
+            for j in 0..k {
+                let v: Vec<f64> = (0..n)
+                    .map(|r| ((r * (j + 3)) as f64 * 0.37).sin())
+                    .collect();
+                basis.push(&v);
+            }
+            let s: Vec<f64> = (0..k * cols).map(|i| (i as f64 * 1.3).cos()).collect();
+            let expected = basis.combine(&s, cols, cols);
+            basis.recombine(&s, cols);
+            assert_eq!(basis.len(), cols);
+            for j in 0..cols {
+                let worst = basis
+                    .column(j)
+                    .iter()
+                    .zip(expected.column(j))
+                    .map(|(a, b)| (a - b).abs())
+                    .fold(0.0, f64::max);
+                assert!(worst <= 1e-14, "n {n}, column {j}: {worst:e}");
+            }
+        }
+    }
+
     #[test]
     fn an_allocation_beyond_any_machine_is_an_error_naming_its_size() {
         let err = super::reserve::<f64>(1 << 50, 40, "the Lanczos basis").unwrap_err();

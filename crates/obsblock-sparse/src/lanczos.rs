@@ -314,13 +314,11 @@ fn rayleigh(
     (values, out, residuals)
 }
 
-/// The basis of at most `m` vectors and its restart buffer (see `Basis::recombine`), allocated
-/// once for an eigenproblem and reused by each of its runs (the probe, then the filtered run):
-/// at 10^7 nodes each is 3 GB, and the first touch of a fresh one is 730 000 page faults, taken
-/// on the serial `push` of each new Krylov vector.
+/// The basis of at most `m` vectors (restarts recombine it in place), allocated once for an
+/// eigenproblem and reused by each of its runs (the probe, then the filtered run): at 10^7
+/// nodes it is 3 GB, and the first touch of a fresh one is 730 000 page faults.
 struct Space {
     basis: Basis,
-    spare: Vec<f64>,
     m: usize,
 }
 
@@ -328,7 +326,6 @@ impl Space {
     fn new(n: usize, m: usize) -> Result<Self, SparseError> {
         Ok(Self {
             basis: Basis::with_capacity(n, m + 1, "the Lanczos basis")?,
-            spare: crate::basis::reserve(n, m + 1, "the Lanczos restart buffer")?,
             m,
         })
     }
@@ -350,7 +347,7 @@ fn thick_restart(
     let n = start.len();
     let m = space.m;
     let keep = (k + (m - k) / 2).min(m - 1);
-    let Space { basis, spare, .. } = space;
+    let Space { basis, .. } = space;
     basis.clear();
     let mut v = start.to_vec();
     let s = norm(&v);
@@ -472,7 +469,7 @@ fn thick_restart(
             });
         }
         // Thick restart: keep the wanted `keep` Ritz vectors and the residual direction.
-        basis.recombine(&coefficients(keep), keep, spare);
+        basis.recombine(&coefficients(keep), keep);
         basis.push(&w);
         t.fill(0.0);
         for (i, &c) in order[..keep].iter().enumerate() {
