@@ -144,6 +144,38 @@ impl CsrMatrix {
         y
     }
 
+    /// Whether `A = A^T` exactly (pattern and values), without building the transpose: every
+    /// stored `(r, c, v)` has its mirror `(c, r, v)` stored, found by a binary search in row `c`.
+    /// O(nnz log d) for rows of at most `d` entries, no allocation.
+    pub fn is_symmetric(&self) -> bool {
+        self.nrows == self.ncols
+            && (0..self.nrows).all(|r| {
+                let (cols, vals) = self.row(r);
+                cols.iter().zip(vals).all(|(&c, &v)| {
+                    let (mirror_cols, mirror_vals) = self.row(c);
+                    mirror_cols
+                        .binary_search(&r)
+                        .is_ok_and(|p| mirror_vals[p] == v)
+                })
+            })
+    }
+
+    /// `||A||_inf`: the largest absolute row sum. O(nnz).
+    pub fn norm_inf(&self) -> f64 {
+        (0..self.nrows)
+            .map(|r| self.row(r).1.iter().map(|x| x.abs()).sum::<f64>())
+            .fold(0.0, f64::max)
+    }
+
+    /// `||A||_1`: the largest absolute column sum. O(nnz) and one vector of `ncols` sums.
+    pub fn norm_one(&self) -> f64 {
+        let mut sums = vec![0.0; self.ncols];
+        for (&c, &v) in self.col_indices.iter().zip(&self.values) {
+            sums[c] += v.abs();
+        }
+        sums.into_iter().fold(0.0, f64::max)
+    }
+
     /// The transpose, in O(nnz) by a counting sort on columns.
     pub fn transpose(&self) -> CsrMatrix {
         let mut offsets = vec![0usize; self.ncols + 1];

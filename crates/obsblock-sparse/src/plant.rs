@@ -54,14 +54,13 @@ impl SparsePlant {
             }
         }
         obsblock_assign::check_roles(n, &actuators, &sensors, &compromised).map_err(invalid)?;
-        let transpose = laplacian.transpose();
-        let symmetric = transpose == laplacian;
-        let row_sum = |m: &CsrMatrix| {
-            (0..n)
-                .map(|r| m.row(r).1.iter().map(|x| x.abs()).sum::<f64>())
-                .fold(0.0, f64::max)
+        // Both without a transpose (at 10^7 nodes 1.7 GB, and 7% of a design's page faults).
+        let symmetric = laplacian.is_symmetric();
+        let scale = if symmetric {
+            laplacian.norm_inf()
+        } else {
+            laplacian.norm_inf().max(laplacian.norm_one())
         };
-        let scale = row_sum(&laplacian).max(row_sum(&transpose));
         let kernel = Kernel::new(&laplacian)?;
         Ok(Self {
             kernel,

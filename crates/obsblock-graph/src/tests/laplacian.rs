@@ -51,6 +51,33 @@ fn csr_equals_dense_and_rows_sum_to_zero_over_many_seeds() {
 }
 
 #[test]
+fn symmetry_and_norms_agree_with_the_transpose_and_the_dense_matrix() {
+    for seed in 0..60 {
+        let n = 1 + (seed as usize % 23);
+        let csr = random_network(seed, n, 0.25, seed % 2 == 0).laplacian_csr();
+        let dense = csr.to_dense();
+        assert_eq!(csr.is_symmetric(), csr.transpose() == csr, "seed {seed}");
+        let column_sums = (0..n).map(|c| dense.column(c).abs().sum());
+        let row_sums = (0..n).map(|r| dense.row(r).abs().sum());
+        assert_eq!(csr.norm_one(), column_sums.fold(0.0, f64::max));
+        assert_eq!(csr.norm_inf(), row_sums.fold(0.0, f64::max));
+    }
+    // Same pattern, one value off its mirror; and a mirror missing from the pattern.
+    let skewed = CsrMatrix::from_parts(
+        2,
+        2,
+        vec![0, 2, 4],
+        vec![0, 1, 0, 1],
+        vec![1.0, 2.0, 3.0, 1.0],
+    );
+    assert!(!skewed.unwrap().is_symmetric());
+    let one_sided = CsrMatrix::from_parts(2, 2, vec![0, 2, 3], vec![0, 1, 1], vec![1.0, 2.0, 1.0]);
+    assert!(!one_sided.unwrap().is_symmetric());
+    let undirected = random_network(3, 15, 0.3, false).laplacian_csr();
+    assert!(undirected.is_symmetric());
+}
+
+#[test]
 fn csr_get_and_from_parts() {
     let csr = paper_network().laplacian_csr();
     assert_eq!(csr.get(6, 6), 4.0);
