@@ -43,6 +43,23 @@ struct Header {
     roles: [Option<(usize, Vec<u64>)>; 3],
 }
 
+/// The words of an edge line (none for a blank or comment line).
+fn edge_words(raw: &str) -> std::str::SplitAsciiWhitespace<'_> {
+    raw.split('#').next().unwrap_or("").split_ascii_whitespace()
+}
+
+/// The 1-based line of edge `position` (0-based) of a list whose `edges` line is `edges_line`:
+/// the lines are counted again here, on the error path only, rather than kept for every edge
+/// (at 3 * 10^7 edges, 240 MB).
+fn edge_line(text: &str, edges_line: usize, position: usize) -> usize {
+    text.lines()
+        .enumerate()
+        .skip(edges_line)
+        .filter(|(_, raw)| edge_words(raw).next().is_some())
+        .nth(position)
+        .map_or(edges_line, |(i, _)| i + 1)
+}
+
 /// A 1-based id as a 0-based node, or an error naming the line.
 fn id_to_node(line: usize, what: &str, id: u64, n: usize) -> Result<usize, ScenarioError> {
     if id == 0 || id > n as u64 {
@@ -88,7 +105,7 @@ impl Scenario {
         let text = super::without_bom(text);
         let mut header = Header::default();
         let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l));
-        let mut saw_edges = false;
+        let mut edges_line = None;
         for (ln, raw) in lines.by_ref() {
             let trimmed = raw.trim();
             if trimmed.is_empty() || trimmed.starts_with('#') {
@@ -101,7 +118,7 @@ impl Scenario {
             let rest = free_text.split('#').next().unwrap_or("");
             match keyword {
                 "edges" => {
-                    saw_edges = true;
+                    edges_line = Some(ln);
                     break;
                 }
                 "name" => header.name = Some(free_text.trim().to_string()),
@@ -159,17 +176,15 @@ impl Scenario {
         let n = header
             .nodes
             .ok_or_else(|| err(1, "missing header line `nodes N`"))?;
-        if !saw_edges {
+        let Some(edges_line) = edges_line else {
             return Err(err(
                 text.lines().count().max(1),
                 "missing the line `edges` that starts the edge list",
             ));
-        }
+        };
         let mut edges = Vec::new();
-        let mut edge_lines = Vec::new();
         for (ln, raw) in lines {
-            let line = raw.split('#').next().unwrap_or("");
-            let mut words = line.split_ascii_whitespace();
+            let mut words = edge_words(raw);
             let Some(first) = words.next() else { continue };
             let parse_id = |w: &str| {
                 w.parse::<u64>()
@@ -196,13 +211,12 @@ impl Scenario {
             let from = id_to_node(ln, "", from, n)?;
             let to = id_to_node(ln, "", to, n)?;
             edges.push(Edge::new(from, to, weight));
-            edge_lines.push(ln);
         }
         super::validate::enough_edges(n, edges.len())
             .map_err(|m| ScenarioError::field("nodes", m))?;
         let network = Network::from_edges(n, header.directed, edges).map_err(|e| {
             match e.edge_position() {
-                Some(p) => err(edge_lines[p], e.to_string()),
+                Some(p) => err(edge_line(text, edges_line, p), e.to_string()),
                 None => ScenarioError::Network(e),
             }
         })?;

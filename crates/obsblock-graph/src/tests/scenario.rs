@@ -477,6 +477,12 @@ fn semantic_errors_name_the_field() {
 #[test]
 fn edge_list_errors_name_the_line() {
     let good = "nodes 3\nactuators 1\ncompromised 3\nedges\n1 2\n2 3 0.5\n";
+    // A network error names the line of its edge, with blank and comment lines counted.
+    let spaced = "nodes 3\nactuators 1\ncompromised 3\nedges\n1 2\n\n# c\n2 3\n  # d\n2 1\n";
+    let e = Scenario::from_edge_list_str(spaced)
+        .unwrap_err()
+        .to_string();
+    assert!(e.starts_with("line 10: edge 3 repeats edge 1"), "{e}");
     let s = Scenario::from_edge_list_str(good).unwrap();
     assert_eq!(s.network().arc_weight(1, 2), Some(0.5));
     assert!(!s.network().is_directed());
