@@ -105,6 +105,42 @@ impl CompactMatrix {
         })
     }
 
+    /// The CSR form: `from_csr`'s input again whenever that stored every diagonal entry (the
+    /// uniform layout keeps the diagonal as values, so a row without a stored diagonal comes
+    /// back with an explicit zero there). O(nnz).
+    pub fn to_csr(&self) -> CsrMatrix {
+        let n = self.dim();
+        let mut offsets = Vec::with_capacity(n + 1);
+        let mut cols = Vec::with_capacity(self.nnz());
+        let mut values = Vec::with_capacity(self.nnz());
+        offsets.push(0);
+        for r in 0..n {
+            let mut entries = self.row(r);
+            // The uniform layout yields the diagonal first: merge it into column order.
+            let mut diagonal = if self.is_uniform() {
+                entries.next()
+            } else {
+                None
+            };
+            for (c, v) in entries {
+                if let Some((d, dv)) = diagonal.filter(|_| c > r) {
+                    cols.push(d);
+                    values.push(dv);
+                    diagonal = None;
+                }
+                cols.push(c);
+                values.push(v);
+            }
+            if let Some((d, dv)) = diagonal {
+                cols.push(d);
+                values.push(dv);
+            }
+            offsets.push(cols.len());
+        }
+        CsrMatrix::from_parts(n, n, offsets, cols, values)
+            .expect("a compact matrix's rows are ascending and in range")
+    }
+
     /// Number of rows (and columns).
     pub fn dim(&self) -> usize {
         self.offsets.len() - 1
@@ -325,6 +361,28 @@ mod tests {
                 let s: f64 = k.row(r).map(|(c, v)| v * x[c]).sum();
                 assert!((s - w).abs() <= 1e-14);
             }
+            assert_eq!(k.to_csr(), a);
+        }
+        // Directed, weighted and unweighted: the CSR comes back entry for entry (Laplacians
+        // store every diagonal entry, the diagonal lands in column order).
+        for seed in 0..20 {
+            let mut rng = crate::Rng::seed_from_u64(seed);
+            let n = 2 + (seed as usize % 9);
+            let edges = (0..3 * n).filter_map(|_| {
+                let (a, b) = (rng.index(n), rng.index(n));
+                let w = if seed % 2 == 0 {
+                    1.0
+                } else {
+                    rng.uniform(0.5, 2.0)
+                };
+                (a != b).then(|| Edge::new(a, b, w))
+            });
+            let mut seen = std::collections::BTreeSet::new();
+            let edges: Vec<Edge> = edges.filter(|e| seen.insert((e.from, e.to))).collect();
+            let a = Network::from_edges(n, true, edges).unwrap().laplacian_csr();
+            let k = CompactMatrix::from_csr(&a).unwrap();
+            assert_eq!(k.is_uniform(), seed % 2 == 0 && a.nnz() > n, "seed {seed}");
+            assert_eq!(k.to_csr(), a, "seed {seed}");
         }
     }
 

@@ -145,19 +145,35 @@ impl CsrMatrix {
     }
 
     /// Whether `A = A^T` exactly (pattern and values), without building the transpose: every
-    /// stored `(r, c, v)` has its mirror `(c, r, v)` stored, found by a binary search in row `c`.
-    /// O(nnz log d) for rows of at most `d` entries, no allocation.
+    /// stored `(r, c, v)` above the diagonal has its mirror `(c, r, v)` stored (a binary search
+    /// in row `c`), and there are as many entries below the diagonal as above, so the mirrors
+    /// are all of them. O(nnz log d) for rows of at most `d` entries, no allocation.
     pub fn is_symmetric(&self) -> bool {
-        self.nrows == self.ncols
-            && (0..self.nrows).all(|r| {
-                let (cols, vals) = self.row(r);
-                cols.iter().zip(vals).all(|(&c, &v)| {
-                    let (mirror_cols, mirror_vals) = self.row(c);
-                    mirror_cols
-                        .binary_search(&r)
-                        .is_ok_and(|p| mirror_vals[p] == v)
-                })
-            })
+        if self.nrows != self.ncols {
+            return false;
+        }
+        let (mut above, mut below) = (0usize, 0usize);
+        for r in 0..self.nrows {
+            let (cols, vals) = self.row(r);
+            for (&c, &v) in cols.iter().zip(vals) {
+                if c < r {
+                    below += 1;
+                    continue;
+                }
+                if c == r {
+                    continue;
+                }
+                above += 1;
+                let (mirror_cols, mirror_vals) = self.row(c);
+                if !mirror_cols
+                    .binary_search(&r)
+                    .is_ok_and(|p| mirror_vals[p] == v)
+                {
+                    return false;
+                }
+            }
+        }
+        above == below
     }
 
     /// `||A||_inf`: the largest absolute row sum. O(nnz).

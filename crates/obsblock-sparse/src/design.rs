@@ -504,7 +504,7 @@ pub(crate) fn krylov_path(
         SolverPath::Auto if !by_value => {
             let n = plant.node_count();
             let m = crate::arnoldi::basis_size(modes, n, &params.eigen.arnoldi) as f64;
-            let step = plant.laplacian().nnz() as f64 + m * n as f64;
+            let step = plant.nnz() as f64 + m * n as f64;
             let budget = params
                 .lu_flop_limit
                 .min(crate::SHIFT_INVERT_PRODUCTS * step);

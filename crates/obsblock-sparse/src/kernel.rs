@@ -21,6 +21,28 @@ impl Kernel {
             .map_err(|reason| SparseError::InvalidPlant { reason })
     }
 
+    /// Whether [`Kernel::to_csr`] gives `a` back: always for the general layout; for the
+    /// uniform one when every row stores its diagonal (as a Laplacian's do).
+    pub(crate) fn holds(&self, a: &CsrMatrix) -> bool {
+        !self.0.is_uniform() || (0..a.nrows()).all(|r| a.row(r).0.binary_search(&r).is_ok())
+    }
+
+    /// `L` in CSR again.
+    pub(crate) fn to_csr(&self) -> CsrMatrix {
+        self.0.to_csr()
+    }
+
+    /// Number of rows.
+    pub(crate) fn dim(&self) -> usize {
+        self.0.dim()
+    }
+
+    /// Number of entries (stored or implied), as in the CSR it was built from when it
+    /// [holds](Kernel::holds) it.
+    pub(crate) fn nnz(&self) -> usize {
+        self.0.nnz()
+    }
+
     /// `y_r = f((L x)_r, x_r, y_r)` for every row, parallel over row blocks for large `n`.
     #[inline]
     pub(crate) fn update<T: KernelScalar>(

@@ -2,6 +2,8 @@
 //! and the `O(nnz)` products every other module builds on (parallel over rows with rayon for
 //! large networks).
 
+use std::sync::OnceLock;
+
 use obsblock_graph::{CsrMatrix, Network};
 use obsblock_linalg::C64;
 use rayon::prelude::*;
@@ -15,7 +17,10 @@ use crate::kernel::{Kernel, PAR_CHUNK};
 /// Node indices are 0-based here and 1-based in messages.
 #[derive(Debug, Clone)]
 pub struct SparsePlant {
-    laplacian: CsrMatrix,
+    /// `L` in CSR, built again from the kernel on first use when the kernel holds all of it
+    /// (an unweighted network's Laplacian): the products need only the kernel, and at 10^7
+    /// nodes the CSR is 1.2 GB the Lanczos run would otherwise keep beside its basis.
+    laplacian: OnceLock<CsrMatrix>,
     kernel: Kernel,
     actuators: Vec<usize>,
     sensors: Vec<usize>,
@@ -33,6 +38,19 @@ impl SparsePlant {
         actuators: Vec<usize>,
         sensors: Vec<usize>,
         compromised: Vec<usize>,
+    ) -> Result<Self, SparseError> {
+        Self::build(laplacian, actuators, sensors, compromised, false)
+    }
+
+    /// [`SparsePlant::new`]; with `undirected`, `L` is known to be symmetric (an undirected
+    /// network's, by construction) and not tested (at 10^7 nodes the test is seconds of random
+    /// reads).
+    fn build(
+        laplacian: CsrMatrix,
+        actuators: Vec<usize>,
+        sensors: Vec<usize>,
+        compromised: Vec<usize>,
+        undirected: bool,
     ) -> Result<Self, SparseError> {
         let invalid = |reason: String| SparseError::InvalidPlant { reason };
         let n = laplacian.nrows();
@@ -55,16 +73,20 @@ impl SparsePlant {
         }
         obsblock_assign::check_roles(n, &actuators, &sensors, &compromised).map_err(invalid)?;
         // Both without a transpose (at 10^7 nodes 1.7 GB, and 7% of a design's page faults).
-        let symmetric = laplacian.is_symmetric();
+        let symmetric = undirected || laplacian.is_symmetric();
         let scale = if symmetric {
             laplacian.norm_inf()
         } else {
             laplacian.norm_inf().max(laplacian.norm_one())
         };
         let kernel = Kernel::new(&laplacian)?;
+        let kept = OnceLock::new();
+        if !kernel.holds(&laplacian) {
+            kept.get_or_init(|| laplacian);
+        }
         Ok(Self {
             kernel,
-            laplacian,
+            laplacian: kept,
             actuators,
             sensors,
             compromised,
@@ -80,22 +102,28 @@ impl SparsePlant {
         sensors: &[usize],
         compromised: &[usize],
     ) -> Result<Self, SparseError> {
-        Self::new(
+        Self::build(
             network.laplacian_csr(),
             actuators.to_vec(),
             sensors.to_vec(),
             compromised.to_vec(),
+            !network.is_directed(),
         )
     }
 
     /// `L` in CSR.
     pub fn laplacian(&self) -> &CsrMatrix {
-        &self.laplacian
+        self.laplacian.get_or_init(|| self.kernel.to_csr())
     }
 
     /// Number of nodes.
     pub fn node_count(&self) -> usize {
-        self.laplacian.nrows()
+        self.kernel.dim()
+    }
+
+    /// Number of stored entries of `L` (the cost of one product).
+    pub fn nnz(&self) -> usize {
+        self.kernel.nnz()
     }
 
     /// Actuation nodes, in gain-row order.

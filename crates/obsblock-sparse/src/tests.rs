@@ -17,6 +17,34 @@ fn ws_plant(n: usize, seed: u64) -> SparsePlant {
 }
 
 #[test]
+fn the_plant_gives_back_the_laplacian_it_was_built_from() {
+    // Unweighted (the CSR is rebuilt from the kernel on demand), weighted and directed.
+    let mut rng = Rng::seed_from_u64(5);
+    let ws = watts_strogatz(&mut rng, 300, 6, 0.1).unwrap();
+    let er = erdos_renyi(&mut rng, 300, 900, true, true).unwrap();
+    let weighted = obsblock_graph::Network::from_edges(
+        3,
+        false,
+        [
+            obsblock_graph::Edge::new(0, 1, 2.0),
+            obsblock_graph::Edge::new(1, 2, 0.5),
+        ],
+    )
+    .unwrap();
+    for net in [ws, er, weighted] {
+        let want = net.laplacian_csr();
+        let plant = SparsePlant::new(want.clone(), vec![0], vec![], vec![1]).unwrap();
+        assert_eq!(plant.nnz(), want.nnz());
+        assert_eq!(plant.laplacian(), &want);
+        assert_eq!(plant.node_count(), want.nrows());
+        assert_eq!(plant.is_symmetric(), !net.is_directed());
+        let from_network = SparsePlant::from_network(&net, &[0], &[], &[1]).unwrap();
+        assert_eq!(from_network.is_symmetric(), plant.is_symmetric());
+        assert_eq!(from_network.scale(), plant.scale());
+    }
+}
+
+#[test]
 fn lanczos_plain_and_filtered_match_the_dense_spectrum() {
     let plant = ws_plant(600, 2);
     let dense = Faer

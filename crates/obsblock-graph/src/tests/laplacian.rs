@@ -73,6 +73,15 @@ fn symmetry_and_norms_agree_with_the_transpose_and_the_dense_matrix() {
     assert!(!skewed.unwrap().is_symmetric());
     let one_sided = CsrMatrix::from_parts(2, 2, vec![0, 2, 3], vec![0, 1, 1], vec![1.0, 2.0, 1.0]);
     assert!(!one_sided.unwrap().is_symmetric());
+    // Every entry above the diagonal mirrored, one extra below.
+    let extra_below = CsrMatrix::from_parts(
+        3,
+        3,
+        vec![0, 1, 3, 6],
+        vec![1, 0, 1, 0, 1, 2],
+        vec![1.0, 1.0, 0.0, 4.0, 5.0, 0.0],
+    );
+    assert!(!extra_below.unwrap().is_symmetric());
     let undirected = random_network(3, 15, 0.3, false).laplacian_csr();
     assert!(undirected.is_symmetric());
 }

@@ -458,8 +458,10 @@ fn choose_blocking(
     lambda: C64,
     complex: bool,
 ) -> Result<BlockingSet, obsblock_sparse::SparseError> {
-    let l = plant.laplacian();
+    // `L` in CSR only where the rule needs it (the cutset): an unweighted network's plant
+    // builds it again from its product kernel.
     let structure = || {
+        let l = plant.laplacian();
         let arcs = (0..plant.node_count())
             .flat_map(|k| {
                 let (cols, vals) = l.row(k);
@@ -500,6 +502,7 @@ fn choose_blocking(
             index[k] = i;
         }
         let mut block = DMatrix::<f64>::zeros(v2.len(), v2.len());
+        let l = plant.laplacian();
         for (i, &r) in v2.iter().enumerate() {
             let (cols, vals) = l.row(r);
             for (&c, &a) in cols.iter().zip(vals) {
