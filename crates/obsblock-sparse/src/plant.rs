@@ -17,9 +17,9 @@ use crate::kernel::{Kernel, PAR_CHUNK};
 /// Node indices are 0-based here and 1-based in messages.
 #[derive(Debug, Clone)]
 pub struct SparsePlant {
-    /// `L` in CSR, built again from the kernel on first use when the kernel holds all of it
-    /// (an unweighted network's Laplacian): the products need only the kernel, and at 10^7
-    /// nodes the CSR is 1.2 GB the Lanczos run would otherwise keep beside its basis.
+    /// `L` in CSR, dropped when the kernel holds all of it (every network's Laplacian does)
+    /// and built again from the kernel on first use: the products need only the kernel, and at
+    /// 10^7 nodes the CSR is 1.2 GB the Lanczos run would otherwise keep beside its basis.
     laplacian: OnceLock<CsrMatrix>,
     kernel: Kernel,
     actuators: Vec<usize>,
@@ -111,7 +111,8 @@ impl SparsePlant {
         )
     }
 
-    /// `L` in CSR.
+    /// `L` in CSR (rebuilt from the product kernel on the first call when it was dropped,
+    /// `O(nnz)`).
     pub fn laplacian(&self) -> &CsrMatrix {
         self.laplacian.get_or_init(|| self.kernel.to_csr())
     }
