@@ -10,14 +10,23 @@
 //! it. A restart is iterative refinement: a cycle that ends early stops at the estimate, the
 //! restart finds any loss of accuracy in it, and the run ends only on the true residual.
 //!
-//! Restarted GMRES can stagnate on an ill-conditioned `K` (a random directed network of 10^6
-//! nodes, whose slow modes crowd near `lambda_p`): a cycle that does not lower the true
-//! residual, or from the third cycle on one whose rate would not reach the goal within the
-//! iteration limit, ends the solve with [`SparseError::Stagnated`], whose advice differs from
-//! the iteration limit's ([`SparseError::NotConverged`]).
+//! Restarting forgets the directions that made the last cycles progress, and on an
+//! ill-conditioned `K` the next cycle rebuilds them, or does not: the solve crawls or stalls.
+//! So each cycle also searches along the corrections of the last
+//! [`GmresParams::augment`] cycles (loose GMRES, Baker, Jessup and Manteuffel, SIAM J. Matrix
+//! Anal. Appl. 26, 2005): a correction `z` and its image `K z` (the difference of the two true
+//! residuals around it, so no product) join the cycle's basis after its Krylov vectors, and the
+//! least-squares problem is solved over both (the flexible form `K Z = V H`).
+//!
+//! Restarted GMRES can still stagnate (a random directed network of 10^6 nodes, whose slow modes
+//! crowd near `lambda_p`): a cycle that does not lower the true residual, or from the sixth cycle
+//! on a rate over the last three cycles that would not reach the goal within the iteration
+//! limit, ends the solve with [`SparseError::Stagnated`], whose advice differs from the iteration
+//! limit's ([`SparseError::NotConverged`]).
 //!
 //! Work per iteration: one product with `K`, one with `M^{-1}`, and the orthogonalisation against
-//! the cycle's basis (on average `restart / 2` vectors, read twice when a second pass runs).
+//! the cycle's basis (on average `restart / 2` vectors, read twice when a second pass runs); per
+//! cycle, `augment` more orthogonalisations and no products.
 
 use crate::SparseError;
 use crate::basis::{Basis, Scalar, norm_of};
@@ -32,18 +41,23 @@ pub struct GmresParams {
     pub restart: usize,
     /// Iterations (products with `K`) allowed per solve.
     pub max_iterations: usize,
+    /// Corrections of the last cycles searched again in each cycle (loose GMRES; 0: plain
+    /// restarted GMRES). Each costs two vectors of memory and one orthogonalisation per cycle.
+    pub augment: usize,
 }
 
 impl Default for GmresParams {
     /// A 10^5-node directed Erdős–Rényi network's bordered systems, Jacobi-preconditioned, took
-    /// 330-350 iterations at restart 50 to a relative `1e-12`, as many as at 10^4 nodes (at 10^6
-    /// about ten times as many: more localized modes crowd near `lambda`; BENCHMARKS.md);
-    /// restart 30 took 1.6 times as many.
+    /// 330-350 iterations at restart 50 to a relative `1e-12`, as many as at 10^4 nodes; restart
+    /// 30 took 1.6 times as many. At 10^6 nodes plain GMRES(50) stalls near `3e-3` (more
+    /// localized modes crowd near `lambda`), and five kept corrections turn that into a steady
+    /// factor 2-3 per cycle (BENCHMARKS.md); at 10^5 they change nothing.
     fn default() -> Self {
         Self {
             tolerance: 1e-13,
             restart: 50,
             max_iterations: 10_000,
+            augment: 5,
         }
     }
 }
@@ -74,13 +88,21 @@ pub(crate) fn solve<T: Scalar>(
     let n = op.order();
     let m = params.restart.clamp(1, n.max(1));
     let b_norm = norm_of(b);
-    let mut basis = Basis::<T>::with_capacity(n, m, "the GMRES basis")?;
+    let mut basis = Basis::<T>::with_capacity(n, m + params.augment + 1, "the GMRES basis")?;
     let mut r = vec![T::zero(); n];
+    // The last cycles' corrections, newest first, and the residual before the newest.
+    let mut kept: Vec<Correction<T>> = Vec::with_capacity(params.augment);
+    let mut before = Vec::new();
     let mut iterations = 0;
     let mut last = f64::INFINITY;
-    let mut spent = 0;
+    // The true residual at the start of each cycle, with the iterations before it.
+    let mut history: Vec<(usize, f64)> = Vec::new();
     loop {
         residual_into(op, b, x, &mut r);
+        if let Some(newest) = kept.first_mut() {
+            newest.image_from(&before, &r);
+        }
+        kept.retain(|c| c.usable);
         let beta = norm_of(&r);
         let reference = b_norm.max(scale * norm_of(x));
         let goal = (params.tolerance * reference).max(floor);
@@ -95,13 +117,18 @@ pub(crate) fn solve<T: Scalar>(
             return Ok(iterations);
         }
         // Restarted GMRES can stagnate: a cycle that did not lower the true residual will not,
-        // and from the third cycle on, one whose rate would not reach the goal within the
-        // iteration limit stops the solve (at 10^6 nodes a cycle of 50 costs seconds).
-        let cycles_run = iterations / m.max(1);
-        let rate_fails = cycles_run >= 3 && {
-            let needed = (goal / beta).ln() / (beta / last).ln() * spent as f64;
+        // and from the sixth cycle on, a rate over the last three cycles that would not reach
+        // the goal within the iteration limit stops the solve (at 10^6 nodes a cycle of 50
+        // costs seconds). The first cycles are no measure: the kept corrections need a few
+        // cycles to gather (a 10^6-node directed network's null-space solve gained 0-20% per
+        // cycle in its first three).
+        let rate_fails = history.len() >= 5 && {
+            let (then_iterations, then_beta) = history[history.len() - 3];
+            let per_iteration = (beta / then_beta).ln() / (iterations - then_iterations) as f64;
+            let needed = (goal / beta).ln() / per_iteration;
             iterations as f64 + needed > params.max_iterations as f64
         };
+        history.push((iterations, beta));
         if beta >= last || rate_fails {
             return Err(SparseError::Stagnated {
                 what,
@@ -127,8 +154,48 @@ pub(crate) fn solve<T: Scalar>(
         }
         last = beta;
         let budget = m.min(params.max_iterations - iterations);
-        spent = cycle(op, &mut basis, &mut r, (beta, goal), x, budget);
+        if params.augment > 0 {
+            before.clone_from(&r);
+        }
+        let (spent, correction) = cycle(op, &mut basis, &mut r, (beta, goal), x, budget, &kept);
         iterations += spent;
+        if params.augment > 0 {
+            kept.truncate(params.augment - 1);
+            kept.insert(0, Correction::new(correction));
+        }
+    }
+}
+
+/// A cycle's correction `z` of `x` and its image `K z`, both scaled so that `||K z|| = 1`.
+struct Correction<T> {
+    direction: Vec<T>,
+    image: Vec<T>,
+    /// Whether `K z` is known and nonzero.
+    usable: bool,
+}
+
+impl<T: Scalar> Correction<T> {
+    fn new(direction: Vec<T>) -> Self {
+        Self {
+            direction,
+            image: Vec::new(),
+            usable: false,
+        }
+    }
+
+    /// `K z = r_before - r_after` (the true residuals around the cycle that made `z`).
+    fn image_from(&mut self, before: &[T], after: &[T]) {
+        if self.usable {
+            return;
+        }
+        self.image = before.iter().zip(after).map(|(&a, &b)| a - b).collect();
+        let size = norm_of(&self.image);
+        if size > 0.0 && size.is_finite() {
+            let inv = T::from_real(1.0 / size);
+            self.image.iter_mut().for_each(|z| *z *= inv);
+            self.direction.iter_mut().for_each(|z| *z *= inv);
+            self.usable = true;
+        }
     }
 }
 
@@ -141,7 +208,8 @@ fn residual_into<T: Scalar>(op: &impl Preconditioned<T>, b: &[T], x: &[T], r: &m
 }
 
 /// One GMRES cycle of at most `m` iterations from the residual `r` (overwritten) of norm
-/// `beta`, ending early at the residual `goal`: `x += M^{-1} V y`. Returns the iterations taken.
+/// `beta`, then the `kept` corrections, ending early at the residual `goal`: `x += Z y` with
+/// `Z = [M^{-1} V_m, kept directions]`. Returns the iterations taken and the correction `Z y`.
 fn cycle<T: Scalar>(
     op: &impl Preconditioned<T>,
     basis: &mut Basis<T>,
@@ -149,46 +217,64 @@ fn cycle<T: Scalar>(
     (beta, goal): (f64, f64),
     x: &mut [T],
     m: usize,
-) -> usize {
+    kept: &[Correction<T>],
+) -> (usize, Vec<T>) {
     let n = op.order();
     basis.clear();
     let inv = T::from_real(1.0 / beta);
     r.iter_mut().for_each(|z| *z *= inv);
     basis.push(r);
     // Columns of the rotated Hessenberg matrix (R), the rotations, the rotated right side.
-    let mut columns: Vec<Vec<T>> = Vec::with_capacity(m);
-    let mut rotations: Vec<(f64, T)> = Vec::with_capacity(m);
+    let steps = m + kept.len();
+    let mut columns: Vec<Vec<T>> = Vec::with_capacity(steps);
+    let mut rotations: Vec<(f64, T)> = Vec::with_capacity(steps);
     let mut g = vec![T::from_real(beta)];
     let mut z = vec![T::zero(); n];
     let mut w = vec![T::zero(); n];
-    for j in 0..m {
-        z.copy_from_slice(basis.column(j));
-        op.precondition(&mut z);
-        op.apply(&z, &mut w);
+    // Krylov steps taken, then the kept corrections that joined (in order).
+    let mut krylov = 0;
+    let mut joined: Vec<&Correction<T>> = Vec::with_capacity(kept.len());
+    for j in 0..steps {
+        if j < m {
+            z.copy_from_slice(basis.column(j));
+            op.precondition(&mut z);
+            op.apply(&z, &mut w);
+            krylov += 1;
+        } else {
+            w.copy_from_slice(&kept[j - m].image);
+        }
         let (mut h, next) = basis.orthogonalize(&mut w);
+        if j >= m {
+            // A unit image (nearly) in the span adds nothing but a tiny pivot.
+            if next <= f64::EPSILON.sqrt() {
+                continue;
+            }
+            joined.push(&kept[j - m]);
+        }
         for (i, &(c, s)) in rotations.iter().enumerate() {
             let (a, b) = (h[i], h[i + 1]);
             h[i] = a * T::from_real(c) + s * b;
             h[i + 1] = b * T::from_real(c) - s.conjugate() * a;
         }
         h.push(T::from_real(next));
-        let (c, s, top) = givens(h[j], next);
-        h[j] = top;
-        h.truncate(j + 1);
-        let gj = g[j];
-        g[j] = gj * T::from_real(c);
-        g.push(-(s.conjugate() * gj));
+        let (c, s, top) = givens(h[columns.len()], next);
+        let i = columns.len();
+        h[i] = top;
+        h.truncate(i + 1);
+        let gi = g[i];
+        g[i] = gi * T::from_real(c);
+        g.push(-(s.conjugate() * gi));
         rotations.push((c, s));
         columns.push(h);
-        let estimate = g[j + 1].modulus();
-        if estimate <= goal || next == 0.0 || j + 1 == m {
+        let estimate = g[i + 1].modulus();
+        if estimate <= goal || next == 0.0 || j + 1 == steps {
             break;
         }
         let inv = T::from_real(1.0 / next);
         w.iter_mut().for_each(|a| *a *= inv);
         basis.push(&w);
     }
-    // Back substitution R y = g, then x += M^{-1} V y.
+    // Back substitution R y = g, then x += M^{-1} V y_krylov + (kept directions) y_kept.
     let k = columns.len();
     let mut y = g[..k].to_vec();
     for i in (0..k).rev() {
@@ -199,12 +285,17 @@ fn cycle<T: Scalar>(
         y[i] = t / columns[i][i];
     }
     let mut update = Vec::new();
-    basis.combine_into(&y, 1, &mut update);
+    basis.combine_into(&y[..krylov], 1, &mut update);
     op.precondition(&mut update);
+    for (correction, &c) in joined.iter().zip(&y[krylov..]) {
+        for (u, &d) in update.iter_mut().zip(&correction.direction) {
+            *u += d * c;
+        }
+    }
     for (a, &u) in x.iter_mut().zip(&update) {
         *a += u;
     }
-    k
+    (krylov, update)
 }
 
 /// The rotation `[c, s; -conj(s), c]` that takes `(a, b)` (`b` real, at least 0) to `(t, 0)`:
@@ -335,6 +426,55 @@ mod tests {
         fn precondition(&self, _x: &mut [f64]) {}
     }
 
+    /// `L - 0.9 I` of a strongly connected random directed network: nonsymmetric and indefinite
+    /// (the consensus mode lies at -0.9, the rest of the spectrum on both sides of 0.9).
+    struct Shifted(obsblock_graph::CsrMatrix);
+
+    impl Preconditioned<f64> for Shifted {
+        fn order(&self) -> usize {
+            self.0.nrows()
+        }
+        fn apply(&self, x: &[f64], y: &mut [f64]) {
+            self.0.mul_vec_into(x, y);
+            for (a, &b) in y.iter_mut().zip(x) {
+                *a -= 0.9 * b;
+            }
+        }
+        fn precondition(&self, _x: &mut [f64]) {}
+    }
+
+    #[test]
+    fn searching_the_last_corrections_again_takes_fewer_iterations() {
+        let mut rng = obsblock_graph::Rng::seed_from_u64(1);
+        let net = obsblock_graph::generate::erdos_renyi(&mut rng, 500, 3000, true, true).unwrap();
+        let op = Shifted(net.laplacian_csr());
+        let b: Vec<f64> = (0..500).map(|_| rng.uniform(-1.0, 1.0)).collect();
+        let mut taken = Vec::new();
+        for augment in [0, 5] {
+            let params = GmresParams {
+                restart: 10,
+                augment,
+                ..GmresParams::default()
+            };
+            let mut x = vec![0.0; 500];
+            let iterations = solve(&op, &b, &mut x, 12.0, 0.0, &params, "a test solve")
+                .unwrap_or_else(|e| panic!("augment {augment}: {e}"));
+            let mut r = vec![0.0; 500];
+            residual_into(&op, &b, &x, &mut r);
+            let reference = norm_of(&b).max(12.0 * norm_of(&x));
+            assert!(
+                norm_of(&r) <= params.tolerance * reference,
+                "augment {augment}"
+            );
+            taken.push(iterations);
+        }
+        eprintln!(
+            "GMRES(10): {} iterations, with 5 corrections: {}",
+            taken[0], taken[1]
+        );
+        assert!(4 * taken[1] < 3 * taken[0], "{taken:?}");
+    }
+
     #[test]
     fn a_cycle_without_progress_is_stagnation_not_an_iteration_limit() {
         let op = Shift(6);
@@ -342,6 +482,7 @@ mod tests {
         b[0] = 1.0;
         let params = GmresParams {
             restart: 2,
+            augment: 0,
             ..GmresParams::default()
         };
         let mut x = vec![0.0; 6];
