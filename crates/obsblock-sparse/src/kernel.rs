@@ -21,10 +21,12 @@ impl Kernel {
             .map_err(|reason| SparseError::InvalidPlant { reason })
     }
 
-    /// Whether [`Kernel::to_csr`] gives `a` back: always for the general layout; for the
-    /// uniform one when every row stores its diagonal (as a Laplacian's do).
+    /// Whether [`Kernel::to_csr`] gives `a` (the matrix it was built from) back: when it implies
+    /// as many entries as `a` stores. The general layout stores `a`'s own; the uniform one
+    /// implies every diagonal entry, so it holds `a` exactly when `a` stores every diagonal
+    /// entry (as a Laplacian's rows do). O(1).
     pub(crate) fn holds(&self, a: &CsrMatrix) -> bool {
-        !self.0.is_uniform() || (0..a.nrows()).all(|r| a.row(r).0.binary_search(&r).is_ok())
+        self.0.nnz() == a.nnz()
     }
 
     /// `L` in CSR again.

@@ -42,6 +42,19 @@ fn the_plant_gives_back_the_laplacian_it_was_built_from() {
         assert_eq!(from_network.is_symmetric(), plant.is_symmetric());
         assert_eq!(from_network.scale(), plant.scale());
     }
+    // A row without a stored diagonal (an isolated node): the uniform kernel would give it an
+    // explicit zero, so the plant keeps the CSR it was given.
+    let offsets = vec![0, 2, 4, 4];
+    let cols = vec![0, 1, 0, 1];
+    let values = vec![1.0, -1.0, -1.0, 1.0];
+    let want = obsblock_graph::CsrMatrix::from_parts(3, 3, offsets, cols, values).unwrap();
+    let plant = SparsePlant::new(want.clone(), vec![0], vec![], vec![1]).unwrap();
+    assert_eq!(plant.laplacian(), &want);
+    assert_eq!(
+        plant.nnz(),
+        5,
+        "the kernel's entries, the implied diagonal of node 3 among them"
+    );
 }
 
 #[test]
