@@ -102,7 +102,7 @@ pub(crate) fn solve<T: Scalar>(
         if let Some(newest) = kept.first_mut() {
             newest.image_from(&before, &r);
         }
-        kept.retain(|c| c.usable);
+        kept.retain(|c| !c.image.is_empty());
         let beta = norm_of(&r);
         let reference = b_norm.max(scale * norm_of(x));
         let goal = (params.tolerance * reference).max(floor);
@@ -161,40 +161,33 @@ pub(crate) fn solve<T: Scalar>(
         iterations += spent;
         if params.augment > 0 {
             kept.truncate(params.augment - 1);
-            kept.insert(0, Correction::new(correction));
+            let fresh = Correction {
+                direction: correction,
+                image: Vec::new(),
+            };
+            kept.insert(0, fresh);
         }
     }
 }
 
-/// A cycle's correction `z` of `x` and its image `K z`, both scaled so that `||K z|| = 1`.
+/// A cycle's correction `z` of `x` and its image `K z` (empty until the next true residual
+/// gives it), both scaled so that `||K z|| = 1`.
 struct Correction<T> {
     direction: Vec<T>,
     image: Vec<T>,
-    /// Whether `K z` is known and nonzero.
-    usable: bool,
 }
 
 impl<T: Scalar> Correction<T> {
-    fn new(direction: Vec<T>) -> Self {
-        Self {
-            direction,
-            image: Vec::new(),
-            usable: false,
-        }
-    }
-
-    /// `K z = r_before - r_after` (the true residuals around the cycle that made `z`).
+    /// `K z = r_before - r_after` (the true residuals around the cycle that made `z`); left
+    /// empty when that is zero or not finite, so the correction is dropped.
     fn image_from(&mut self, before: &[T], after: &[T]) {
-        if self.usable {
-            return;
-        }
-        self.image = before.iter().zip(after).map(|(&a, &b)| a - b).collect();
-        let size = norm_of(&self.image);
+        let mut image: Vec<T> = before.iter().zip(after).map(|(&a, &b)| a - b).collect();
+        let size = norm_of(&image);
         if size > 0.0 && size.is_finite() {
             let inv = T::from_real(1.0 / size);
-            self.image.iter_mut().for_each(|z| *z *= inv);
+            image.iter_mut().for_each(|z| *z *= inv);
             self.direction.iter_mut().for_each(|z| *z *= inv);
-            self.usable = true;
+            self.image = image;
         }
     }
 }
@@ -257,8 +250,8 @@ fn cycle<T: Scalar>(
             h[i + 1] = b * T::from_real(c) - s.conjugate() * a;
         }
         h.push(T::from_real(next));
-        let (c, s, top) = givens(h[columns.len()], next);
         let i = columns.len();
+        let (c, s, top) = givens(h[i], next);
         h[i] = top;
         h.truncate(i + 1);
         let gi = g[i];
