@@ -3,10 +3,11 @@
 //! the `q - 1` null-space solves, by one of two methods:
 //! * a sparse LU of `K`, whose solves are direct, while the factors are affordable
 //!   ([`crate::SolverPath::Lu`]);
-//! * restarted GMRES on products with `L` (and `L^T`) and the Jacobi preconditioner
-//!   `diag(L) - lambda` ([`crate::gmres`]), where an LU would fill in
-//!   ([`crate::SolverPath::Krylov`]): random directed networks (about 350 iterations per solve
-//!   at 10^4 and at 10^5 nodes, mean degree 6).
+//! * restarted GMRES on products with `L` (and `L^T`), preconditioned by symmetric Gauss–Seidel
+//!   sweeps over `L`'s rows ([`crate::gauss_seidel`]) or by Jacobi ([`crate::Preconditioner`]),
+//!   where an LU would fill in ([`crate::SolverPath::Krylov`]): random directed networks (at
+//!   10^5 nodes, mean degree 6, about 90 iterations per null-space solve with the sweeps, 330
+//!   with Jacobi).
 //!
 //! Why refine: Arnoldi stops at a residual of about `1e-13 * scale`, and on a non-normal `L` the
 //! gain amplifies that (a directed 2000-node network with `||F2|| = 249` turned a `2.6e-13` error
@@ -26,7 +27,8 @@ use obsblock_assign::Modes;
 use obsblock_linalg::C64;
 
 use crate::basis::Scalar;
-use crate::gmres::{BorderedOperator, GmresParams};
+use crate::gauss_seidel::GaussSeidel;
+use crate::gmres::{BorderedOperator, GmresParams, Preconditioner};
 use crate::kernel::Kernel;
 use crate::lu::{SparseLu, bordered_entries_complex, bordered_entries_real};
 use crate::plant::{diagonal, norm_complex, residual_norm};
@@ -39,7 +41,7 @@ const NEWTON_TARGET: f64 = 4.0 * f64::EPSILON;
 const REFINEMENT_STEPS: usize = 3;
 
 /// How `K` is solved.
-enum Inverse {
+enum Inverse<'a> {
     Real(SparseLu<f64>),
     Complex(SparseLu<C64>),
     Gmres {
@@ -48,6 +50,8 @@ enum Inverse {
         transpose: Kernel,
         /// `diag(L)`, the preconditioner's.
         diagonal: Vec<f64>,
+        /// The Gauss–Seidel sweeps over `L`'s rows, when that is the preconditioner.
+        sweeps: Option<GaussSeidel<'a>>,
     },
 }
 
@@ -60,7 +64,7 @@ pub(crate) struct BorderedSolver<'a> {
     lambda: C64,
     v: DVector<C64>,
     w: DVector<C64>,
-    inverse: Inverse,
+    inverse: Inverse<'a>,
     /// GMRES iterations spent so far (0 with the LU).
     iterations: Cell<usize>,
 }
@@ -89,6 +93,8 @@ impl<'a> BorderedSolver<'a> {
                 params,
                 transpose: Kernel::new(&plant.laplacian().transpose())?,
                 diagonal: diagonal(plant.laplacian()),
+                sweeps: (params.preconditioner == Preconditioner::SymmetricGaussSeidel)
+                    .then(|| GaussSeidel::new(plant.laplacian())),
             }
         } else if lambda.im == 0.0 {
             let vr: Vec<f64> = v.iter().map(|z| z.re).collect();
@@ -356,6 +362,7 @@ impl<'a> BorderedSolver<'a> {
             params,
             transpose: lt,
             diagonal,
+            sweeps,
         } = &self.inverse
         else {
             return Err(SparseError::Unsupported {
@@ -366,6 +373,7 @@ impl<'a> BorderedSolver<'a> {
         let scale = plant.scale().max(f64::MIN_POSITIVE);
         // K: column conj(w), row conj(v) (the row is applied without conjugation); K^T swaps them.
         let (column, row) = if transpose { (v, w) } else { (w, v) };
+        let preconditioner = (&diagonal[..], sweeps.as_ref().map(|s| (s, transpose)));
         let mut run = |solve: &mut dyn FnMut(&mut [C64]) -> Result<usize, SparseError>| {
             for part in b.chunks_mut(self.n) {
                 let spent = solve(part)?;
@@ -377,7 +385,8 @@ impl<'a> BorderedSolver<'a> {
             let real = |z: &DVector<C64>| z.iter().map(|c| c.re).collect::<Vec<f64>>();
             let (column, row) = (real(column), real(row));
             let product = |x: &[f64], y: &mut [f64]| apply(plant, lt, transpose, x, y);
-            let op = BorderedOperator::new(&product, diagonal, lambda.re, (&column, &row), scale);
+            let op =
+                BorderedOperator::new(&product, preconditioner, lambda.re, (&column, &row), scale);
             run(&mut |part| {
                 let mut spent = 0;
                 for imaginary in [false, true] {
@@ -395,7 +404,8 @@ impl<'a> BorderedSolver<'a> {
             let conj = |z: &DVector<C64>| z.iter().map(|c| c.conj()).collect::<Vec<C64>>();
             let (column, row) = (conj(column), conj(row));
             let product = |x: &[C64], y: &mut [C64]| apply(plant, lt, transpose, x, y);
-            let op = BorderedOperator::new(&product, diagonal, lambda, (&column, &row), scale);
+            let op =
+                BorderedOperator::new(&product, preconditioner, lambda, (&column, &row), scale);
             run(&mut |part| {
                 let (x, k) = solve_one(&op, part, scale, floor, params)?;
                 part.copy_from_slice(&x);

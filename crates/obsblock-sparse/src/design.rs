@@ -6,7 +6,7 @@
 //! * by products alone ([`SolverPath::Krylov`]), for a mode by index: on a symmetric `L`,
 //!   thick-restart Lanczos for the slowest modes and deflated conjugate gradients for the
 //!   bordered solves; on a directed `L`, thick-restart Arnoldi on `L` and `L^T` and
-//!   Jacobi-preconditioned GMRES ([`crate::bordered`]). `O(nnz + m n)` memory, so it reaches a
+//!   Gauss–Seidel-preconditioned GMRES ([`crate::bordered`]). `O(nnz + m n)` memory, so it reaches a
 //!   million nodes on small-world networks and random directed ones, whose LU factors fill in.
 //! * by factorizations ([`SolverPath::Lu`]), for any mode (a target value needs it):
 //!   shift-invert Arnoldi on a sparse LU of `L - sigma I` and a sparse LU of the bordered matrix,

@@ -30,6 +30,7 @@
 
 use crate::SparseError;
 use crate::basis::{Basis, Scalar, norm_of};
+use crate::gauss_seidel::GaussSeidel;
 
 /// Settings of the GMRES solves.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -44,6 +45,22 @@ pub struct GmresParams {
     /// Corrections of the last cycles searched again in each cycle (loose GMRES; 0: plain
     /// restarted GMRES). Each costs two vectors of memory and one orthogonalisation per cycle.
     pub augment: usize,
+    /// The preconditioner of the bordered solves.
+    pub preconditioner: Preconditioner,
+}
+
+/// The preconditioner `M` of `L - lambda I` in GMRES's bordered solves (right preconditioning,
+/// so the residual GMRES minimises and certifies is the true one either way).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Preconditioner {
+    /// `diag(L) - lambda`: one streaming pass, parallel.
+    Jacobi,
+    /// `(D + E) D^{-1} (D + F)` of `L - lambda I = D + E + F` in node order: a forward and a
+    /// backward sweep over `L`'s entries, sequential, about the bytes of two products. On random
+    /// directed networks it takes several times fewer iterations than Jacobi (3.7 times fewer for
+    /// the null-space solves at 10^5 nodes).
+    #[default]
+    SymmetricGaussSeidel,
 }
 
 impl Default for GmresParams {
@@ -51,13 +68,15 @@ impl Default for GmresParams {
     /// 330-350 iterations at restart 50 to a relative `1e-12`, as many as at 10^4 nodes; restart
     /// 30 took 1.6 times as many. At 10^6 nodes plain GMRES(50) stalls near `3e-3` (more
     /// localized modes crowd near `lambda`), and five kept corrections turn that into a steady
-    /// factor 2-3 per cycle (BENCHMARKS.md); at 10^5 they change nothing.
+    /// factor 2-3 per cycle (BENCHMARKS.md); at 10^5 they change nothing. Symmetric Gauss–Seidel
+    /// sweeps then cut the iterations several times again ([`Preconditioner`]).
     fn default() -> Self {
         Self {
             tolerance: 1e-13,
             restart: 50,
             max_iterations: 10_000,
             augment: 5,
+            preconditioner: Preconditioner::default(),
         }
     }
 }
@@ -310,58 +329,62 @@ fn givens<T: Scalar>(a: T, b: f64) -> (f64, T, T) {
 }
 
 /// The bordered system `[[A - lambda I, c], [d^T, 0]]` of `A = L` (or `L^T`, by its own product),
-/// with the Jacobi preconditioner `diag(A) - lambda` (1 on the border): products only.
+/// preconditioned by `blockdiag(M, 1)`, `M` the Jacobi `diag(A) - lambda` or the symmetric
+/// Gauss–Seidel preconditioner of `A - lambda I` ([`Preconditioner`]): products only.
 pub(crate) struct BorderedOperator<'a, T> {
     /// `y = A x`.
     pub product: &'a (dyn Fn(&[T], &mut [T]) + Sync),
     pub lambda: T,
     pub column: &'a [T],
     pub row: &'a [T],
-    /// `1 / (A_ii - lambda)`, then 1.
-    pub inverse_diagonal: Vec<T>,
+    /// `A_ii - lambda` and its inverse.
+    diagonal: (Vec<T>, Vec<T>),
+    /// The Gauss–Seidel sweeps over `L`'s rows and whether `A = L^T` (`None`: Jacobi).
+    sweeps: Option<(&'a GaussSeidel<'a>, bool)>,
 }
 
 impl<'a, T: Scalar> BorderedOperator<'a, T> {
-    /// The operator with its Jacobi preconditioner from `A`'s diagonal. A diagonal entry within
+    /// The operator with its preconditioner: Jacobi from `A`'s diagonal, or the sweeps over
+    /// `L`'s rows when given (with whether `A = L^T`). A diagonal entry within
     /// `sqrt(eps) * scale` of `lambda` is moved out to that distance (the preconditioner only has
     /// to be nonsingular and near `K`).
     pub(crate) fn new(
         product: &'a (dyn Fn(&[T], &mut [T]) + Sync),
-        diagonal: &[f64],
+        (diagonal, sweeps): (&[f64], Option<(&'a GaussSeidel<'a>, bool)>),
         lambda: T,
         (column, row): (&'a [T], &'a [T]),
         scale: f64,
     ) -> Self {
         let floor = f64::EPSILON.sqrt() * scale.max(f64::MIN_POSITIVE);
-        let mut inverse_diagonal: Vec<T> = diagonal
+        let shifted: Vec<T> = diagonal
             .iter()
             .map(|&d| {
                 let t = T::from_real(d) - lambda;
                 let size = t.modulus();
-                let t = if size >= floor {
+                if size >= floor {
                     t
                 } else if size == 0.0 {
                     T::from_real(floor)
                 } else {
                     t * T::from_real(floor / size)
-                };
-                T::one() / t
+                }
             })
             .collect();
-        inverse_diagonal.push(T::one());
+        let inverse = shifted.iter().map(|&t| T::one() / t).collect();
         Self {
             product,
             lambda,
             column,
             row,
-            inverse_diagonal,
+            diagonal: (shifted, inverse),
+            sweeps,
         }
     }
 }
 
 impl<T: Scalar> Preconditioned<T> for BorderedOperator<'_, T> {
     fn order(&self) -> usize {
-        self.inverse_diagonal.len()
+        self.column.len() + 1
     }
 
     fn apply(&self, x: &[T], y: &mut [T]) {
@@ -393,8 +416,15 @@ impl<T: Scalar> Preconditioned<T> for BorderedOperator<'_, T> {
     }
 
     fn precondition(&self, x: &mut [T]) {
-        for (a, &d) in x.iter_mut().zip(&self.inverse_diagonal) {
-            *a *= d;
+        let (diagonal, inverse) = (&self.diagonal.0[..], &self.diagonal.1[..]);
+        let n = inverse.len();
+        match self.sweeps {
+            Some((sweeps, transpose)) => sweeps.apply((diagonal, inverse), &mut x[..n], transpose),
+            None => {
+                for (a, &d) in x.iter_mut().zip(inverse) {
+                    *a *= d;
+                }
+            }
         }
     }
 }

@@ -13,7 +13,7 @@
 //!   in).
 //! * [`SparseDesign`]: `lambda_p` by index from the low end or by target value, the null-space step
 //!   by bordered solves (deflated conjugate gradients for a symmetric `L`; for a directed one
-//!   Jacobi-preconditioned GMRES by products, or a sparse LU of the bordered matrix while its
+//!   Gauss–Seidel-preconditioned GMRES by products, or a sparse LU of the bordered matrix while its
 //!   factors are affordable: [`SolverPath`]),
 //!   then [`SparseDesign::state_feedback`] ([`LowRankGain`], applied in `O(n)`) and
 //!   [`SparseDesign::output_feedback`].
@@ -48,6 +48,7 @@ mod dense;
 mod design;
 mod error;
 mod gain;
+mod gauss_seidel;
 mod gmres;
 mod kernel;
 mod lanczos;
@@ -68,7 +69,7 @@ pub use design::{
 };
 pub use error::SparseError;
 pub use gain::LowRankGain;
-pub use gmres::GmresParams;
+pub use gmres::{GmresParams, Preconditioner};
 pub use lanczos::{LanczosParams, SymmetricModes, smallest_symmetric};
 pub use lu::LuCost;
 pub use modes::{EigenMethod, EigenParams, ModeWindow, SHIFT_INVERT_PRODUCTS, SparseModes};

@@ -269,7 +269,11 @@ fn bordered_newton_refines_a_perturbed_eigenpair_to_rounding_level_by_lu_and_by_
     let complex = (1..exact.len()).find(|&i| !exact.is_real(i)).unwrap();
     let real = (1..exact.len()).find(|&i| exact.is_real(i)).unwrap();
     let mut rng = Rng::seed_from_u64(3);
-    let solvers = [None, Some(crate::GmresParams::default())];
+    let jacobi = crate::GmresParams {
+        preconditioner: crate::Preconditioner::Jacobi,
+        ..crate::GmresParams::default()
+    };
+    let solvers = [None, Some(crate::GmresParams::default()), Some(jacobi)];
     for (p, gmres) in [complex, real]
         .into_iter()
         .flat_map(|p| solvers.map(|g| (p, g)))

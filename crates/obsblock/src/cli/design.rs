@@ -154,7 +154,7 @@ pub struct Args {
     /// Sparse engine, directed networks: shift-invert Arnoldi and a bordered sparse LU while one
     /// factorization is estimated within this many operations (1.5e11 is about a minute here)
     /// and within the work of 1000 Arnoldi steps by products; beyond, Arnoldi and
-    /// Jacobi-preconditioned GMRES with products alone, nothing factored (0: always). A mode by
+    /// Gauss–Seidel-preconditioned GMRES with products alone, nothing factored (0: always). A mode by
     /// value needs the LU and is refused beyond the limit.
     #[arg(long, value_name = "OPS", default_value_t = obsblock_sparse::LU_FLOP_LIMIT, value_parser = finite)]
     pub lu_flop_limit: f64,

@@ -420,7 +420,9 @@ impl Run<'_> {
                 solver: match (design.path, plant.is_symmetric()) {
                     (SolverPath::Lu, _) => "shift-invert Arnoldi + bordered sparse LU",
                     (_, true) => "thick-restart Lanczos + deflated CG",
-                    (_, false) => "thick-restart Arnoldi by products + Jacobi-preconditioned GMRES",
+                    (_, false) => {
+                        "thick-restart Arnoldi by products + Gauss-Seidel-preconditioned GMRES"
+                    }
                 }
                 .into(),
                 computed_modes: modes.len(),
