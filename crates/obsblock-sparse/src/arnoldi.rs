@@ -200,7 +200,7 @@ pub(crate) fn shift_invert_modes(
 /// The right and left runs in parallel, `k` modes wanted and one more each: a conjugate pair
 /// ties in distance to a real shift (or in real part), so the window's edge may split it; the
 /// unpaired one is dropped by [`paired_modes`]. The right run stays on the calling thread, so
-/// its progress reaches the caller's listener (a pool thread's would reach nobody).
+/// its progress reaches the caller's listener.
 fn right_and_left(
     plant: &SparsePlant,
     transform: Transform<'_>,
@@ -209,14 +209,10 @@ fn right_and_left(
     params: &ArnoldiParams,
 ) -> (Result<Run, SparseError>, Result<Run, SparseError>) {
     let extra = (k + 1).min(plant.node_count());
-    let (right, left) = std::thread::scope(|scope| {
-        let left = scope.spawn(|| run(plant, transform, required, extra, true, params));
-        let right = run(plant, transform, required, extra, false, params);
-        let left = left
-            .join()
-            .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
-        (right, left)
-    });
+    let (right, left) = crate::kernel::alongside(
+        || run(plant, transform, required, extra, false, params),
+        || run(plant, transform, required, extra, true, params),
+    );
     obsblock_graph::progress::report(|| {
         let work = |r: &Result<Run, SparseError>| r.as_ref().map_or(0, |r| r.solves);
         let (name, unit) = transform.name();

@@ -20,7 +20,7 @@
 //! `K` is nonsingular exactly when `lambda` is simple (`w^T v != 0`). A real `lambda` (and real
 //! `v`, `w`) is solved in real arithmetic by either method, so real designs stay exactly real.
 
-use std::cell::Cell;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use nalgebra::{DMatrix, DVector};
 use obsblock_assign::Modes;
@@ -29,7 +29,7 @@ use obsblock_linalg::C64;
 use crate::basis::Scalar;
 use crate::gauss_seidel::GaussSeidel;
 use crate::gmres::{BorderedOperator, GmresParams, Preconditioner};
-use crate::kernel::Kernel;
+use crate::kernel::{Kernel, alongside};
 use crate::lu::{SparseLu, bordered_entries_complex, bordered_entries_real};
 use crate::plant::{diagonal, norm_complex, residual_norm};
 use crate::{SparseError, SparseModes, SparsePlant};
@@ -66,7 +66,7 @@ pub(crate) struct BorderedSolver<'a> {
     w: DVector<C64>,
     inverse: Inverse<'a>,
     /// GMRES iterations spent so far (0 with the LU).
-    iterations: Cell<usize>,
+    iterations: AtomicUsize,
 }
 
 /// An eigenpair with its residuals `||L v - lambda v|| / scale`, `||w^T L - lambda w^T|| / scale`.
@@ -116,13 +116,13 @@ impl<'a> BorderedSolver<'a> {
             v: v.clone(),
             w: w.clone(),
             inverse,
-            iterations: Cell::new(0),
+            iterations: AtomicUsize::new(0),
         })
     }
 
     /// GMRES iterations spent so far (0 with the LU).
     pub(crate) fn iterations(&self) -> usize {
-        self.iterations.get()
+        self.iterations.load(Ordering::Relaxed)
     }
 
     /// Solve `K X = B` (`transpose`: `K^T X = B`) in place, `b` column-major with `n + 1` rows;
@@ -253,18 +253,24 @@ impl<'a> BorderedSolver<'a> {
         rhs.push(C64::new(0.0, 0.0));
         // The step need not be more accurate than the residual it aims at.
         let floor = NEWTON_TARGET * scale;
-        self.solve(&mut rhs, false, floor)?;
-        let right = unit(v.iter().zip(&rhs).map(|(a, b)| a + b));
         let left = if symmetric {
-            right.clone()
+            self.solve(&mut rhs, false, floor)?;
+            None
         } else {
             let mut lw = vec![C64::new(0.0, 0.0); n];
             transpose.apply(w, &mut lw);
-            let mut rhs: Vec<C64> = lw.iter().zip(w).map(|(a, b)| -(a - b * theta)).collect();
-            rhs.push(C64::new(0.0, 0.0));
-            self.solve(&mut rhs, true, floor)?;
-            unit(w.iter().zip(&rhs).map(|(a, b)| a + b))
+            let mut left: Vec<C64> = lw.iter().zip(w).map(|(a, b)| -(a - b * theta)).collect();
+            left.push(C64::new(0.0, 0.0));
+            let (done, left_done) = alongside(
+                || self.solve(&mut rhs, false, floor),
+                || self.solve(&mut left, true, floor),
+            );
+            done?;
+            left_done?;
+            Some(unit(w.iter().zip(&left).map(|(a, b)| a + b)))
         };
+        let right = unit(v.iter().zip(&rhs).map(|(a, b)| a + b));
+        let left = left.unwrap_or_else(|| right.clone());
         // The new pair's quotient and residuals.
         plant.apply_complex(right.as_slice(), &mut lv);
         let lambda = bilinear(left.as_slice(), &lv) / bilinear(left.as_slice(), right.as_slice());
@@ -374,10 +380,23 @@ impl<'a> BorderedSolver<'a> {
         // K: column conj(w), row conj(v) (the row is applied without conjugation); K^T swaps them.
         let (column, row) = if transpose { (v, w) } else { (w, v) };
         let preconditioner = (&diagonal[..], sweeps.as_ref().map(|s| (s, transpose)));
-        let mut run = |solve: &mut dyn FnMut(&mut [C64]) -> Result<usize, SparseError>| {
-            for part in b.chunks_mut(self.n) {
-                let spent = solve(part)?;
-                self.iterations.set(self.iterations.get() + spent);
+        // The columns are independent solves, taken two at a time: each one's Gauss–Seidel
+        // sweeps are sequential and leave a core idle. Not all at once: each solve holds a
+        // basis of `restart + augment + 1` vectors (450 MB at 10^6 nodes).
+        let mut run = |solve: &(dyn Fn(&mut [C64]) -> Result<usize, SparseError> + Sync)| {
+            for pair in b.chunks_mut(2 * self.n) {
+                let (first, second) = pair.split_at_mut(self.n.min(pair.len()));
+                let (spent, more) = alongside(
+                    || solve(first),
+                    || {
+                        if second.is_empty() {
+                            Ok(0)
+                        } else {
+                            solve(second)
+                        }
+                    },
+                );
+                self.iterations.fetch_add(spent? + more?, Ordering::Relaxed);
             }
             Ok(())
         };
@@ -387,7 +406,7 @@ impl<'a> BorderedSolver<'a> {
             let product = |x: &[f64], y: &mut [f64]| apply(plant, lt, transpose, x, y);
             let op =
                 BorderedOperator::new(&product, preconditioner, lambda.re, (&column, &row), scale);
-            run(&mut |part| {
+            run(&|part| {
                 let mut spent = 0;
                 for imaginary in [false, true] {
                     let pick = |z: &C64| if imaginary { z.im } else { z.re };
@@ -406,7 +425,7 @@ impl<'a> BorderedSolver<'a> {
             let product = |x: &[C64], y: &mut [C64]| apply(plant, lt, transpose, x, y);
             let op =
                 BorderedOperator::new(&product, preconditioner, lambda, (&column, &row), scale);
-            run(&mut |part| {
+            run(&|part| {
                 let (x, k) = solve_one(&op, part, scale, floor, params)?;
                 part.copy_from_slice(&x);
                 Ok(k)

@@ -13,7 +13,10 @@
 //! and 318 with this `M` (a SciPy prototype).
 //!
 //! Cost per application: every entry of `L` read once (the lower part forward, the upper part
-//! backward) with a dependent, random read of `x` each, on one core: sweeps are sequential.
+//! backward) with a random read of `x` each, on one core: sweeps are sequential. In the
+//! 10^6-node directed design's GMRES phase they took 30% of the samples, the orthogonalisation
+//! about half. They wait on the random reads, not on the entries: a copy of the triangles with
+//! 32-bit columns and no stored values (4 bytes per entry instead of 16) was no faster there.
 
 use obsblock_graph::CsrMatrix;
 
@@ -126,12 +129,24 @@ mod tests {
     #[test]
     fn the_sweeps_invert_m_and_its_transpose() {
         let net = erdos_renyi(&mut Rng::seed_from_u64(2), 60, 240, true, true).unwrap();
-        let l = net.laplacian_csr();
-        let sweeps = GaussSeidel::new(&l);
+        let unit = net.laplacian_csr();
+        let weighted = CsrMatrix::from_parts(
+            60,
+            60,
+            unit.row_offsets().to_vec(),
+            unit.col_indices().to_vec(),
+            unit.values().iter().map(|v| v * 1.7).collect(),
+        )
+        .unwrap();
         let mut rng = Rng::seed_from_u64(9);
-        for lambda in [C64::new(0.7, 0.0), C64::new(1.3, 0.4)] {
+        for (l, lambda) in [
+            (&unit, C64::new(0.7, 0.0)),
+            (&unit, C64::new(1.3, 0.4)),
+            (&weighted, C64::new(1.1, -0.2)),
+        ] {
+            let sweeps = GaussSeidel::new(l);
             let m = dense_m(&l.to_dense(), lambda);
-            let d: Vec<C64> = diagonal(&l)
+            let d: Vec<C64> = diagonal(l)
                 .iter()
                 .map(|&x| C64::new(x, 0.0) - lambda)
                 .collect();

@@ -1,6 +1,7 @@
 //! The parallel driver of the product `y = L x`: the graph crate's [`CompactMatrix`] kernel
 //! (32-bit indices, no stored values for unweighted networks, fused elementwise updates) split
-//! over row blocks on rayon's pool for large networks.
+//! over row blocks on rayon's pool for large networks; and [`alongside`], two independent runs
+//! at once (Arnoldi's right and left runs, two bordered solves).
 
 use obsblock_graph::{CompactMatrix, CsrMatrix, KernelScalar};
 use rayon::prelude::*;
@@ -72,4 +73,21 @@ pub(crate) fn row_blocks<T: Send>(y: &mut [T], f: impl Fn(usize, &mut [T]) + Syn
     } else {
         f(0, y);
     }
+}
+
+/// `first()` on this thread (whose progress lines reach the caller's listener; a pool thread's
+/// would reach nobody) and `second()` on another, at the same time. A panic in either goes on
+/// in the caller.
+pub(crate) fn alongside<A: Send, B: Send>(
+    first: impl FnOnce() -> A,
+    second: impl FnOnce() -> B + Send,
+) -> (A, B) {
+    std::thread::scope(|scope| {
+        let second = scope.spawn(second);
+        let first = first();
+        let second = second
+            .join()
+            .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+        (first, second)
+    })
 }
