@@ -10,6 +10,10 @@
 //! * `sparse_leak`: the leak Jacobian of the state-feedback gain (issue 15: `m + r + 1` bordered
 //!   solves, here 2 + 1 + 1 in lockstep, and `O(m edges)`) against the design it belongs to, at
 //!   n = 10^5 (quick: 10^4); from 5e5 nodes one-shot, both timed in the same process;
+//! * `sparse_directed`: state feedback on a strongly connected directed Erdős–Rényi network (mean
+//!   degree 6) by products alone (Arnoldi on `L` and `L^T`, bordered GMRES), with each GMRES
+//!   preconditioner, at n = 10^4 (quick too), and one-shot at 10^5 (full only) with the GMRES
+//!   iterations of each;
 //! * a one-shot scaling report on stderr for every size (default 10^4, 10^5, 10^6; quick 10^4):
 //!   wall time of one design, peak resident memory (VmHWM), the certificate, and the growth
 //!   exponent `log(t2/t1) / log(n2/n1)` between consecutive sizes. Sizes of 5e5 and more are only
@@ -22,9 +26,12 @@ use std::time::Instant;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use obsblock_benches::{Family, bench_id, configure, group_settings, quick, sizes};
-use obsblock_graph::generate::{RoleOverlap, random_roles, watts_strogatz};
+use obsblock_graph::generate::{RoleOverlap, erdos_renyi, random_roles, watts_strogatz};
 use obsblock_graph::{Network, Rng, Roles};
-use obsblock_sparse::{SparseDesign, SparseModeChoice, SparseParams, SparsePlant};
+use obsblock_sparse::{
+    GmresParams, Preconditioner, SolverPath, SparseDesign, SparseModeChoice, SparseParams,
+    SparsePlant, SparseStateFeedback,
+};
 
 const FULL: [usize; 3] = [10_000, 100_000, 1_000_000];
 const QUICK: [usize; 1] = [10_000];
@@ -192,9 +199,72 @@ fn sparse_leak(c: &mut Criterion) {
     group.finish();
 }
 
+/// A strongly connected directed Erdős–Rényi network of mean degree 6 with 4 actuators (its
+/// slowest nontrivial mode may be a complex pair, which needs `2m = 4`) and 2 compromised nodes.
+fn directed_plant(n: usize) -> SparsePlant {
+    let mut rng = Rng::seed_from_u64(0xD1_2EC7 ^ n as u64);
+    let net = erdos_renyi(&mut rng, n, 6 * n, true, true).expect("valid Erdos-Renyi parameters");
+    let roles = random_roles(&mut rng, &net, 4, 0, 2, RoleOverlap::Disjoint).expect("roles fit");
+    plant(&net, &roles)
+}
+
+/// The directed design with GMRES preconditioned by `preconditioner`.
+fn directed_design(
+    plant: &SparsePlant,
+    preconditioner: Preconditioner,
+) -> (SparseDesign, SparseStateFeedback) {
+    let params = SparseParams {
+        path: SolverPath::Krylov,
+        gmres: GmresParams {
+            preconditioner,
+            ..GmresParams::default()
+        },
+        ..SparseParams::default()
+    };
+    let design = SparseDesign::new(plant.clone(), &params).expect("directed design");
+    let sf = design.state_feedback().expect("state feedback");
+    assert!(sf.certificate.passes(1e-9), "{:?}", sf.certificate);
+    (design, sf)
+}
+
+fn sparse_directed(c: &mut Criterion) {
+    let preconditioners = [
+        ("jacobi", Preconditioner::Jacobi),
+        ("gauss-seidel", Preconditioner::SymmetricGaussSeidel),
+    ];
+    if !quick() {
+        let n = 100_000;
+        let plant = directed_plant(n);
+        for (name, preconditioner) in preconditioners {
+            let start = Instant::now();
+            let (design, sf) = directed_design(&plant, preconditioner);
+            eprintln!(
+                "sparse_directed one-shot er-{n} {name}: {:.2} s, {} Arnoldi products, {} GMRES \
+                 iterations, ||F2|| {:.9}, blocked residual {:.1e}",
+                start.elapsed().as_secs_f64(),
+                design.modes.work,
+                design.step.solve_iterations,
+                sf.gain.frobenius_norm(),
+                sf.certificate.blocked_residual
+            );
+        }
+    }
+    let mut group = c.benchmark_group("sparse_directed");
+    let n = 10_000;
+    group_settings(&mut group, n);
+    let plant = directed_plant(n);
+    for (name, preconditioner) in preconditioners {
+        group.bench_function(bench_id(name, Some(Family::ErdosRenyi), n), |b| {
+            b.iter(|| black_box(directed_design(&plant, preconditioner)))
+        });
+    }
+    group.finish();
+}
+
 criterion_group!(
     name = benches;
     config = configure(Criterion::default());
-    targets = sparse_state_feedback, sparse_output_feedback, sparse_several_modes, sparse_leak
+    targets = sparse_state_feedback, sparse_output_feedback, sparse_several_modes, sparse_leak,
+        sparse_directed
 );
 criterion_main!(benches);
