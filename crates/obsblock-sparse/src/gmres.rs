@@ -53,12 +53,13 @@ pub struct GmresParams {
 /// so the residual GMRES minimises and certifies is the true one either way).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Preconditioner {
-    /// `diag(L) - lambda`: one streaming pass, parallel.
+    /// `diag(L) - lambda`: one streaming pass over the vector.
     Jacobi,
     /// `(D + E) D^{-1} (D + F)` of `L - lambda I = D + E + F` in node order: a forward and a
-    /// backward sweep over `L`'s entries, sequential, about the bytes of two products. On random
-    /// directed networks it takes several times fewer iterations than Jacobi (3.7 times fewer for
-    /// the null-space solves at 10^5 nodes).
+    /// backward sweep over `L`'s entries, sequential (one core). On random directed networks it
+    /// takes several times fewer iterations than Jacobi (3.4 times fewer for a 10^5-node
+    /// design's bordered solves, 4.3 at 10^6), and each costs more (at 10^6 nodes the sweeps
+    /// were 30% of the GMRES phase).
     #[default]
     SymmetricGaussSeidel,
 }
