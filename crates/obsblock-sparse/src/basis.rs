@@ -28,6 +28,8 @@ pub(crate) fn norm_of<T: Scalar>(a: &[T]) -> f64 {
     if a.len() >= crate::kernel::PAR_CHUNK {
         a.par_chunks(crate::kernel::PAR_CHUNK)
             .map(squares)
+            .collect::<Vec<f64>>()
+            .iter()
             .sum::<f64>()
             .sqrt()
     } else {

@@ -410,7 +410,9 @@ impl<T: Scalar> Preconditioned<T> for BorderedOperator<'_, T> {
             ys.par_chunks_mut(chunk)
                 .enumerate()
                 .map(|(b, y)| rows(b * chunk, y))
-                .reduce(T::zero, |a, b| a + b)
+                .collect::<Vec<T>>()
+                .into_iter()
+                .fold(T::zero(), |a, b| a + b)
         } else {
             rows(0, ys)
         };

@@ -187,12 +187,15 @@ pub(crate) fn diagonal(a: &obsblock_graph::CsrMatrix) -> Vec<f64> {
         .collect()
 }
 
-/// Dot product, parallel for long vectors.
+/// Dot product, parallel for long vectors (the chunks' sums added in order, so a run repeats
+/// exactly).
 pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     if a.len() >= PAR_CHUNK {
         a.par_chunks(PAR_CHUNK)
             .zip(b.par_chunks(PAR_CHUNK))
             .map(|(x, y)| x.iter().zip(y).map(|(p, q)| p * q).sum::<f64>())
+            .collect::<Vec<f64>>()
+            .iter()
             .sum()
     } else {
         a.iter().zip(b).map(|(p, q)| p * q).sum()

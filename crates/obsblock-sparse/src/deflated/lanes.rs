@@ -52,7 +52,9 @@ impl<const N: usize> Lanes<N> {
 }
 
 /// `sum over row chunks of f(chunk)` (element-wise over the returned vectors of equal length),
-/// parallel over chunks of [`PAR_CHUNK`] rows for long vectors.
+/// parallel over chunks of [`PAR_CHUNK`] rows for long vectors, the chunks' sums added in row
+/// order: a reduction tree that followed rayon's work splitting made two runs of one design
+/// differ (850 and 851 CG steps at 10^6 nodes).
 pub(crate) fn reduce_rows(n: usize, f: impl Fn(Range<usize>) -> Vec<f64> + Sync) -> Vec<f64> {
     if n < PAR_CHUNK {
         return f(0..n);
@@ -60,7 +62,9 @@ pub(crate) fn reduce_rows(n: usize, f: impl Fn(Range<usize>) -> Vec<f64> + Sync)
     (0..n.div_ceil(PAR_CHUNK))
         .into_par_iter()
         .map(|b| f(b * PAR_CHUNK..((b + 1) * PAR_CHUNK).min(n)))
-        .reduce_with(|mut a, b| {
+        .collect::<Vec<Vec<f64>>>()
+        .into_iter()
+        .reduce(|mut a, b| {
             a.iter_mut().zip(&b).for_each(|(x, y)| *x += y);
             a
         })
@@ -136,7 +140,9 @@ pub(crate) fn update_pair_rows<const N: usize>(
         .zip(b.par_chunks_mut(PAR_CHUNK))
         .enumerate()
         .map(|(k, (x, y))| chunk(k * PAR_CHUNK, x, y))
-        .reduce(Lanes::default, |p, q| p + q)
+        .collect::<Vec<_>>()
+        .into_iter()
+        .fold(Lanes::default(), |p, q| p + q)
         .0
 }
 
