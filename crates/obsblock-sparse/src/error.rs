@@ -141,12 +141,13 @@ impl fmt::Display for SparseError {
                 restart,
             } => write!(
                 f,
-                "{what} stagnated: restarted GMRES({restart}) reached a relative residual of {residual:.2e} after {iterations} iterations and, at its rate \
-                 over its last cycles, would not reach its goal within its iteration limit; the \
-                 bordered matrix at lambda_p is too ill-conditioned for it (many slow modes crowding \
-                 near lambda_p, as in random directed networks of 10^6 nodes): use the LU where its \
-                 factors fit (--solver lu, SolverPath::Lu), or a larger restart, more kept \
-                 corrections or the other preconditioner (SparseParams::gmres)"
+                "{what} stagnated: restarted GMRES({restart}) reached a relative residual of \
+                 {residual:.2e} after {iterations} iterations and, at its rate over its last cycles, \
+                 would not reach its goal within its iteration limit; the bordered matrix at \
+                 lambda_p is too ill-conditioned for it (many slow modes crowding near lambda_p, as \
+                 in random directed networks of 10^6 nodes): use the LU where its factors fit \
+                 (--solver lu, SolverPath::Lu), or a larger restart, more kept corrections or the \
+                 other preconditioner (SparseParams::gmres)"
             ),
             Self::Factorization { reason } => write!(f, "sparse factorization failed: {reason}"),
             Self::SingularSensing {
