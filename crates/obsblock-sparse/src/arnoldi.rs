@@ -9,7 +9,8 @@
 //!   Krylov space of `L` finds them: a directed Erdős–Rényi network of 10^4 nodes took 141 s
 //!   for `obsblock check` by shift-invert and 1.1 s by products (BENCHMARKS.md).
 //!
-//! The two runs go in parallel. Real arithmetic throughout, so conjugate pairs come out exactly
+//! The two runs go in parallel; a design by products runs the one on `L` alone
+//! ([`SparseModes::has_left`]). Real arithmetic throughout, so conjugate pairs come out exactly
 //! conjugate and real eigenvalues exactly real, as on the dense path.
 //!
 //! The basis grows to `m` vectors; when the wanted Ritz pairs have not converged, the run
@@ -127,11 +128,12 @@ impl Transform<'_> {
 /// a directed `L` to full tolerance, the others to `window_tolerance` (a design's window above
 /// `lambda_p`: in the crowded low spectrum of a random directed network the last mode takes
 /// most of the products, 2.3 times as many for three modes as for two at 10^5 nodes).
-/// Unsorted, and with `ordered` still to be set by the caller.
+/// Without `left_vectors`, a directed `L` gets the run on `L` alone and no left vectors
+/// ([`SparseModes::has_left`]). Unsorted, and with `ordered` still to be set by the caller.
 pub(crate) fn products_modes(
     plant: &SparsePlant,
     (k, accurate): (usize, usize),
-    window_tolerance: f64,
+    (window_tolerance, left_vectors): (f64, bool),
     params: &ArnoldiParams,
 ) -> Result<SparseModes, SparseError> {
     if plant.is_symmetric() {
@@ -150,10 +152,17 @@ pub(crate) fn products_modes(
         window: k,
         window_tolerance,
     };
-    let (right, left) = right_and_left(plant, Transform::Products, required, k, params);
+    let (right, left) = if left_vectors {
+        let (right, left) = right_and_left(plant, Transform::Products, required, k, params);
+        (right?, Some(left?))
+    } else {
+        let extra = (k + 1).min(plant.node_count());
+        let right = run(plant, Transform::Products, required, extra, false, params)?;
+        (right, None)
+    };
     paired_modes(
         plant,
-        (right?, left?),
+        (right, left),
         required,
         params,
         EigenMethod::Arnoldi,
@@ -184,9 +193,9 @@ pub(crate) fn shift_invert_modes(
         let (r, l) = right_and_left(plant, transform, Required::all(k), k, params);
         (r?, Some(l?))
     };
-    let Some(left) = left else {
+    if left.is_none() {
         return Ok(symmetric_modes(right, EigenMethod::ShiftInvert));
-    };
+    }
     paired_modes(
         plant,
         (right, left),
@@ -247,10 +256,11 @@ fn symmetric_modes(right: Run, method: EigenMethod) -> SparseModes {
 /// The modes of a non-symmetric `L` from its right and left runs: each right eigenvalue paired
 /// with the nearest unused left one (`what` names the failure when one has no partner), the
 /// extra (`k+1`-th) mode only when it converged (to the last wanted mode's tolerance) and pairs,
-/// and a complex mode whose conjugate fell outside the window dropped.
+/// and a complex mode whose conjugate fell outside the window dropped. Without a left run, the
+/// right run's modes by the same rules, with no left vectors (zero columns, infinite residuals).
 fn paired_modes(
     plant: &SparsePlant,
-    (right, left): (Run, Run),
+    (right, left): (Run, Option<Run>),
     required: Required,
     params: &ArnoldiParams,
     method: EigenMethod,
@@ -263,38 +273,49 @@ fn paired_modes(
     } else {
         params.tolerance
     };
+    let scale = plant.scale().max(1.0);
+    let left_residual =
+        |j: Option<usize>| j.map_or(0.0, |j| left.as_ref().map_or(0.0, |l| l.residuals[j]));
     // Pair each right eigenvalue with the nearest unused left one; the extra (k+1-th) mode
     // only when it converged and pairs.
-    let scale = plant.scale().max(1.0);
-    let mut used = vec![false; left.values.len()];
-    let mut chosen: Vec<(usize, usize)> = Vec::new();
+    let mut used = vec![false; left.as_ref().map_or(0, |l| l.values.len())];
+    let mut chosen: Vec<(usize, Option<usize>)> = Vec::new();
     for (c, &z) in right.values.iter().enumerate() {
-        let best = (0..left.values.len())
-            .filter(|&j| !used[j])
-            .min_by(|&a, &b| {
-                (left.values[a] - z)
-                    .norm()
-                    .total_cmp(&(left.values[b] - z).norm())
-            });
-        // A window mode's values agree only to about its residuals.
-        let close = |j: usize| {
-            let loose = 10.0 * (right.residuals[c] + left.residuals[j]) * plant.scale();
-            (left.values[j] - z).norm() <= 1e-6 * scale + loose
+        let paired = match &left {
+            None => Ok(None),
+            Some(left) => {
+                let best = (0..left.values.len())
+                    .filter(|&j| !used[j])
+                    .min_by(|&a, &b| {
+                        (left.values[a] - z)
+                            .norm()
+                            .total_cmp(&(left.values[b] - z).norm())
+                    });
+                // A window mode's values agree only to about its residuals.
+                let close = |j: usize| {
+                    let loose = 10.0 * (right.residuals[c] + left.residuals[j]) * plant.scale();
+                    (left.values[j] - z).norm() <= 1e-6 * scale + loose
+                };
+                best.filter(|&j| close(j))
+                    .map(Some)
+                    .ok_or(best.map_or(f64::INFINITY, |j| (left.values[j] - z).norm()))
+            }
         };
-        let paired = best.filter(|&j| close(j));
         match paired {
-            Some(j)
-                if c < k || right.residuals[c].max(left.residuals[j]) <= 10.0 * last_tolerance =>
-            {
-                used[j] = true;
+            Ok(j) if c < k || right.residuals[c].max(left_residual(j)) <= 10.0 * last_tolerance => {
+                if let Some(j) = j {
+                    used[j] = true;
+                }
                 chosen.push((c, j));
             }
-            _ if c >= k => {}
-            _ => {
+            // The extra mode, not converged or not paired: left out.
+            Ok(_) => {}
+            Err(_) if c >= k => {}
+            Err(residual) => {
                 return Err(SparseError::NotConverged {
                     what,
-                    iterations: left.solves + right.solves,
-                    residual: best.map_or(f64::INFINITY, |j| (left.values[j] - z).norm()),
+                    iterations: right.solves + left.as_ref().map_or(0, |l| l.solves),
+                    residual,
                 });
             }
         }
@@ -307,23 +328,36 @@ fn paired_modes(
                 .iter()
                 .any(|&(d, _)| d != c && (right.values[d] - z.conj()).norm() <= 1e-6 * scale)
     };
-    let chosen: Vec<(usize, usize)> = chosen
+    let chosen: Vec<(usize, Option<usize>)> = chosen
         .iter()
         .copied()
         .filter(|&(c, _)| has_partner(c))
         .collect();
+    let left_column = |r: usize, j: Option<usize>| match (&left, j) {
+        (Some(left), Some(j)) => left.vectors[(r, j)],
+        _ => C64::new(0.0, 0.0),
+    };
     Ok(SparseModes {
         values: chosen.iter().map(|&(c, _)| right.values[c]).collect(),
         right: DMatrix::from_fn(n, chosen.len(), |r, i| right.vectors[(r, chosen[i].0)]),
-        left: DMatrix::from_fn(n, chosen.len(), |r, i| left.vectors[(r, chosen[i].1)]),
+        left: DMatrix::from_fn(n, chosen.len(), |r, i| left_column(r, chosen[i].1)),
         symmetric: false,
         residuals: chosen.iter().map(|&(c, _)| right.residuals[c]).collect(),
-        left_residuals: chosen.iter().map(|&(_, j)| left.residuals[j]).collect(),
+        left_residuals: chosen
+            .iter()
+            .map(|&(_, j)| {
+                if left.is_some() {
+                    left_residual(j)
+                } else {
+                    f64::INFINITY
+                }
+            })
+            .collect(),
         accurate: chosen
             .iter()
-            .take_while(|&&(c, j)| right.residuals[c].max(left.residuals[j]) <= params.tolerance)
+            .take_while(|&&(c, j)| right.residuals[c].max(left_residual(j)) <= params.tolerance)
             .count(),
-        work: right.solves + left.solves,
+        work: right.solves + left.as_ref().map_or(0, |l| l.solves),
         method,
         ordered: chosen.len(),
         real_vectors: None,

@@ -9,13 +9,18 @@
 //!   10^5 nodes, mean degree 6, about 90 iterations per null-space solve with the sweeps, 330
 //!   with Jacobi).
 //!
-//! Why refine: Arnoldi stops at a residual of about `1e-13 * scale`, and on a non-normal `L` the
-//! gain amplifies that (a directed 2000-node network with `||F2|| = 249` turned a `2.6e-13` error
-//! in `lambda_p` into `9e-9` in `F2`; the dense path, backward stable, was at `1e-11`). One Newton
-//! step on the eigenpair, with `K` kept fixed (the chord method: `K`'s `lambda` is off by the
-//! Arnoldi error, which slows the step by a factor of that error over the gap, nothing more),
-//! brings both residuals to rounding level; the null-space solves are then made against the
-//! refined eigenpair (by iterative refinement with the LU, or GMRES on the refined `K`).
+//! Why refine: shift-invert Arnoldi stops at a residual of about `1e-13 * scale`, and on a
+//! non-normal `L` the gain amplifies that (a directed 2000-node network with `||F2|| = 249` turned
+//! a `2.6e-13` error in `lambda_p` into `9e-9` in `F2`; the dense path, backward stable, was at
+//! `1e-11`). With the LU, one Newton step on the eigenpair, with `K` kept fixed (the chord method:
+//! `K`'s `lambda` is off by the Arnoldi error, which slows the step by a factor of that error
+//! over the gap, nothing more), brings both residuals to rounding level. GMRES forms `K` afresh at
+//! every step for nothing, so its steps are Newton's own and converge quadratically, each solved
+//! only as far as the square of the residual it starts from. By products, a design runs Arnoldi
+//! on `L` alone and gets the blocked mode's left vector from one transposed solve with `K`
+//! bordered by `conj(v)` (`left_eigenvector`), before the Newton steps. The null-space solves are
+//! then made against the refined eigenpair (by iterative refinement with the LU, or GMRES on the
+//! refined `K`).
 //!
 //! `K` is nonsingular exactly when `lambda` is simple (`w^T v != 0`). A real `lambda` (and real
 //! `v`, `w`) is solved in real arithmetic by either method, so real designs stay exactly real.
@@ -128,10 +133,25 @@ impl<'a> BorderedSolver<'a> {
     /// Solve `K X = B` (`transpose`: `K^T X = B`) in place, `b` column-major with `n + 1` rows;
     /// GMRES stops at a residual of `floor` when that is above its own goal.
     fn solve(&self, b: &mut [C64], transpose: bool, floor: f64) -> Result<(), SparseError> {
+        self.solve_near(None, b, transpose, floor)
+    }
+
+    /// [`BorderedSolver::solve`], by GMRES with `K` formed at the eigenpair `at` when given
+    /// (forming it costs nothing); the LU's `K` stays at its own.
+    fn solve_near(
+        &self,
+        at: Option<&Eigenpair>,
+        b: &mut [C64],
+        transpose: bool,
+        floor: f64,
+    ) -> Result<(), SparseError> {
         let cols = b.len() / self.n;
         match &self.inverse {
             Inverse::Gmres { .. } => {
-                let pair = (self.lambda, &self.v, &self.w);
+                let pair = match at {
+                    Some(at) => (at.lambda, &at.right, &at.left),
+                    None => (self.lambda, &self.v, &self.w),
+                };
                 self.iterate(pair, b, transpose, floor)?;
             }
             Inverse::Complex(lu) => lu.solve_in_place(b, cols, transpose)?,
@@ -174,7 +194,9 @@ impl<'a> BorderedSolver<'a> {
     }
 
     /// Refine mode `p` of `modes` (and its conjugate) in place by Newton steps with this solver,
-    /// which must have been formed at the mode's current value and vectors.
+    /// which must have been formed at the mode's current value and vectors; a mode without a
+    /// left vector ([`SparseModes::has_left`]) gets one first, from a solver formed with
+    /// `w = conj(v)` ([`BorderedSolver::left_eigenvector`]).
     pub(crate) fn refine_mode(&self, modes: &mut SparseModes, p: usize) -> Result<(), SparseError> {
         let plant = self.plant;
         let owned;
@@ -192,8 +214,15 @@ impl<'a> BorderedSolver<'a> {
             residual: modes.residuals[p],
             left_residual: modes.left_residuals[p],
         };
+        if !modes.has_left(p) {
+            // Alone, not alongside the right vector's first correction: that one takes a third
+            // of the iterations, and the pair would share the cores for the whole of the longer.
+            let left = self.left_eigenvector()?;
+            let real = pair.lambda.im == 0.0;
+            pair = self.evaluate(transpose, pair.right.clone(), left, real, false);
+        }
         for _step in 0..NEWTON_STEPS {
-            let next = self.newton_step(plant, transpose, &pair, modes.symmetric)?;
+            let next = self.newton_step(transpose, &pair, modes.symmetric)?;
             let before = pair.residual.max(pair.left_residual);
             let after = next.residual.max(next.left_residual);
             if after >= before {
@@ -229,71 +258,116 @@ impl<'a> BorderedSolver<'a> {
         Ok(())
     }
 
-    /// One Newton step: the two-sided Rayleigh quotient, then `v += z` with
-    /// `K [z; mu] = [-(L - theta I) v; 0]` and `w += z'` with `K^T [z'; mu'] = [-(L^T - theta I) w; 0]`.
+    /// The unit left eigenvector at `lambda`, with no guess of it: formed with
+    /// `w = conj(v)`, `K^T [w; mu] = [0; 1]` reads `(L^T - lambda I) w + conj(v) mu = 0`,
+    /// `v^T w = 1`; multiplying the first rows by `v^T` gives `mu ||v||^2 = 0`, so `w` is the left
+    /// eigenvector, which `v^T w = 1` admits exactly when `lambda` is simple. One transposed
+    /// solve, in place of Arnoldi's run on `L^T` (a design needs the left vectors of its blocked
+    /// modes only).
+    fn left_eigenvector(&self) -> Result<DVector<C64>, SparseError> {
+        let n = self.n - 1;
+        let mut b = vec![C64::new(0.0, 0.0); self.n];
+        b[n] = C64::new(1.0, 0.0);
+        self.solve(&mut b, true, 0.0)?;
+        Ok(unit(b[..n].iter().copied()))
+    }
+
+    /// One Newton step: the two-sided Rayleigh quotient `theta`, then both sides'
+    /// [`BorderedSolver::corrected`] vectors (the right one alone for a symmetric `L`), `K` at
+    /// the current pair by GMRES (Newton's method) or at the solver's own by the LU (the chord
+    /// method).
     fn newton_step(
         &self,
-        plant: &SparsePlant,
         transpose: &Kernel,
         pair: &Eigenpair,
         symmetric: bool,
     ) -> Result<Eigenpair, SparseError> {
-        let n = plant.node_count();
-        let scale = plant.scale().max(f64::MIN_POSITIVE);
-        let (v, w) = (pair.right.as_slice(), pair.left.as_slice());
-        let mut lv = vec![C64::new(0.0, 0.0); n];
-        plant.apply_complex(v, &mut lv);
-        let theta = bilinear(w, &lv) / bilinear(w, v);
-        let theta = if pair.lambda.im == 0.0 {
-            C64::new(theta.re, 0.0)
+        let real = pair.lambda.im == 0.0;
+        let (theta, _) = self.quotient(&pair.right, &pair.left, real);
+        // The step need not be more accurate than the residual it aims at: the square of the
+        // current one (inexact Newton), or rounding.
+        let floor = self.floor(pair.residual.max(pair.left_residual));
+        let (right, left) = if symmetric {
+            let right = self.corrected(pair, theta, None, floor)?;
+            (right.clone(), right)
         } else {
-            theta
-        };
-        let mut rhs: Vec<C64> = lv.iter().zip(v).map(|(a, b)| -(a - b * theta)).collect();
-        rhs.push(C64::new(0.0, 0.0));
-        // The step need not be more accurate than the residual it aims at.
-        let floor = NEWTON_TARGET * scale;
-        let left = if symmetric {
-            self.solve(&mut rhs, false, floor)?;
-            None
-        } else {
-            let mut lw = vec![C64::new(0.0, 0.0); n];
-            transpose.apply(w, &mut lw);
-            let mut left: Vec<C64> = lw.iter().zip(w).map(|(a, b)| -(a - b * theta)).collect();
-            left.push(C64::new(0.0, 0.0));
-            let (done, left_done) = alongside(
-                || self.solve(&mut rhs, false, floor),
-                || self.solve(&mut left, true, floor),
+            let (right, left) = alongside(
+                || self.corrected(pair, theta, None, floor),
+                || self.corrected(pair, theta, Some(transpose), floor),
             );
-            done?;
-            left_done?;
-            Some(unit(w.iter().zip(&left).map(|(a, b)| a + b)))
+            (right?, left?)
         };
-        let right = unit(v.iter().zip(&rhs).map(|(a, b)| a + b));
-        let left = left.unwrap_or_else(|| right.clone());
-        // The new pair's quotient and residuals.
-        plant.apply_complex(right.as_slice(), &mut lv);
-        let lambda = bilinear(left.as_slice(), &lv) / bilinear(left.as_slice(), right.as_slice());
-        let lambda = if pair.lambda.im == 0.0 {
-            C64::new(lambda.re, 0.0)
+        Ok(self.evaluate(transpose, right, left, real, symmetric))
+    }
+
+    /// The absolute residual a Newton correction from relative residual `r` is solved to.
+    fn floor(&self, r: f64) -> f64 {
+        NEWTON_TARGET.max(r * r) * self.plant.scale().max(f64::MIN_POSITIVE)
+    }
+
+    /// The two-sided Rayleigh quotient `w^T L v / w^T v` (real for a real mode), and `L v`.
+    fn quotient(&self, v: &DVector<C64>, w: &DVector<C64>, real: bool) -> (C64, Vec<C64>) {
+        let mut lv = vec![C64::new(0.0, 0.0); v.len()];
+        self.plant.apply_complex(v.as_slice(), &mut lv);
+        let theta = bilinear(w.as_slice(), &lv) / bilinear(w.as_slice(), v.as_slice());
+        (if real { C64::new(theta.re, 0.0) } else { theta }, lv)
+    }
+
+    /// Newton's correction of one side of `pair` at `theta`, unit: `v + z` with
+    /// `K [z; mu] = [-(L - theta I) v; 0]`, or (`transpose` given, `L^T` by it) `w + z'` with
+    /// `K^T [z'; mu'] = [-(L^T - theta I) w; 0]`, each solved to the absolute residual `floor`.
+    fn corrected(
+        &self,
+        pair: &Eigenpair,
+        theta: C64,
+        transpose: Option<&Kernel>,
+        floor: f64,
+    ) -> Result<DVector<C64>, SparseError> {
+        let x = if transpose.is_some() {
+            &pair.left
         } else {
-            lambda
+            &pair.right
         };
-        let residual = residual_norm(&lv, right.as_slice(), lambda) / scale;
+        let mut lx = vec![C64::new(0.0, 0.0); x.len()];
+        match transpose {
+            Some(t) => t.apply(x.as_slice(), &mut lx),
+            None => self.plant.apply_complex(x.as_slice(), &mut lx),
+        }
+        let mut rhs: Vec<C64> = lx
+            .iter()
+            .zip(x.iter())
+            .map(|(a, b)| -(a - b * theta))
+            .collect();
+        rhs.push(C64::new(0.0, 0.0));
+        self.solve_near(Some(pair), &mut rhs, transpose.is_some(), floor)?;
+        Ok(unit(x.iter().zip(&rhs).map(|(a, b)| a + b)))
+    }
+
+    /// The eigenpair of these unit vectors: their quotient and both residuals.
+    fn evaluate(
+        &self,
+        transpose: &Kernel,
+        right: DVector<C64>,
+        left: DVector<C64>,
+        real: bool,
+        symmetric: bool,
+    ) -> Eigenpair {
+        let scale = self.plant.scale().max(f64::MIN_POSITIVE);
+        let (lambda, mut lx) = self.quotient(&right, &left, real);
+        let residual = residual_norm(&lx, right.as_slice(), lambda) / scale;
         let left_residual = if symmetric {
             residual
         } else {
-            let mut lw = vec![C64::new(0.0, 0.0); n];
-            transpose.apply(left.as_slice(), &mut lw);
-            residual_norm(&lw, left.as_slice(), lambda) / scale
+            transpose.apply(left.as_slice(), &mut lx);
+            residual_norm(&lx, left.as_slice(), lambda) / scale
         };
-        Ok(Eigenpair {
+        Eigenpair {
             lambda,
             right,
             left,
             residual,
             left_residual,
-        })
+        }
     }
 
     /// The `q - 1` particular solutions `(L - lambda I) x_j = -B u_j`, `v^H x_j = 0`, against the

@@ -5,8 +5,10 @@
 //! Which solver runs ([`SolverPath`]):
 //! * by products alone ([`SolverPath::Krylov`]), for a mode by index: on a symmetric `L`,
 //!   thick-restart Lanczos for the slowest modes and deflated conjugate gradients for the
-//!   bordered solves; on a directed `L`, thick-restart Arnoldi on `L` and `L^T` and
-//!   Gauss–Seidel-preconditioned GMRES ([`crate::bordered`]). `O(nnz + m n)` memory, so it reaches a
+//!   bordered solves; on a directed `L`, thick-restart Arnoldi on `L`, and
+//!   Gauss–Seidel-preconditioned GMRES ([`crate::bordered`]) for the blocked modes' left
+//!   vectors (one transposed solve each, in place of Arnoldi on `L^T`: at 10^6 nodes that run
+//!   took as long as the one on `L`, beside it), their Newton steps and the null-space solves. `O(nnz + m n)` memory, so it reaches a
 //!   million nodes on small-world networks and random directed ones, whose LU factors fill in.
 //! * by factorizations ([`SolverPath::Lu`]), for any mode (a target value needs it):
 //!   shift-invert Arnoldi on a sparse LU of `L - sigma I` and a sparse LU of the bordered matrix,
@@ -261,7 +263,7 @@ impl SparseDesign {
         // A directed L has no residual bound on its eigenvalues' errors (`separation` is the
         // plain gap): its window counts as close within its own residuals, with room to spare.
         let loose = (modes.accurate..modes.len())
-            .map(|j| modes.residuals[j].max(modes.left_residuals[j]))
+            .map(|j| modes.worst_residual(j))
             .fold(0.0, f64::max)
             * plant.scale();
         let close = |modes: &SparseModes, i: usize| {
@@ -275,7 +277,7 @@ impl SparseDesign {
         if modes.accurate < modes.len() && blocked.iter().any(|&i| close(&modes, i)) {
             // A close neighbour within the window's residual bound: compute it accurately.
             eigen.lanczos.accurate = None;
-            modes = SparseModes::compute(&plant, window, &eigen)?;
+            modes = SparseModes::compute_sides(&plant, window, &eigen, false)?;
         }
         obsblock_assign::distinct_modes(&modes, &blocked)?;
         obsblock_graph::progress::report(|| {
@@ -446,10 +448,18 @@ fn block_mode(
     let bordered = if krylov && plant.is_symmetric() {
         None
     } else {
-        let (v, w) = (modes.right_vector(p), modes.left_vector(p));
+        let v = modes.right_vector(p);
+        // Without a left vector, `conj(v)` borders `K` (see `refine_mode`).
+        let w = if modes.has_left(p) {
+            modes.left_vector(p)
+        } else {
+            v.map(|z| z.conj())
+        };
         let gmres = krylov.then_some(params.gmres);
         let solver = BorderedSolver::new(plant, modes.values[p], (&v, &w), gmres)?;
+        let (before, gap) = (modes.values[p], modes.gap(p));
         solver.refine_mode(modes, p)?;
+        refined_within(modes, p, (before, gap), params.eigen.arnoldi.tolerance)?;
         Some(solver)
     };
     let lambda = modes.values[p];
@@ -480,6 +490,30 @@ fn block_mode(
         solve_residual,
         solve_iterations,
     )
+}
+
+/// Mode `p` after its Newton steps, which started from the eigensolver's value `before` at
+/// distance `gap` from the other computed modes: both residuals within `tolerance` (the left one
+/// may have started from a bordered solve, not the eigensolver) and moved less than a quarter of
+/// `gap`, so still the mode the eigensolver found; or why not.
+pub(crate) fn refined_within(
+    modes: &SparseModes,
+    p: usize,
+    (before, gap): (C64, f64),
+    tolerance: f64,
+) -> Result<(), SparseError> {
+    let residual = modes.worst_residual(p);
+    let moved = (modes.values[p] - before).norm();
+    if residual <= tolerance && moved <= 0.25 * gap {
+        return Ok(());
+    }
+    Err(SparseError::RefinementFailed {
+        lambda: before,
+        residual,
+        tolerance,
+        moved,
+        gap,
+    })
 }
 
 /// Whether a design with `params` runs by products alone (else by factorizations), by the rule
@@ -598,7 +632,7 @@ fn choose_mode(
                 });
             }
             let window = slowest(needed_for(i), &mut eigen);
-            let modes = SparseModes::compute(plant, window, &eigen)?;
+            let modes = SparseModes::compute_sides(plant, window, &eigen, false)?;
             if i >= modes.len() {
                 return Err(SparseError::NoSuchMode {
                     index: i + 1,
@@ -622,7 +656,7 @@ fn choose_mode(
             let mut guess = 1.min(n - 1);
             loop {
                 let window = slowest(needed_for(guess), &mut eigen);
-                let modes = SparseModes::compute(plant, window, &eigen)?;
+                let modes = SparseModes::compute_sides(plant, window, &eigen, false)?;
                 // The last computed mode's upper neighbour is unknown, unless it is mode n.
                 let usable = if modes.len() == n { n } else { modes.len() - 1 };
                 let found =

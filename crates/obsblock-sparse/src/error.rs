@@ -72,6 +72,20 @@ pub enum SparseError {
         /// Basis vectors per cycle ([`crate::GmresParams::restart`]).
         restart: usize,
     },
+    /// The Newton steps on a blocked mode's eigenpair (by products on a directed `L`) did not
+    /// reach the eigensolver's tolerance, or moved the eigenvalue towards another mode.
+    RefinementFailed {
+        /// The eigenvalue before the Newton steps.
+        lambda: obsblock_linalg::C64,
+        /// Relative residual reached (the larger of right and left).
+        residual: f64,
+        /// The tolerance it had to meet ([`crate::ArnoldiParams::tolerance`]).
+        tolerance: f64,
+        /// How far the steps moved the eigenvalue.
+        moved: f64,
+        /// Its distance to the nearest other computed mode before the steps.
+        gap: f64,
+    },
     /// A sparse factorization failed (exactly singular shifted matrix, out of memory).
     Factorization {
         /// What failed.
@@ -148,6 +162,21 @@ impl fmt::Display for SparseError {
                  in random directed networks of 10^6 nodes): use the LU where its factors fit \
                  (--solver lu, SolverPath::Lu), or a larger restart, more kept corrections or the \
                  other preconditioner (SparseParams::gmres)"
+            ),
+            Self::RefinementFailed {
+                lambda,
+                residual,
+                tolerance,
+                moved,
+                gap,
+            } => write!(
+                f,
+                "Newton steps on the eigenpair of {} reached a relative residual of {residual:.2e} \
+                 (goal {tolerance:.1e}) and moved the eigenvalue by {moved:.2e}, against a gap of \
+                 {gap:.2e} to the nearest other computed mode (at most a quarter of it is allowed); \
+                 compute the modes to full accuracy before refining (ArnoldiParams::refine_tolerance \
+                 equal to ArnoldiParams::tolerance)",
+                fmt_c(*lambda)
             ),
             Self::Factorization { reason } => write!(f, "sparse factorization failed: {reason}"),
             Self::SingularSensing {

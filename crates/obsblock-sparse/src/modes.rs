@@ -61,6 +61,8 @@ pub struct SparseModes {
     /// Unit right eigenvectors (n x k).
     pub right: DMatrix<C64>,
     /// Unit left eigenvectors (n x k), `w^T L = lambda w^T`; equal to `right` for symmetric `L`.
+    /// A design by products on a directed `L` computes only its blocked modes' left vectors (by
+    /// bordered solves, [`SparseModes::has_left`]); the other columns are zero.
     pub left: DMatrix<C64>,
     /// `L` is symmetric (real modes, `w = v`).
     pub symmetric: bool,
@@ -70,7 +72,8 @@ pub struct SparseModes {
     /// window above them to a looser one ([`LanczosParams::window_tolerance`]), good for gap
     /// checks but not for gains or certificates.
     pub accurate: usize,
-    /// `||w^T L - lambda w^T|| / scale` per mode.
+    /// `||w^T L - lambda w^T|| / scale` per mode; infinite where the left vector was not
+    /// computed.
     pub left_residuals: Vec<f64>,
     /// Products with `L` (Lanczos) or solves with the LU (Arnoldi) spent.
     pub work: usize,
@@ -132,6 +135,19 @@ impl SparseModes {
         window: ModeWindow,
         params: &EigenParams,
     ) -> Result<Self, SparseError> {
+        Self::compute_sides(plant, window, params, true)
+    }
+
+    /// [`SparseModes::compute`]; with `left_vectors` false, Arnoldi by products on a directed
+    /// `L` runs on `L` alone and leaves the left vectors to the caller (a design computes those
+    /// of its blocked modes by bordered solves): half the products, and at 10^6 nodes the
+    /// other run's share of the memory bandwidth.
+    pub(crate) fn compute_sides(
+        plant: &SparsePlant,
+        window: ModeWindow,
+        params: &EigenParams,
+        left_vectors: bool,
+    ) -> Result<Self, SparseError> {
         let n = plant.node_count();
         let use_lanczos = match (params.method, window) {
             (EigenMethod::Lanczos, ModeWindow::Nearest { .. }) => {
@@ -148,7 +164,12 @@ impl SparseModes {
                 let k = k.min(n);
                 let accurate = params.lanczos.accurate.unwrap_or(k).min(k);
                 let window = params.lanczos.window_tolerance;
-                let mut modes = products_modes(plant, (k, accurate), window, &params.arnoldi)?;
+                let mut modes = products_modes(
+                    plant,
+                    (k, accurate),
+                    (window, left_vectors),
+                    &params.arnoldi,
+                )?;
                 modes.sort_like_dense();
                 if !modes.symmetric {
                     let edge =
@@ -235,6 +256,22 @@ impl SparseModes {
             return f64::NEG_INFINITY;
         }
         (reach * reach - sigma * sigma - rho * rho + c * c) / (2.0 * (c - sigma))
+    }
+
+    /// Whether mode `i`'s left vector was computed (always, but for a design by products on a
+    /// directed `L`, whose non-blocked modes have none).
+    pub fn has_left(&self, i: usize) -> bool {
+        self.left_residuals[i].is_finite()
+    }
+
+    /// The larger of mode `i`'s right and left residuals (the right one alone where the left
+    /// vector was not computed).
+    pub fn worst_residual(&self, i: usize) -> f64 {
+        if self.has_left(i) {
+            self.residuals[i].max(self.left_residuals[i])
+        } else {
+            self.residuals[i]
+        }
     }
 
     /// Keep the first `k` modes only (a grown window cut back to what was asked for).

@@ -434,3 +434,83 @@ fn further_modes_are_blocked_with_one_gain_and_bad_lists_are_refused() {
         "{twice}"
     );
 }
+
+#[test]
+fn a_mode_without_a_left_vector_gets_it_from_one_transposed_solve() {
+    use crate::bordered::BorderedSolver;
+    let (plant, params) = directed_er_by_products();
+    let window = ModeWindow::Slowest(6);
+    let both = SparseModes::compute(&plant, window, &params).unwrap();
+    let right = SparseModes::compute_sides(&plant, window, &params, false).unwrap();
+    // The same run on L, without the one on L^T.
+    assert_eq!(right.values, both.values);
+    assert!(right.work < both.work, "{} vs {}", right.work, both.work);
+    assert!((0..right.len()).all(|i| !right.has_left(i)));
+    assert_eq!(right.worst_residual(1), right.residuals[1]);
+    let complex = (1..right.len()).find(|&i| !right.is_real(i)).unwrap();
+    let real = (1..right.len()).find(|&i| right.is_real(i)).unwrap();
+    let solvers = [None, Some(crate::GmresParams::default())];
+    for (p, gmres) in [complex, real]
+        .into_iter()
+        .flat_map(|p| solvers.map(|g| (p, g)))
+    {
+        let mut modes = right.clone();
+        let v = modes.right_vector(p);
+        let border = v.map(|z| z.conj());
+        let solver = BorderedSolver::new(&plant, modes.values[p], (&v, &border), gmres).unwrap();
+        solver.refine_mode(&mut modes, p).unwrap();
+        assert!(modes.has_left(p));
+        assert!(
+            modes.worst_residual(p) < 1e-14,
+            "mode {p} ({gmres:?}): residuals {:e}, {:e}",
+            modes.residuals[p],
+            modes.left_residuals[p]
+        );
+        // The left vector of the run on L^T, up to a unit factor.
+        let (w, exact) = (modes.left_vector(p), both.left_vector(p));
+        let along = exact.dotc(&w).norm();
+        assert!((along - 1.0).abs() < 1e-10, "mode {p} ({gmres:?}): {along}");
+        if let Some(c) = modes.conjugate_of(p) {
+            assert_eq!(modes.left_vector(c), w.map(|z| z.conj()));
+        }
+    }
+}
+
+#[test]
+fn a_directed_design_by_products_computes_left_vectors_of_its_blocked_modes_only() {
+    use crate::{SolverPath, SparseDesign, SparseModeChoice, SparseParams};
+    let n = 2000;
+    let net = erdos_renyi(&mut Rng::seed_from_u64(7), n, 6 * n, true, true).unwrap();
+    // Mode 2 is complex: three actuators.
+    let plant = SparsePlant::from_network(&net, &[0, 1, 3], &[], &[2]).unwrap();
+    let params = SparseParams {
+        mode: SparseModeChoice::Index(1),
+        path: SolverPath::Krylov,
+        ..SparseParams::default()
+    };
+    let design = SparseDesign::new(plant, &params).unwrap();
+    let modes = &design.modes;
+    assert!(modes.has_left(1) && modes.worst_residual(1) <= params.eigen.arnoldi.tolerance);
+    let blocked = |i: usize| i == 1 || modes.conjugate_of(1) == Some(i);
+    assert!((0..modes.len()).all(|i| modes.has_left(i) == blocked(i)));
+    let sf = design.state_feedback().unwrap();
+    assert!(sf.certificate.passes(1e-9), "{:?}", sf.certificate);
+}
+
+#[test]
+fn newton_steps_that_leave_their_mode_or_miss_the_tolerance_are_refused() {
+    use crate::SparseError;
+    use crate::design::refined_within;
+    let (plant, params) = directed_er_by_products();
+    let modes = SparseModes::compute(&plant, ModeWindow::Slowest(4), &params).unwrap();
+    let (p, tolerance) = (1, params.arnoldi.tolerance);
+    let (lambda, gap) = (modes.values[p], modes.gap(p));
+    assert!(refined_within(&modes, p, (lambda, gap), tolerance).is_ok());
+    let far = lambda + C64::new(0.3 * gap, 0.0);
+    let err = refined_within(&modes, p, (far, gap), tolerance).unwrap_err();
+    assert!(matches!(err, SparseError::RefinementFailed { .. }), "{err}");
+    assert!(err.to_string().contains("a quarter of it"), "{err}");
+    let strict = 0.1 * modes.worst_residual(p);
+    let err = refined_within(&modes, p, (lambda, gap), strict).unwrap_err();
+    assert!(err.to_string().contains("Newton steps"), "{err}");
+}
