@@ -221,9 +221,13 @@ fn error_sum(y: &[f64], y_new: &[f64], part: &[f64], k7: &[f64], h: f64, tol: (f
     };
     let n = y_new.len();
     if n >= PARALLEL_LEN {
+        // The chunks' sums added in order, so a run repeats exactly (rayon's own `sum` follows
+        // its work stealing): the step size depends on this sum.
         (0..n.div_ceil(CHUNK))
             .into_par_iter()
             .map(|b| range(b * CHUNK, ((b + 1) * CHUNK).min(n)))
+            .collect::<Vec<f64>>()
+            .iter()
             .sum()
     } else {
         range(0, n)

@@ -21,20 +21,10 @@ impl<T> Scalar for T where
 {
 }
 
-/// Euclidean norm, parallel for long vectors.
+/// Euclidean norm, parallel for long vectors ([`crate::kernel::sum_blocks`]).
 pub(crate) fn norm_of<T: Scalar>(a: &[T]) -> f64 {
-    use rayon::prelude::*;
-    let squares = |x: &[T]| x.iter().map(|z| z.modulus_squared()).sum::<f64>();
-    if a.len() >= crate::kernel::PAR_CHUNK {
-        a.par_chunks(crate::kernel::PAR_CHUNK)
-            .map(squares)
-            .collect::<Vec<f64>>()
-            .iter()
-            .sum::<f64>()
-            .sqrt()
-    } else {
-        squares(a).sqrt()
-    }
+    let squares = |r: std::ops::Range<usize>| a[r].iter().map(|z| z.modulus_squared()).sum::<f64>();
+    crate::kernel::sum_blocks(a.len(), squares, |x, y| x + y).sqrt()
 }
 
 /// Orthonormal columns `v_0..v_{len-1}` of length `n`.

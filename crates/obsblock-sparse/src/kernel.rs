@@ -75,6 +75,30 @@ pub(crate) fn row_blocks<T: Send>(y: &mut [T], f: impl Fn(usize, &mut [T]) + Syn
     }
 }
 
+/// `f` over consecutive blocks of `PAR_CHUNK` rows of `0..n` on rayon's pool (or over all of
+/// them at once when shorter), the blocks' results added by `add` in row order, so a run repeats
+/// exactly: rayon's own `sum` and `reduce` combine along its work-splitting tree, which follows
+/// the stealing, and made two runs of one 10^6-node design differ (850 and 851 CG steps). The
+/// tidy test `parallel_reductions_in_order` keeps every parallel reduction in order.
+pub(crate) fn sum_blocks<S: Send>(
+    n: usize,
+    f: impl Fn(std::ops::Range<usize>) -> S + Sync,
+    add: impl Fn(S, S) -> S,
+) -> S {
+    if n < PAR_CHUNK {
+        return f(0..n);
+    }
+    let parts: Vec<S> = (0..n.div_ceil(PAR_CHUNK))
+        .into_par_iter()
+        .map(|b| f(b * PAR_CHUNK..((b + 1) * PAR_CHUNK).min(n)))
+        .collect();
+    let mut parts = parts.into_iter();
+    match parts.next() {
+        Some(first) => parts.fold(first, add),
+        None => f(0..0),
+    }
+}
+
 /// `first()` on this thread (whose progress lines reach the caller's listener; a pool thread's
 /// would reach nobody) and `second()` on another, at the same time. A panic in either goes on
 /// in the caller.

@@ -187,19 +187,16 @@ pub(crate) fn diagonal(a: &obsblock_graph::CsrMatrix) -> Vec<f64> {
         .collect()
 }
 
-/// Dot product, parallel for long vectors (the chunks' sums added in order, so a run repeats
-/// exactly).
+/// Dot product, parallel for long vectors ([`crate::kernel::sum_blocks`]).
 pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
-    if a.len() >= PAR_CHUNK {
-        a.par_chunks(PAR_CHUNK)
-            .zip(b.par_chunks(PAR_CHUNK))
-            .map(|(x, y)| x.iter().zip(y).map(|(p, q)| p * q).sum::<f64>())
-            .collect::<Vec<f64>>()
+    let part = |r: std::ops::Range<usize>| {
+        a[r.clone()]
             .iter()
-            .sum()
-    } else {
-        a.iter().zip(b).map(|(p, q)| p * q).sum()
-    }
+            .zip(&b[r])
+            .map(|(p, q)| p * q)
+            .sum::<f64>()
+    };
+    crate::kernel::sum_blocks(a.len(), part, |x, y| x + y)
 }
 
 /// `y += alpha x`, parallel for long vectors.

@@ -13,7 +13,11 @@
 //! * a `#[path = ...]` attribute (or an `include!` of Rust code) in `crates/`;
 //! * a PRNG other than `obsblock_graph::Rng` (`crates/obsblock-graph/src/rng.rs`);
 //! * an engine choice (a function returning `(Engine, String)`: the engine and why) outside
-//!   `crates/obsblock/src/pipeline/rules.rs`.
+//!   `crates/obsblock/src/pipeline/rules.rs`;
+//! * a rayon chain that reduces (`sum`, `product`, `reduce`, `fold`, ...) before it collects:
+//!   its partial results combine along the work-splitting tree, which follows the stealing, so
+//!   two runs of one design differ in the last bits (collect, then add in order, as
+//!   `obsblock_sparse`'s `kernel::sum_blocks` does).
 //!
 //! Known violations live in [`ALLOWED`], each with its reason. An entry that no longer matches
 //! anything fails its test too, so the list can only shrink. `the_checks_catch_planted_samples`
@@ -45,6 +49,8 @@ enum Check {
     /// Every automatic engine choice (design, check, simulate) lives in the pipeline's
     /// `rules.rs`, so the rules the user reads about are defined once, side by side.
     EngineRules,
+    /// Parallel reductions add their parts in order, so a run repeats exactly.
+    ParallelReductions,
 }
 
 /// The only file that may hold a sparse product loop.
@@ -136,6 +142,7 @@ tidy_tests! {
     no_debug_formatting_in_messages: DebugInMessages,
     no_bracketed_positions_in_messages: IndexInMessages,
     engine_choices_only_in_rules: EngineRules,
+    parallel_reductions_in_order: ParallelReductions,
 }
 
 /// Run `check` over the workspace, drop the allowed violations, and fail with the rest and with
@@ -203,6 +210,10 @@ impl Check {
             }
             Check::EngineRules => {
                 "engine choices live in crates/obsblock/src/pipeline/rules.rs: add the rule                  there beside the others and call it"
+            }
+            Check::ParallelReductions => {
+                "a parallel reduction adds its parts in order: collect them, then sum or fold the \
+                 Vec (rayon's sum, reduce and fold combine in an order that follows the stealing)"
             }
         }
     }
@@ -322,6 +333,7 @@ fn violations(check: Check, path: &str, text: &str) -> Vec<Violation> {
         Check::DebugInMessages => debug_in_messages(path, &tokenize(text)),
         Check::IndexInMessages => index_in_messages(path, &tokenize(text)),
         Check::EngineRules => engine_rules(path, &tokenize(text)),
+        Check::ParallelReductions => parallel_reductions(&tokenize(text)),
     };
     let lines: Vec<&str> = text.lines().collect();
     let mut out: Vec<Violation> = Vec::new();
@@ -832,6 +844,90 @@ fn engine_rules(path: &str, toks: &[Token]) -> Vec<Found> {
             )
         })
         .collect()
+}
+
+/// Rayon's entry points into a parallel iterator.
+const PARALLEL_SOURCES: &[&str] = &[
+    "par_iter",
+    "par_iter_mut",
+    "into_par_iter",
+    "par_chunks",
+    "par_chunks_mut",
+    "par_chunks_exact",
+    "par_windows",
+    "par_bridge",
+];
+/// Parallel-iterator methods that combine items along rayon's splitting tree.
+const TREE_REDUCTIONS: &[&str] = &[
+    "sum",
+    "product",
+    "reduce",
+    "reduce_with",
+    "try_reduce",
+    "try_reduce_with",
+    "fold",
+    "fold_with",
+    "try_fold",
+    "fold_chunks",
+];
+/// Methods that end the parallel chain without combining its items.
+const CHAIN_ENDS: &[&str] = &[
+    "collect",
+    "collect_into_vec",
+    "unzip",
+    "for_each",
+    "for_each_with",
+    "for_each_init",
+    "try_for_each",
+    "count",
+    "any",
+    "all",
+];
+
+/// (h) From a rayon entry point ([`PARALLEL_SOURCES`]), the method chain at its own bracket
+/// depth, up to the end of the statement or a method that ends it ([`CHAIN_ENDS`]): a
+/// [`TREE_REDUCTIONS`] method on it. Reductions inside closures (`.map(|c| c.iter().sum())`)
+/// are serial and pass, and so does `collect` followed by a serial sum.
+fn parallel_reductions(toks: &[Token]) -> Vec<Found> {
+    let mut found = Vec::new();
+    for (i, t) in toks.iter().enumerate() {
+        if !t
+            .ident()
+            .is_some_and(|name| PARALLEL_SOURCES.contains(&name))
+            || !toks.get(i + 1).is_some_and(|t| t.is("("))
+        {
+            continue;
+        }
+        let mut depth = 0i64;
+        for k in i + 1..toks.len() {
+            match toks[k].code() {
+                "(" | "[" | "{" => depth += 1,
+                ")" | "]" | "}" => depth -= 1,
+                ";" | "," if depth == 0 => break,
+                _ => {}
+            }
+            if depth < 0 {
+                break;
+            }
+            if depth > 0 || !toks[k].is(".") {
+                continue;
+            }
+            let Some(name) = toks.get(k + 1).and_then(Token::ident) else {
+                continue;
+            };
+            if CHAIN_ENDS.contains(&name) {
+                break;
+            }
+            if TREE_REDUCTIONS.contains(&name) {
+                found.push((
+                    toks[k + 1].line,
+                    format!("rayon's `.{name}(..)` combines in a stealing-dependent order"),
+                ));
+                break;
+            }
+        }
+    }
+    found
 }
 
 fn prngs(path: &str, toks: &[Token]) -> Vec<Found> {

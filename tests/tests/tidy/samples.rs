@@ -6,6 +6,38 @@ use super::*;
 /// `(check, path, source, violations expected)`.
 const SAMPLES: &[(Check, &str, &str, usize)] = &[
     (
+        Check::ParallelReductions,
+        "crates/obsblock-sim/src/x.rs",
+        r#"
+        //! `a.par_iter().sum()` in a doc does not count.
+        fn f(a: &[f64], b: &[f64]) -> f64 {
+            let s: f64 = a.par_iter().map(|x| x * x).sum();
+            let t = a.par_chunks(64)
+                .zip(b.par_chunks(64))
+                .map(|(x, y)| x.iter().zip(y).map(|(p, q)| p * q).sum::<f64>())
+                .reduce(|| 0.0, |p, q| p + q);
+            let u = (0..8).into_par_iter().fold(|| 0.0, |a, i| a + i as f64).sum::<f64>();
+            s + t + u
+        }
+        "#,
+        3,
+    ),
+    (
+        Check::ParallelReductions,
+        "crates/obsblock-sparse/src/y.rs",
+        r#"
+        fn f(a: &[f64], y: &mut [f64]) -> f64 {
+            let parts: Vec<f64> = a.par_chunks(64).map(|x| x.iter().sum::<f64>()).collect();
+            let s = a.par_chunks(64).map(|x| x.iter().sum()).collect::<Vec<f64>>().iter().sum::<f64>();
+            y.par_chunks_mut(64).for_each(|c| c.iter_mut().for_each(|z| *z = c.iter().sum()));
+            let n = a.par_iter().filter(|x| **x > 0.0).count();
+            let serial: f64 = a.iter().sum();
+            parts.iter().sum::<f64>() + s + serial + n as f64
+        }
+        "#,
+        0,
+    ),
+    (
         Check::EngineRules,
         "crates/obsblock/src/pipeline/check.rs",
         r#"

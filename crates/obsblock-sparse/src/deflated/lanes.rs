@@ -52,23 +52,12 @@ impl<const N: usize> Lanes<N> {
 }
 
 /// `sum over row chunks of f(chunk)` (element-wise over the returned vectors of equal length),
-/// parallel over chunks of [`PAR_CHUNK`] rows for long vectors, the chunks' sums added in row
-/// order: a reduction tree that followed rayon's work splitting made two runs of one design
-/// differ (850 and 851 CG steps at 10^6 nodes).
+/// parallel for long vectors, in row order ([`crate::kernel::sum_blocks`]).
 pub(crate) fn reduce_rows(n: usize, f: impl Fn(Range<usize>) -> Vec<f64> + Sync) -> Vec<f64> {
-    if n < PAR_CHUNK {
-        return f(0..n);
-    }
-    (0..n.div_ceil(PAR_CHUNK))
-        .into_par_iter()
-        .map(|b| f(b * PAR_CHUNK..((b + 1) * PAR_CHUNK).min(n)))
-        .collect::<Vec<Vec<f64>>>()
-        .into_iter()
-        .reduce(|mut a, b| {
-            a.iter_mut().zip(&b).for_each(|(x, y)| *x += y);
-            a
-        })
-        .unwrap_or_default()
+    crate::kernel::sum_blocks(n, f, |mut a, b| {
+        a.iter_mut().zip(&b).for_each(|(x, y)| *x += y);
+        a
+    })
 }
 
 /// Lane-wise dot products `a_l . b_l`.
