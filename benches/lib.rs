@@ -196,6 +196,60 @@ fn or_exit<T>(result: Result<T, ConfigError>) -> T {
     })
 }
 
+/// Criterion's options that take a value (the next argument, which is then not the filter).
+const VALUE_OPTIONS: &[&str] = &[
+    "--save-baseline",
+    "--baseline",
+    "--baseline-lenient",
+    "--load-baseline",
+    "--sample-size",
+    "--warm-up-time",
+    "--measurement-time",
+    "--nresamples",
+    "--noise-threshold",
+    "--confidence-level",
+    "--significance-level",
+    "--profile-time",
+    "--output-format",
+    "--plotting-backend",
+    "--color",
+    "--format",
+];
+
+/// The benchmark filter among a bench binary's arguments (`cargo bench --bench sparse --
+/// FILTER`: criterion's first positional argument), if any; and whether they ask only for the
+/// list of benchmarks (`--list`).
+pub fn filter_of(args: &[String]) -> (Option<&str>, bool) {
+    let list = args.iter().any(|a| a == "--list");
+    let mut rest = args.iter().skip(1);
+    while let Some(a) = rest.next() {
+        if VALUE_OPTIONS.contains(&a.as_str()) {
+            rest.next();
+        } else if !a.starts_with('-') {
+            return (Some(a), list);
+        }
+    }
+    (None, list)
+}
+
+/// Whether a bench binary with these arguments runs the one-shot reports of bench group
+/// `group`: criterion's filter narrows only its sampled benchmarks, so a one-shot outside them
+/// (a 10^6-node design, minutes) asks here. Never while listing; with a filter, when it and the
+/// group name overlap (one contains the other: a group's name, or one benchmark of it).
+pub fn selected_by(args: &[String], group: &str) -> bool {
+    match filter_of(args) {
+        (_, true) => false,
+        (None, false) => true,
+        (Some(f), false) => group.contains(f) || f.contains(group),
+    }
+}
+
+/// [`selected_by`] this process's arguments.
+pub fn selected(group: &str) -> bool {
+    let args: Vec<String> = std::env::args().collect();
+    selected_by(&args, group)
+}
+
 /// Whether quick mode (`OBSBLOCK_BENCH_QUICK`) is on.
 pub fn quick() -> bool {
     env_value(ENV_QUICK).is_some_and(|v| parse_flag(&v))
@@ -391,6 +445,28 @@ pub fn bench_id(function: impl fmt::Display, family: Option<Family>, n: usize) -
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn one_shots_follow_the_command_lines_filter_and_never_run_while_listing() {
+        let args = |a: &[&str]| -> Vec<String> { a.iter().map(|s| s.to_string()).collect() };
+        let plain = args(&["sparse-bin", "--bench"]);
+        assert_eq!(filter_of(&plain), (None, false));
+        assert!(selected_by(&plain, "sparse_leak"));
+        let filtered = args(&[
+            "sparse-bin",
+            "--bench",
+            "--sample-size",
+            "10",
+            "sparse_directed",
+        ]);
+        assert_eq!(filter_of(&filtered), (Some("sparse_directed"), false));
+        assert!(selected_by(&filtered, "sparse_directed"));
+        assert!(!selected_by(&filtered, "sparse_state_feedback"));
+        let one = args(&["sparse-bin", "--bench", "sparse_directed/gauss-seidel"]);
+        assert!(selected_by(&one, "sparse_directed"));
+        let listing = args(&["sparse-bin", "--bench", "--list"]);
+        assert!(!selected_by(&listing, "sparse_leak"));
+    }
 
     #[test]
     fn sizes_parse_and_reject() {

@@ -11,7 +11,8 @@
 //!   solves, here 2 + 1 + 1 in lockstep, and `O(m edges)`) against the design it belongs to, at
 //!   n = 10^5 (quick: 10^4); from 5e5 nodes one-shot, both timed in the same process;
 //! * `sparse_directed`: state feedback on a strongly connected directed Erdős–Rényi network (mean
-//!   degree 6) by products alone (Arnoldi on `L` and `L^T`, bordered GMRES), with each GMRES
+//!   degree 6) by products alone (Arnoldi on `L`, bordered GMRES for the left vector, the
+//!   Newton steps and the null-space solves), with each GMRES
 //!   preconditioner, at n = 10^4 (quick too), and one-shot at 10^5 (full only) with the GMRES
 //!   iterations of each;
 //! * a one-shot scaling report on stderr for every size (default 10^4, 10^5, 10^6; quick 10^4):
@@ -19,13 +20,14 @@
 //!   exponent `log(t2/t1) / log(n2/n1)` between consecutive sizes. Sizes of 5e5 and more are only
 //!   measured one-shot (ten criterion samples of a 10^6-node design would take minutes).
 //!
-//! `OBSBLOCK_BENCH_SIZES` overrides the size list.
+//! `OBSBLOCK_BENCH_SIZES` overrides the size list. A filter (`cargo bench --bench sparse --
+//! sparse_directed`) skips the other groups' one-shots too, and `--list` runs none.
 
 use std::hint::black_box;
 use std::time::Instant;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use obsblock_benches::{Family, bench_id, configure, group_settings, quick, sizes};
+use obsblock_benches::{Family, bench_id, configure, group_settings, quick, selected, sizes};
 use obsblock_graph::generate::{RoleOverlap, erdos_renyi, random_roles, watts_strogatz};
 use obsblock_graph::{Network, Rng, Roles};
 use obsblock_sparse::{
@@ -92,7 +94,9 @@ fn scaling_report() {
 }
 
 fn sparse_state_feedback(c: &mut Criterion) {
-    scaling_report();
+    if selected("sparse_state_feedback") {
+        scaling_report();
+    }
     let mut group = c.benchmark_group("sparse_state_feedback");
     for n in sizes(&FULL, &QUICK)
         .into_iter()
@@ -157,6 +161,9 @@ fn sparse_several_modes(c: &mut Criterion) {
 fn sparse_leak(c: &mut Criterion) {
     let mut group = c.benchmark_group("sparse_leak");
     for n in sizes(&[100_000, 1_000_000], &QUICK) {
+        if n > SAMPLED_LIMIT && !selected("sparse_leak") {
+            continue;
+        }
         let (net, roles) = network(n, 0);
         let design_once = || {
             let design =
@@ -232,7 +239,7 @@ fn sparse_directed(c: &mut Criterion) {
         ("jacobi", Preconditioner::Jacobi),
         ("gauss-seidel", Preconditioner::SymmetricGaussSeidel),
     ];
-    if !quick() {
+    if !quick() && selected("sparse_directed") {
         let n = 100_000;
         let plant = directed_plant(n);
         for (name, preconditioner) in preconditioners {

@@ -65,12 +65,12 @@ pub enum Preconditioner {
 }
 
 impl Default for GmresParams {
-    /// A 10^5-node directed Erdős–Rényi network's bordered systems, Jacobi-preconditioned, took
-    /// 330-350 iterations at restart 50 to a relative `1e-12`, as many as at 10^4 nodes; restart
-    /// 30 took 1.6 times as many. At 10^6 nodes plain GMRES(50) stalls near `3e-3` (more
-    /// localized modes crowd near `lambda`), and five kept corrections turn that into a steady
-    /// factor 2-3 per cycle (BENCHMARKS.md); at 10^5 they change nothing. Symmetric Gauss–Seidel
-    /// sweeps then cut the iterations several times again ([`Preconditioner`]).
+    /// Chosen with the Jacobi preconditioner on directed Erdős–Rényi networks: at 10^5 nodes
+    /// restart 30 took 1.6 times the iterations of restart 50; at 10^6 plain GMRES(50) stalled
+    /// near `3e-3`, and five kept corrections made that a steady factor 2-3 per cycle. With the
+    /// Gauss–Seidel sweeps (the default [`Preconditioner`], several times fewer iterations) both
+    /// matter less: at 10^6, GMRES(30) and no kept corrections each came within 10% of these
+    /// settings, inside the sitting's noise, so they stay (BENCHMARKS.md).
     fn default() -> Self {
         Self {
             tolerance: 1e-13,
