@@ -8,8 +8,9 @@
 //!   bordered solves; on a directed `L`, thick-restart Arnoldi on `L`, and
 //!   Gauss–Seidel-preconditioned GMRES ([`crate::bordered`]) for the blocked modes' left
 //!   vectors (one transposed solve each, in place of Arnoldi on `L^T`: at 10^6 nodes that run
-//!   took as long as the one on `L`, beside it), their Newton steps and the null-space solves. `O(nnz + m n)` memory, so it reaches a
-//!   million nodes on small-world networks and random directed ones, whose LU factors fill in.
+//!   took as long as the one on `L`, beside it), their Newton steps and the null-space solves.
+//!   `O(nnz + m n)` memory, so it reaches a million nodes on small-world networks and random
+//!   directed ones, whose LU factors fill in.
 //! * by factorizations ([`SolverPath::Lu`]), for any mode (a target value needs it):
 //!   shift-invert Arnoldi on a sparse LU of `L - sigma I` and a sparse LU of the bordered matrix,
 //!   up to [`LU_NODE_LIMIT`] nodes and [`LU_FLOP_LIMIT`] estimated operations per factorization.

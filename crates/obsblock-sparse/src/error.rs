@@ -72,7 +72,7 @@ pub enum SparseError {
         /// Basis vectors per cycle ([`crate::GmresParams::restart`]).
         restart: usize,
     },
-    /// The Newton steps on a blocked mode's eigenpair (by products on a directed `L`) did not
+    /// The Newton steps on a blocked mode's eigenpair (directed `L`, or a mode by value) did not
     /// reach the eigensolver's tolerance, or moved the eigenvalue towards another mode.
     RefinementFailed {
         /// The eigenvalue before the Newton steps.
@@ -173,9 +173,10 @@ impl fmt::Display for SparseError {
                 f,
                 "Newton steps on the eigenpair of {} reached a relative residual of {residual:.2e} \
                  (goal {tolerance:.1e}) and moved the eigenvalue by {moved:.2e}, against a gap of \
-                 {gap:.2e} to the nearest other computed mode (at most a quarter of it is allowed); \
-                 compute the modes to full accuracy before refining (ArnoldiParams::refine_tolerance \
-                 equal to ArnoldiParams::tolerance)",
+                 {gap:.2e} to the nearest other computed mode (at most a quarter of it is allowed): \
+                 the mode is too close to another or too ill-conditioned for them; use the LU where \
+                 its factors fit (--solver lu, SolverPath::Lu), or a tighter eigensolver tolerance \
+                 (ArnoldiParams::tolerance)",
                 fmt_c(*lambda)
             ),
             Self::Factorization { reason } => write!(f, "sparse factorization failed: {reason}"),
