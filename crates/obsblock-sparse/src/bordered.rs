@@ -44,6 +44,8 @@ const NEWTON_STEPS: usize = 3;
 const NEWTON_TARGET: f64 = 4.0 * f64::EPSILON;
 /// Iterative-refinement corrections of each null-space solve with the LU at most.
 const REFINEMENT_STEPS: usize = 3;
+/// The null-space solves' name in progress lines and errors.
+const NULL_SPACE: &str = "a null-space bordered solve";
 
 /// How `K` is solved.
 enum Inverse<'a> {
@@ -131,15 +133,23 @@ impl<'a> BorderedSolver<'a> {
     }
 
     /// Solve `K X = B` (`transpose`: `K^T X = B`) in place, `b` column-major with `n + 1` rows;
-    /// GMRES stops at a residual of `floor` when that is above its own goal.
-    fn solve(&self, b: &mut [C64], transpose: bool, floor: f64) -> Result<(), SparseError> {
-        self.solve_near(None, b, transpose, floor)
+    /// GMRES stops at a residual of `floor` when that is above its own goal. `what` names the
+    /// solve in progress lines and errors.
+    fn solve(
+        &self,
+        what: &'static str,
+        b: &mut [C64],
+        transpose: bool,
+        floor: f64,
+    ) -> Result<(), SparseError> {
+        self.solve_near(what, None, b, transpose, floor)
     }
 
     /// [`BorderedSolver::solve`], by GMRES with `K` formed at the eigenpair `at` when given
     /// (forming it costs nothing); the LU's `K` stays at its own.
     fn solve_near(
         &self,
+        what: &'static str,
         at: Option<&Eigenpair>,
         b: &mut [C64],
         transpose: bool,
@@ -152,7 +162,7 @@ impl<'a> BorderedSolver<'a> {
                     Some(at) => (at.lambda, &at.right, &at.left),
                     None => (self.lambda, &self.v, &self.w),
                 };
-                self.iterate(pair, b, transpose, floor)?;
+                self.iterate(what, pair, b, transpose, floor)?;
             }
             Inverse::Complex(lu) => lu.solve_in_place(b, cols, transpose)?,
             Inverse::Real(lu) => {
@@ -188,7 +198,7 @@ impl<'a> BorderedSolver<'a> {
                 .zip(column.iter())
                 .for_each(|(a, &z)| *a = z);
         }
-        self.solve(&mut b, true, 0.0)?;
+        self.solve("an adjoint bordered solve", &mut b, true, 0.0)?;
         let x = DMatrix::from_fn(n, cols, |i, j| b[j * self.n + i]);
         Ok((x, (0..cols).map(|j| b[j * self.n + n]).collect()))
     }
@@ -268,7 +278,7 @@ impl<'a> BorderedSolver<'a> {
         let n = self.n - 1;
         let mut b = vec![C64::new(0.0, 0.0); self.n];
         b[n] = C64::new(1.0, 0.0);
-        self.solve(&mut b, true, 0.0)?;
+        self.solve("the left eigenvector's bordered solve", &mut b, true, 0.0)?;
         Ok(unit(b[..n].iter().copied()))
     }
 
@@ -339,7 +349,8 @@ impl<'a> BorderedSolver<'a> {
             .map(|(a, b)| -(a - b * theta))
             .collect();
         rhs.push(C64::new(0.0, 0.0));
-        self.solve_near(Some(pair), &mut rhs, transpose.is_some(), floor)?;
+        let what = "a Newton step's bordered solve";
+        self.solve_near(what, Some(pair), &mut rhs, transpose.is_some(), floor)?;
         Ok(unit(x.iter().zip(&rhs).map(|(a, b)| a + b)))
     }
 
@@ -401,11 +412,11 @@ impl<'a> BorderedSolver<'a> {
         // GMRES restarts from its true residual until that meets its goal: it refines itself.
         let corrections = match &self.inverse {
             Inverse::Gmres { .. } => {
-                self.iterate((lambda, v, w), &mut x, false, 0.0)?;
+                self.iterate(NULL_SPACE, (lambda, v, w), &mut x, false, 0.0)?;
                 0
             }
             _ => {
-                self.solve(&mut x, false, 0.0)?;
+                self.solve(NULL_SPACE, &mut x, false, 0.0)?;
                 REFINEMENT_STEPS
             }
         };
@@ -419,7 +430,7 @@ impl<'a> BorderedSolver<'a> {
             if worst <= NEWTON_TARGET || step == corrections {
                 break;
             }
-            self.solve(&mut correction, false, 0.0)?;
+            self.solve(NULL_SPACE, &mut correction, false, 0.0)?;
             for (a, b) in x.iter_mut().zip(&correction) {
                 *a += b;
             }
@@ -433,6 +444,7 @@ impl<'a> BorderedSolver<'a> {
     /// `lambda` is real.
     fn iterate(
         &self,
+        what: &'static str,
         (lambda, v, w): (C64, &DVector<C64>, &DVector<C64>),
         b: &mut [C64],
         transpose: bool,
@@ -485,7 +497,7 @@ impl<'a> BorderedSolver<'a> {
                 for imaginary in [false, true] {
                     let pick = |z: &C64| if imaginary { z.im } else { z.re };
                     let rhs: Vec<f64> = part.iter().map(pick).collect();
-                    let (x, k) = solve_one(&op, &rhs, scale, floor, params)?;
+                    let (x, k) = solve_one(&op, &rhs, (scale, floor), params, what)?;
                     spent += k;
                     for (z, a) in part.iter_mut().zip(x) {
                         if imaginary { z.im = a } else { z.re = a }
@@ -500,7 +512,7 @@ impl<'a> BorderedSolver<'a> {
             let op =
                 BorderedOperator::new(&product, preconditioner, lambda, (&column, &row), scale);
             run(&|part| {
-                let (x, k) = solve_one(&op, part, scale, floor, params)?;
+                let (x, k) = solve_one(&op, part, (scale, floor), params, what)?;
                 part.copy_from_slice(&x);
                 Ok(k)
             })
@@ -521,16 +533,15 @@ fn apply<T: Scalar>(plant: &SparsePlant, lt: &Kernel, transpose: bool, x: &[T], 
 fn solve_one<T: Scalar>(
     op: &BorderedOperator<'_, T>,
     rhs: &[T],
-    scale: f64,
-    floor: f64,
+    (scale, floor): (f64, f64),
     params: &GmresParams,
+    what: &'static str,
 ) -> Result<(Vec<T>, usize), SparseError> {
     let mut x = vec![T::zero(); rhs.len()];
     if rhs.iter().all(|z| z.is_zero()) {
         return Ok((x, 0));
     }
-    let iterations =
-        crate::gmres::solve(op, rhs, &mut x, scale, floor, params, "a bordered solve")?;
+    let iterations = crate::gmres::solve(op, rhs, &mut x, scale, floor, params, what)?;
     Ok((x, iterations))
 }
 
