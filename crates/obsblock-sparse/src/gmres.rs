@@ -389,7 +389,6 @@ impl<T: Scalar> Preconditioned<T> for BorderedOperator<'_, T> {
     }
 
     fn apply(&self, x: &[T], y: &mut [T]) {
-        use rayon::prelude::*;
         let n = self.column.len();
         let (xs, mu) = (&x[..n], x[n]);
         let (ys, last) = y.split_at_mut(n);
@@ -405,17 +404,7 @@ impl<T: Scalar> Preconditioned<T> for BorderedOperator<'_, T> {
             }
             along
         };
-        let chunk = crate::kernel::PAR_CHUNK;
-        last[0] = if n >= chunk {
-            ys.par_chunks_mut(chunk)
-                .enumerate()
-                .map(|(b, y)| rows(b * chunk, y))
-                .collect::<Vec<T>>()
-                .into_iter()
-                .fold(T::zero(), |a, b| a + b)
-        } else {
-            rows(0, ys)
-        };
+        last[0] = crate::kernel::sum_row_blocks(ys, rows, |a, b| a + b);
     }
 
     fn precondition(&self, x: &mut [T]) {

@@ -66,13 +66,29 @@ impl Kernel {
 /// `f(first, block)` over consecutive blocks of `PAR_CHUNK` rows of `y` (`first`: the block's
 /// first row) on rayon's pool, or over all of `y` at once when it is shorter.
 pub(crate) fn row_blocks<T: Send>(y: &mut [T], f: impl Fn(usize, &mut [T]) + Sync) {
-    if y.len() >= PAR_CHUNK {
-        y.par_chunks_mut(PAR_CHUNK)
-            .enumerate()
-            .for_each(|(b, ys)| f(b * PAR_CHUNK, ys));
-    } else {
-        f(0, y);
+    sum_row_blocks(y, f, |(), ()| ());
+}
+
+/// [`row_blocks`], the blocks' results added by `add` in row order (as [`sum_blocks`]).
+pub(crate) fn sum_row_blocks<T: Send, S: Send>(
+    y: &mut [T],
+    f: impl Fn(usize, &mut [T]) -> S + Sync,
+    add: impl Fn(S, S) -> S,
+) -> S {
+    if y.len() < PAR_CHUNK {
+        return f(0, y);
     }
+    let parts: Vec<S> = y
+        .par_chunks_mut(PAR_CHUNK)
+        .enumerate()
+        .map(|(b, ys)| f(b * PAR_CHUNK, ys))
+        .collect();
+    in_order(parts, add).unwrap_or_else(|| f(0, &mut []))
+}
+
+/// The parts added left to right (`None` for none).
+fn in_order<S>(parts: Vec<S>, add: impl Fn(S, S) -> S) -> Option<S> {
+    parts.into_iter().reduce(add)
 }
 
 /// `f` over consecutive blocks of `PAR_CHUNK` rows of `0..n` on rayon's pool (or over all of
@@ -92,11 +108,7 @@ pub(crate) fn sum_blocks<S: Send>(
         .into_par_iter()
         .map(|b| f(b * PAR_CHUNK..((b + 1) * PAR_CHUNK).min(n)))
         .collect();
-    let mut parts = parts.into_iter();
-    match parts.next() {
-        Some(first) => parts.fold(first, add),
-        None => f(0..0),
-    }
+    in_order(parts, add).unwrap_or_else(|| f(0..0))
 }
 
 /// `first()` on this thread (whose progress lines reach the caller's listener; a pool thread's
@@ -114,4 +126,40 @@ pub(crate) fn alongside<A: Send, B: Send>(
             .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
         (first, second)
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn block_sums_visit_every_row_once_and_add_in_row_order() {
+        // A non-commutative `add` (concatenation) shows the order.
+        let n = 3 * PAR_CHUNK + 5;
+        let firsts = sum_blocks(
+            n,
+            |r| vec![r.start],
+            |mut a, b| {
+                a.extend(b);
+                a
+            },
+        );
+        assert_eq!(firsts, vec![0, PAR_CHUNK, 2 * PAR_CHUNK, 3 * PAR_CHUNK]);
+        let mut y = vec![0_u8; n];
+        let seen = sum_row_blocks(
+            &mut y,
+            |first, block| {
+                block.iter_mut().for_each(|v| *v += 1);
+                vec![(first, block.len())]
+            },
+            |mut a, b| {
+                a.extend(b);
+                a
+            },
+        );
+        assert_eq!(seen.len(), 4);
+        assert!(seen.windows(2).all(|w| w[0].0 + w[0].1 == w[1].0));
+        assert!(y.iter().all(|&v| v == 1));
+        assert_eq!(sum_blocks(7, |r| r.len(), |a, b| a + b), 7);
+    }
 }
